@@ -1,0 +1,82 @@
+//! Typed errors of the engine. Messages say what went wrong and what to do.
+
+use thiserror::Error;
+
+/// One parameter outside its allowed range.
+#[derive(Clone, Debug, PartialEq, Error)]
+#[error("{field} = {value} is out of range: {allowed}")]
+pub struct ParamError {
+    /// The manifest key, e.g. `phi`.
+    pub field: String,
+    /// The offending value, as the user wrote it or as computed.
+    pub value: String,
+    /// The allowed range, in words, e.g. `0 < phi < 0.64 (random close packing in 3D)`.
+    pub allowed: String,
+}
+
+impl ParamError {
+    pub fn new(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
+        Self {
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}
+
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum EngineError {
+    #[error("invalid parameters: {}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))]
+    InvalidParameters(Vec<ParamError>),
+
+    #[error(
+        "inelastic collapse at t = {time:.6e}: particles {particles:?} collided {collisions} times \
+         with no progress of time (last interval {last_interval:.3e}); raise delta (the \
+         restitution cut-off velocity, e.g. delta = 1e-4) so slow collisions become elastic"
+    )]
+    InelasticCollapse {
+        time: f64,
+        particles: Vec<usize>,
+        collisions: u64,
+        last_interval: f64,
+    },
+
+    #[error(
+        "could not place {n} particles at phi = {phi} by random insertion after {attempts} attempts; \
+         {remedy}"
+    )]
+    PackingFailed {
+        n: usize,
+        phi: f64,
+        attempts: u64,
+        remedy: String,
+    },
+
+    #[error("{what} needs about {needed_bytes} bytes but only {available_bytes} are available; {remedy}")]
+    TooLarge {
+        what: String,
+        needed_bytes: u64,
+        available_bytes: u64,
+        remedy: String,
+    },
+
+    #[error("numerical instability at t = {time:.6e}: {what}; {remedy}")]
+    Unstable {
+        time: f64,
+        what: String,
+        remedy: String,
+    },
+
+    #[error("run cancelled at t = {time:.6e}")]
+    Cancelled { time: f64 },
+
+    #[error("checkpoint: {0}")]
+    Checkpoint(String),
+}
+
+impl From<Vec<ParamError>> for EngineError {
+    fn from(v: Vec<ParamError>) -> Self {
+        EngineError::InvalidParameters(v)
+    }
+}

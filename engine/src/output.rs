@@ -1,0 +1,74 @@
+//! What one realization hands back: sampled time series on the point's
+//! shared time grid, optional histograms, and run statistics. Only the
+//! observables a scene produces appear (no K for smooth particles).
+
+use serde::{Deserialize, Serialize};
+
+/// One observable sampled at every time of the grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Series {
+    /// Name used as the HDF5 group, e.g. `T`, `K`, `collisions_per_particle`.
+    pub name: String,
+    /// One value per sample time.
+    pub values: Vec<f64>,
+}
+
+/// A histogram per sample time, on fixed bin edges shared by all realizations.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Histogram {
+    pub name: String,
+    /// Bin edges, `n_bins + 1` values.
+    pub edges: Vec<f64>,
+    /// `counts[t][b]`: normalised density in bin b at sample t.
+    pub values: Vec<Vec<f64>>,
+}
+
+/// Why the run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StopReason {
+    /// Reached t_max.
+    Completed,
+    /// Hit the manifest's max_collisions before t_max; later samples repeat the last state.
+    CollisionLimit,
+}
+
+/// The result of one realization.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Realization {
+    /// Sample times (identical for every seed of a point).
+    pub time: Vec<f64>,
+    pub series: Vec<Series>,
+    pub histograms: Vec<Histogram>,
+    /// Number of particles at t = 0.
+    pub n_particles: usize,
+    /// Total binary collisions.
+    pub collisions: u64,
+    /// Total events processed (collisions, cell crossings, stale events).
+    pub events: u64,
+    /// Measured mean time between collisions of a particle over the first
+    /// sample interval with collisions (the unit users rescale time by).
+    pub initial_collision_time: f64,
+    pub stop: StopReason,
+    /// Things the user should know (dense start by lattice, collapse risk).
+    pub notes: Vec<String>,
+}
+
+impl Realization {
+    pub fn series(&self, name: &str) -> Option<&[f64]> {
+        self.series.iter().find(|s| s.name == name).map(|s| s.values.as_slice())
+    }
+}
+
+/// Receives progress from a running realization (for progress bars). The
+/// engine calls it every few thousand collisions; it must be cheap.
+pub trait Progress: Sync {
+    fn collisions(&self, _n: u64) {}
+    /// Returning true asks the run to stop with `EngineError::Cancelled`.
+    fn cancelled(&self) -> bool {
+        false
+    }
+}
+
+/// A `Progress` that ignores everything.
+pub struct Silent;
+impl Progress for Silent {}

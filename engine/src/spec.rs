@@ -1,0 +1,288 @@
+//! Typed, documented parameters of every scene. The sweep crate maps
+//! manifest keys one-to-one onto these fields; `validate` is the single
+//! source of truth for allowed ranges, and reports every problem at once.
+
+use crate::error::ParamError;
+use serde::{Deserialize, Serialize};
+
+/// Velocity-dependent normal restitution (Shinde, Das, Rajesh; Pathak et al. 2014):
+/// `r(u) = (1 - r0) exp(-(u/delta)^sigma) + r0`, `u = |v_n|`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Restitution {
+    /// Restitution of fast collisions, `0 <= r0 <= 1` (`r` in manifests).
+    pub r0: f64,
+    /// Cross-over normal speed, `delta >= 0` (units of the initial thermal speed).
+    /// `delta = 0` with `r0 < 1` allows inelastic collapse.
+    pub delta: f64,
+    /// Sharpness of the cross-over, `sigma > 0`; `f64::INFINITY` is the cut-off
+    /// model (`r = r0` above delta, elastic below).
+    pub sigma: f64,
+}
+
+impl Restitution {
+    pub const fn constant(r0: f64) -> Self {
+        Self {
+            r0,
+            delta: 0.0,
+            sigma: f64::INFINITY,
+        }
+    }
+
+    /// r(u) for normal impact speed `u >= 0`.
+    #[inline]
+    pub fn at(&self, u: f64) -> f64 {
+        if self.r0 == 1.0 {
+            return 1.0;
+        }
+        if self.sigma.is_infinite() {
+            if u > self.delta {
+                self.r0
+            } else {
+                1.0
+            }
+        } else if self.delta == 0.0 {
+            self.r0
+        } else {
+            (1.0 - self.r0) * (-(u / self.delta).powf(self.sigma)).exp() + self.r0
+        }
+    }
+
+    pub fn validate(&self, errs: &mut Vec<ParamError>) {
+        if !(self.r0.is_finite() && (0.0..=1.0).contains(&self.r0)) {
+            errs.push(ParamError::new("r", self.r0, "0 <= r <= 1"));
+        }
+        if !(self.delta.is_finite() && self.delta >= 0.0) {
+            errs.push(ParamError::new("delta", self.delta, "delta >= 0 (finite)"));
+        }
+        if self.sigma.is_nan() || self.sigma <= 0.0 {
+            errs.push(ParamError::new("sigma", self.sigma, "sigma > 0, or \"inf\" for the cut-off model"));
+        }
+    }
+
+    /// True when the model can dissipate at arbitrarily small speeds, so that
+    /// inelastic collapse is possible.
+    pub fn allows_collapse(&self) -> bool {
+        self.r0 < 1.0 && self.delta == 0.0
+    }
+}
+
+/// The collision law of a hard-particle scene.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum LawSpec {
+    /// Smooth inelastic spheres (physics.md section 2).
+    Smooth(Restitution),
+    /// Rough spheres with tangential restitution (section 3).
+    Rough {
+        restitution: Restitution,
+        /// Tangential restitution, -1 (smooth) ..= 1 (perfectly rough).
+        beta: f64,
+        /// Reduced moment of inertia I/(m d^2/4), 0 < q <= 2/3 (1/2 disk, 2/5 sphere).
+        q: f64,
+    },
+}
+
+/// The common setting: N equal spheres of diameter 1 in a periodic box.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GasSpec {
+    /// Dimension, 2 (disks) or 3 (spheres).
+    pub dim: usize,
+    /// Box side L in particle diameters, L > 1.
+    pub side: f64,
+    /// Volume fraction phi = N v_D / L^D.
+    pub phi: f64,
+}
+
+/// Random close packing: the largest phi a random start is asked to reach.
+pub fn close_packing(dim: usize) -> f64 {
+    match dim {
+        2 => 0.82,
+        _ => 0.64,
+    }
+}
+
+/// Volume of a sphere of diameter 1 in D dimensions.
+pub fn unit_sphere_volume(dim: usize) -> f64 {
+    match dim {
+        1 => 1.0,
+        2 => std::f64::consts::PI / 4.0,
+        _ => std::f64::consts::PI / 6.0,
+    }
+}
+
+impl GasSpec {
+    /// N = round(phi L^D / v_D).
+    pub fn n_particles(&self) -> usize {
+        (self.phi * self.side.powi(self.dim as i32) / unit_sphere_volume(self.dim)).round() as usize
+    }
+
+    /// Number density N / L^D actually realised.
+    pub fn number_density(&self) -> f64 {
+        self.n_particles() as f64 / self.side.powi(self.dim as i32)
+    }
+
+    /// The phi actually realised after rounding N.
+    pub fn realised_phi(&self) -> f64 {
+        self.number_density() * unit_sphere_volume(self.dim)
+    }
+
+    pub fn validate(&self, errs: &mut Vec<ParamError>) {
+        if self.dim != 2 && self.dim != 3 {
+            errs.push(ParamError::new("dim", self.dim, "dim = 2 (disks) or 3 (spheres)"));
+            return;
+        }
+        if !(self.side.is_finite() && self.side > 2.0) {
+            errs.push(ParamError::new("L", self.side, "L > 2 particle diameters (finite)"));
+        }
+        let cp = close_packing(self.dim);
+        if !(self.phi.is_finite() && self.phi > 0.0 && self.phi < cp) {
+            errs.push(ParamError::new(
+                "phi",
+                self.phi,
+                format!("0 < phi < {cp} (random close packing in {}D)", self.dim),
+            ));
+        } else if self.side.is_finite() && self.side > 2.0 && self.n_particles() < 2 {
+            errs.push(ParamError::new(
+                "phi",
+                self.phi,
+                format!("phi * L^D / v_D >= 2 so the box holds at least two particles (L = {})", self.side),
+            ));
+        }
+    }
+}
+
+/// Sample times: t = 0, then `samples` times log-spaced from `t_first` to `t_max`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SampleGrid {
+    /// Last sample time, > 0 (natural units: m = d = 1, T(0) = 1).
+    pub t_max: f64,
+    /// First non-zero sample time, 0 < t_first <= t_max.
+    pub t_first: f64,
+    /// Number of log-spaced samples after t = 0, >= 1.
+    pub samples: usize,
+}
+
+impl SampleGrid {
+    pub fn times(&self) -> Vec<f64> {
+        let mut t = Vec::with_capacity(self.samples + 1);
+        t.push(0.0);
+        if self.samples == 1 || self.t_first >= self.t_max {
+            t.push(self.t_max);
+            return t;
+        }
+        let a = self.t_first.ln();
+        let b = self.t_max.ln();
+        for k in 0..self.samples {
+            let x = a + (b - a) * k as f64 / (self.samples - 1) as f64;
+            t.push(if k + 1 == self.samples { self.t_max } else { x.exp() });
+        }
+        t
+    }
+
+    pub fn validate(&self, errs: &mut Vec<ParamError>) {
+        if !(self.t_max.is_finite() && self.t_max > 0.0) {
+            errs.push(ParamError::new("t_max", self.t_max, "t_max > 0 (finite)"));
+        }
+        if !(self.t_first.is_finite() && self.t_first > 0.0 && self.t_first <= self.t_max) {
+            errs.push(ParamError::new("t_first", self.t_first, "0 < t_first <= t_max"));
+        }
+        if self.samples == 0 || self.samples > 100_000 {
+            errs.push(ParamError::new("samples", self.samples, "1 <= samples <= 100000"));
+        }
+    }
+}
+
+/// Which optional O(N)-per-sample observables to compute.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Extras {
+    /// Cluster statistics (boxes of side d, union-find).
+    pub clusters: bool,
+    /// Velocity distribution of one component and the kurtosis of the speed.
+    pub velocity_distribution: bool,
+}
+
+/// Free cooling of a homogeneous granular gas (physics.md sections 1-3, 7).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FreeCoolingSpec {
+    pub gas: GasSpec,
+    pub law: LawSpec,
+    /// Initial rotational temperature K(0) for rough particles (None: K(0) = T(0) = 1).
+    pub k0: Option<f64>,
+    pub grid: SampleGrid,
+    /// Stop after this many collisions (safety net for campaigns), None = no limit.
+    pub max_collisions: Option<u64>,
+    pub extras: Extras,
+}
+
+impl FreeCoolingSpec {
+    pub fn validate(&self) -> Vec<ParamError> {
+        let mut errs = vec![];
+        self.gas.validate(&mut errs);
+        match &self.law {
+            LawSpec::Smooth(r) => r.validate(&mut errs),
+            LawSpec::Rough { restitution, beta, q } => {
+                restitution.validate(&mut errs);
+                if !(beta.is_finite() && (-1.0..=1.0).contains(beta)) {
+                    errs.push(ParamError::new("beta", beta, "-1 <= beta <= 1"));
+                }
+                if !(q.is_finite() && *q > 0.0 && *q <= 2.0 / 3.0) {
+                    errs.push(ParamError::new("q", q, "0 < q <= 2/3 (1/2 homogeneous disk, 2/5 sphere)"));
+                }
+            }
+        }
+        if let Some(k) = self.k0 {
+            if !(k.is_finite() && k >= 0.0) {
+                errs.push(ParamError::new("K0", k, "K0 >= 0 (finite)"));
+            }
+        }
+        self.grid.validate(&mut errs);
+        errs
+    }
+}
+
+/// Every scene the engine runs.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub enum SceneSpec {
+    FreeCooling(FreeCoolingSpec),
+}
+
+impl SceneSpec {
+    pub fn validate(&self) -> Vec<ParamError> {
+        match self {
+            SceneSpec::FreeCooling(s) => s.validate(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn restitution_models() {
+        let cut = Restitution { r0: 0.1, delta: 1e-4, sigma: f64::INFINITY };
+        assert_eq!(cut.at(1e-3), 0.1);
+        assert_eq!(cut.at(1e-5), 1.0);
+        let smooth = Restitution { r0: 0.5, delta: 1.0, sigma: 2.0 };
+        assert!((smooth.at(1.0) - (0.5 * (-1.0f64).exp() + 0.5)).abs() < 1e-15);
+        assert!((smooth.at(0.0) - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn grid_is_log_spaced_with_zero() {
+        let g = SampleGrid { t_max: 100.0, t_first: 0.01, samples: 5 };
+        let t = g.times();
+        assert_eq!(t.len(), 6);
+        assert_eq!(t[0], 0.0);
+        assert!((t[1] - 0.01).abs() < 1e-15 && t[5] == 100.0);
+        assert!((t[3] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn gas_validation_names_fields() {
+        let mut e = vec![];
+        GasSpec { dim: 3, side: 10.0, phi: 0.7 }.validate(&mut e);
+        assert_eq!(e[0].field, "phi");
+        assert!(e[0].to_string().contains("0.64"));
+    }
+}

@@ -1,0 +1,4 @@
+//! # sweep
+//!
+//! Expands JSON manifests into jobs, runs them in parallel, and writes
+//! ensemble-averaged observables to HDF5.
