@@ -1,4 +1,27 @@
 //! # sweep
 //!
 //! Expands JSON manifests into jobs, runs them in parallel, and writes
-//! ensemble-averaged observables to HDF5.
+//! ensemble-averaged observables to HDF5. The `sweep` binary is a thin
+//! command-line layer over these modules:
+//!
+//! * [`manifest`]: raw JSON -> validated parameter points (two phases; the key table).
+//! * [`plan`]: points x seeds -> jobs with canonical, content-derived ids and engine seeds.
+//! * [`run`]: the rayon pool, the single writer thread, resume, shards, assembly.
+//! * [`store`]: every path and HDF5 name: sweep directory, job files, the ensemble file and its reader.
+//! * [`status`]: what is done, error against run time, seeds needed for a target error.
+//! * [`export`]: CSV and JSON views of an ensemble file.
+//! * [`bench`]: the engine benchmark behind `sweep bench`.
+//! * [`cost`]: kinetic-theory cost estimates for `sweep check` and scheduling.
+//! * [`progress`]: progress bar or log lines on stderr.
+//! * [`provenance`]: tool version, git commit, host, times.
+
+pub mod bench;
+pub mod cost;
+pub mod export;
+pub mod manifest;
+pub mod plan;
+pub mod progress;
+pub mod provenance;
+pub mod run;
+pub mod status;
+pub mod store;

@@ -1,0 +1,990 @@
+//! Manifests: raw JSON text -> validated parameter points, in two phases.
+//!
+//! **Phase 1, [`RawManifest::parse`]**: syntax (with line and column), the
+//! shape of the document, unknown keys (with the nearest known key as a
+//! suggestion), value types, and keys that belong to another scene. Nothing
+//! here knows physical ranges.
+//!
+//! **Phase 2, [`RawManifest::expand`]**: every grid (cartesian product of the
+//! list-valued keys) and every explicit `points` entry becomes one
+//! [`PointSpec`]: defaults applied, an `engine::SceneSpec` built, and
+//! `SceneSpec::validate` asked for ranges. The engine is the single source of
+//! truth for allowed ranges; this module only adds what the engine cannot
+//! know (keys, types, scenes, seeds, missing keys).
+//!
+//! Both phases collect *every* problem before failing, one [`Problem`] per
+//! cause; identical problems arising in many grid points are reported once.
+//!
+//! ## Keys
+//! [`KEYS`] is the table of every scene parameter: name, type, the scenes it
+//! belongs to, unit and meaning. Adding a scene is a table entry per new key
+//! plus one `build_*` function mapping keys onto the engine's spec. The
+//! structural keys are `name` (string, used as the output file name),
+//! `scene`, `seeds` (a count `n`, meaning seeds 0..n, or a list of distinct
+//! non-negative integers), `points` (a list of objects, each overriding the
+//! top-level keys and expanded as its own grid) and `description` (free text).
+//!
+//! ## Defaults (free cooling)
+//! * `delta` = 0 (constant restitution); when `r < 1` this warns that
+//!   inelastic collapse is possible.
+//! * `sigma` = "inf" (the cut-off model).
+//! * `samples` = 60 log-spaced times after t = 0.
+//! * `t_first` = min(0.1 tau_E, t_max / 1000), with tau_E = 1/omega_E the
+//!   Enskog mean free time at T(0) = 1: omega_E = 2 n g2 sqrt(pi) (2D),
+//!   4 n g2 sqrt(pi) (3D), g2 the Enskog contact value (physics.md section 8).
+//! * rough particles (`beta` given): `q` = 1/2 (2D, disk) or 2/5 (3D, sphere),
+//!   `K0` = 1.
+//! * `clusters`, `velocity_distribution` = false; `max_collisions` = no limit.
+
+use engine::spec::{
+    Extras, FreeCoolingSpec, GasSpec, LawSpec, Restitution, SampleGrid, SceneSpec,
+};
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// Every scene a manifest can name. Scenes the engine does not run yet are
+/// known here so that their keys are recognised and refused with a clear message.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Scene {
+    FreeCooling,
+    Aggregation,
+    Explosion,
+    ViscoelasticExplosion,
+}
+
+impl Scene {
+    pub const ALL: &'static [Scene] = &[
+        Scene::FreeCooling,
+        Scene::Aggregation,
+        Scene::Explosion,
+        Scene::ViscoelasticExplosion,
+    ];
+
+    /// The manifest spelling, e.g. `free_cooling`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scene::FreeCooling => "free_cooling",
+            Scene::Aggregation => "aggregation",
+            Scene::Explosion => "explosion",
+            Scene::ViscoelasticExplosion => "viscoelastic_explosion",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<Scene> {
+        Scene::ALL.iter().copied().find(|sc| sc.name() == s)
+    }
+
+    /// Whether the engine can run this scene yet.
+    pub fn implemented(self) -> bool {
+        matches!(self, Scene::FreeCooling)
+    }
+}
+
+impl fmt::Display for Scene {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The JSON type a key accepts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A finite JSON number.
+    Float,
+    /// A JSON number, or the string "inf" for infinity.
+    FloatOrInf,
+    /// A non-negative integer (JSON numbers like `2` or `2.0`).
+    Count,
+    Bool,
+    /// One of a fixed set of strings.
+    Choice(&'static [&'static str]),
+}
+
+impl Kind {
+    fn describe(self) -> String {
+        match self {
+            Kind::Float => "a number".into(),
+            Kind::FloatOrInf => "a number or \"inf\"".into(),
+            Kind::Count => "a non-negative integer".into(),
+            Kind::Bool => "true or false".into(),
+            Kind::Choice(c) => format!("one of {}", c.iter().map(|s| format!("\"{s}\"")).collect::<Vec<_>>().join(", ")),
+        }
+    }
+}
+
+/// One scene parameter a manifest may give.
+#[derive(Clone, Copy, Debug)]
+pub struct Key {
+    pub name: &'static str,
+    pub kind: Kind,
+    /// The scenes this key is a parameter of.
+    pub scenes: &'static [Scene],
+    /// Unit and meaning, for `sweep check` and error messages.
+    pub doc: &'static str,
+}
+
+use Scene::{Aggregation as AG, Explosion as EX, FreeCooling as FC, ViscoelasticExplosion as VE};
+
+/// Every scene parameter. Order matters: grids expand in this order (the
+/// last listed key varies fastest) and `sweep check` prints in this order.
+pub const KEYS: &[Key] = &[
+    Key { name: "dim", kind: Kind::Count, scenes: &[FC, AG, EX, VE], doc: "dimension: 2 (disks) or 3 (spheres)" },
+    Key { name: "L", kind: Kind::Float, scenes: &[FC, AG, EX, VE], doc: "box side, particle diameters" },
+    Key { name: "phi", kind: Kind::Float, scenes: &[FC, AG, EX, VE], doc: "volume fraction N v_D / L^D" },
+    Key { name: "r", kind: Kind::Float, scenes: &[FC, EX], doc: "normal restitution of fast collisions, 0..=1" },
+    Key { name: "delta", kind: Kind::Float, scenes: &[FC, EX], doc: "restitution cross-over normal speed (initial thermal speed units), >= 0" },
+    Key { name: "sigma", kind: Kind::FloatOrInf, scenes: &[FC, EX], doc: "sharpness of the cross-over, > 0; \"inf\" = cut-off model" },
+    Key { name: "beta", kind: Kind::Float, scenes: &[FC], doc: "tangential restitution -1..=1; giving it makes particles rough" },
+    Key { name: "q", kind: Kind::Float, scenes: &[FC, AG], doc: "reduced moment of inertia I/(m d^2/4), 0 < q <= 2/3" },
+    Key { name: "K0", kind: Kind::Float, scenes: &[FC], doc: "initial rotational temperature (rough only), >= 0" },
+    Key { name: "rotation", kind: Kind::Bool, scenes: &[AG], doc: "aggregates carry angular momentum" },
+    Key { name: "v0", kind: Kind::Float, scenes: &[EX, VE], doc: "speed of the impulse particles" },
+    Key { name: "lambda", kind: Kind::Float, scenes: &[EX], doc: "ambient thermal speed / v0 (0 = gas at rest)" },
+    Key { name: "kappa", kind: Kind::Float, scenes: &[EX], doc: "hopping threshold (absent = no hopping)" },
+    Key { name: "n_check", kind: Kind::Count, scenes: &[EX], doc: "collisions between hopping checks" },
+    Key { name: "rho", kind: Kind::Float, scenes: &[VE], doc: "elastic constant of the Hertz force" },
+    Key { name: "A", kind: Kind::Float, scenes: &[VE], doc: "dissipative constant (time)" },
+    Key { name: "h", kind: Kind::Float, scenes: &[VE], doc: "integration time step" },
+    Key { name: "integrator", kind: Kind::Choice(&["rk4", "verlet"]), scenes: &[VE], doc: "integration scheme" },
+    Key { name: "t_max", kind: Kind::Float, scenes: &[FC, AG, EX, VE], doc: "last sample time (natural units, T(0) = 1), > 0" },
+    Key { name: "t_first", kind: Kind::Float, scenes: &[FC, AG, EX, VE], doc: "first non-zero sample time, 0 < t_first <= t_max" },
+    Key { name: "samples", kind: Kind::Count, scenes: &[FC, AG, EX, VE], doc: "number of log-spaced samples after t = 0" },
+    Key { name: "max_collisions", kind: Kind::Count, scenes: &[FC, AG, EX], doc: "stop a realization after this many collisions" },
+    Key { name: "clusters", kind: Kind::Bool, scenes: &[FC], doc: "record cluster statistics" },
+    Key { name: "velocity_distribution", kind: Kind::Bool, scenes: &[FC], doc: "record P(v) and the kurtosis" },
+];
+
+/// Keys that structure the manifest rather than parameterise a scene.
+pub const STRUCTURAL: &[&str] = &["name", "scene", "seeds", "points", "description"];
+
+/// Looks up a parameter key.
+pub fn key(name: &str) -> Option<&'static Key> {
+    KEYS.iter().find(|k| k.name == name)
+}
+
+/// A type-checked scalar from the manifest.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Scalar {
+    F(f64),
+    U(u64),
+    B(bool),
+    S(String),
+}
+
+impl fmt::Display for Scalar {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Scalar::F(x) if x.is_infinite() => write!(f, "\"inf\""),
+            Scalar::F(x) => write!(f, "{x}"),
+            Scalar::U(x) => write!(f, "{x}"),
+            Scalar::B(x) => write!(f, "{x}"),
+            Scalar::S(x) => write!(f, "\"{x}\""),
+        }
+    }
+}
+
+/// One problem with a manifest. `Display` gives the one-line message.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Problem {
+    /// The text is not JSON.
+    Syntax { line: usize, column: usize, message: String },
+    /// A key no scene knows.
+    UnknownKey { key: String, location: String, suggestion: Option<String> },
+    /// A known key used in a scene it does not belong to.
+    WrongScene { key: String, scene: Scene, belongs_to: Vec<Scene> },
+    /// A required key is absent.
+    Missing { field: String, location: String, allowed: String },
+    /// A value of the wrong type or outside its range. `points` counts the
+    /// grid points where the same problem occurred.
+    Value { field: String, value: String, allowed: String, location: String, points: usize },
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Problem::Syntax { line, column, message } => {
+                write!(f, "JSON syntax error at line {line}, column {column}: {message}")
+            }
+            Problem::UnknownKey { key, location, suggestion } => {
+                write!(f, "{location}unknown key `{key}`")?;
+                match suggestion {
+                    Some(s) => write!(f, "; did you mean `{s}`?"),
+                    None => write!(f, "; known keys: {}", known_keys().join(", ")),
+                }
+            }
+            Problem::WrongScene { key, scene, belongs_to } => {
+                let b: Vec<_> = belongs_to.iter().map(|s| s.name()).collect();
+                write!(f, "key `{key}` is not a parameter of scene {scene} (it belongs to: {})", b.join(", "))
+            }
+            Problem::Missing { field, location, allowed } => {
+                write!(f, "{location}missing key `{field}`: {allowed}")
+            }
+            Problem::Value { field, value, allowed, location, points } => {
+                write!(f, "{location}{field} = {value} is not allowed: {allowed}")?;
+                if *points > 1 {
+                    write!(f, " (in {points} points)")?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+fn known_keys() -> Vec<&'static str> {
+    STRUCTURAL.iter().copied().chain(KEYS.iter().map(|k| k.name)).collect()
+}
+
+/// A refused manifest: every problem found, in document order.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub struct ManifestError {
+    pub problems: Vec<Problem>,
+}
+
+impl fmt::Display for ManifestError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let n = self.problems.len();
+        write!(f, "the manifest has {n} problem{}; nothing was run", if n == 1 { "" } else { "s" })?;
+        for p in &self.problems {
+            write!(f, "\n  - {p}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Seeds of the realizations of every point.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Seeds {
+    /// Seeds 0, 1, ..., n-1.
+    Count(u64),
+    /// Exactly these seeds (distinct).
+    List(Vec<u64>),
+}
+
+impl Seeds {
+    pub fn to_vec(&self) -> Vec<u64> {
+        match self {
+            Seeds::Count(n) => (0..*n).collect(),
+            Seeds::List(v) => v.clone(),
+        }
+    }
+}
+
+/// Maximum seed count accepted (a typo guard, not a physical limit).
+pub const MAX_SEEDS: u64 = 1_000_000;
+
+/// Values of the parameter keys of one grid source: each key has one or more values.
+pub type Axes = Vec<(&'static Key, Vec<Scalar>)>;
+
+/// One grid source: the top-level keys, or one `points` entry merged over them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Source {
+    /// `"manifest"` or `"points[i]"`, for messages.
+    pub location: String,
+    pub axes: Axes,
+    pub seeds: Option<Seeds>,
+}
+
+/// Phase 1 result: syntactically and structurally valid, types checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RawManifest {
+    pub name: String,
+    pub scene: Scene,
+    pub sources: Vec<Source>,
+}
+
+/// Phase 2 result: one validated parameter point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointSpec {
+    /// Every effective parameter (defaults applied), in [`KEYS`] order, plus `scene`.
+    pub params: Vec<(&'static str, Scalar)>,
+    pub spec: SceneSpec,
+    pub seeds: Vec<u64>,
+    /// Where it came from (`manifest` or `points[i]`).
+    pub location: String,
+}
+
+/// Phase 2 result for the whole manifest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Manifest {
+    pub name: String,
+    pub scene: Scene,
+    pub points: Vec<PointSpec>,
+    /// Advice that does not stop the run (e.g. collapse possible), deduplicated.
+    pub warnings: Vec<String>,
+}
+
+impl Manifest {
+    /// Both phases at once.
+    pub fn from_str(text: &str) -> Result<Manifest, ManifestError> {
+        RawManifest::parse(text)?.expand()
+    }
+}
+
+fn levenshtein(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for i in 1..=a.len() {
+        let mut cur = vec![i; b.len() + 1];
+        for j in 1..=b.len() {
+            let sub = prev[j - 1] + usize::from(a[i - 1] != b[j - 1]);
+            cur[j] = sub.min(prev[j] + 1).min(cur[j - 1] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// The nearest known key, if close enough to be a plausible typo.
+pub fn suggest(unknown: &str) -> Option<String> {
+    let lower = unknown.to_lowercase();
+    let mut best: Option<(usize, &str)> = None;
+    for k in known_keys() {
+        let d = if k.to_lowercase() == lower { 0 } else { levenshtein(&lower, &k.to_lowercase()) };
+        if best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, k));
+        }
+    }
+    let (d, k) = best?;
+    let limit = if unknown.len() <= 3 { 1 } else { 2 };
+    (d <= limit).then(|| k.to_string())
+}
+
+fn json_repr(v: &Value) -> String {
+    let s = v.to_string();
+    if s.len() > 40 {
+        format!("{}...", &s[..37])
+    } else {
+        s
+    }
+}
+
+fn scalar_of(key: &Key, v: &Value) -> Result<Scalar, String> {
+    match (key.kind, v) {
+        (Kind::Float, Value::Number(n)) => Ok(Scalar::F(n.as_f64().unwrap_or(f64::NAN))),
+        (Kind::FloatOrInf, Value::Number(n)) => Ok(Scalar::F(n.as_f64().unwrap_or(f64::NAN))),
+        (Kind::FloatOrInf, Value::String(s)) if s == "inf" || s == "infinity" => Ok(Scalar::F(f64::INFINITY)),
+        (Kind::Count, Value::Number(n)) => {
+            if let Some(u) = n.as_u64() {
+                Ok(Scalar::U(u))
+            } else {
+                match n.as_f64() {
+                    Some(x) if x >= 0.0 && x.fract() == 0.0 && x < 9.0e15 => Ok(Scalar::U(x as u64)),
+                    _ => Err(key.kind.describe()),
+                }
+            }
+        }
+        (Kind::Bool, Value::Bool(b)) => Ok(Scalar::B(*b)),
+        (Kind::Choice(c), Value::String(s)) if c.contains(&s.as_str()) => Ok(Scalar::S(s.clone())),
+        _ => Err(key.kind.describe()),
+    }
+}
+
+impl RawManifest {
+    /// Phase 1: JSON syntax, shape, keys and types.
+    pub fn parse(text: &str) -> Result<RawManifest, ManifestError> {
+        let doc: Value = serde_json::from_str(text).map_err(|e| ManifestError {
+            problems: vec![Problem::Syntax { line: e.line(), column: e.column(), message: strip_position(&e.to_string()) }],
+        })?;
+        let mut problems = vec![];
+        let Value::Object(top) = doc else {
+            return Err(ManifestError {
+                problems: vec![Problem::Value {
+                    field: "manifest".into(),
+                    value: json_repr(&doc),
+                    allowed: "a JSON object {\"name\": ..., \"scene\": ..., ...}".into(),
+                    location: String::new(),
+                    points: 1,
+                }],
+            });
+        };
+
+        let name = match top.get("name") {
+            Some(Value::String(s)) if valid_name(s) => s.clone(),
+            Some(v) => {
+                problems.push(Problem::Value {
+                    field: "name".into(),
+                    value: json_repr(v),
+                    allowed: "a string of letters, digits, '_', '-', '.' (it names the output file), not starting with '.'".into(),
+                    location: String::new(),
+                    points: 1,
+                });
+                String::new()
+            }
+            None => {
+                problems.push(Problem::Missing {
+                    field: "name".into(),
+                    location: String::new(),
+                    allowed: "the sweep's name, used for the output file <name>.h5".into(),
+                });
+                String::new()
+            }
+        };
+
+        let scene_names = Scene::ALL.iter().filter(|s| s.implemented()).map(|s| s.name()).collect::<Vec<_>>().join(", ");
+        let scene = match top.get("scene") {
+            Some(Value::String(s)) => match Scene::from_name(s) {
+                Some(sc) if sc.implemented() => Some(sc),
+                Some(sc) => {
+                    problems.push(Problem::Value {
+                        field: "scene".into(),
+                        value: format!("\"{sc}\""),
+                        allowed: format!("a scene the engine runs; {sc} is planned but not implemented yet (available: {scene_names})"),
+                        location: String::new(),
+                        points: 1,
+                    });
+                    Some(sc)
+                }
+                None => {
+                    problems.push(Problem::Value {
+                        field: "scene".into(),
+                        value: format!("\"{s}\""),
+                        allowed: format!("one of: {scene_names}"),
+                        location: String::new(),
+                        points: 1,
+                    });
+                    None
+                }
+            },
+            Some(v) => {
+                problems.push(Problem::Value {
+                    field: "scene".into(),
+                    value: json_repr(v),
+                    allowed: format!("a string, one of: {scene_names}"),
+                    location: String::new(),
+                    points: 1,
+                });
+                None
+            }
+            None => {
+                problems.push(Problem::Missing {
+                    field: "scene".into(),
+                    location: String::new(),
+                    allowed: format!("one of: {scene_names}"),
+                });
+                None
+            }
+        };
+
+        if let Some(v) = top.get("description") {
+            if !v.is_string() {
+                problems.push(Problem::Value {
+                    field: "description".into(),
+                    value: json_repr(v),
+                    allowed: "a string".into(),
+                    location: String::new(),
+                    points: 1,
+                });
+            }
+        }
+
+        let mut wrong_scene: BTreeMap<&'static str, ()> = BTreeMap::new();
+        let (base_axes, base_seeds) = parse_params(&top, "", scene, &mut problems, &mut wrong_scene, true);
+
+        let mut sources = vec![];
+        match top.get("points") {
+            None => {
+                if base_seeds.is_none() {
+                    problems.push(Problem::Missing {
+                        field: "seeds".into(),
+                        location: String::new(),
+                        allowed: "a count n (seeds 0..n) or a list of distinct non-negative integers".into(),
+                    });
+                }
+                sources.push(Source { location: "manifest".into(), axes: base_axes, seeds: base_seeds });
+            }
+            Some(Value::Array(entries)) if !entries.is_empty() => {
+                for (i, e) in entries.iter().enumerate() {
+                    let loc = format!("points[{i}]: ");
+                    let Value::Object(obj) = e else {
+                        problems.push(Problem::Value {
+                            field: "points[i]".into(),
+                            value: json_repr(e),
+                            allowed: "an object of parameter keys".into(),
+                            location: loc,
+                            points: 1,
+                        });
+                        continue;
+                    };
+                    let (axes, seeds) = parse_params(obj, &loc, scene, &mut problems, &mut wrong_scene, false);
+                    let mut merged = base_axes.clone();
+                    for (k, vals) in axes {
+                        if let Some(slot) = merged.iter_mut().find(|(mk, _)| mk.name == k.name) {
+                            slot.1 = vals;
+                        } else {
+                            merged.push((k, vals));
+                        }
+                    }
+                    let seeds = seeds.or_else(|| base_seeds.clone());
+                    if seeds.is_none() {
+                        problems.push(Problem::Missing {
+                            field: "seeds".into(),
+                            location: loc.clone(),
+                            allowed: "seeds at the top level or in every point: a count or a list".into(),
+                        });
+                    }
+                    sources.push(Source { location: format!("points[{i}]"), axes: merged, seeds });
+                }
+            }
+            Some(v) => problems.push(Problem::Value {
+                field: "points".into(),
+                value: json_repr(v),
+                allowed: "a non-empty list of objects, each a set of parameter keys".into(),
+                location: String::new(),
+                points: 1,
+            }),
+        }
+
+        if problems.is_empty() {
+            Ok(RawManifest { name, scene: scene.expect("scene checked"), sources })
+        } else {
+            Err(ManifestError { problems })
+        }
+    }
+
+    /// Phase 2: grids expanded, defaults applied, ranges checked by the engine.
+    pub fn expand(&self) -> Result<Manifest, ManifestError> {
+        let mut problems: Vec<Problem> = vec![];
+        let mut warnings: Vec<String> = vec![];
+        let mut points = vec![];
+        for src in &self.sources {
+            let mut axes = src.axes.clone();
+            // Grid order follows KEYS so the expansion does not depend on the
+            // order keys appear in the document.
+            axes.sort_by_key(|(k, _)| KEYS.iter().position(|kk| kk.name == k.name));
+            for assignment in cartesian(&axes) {
+                let built = match self.scene {
+                    Scene::FreeCooling => build_free_cooling(&assignment, &src.location),
+                    other => unreachable!("scene {other} refused in phase 1"),
+                };
+                match built {
+                    Ok((spec, params, warn)) => {
+                        for w in warn {
+                            if !warnings.contains(&w) {
+                                warnings.push(w);
+                            }
+                        }
+                        points.push(PointSpec {
+                            params,
+                            spec,
+                            seeds: src.seeds.as_ref().map(Seeds::to_vec).unwrap_or_default(),
+                            location: src.location.clone(),
+                        });
+                    }
+                    Err(ps) => {
+                        for p in ps {
+                            add_problem(&mut problems, p);
+                        }
+                    }
+                }
+            }
+        }
+        if problems.is_empty() {
+            Ok(Manifest { name: self.name.clone(), scene: self.scene, points, warnings })
+        } else {
+            Err(ManifestError { problems })
+        }
+    }
+}
+
+/// Adds a problem, merging it with an identical one from another grid point.
+fn add_problem(problems: &mut Vec<Problem>, p: Problem) {
+    for q in problems.iter_mut() {
+        match (q, &p) {
+            (
+                Problem::Value { field, value, allowed, location, points },
+                Problem::Value { field: f2, value: v2, allowed: a2, location: l2, .. },
+            ) if field == f2 && value == v2 && allowed == a2 && location == l2 => {
+                *points += 1;
+                return;
+            }
+            (q, p) if q == p => return,
+            _ => {}
+        }
+    }
+    problems.push(p);
+}
+
+fn strip_position(msg: &str) -> String {
+    match msg.rfind(" at line ") {
+        Some(i) => msg[..i].to_string(),
+        None => msg.to_string(),
+    }
+}
+
+fn valid_name(s: &str) -> bool {
+    !s.is_empty()
+        && s.len() <= 100
+        && !s.starts_with('.')
+        && s.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
+}
+
+/// Parses the parameter keys (and `seeds`) of one JSON object.
+fn parse_params(
+    obj: &serde_json::Map<String, Value>,
+    loc: &str,
+    scene: Option<Scene>,
+    problems: &mut Vec<Problem>,
+    wrong_scene: &mut BTreeMap<&'static str, ()>,
+    top_level: bool,
+) -> (Axes, Option<Seeds>) {
+    let mut axes: Axes = vec![];
+    let mut seeds = None;
+    for (k, v) in obj {
+        if k == "seeds" {
+            seeds = parse_seeds(v, loc, problems);
+            continue;
+        }
+        if STRUCTURAL.contains(&k.as_str()) {
+            if !top_level {
+                problems.push(Problem::Value {
+                    field: k.clone(),
+                    value: json_repr(v),
+                    allowed: format!("`{k}` only at the top level of the manifest, not inside points"),
+                    location: loc.into(),
+                    points: 1,
+                });
+            }
+            continue;
+        }
+        let Some(key) = key(k) else {
+            problems.push(Problem::UnknownKey { key: k.clone(), location: loc.into(), suggestion: suggest(k) });
+            continue;
+        };
+        if let Some(sc) = scene {
+            if !key.scenes.contains(&sc) {
+                if wrong_scene.insert(key.name, ()).is_none() {
+                    problems.push(Problem::WrongScene { key: key.name.into(), scene: sc, belongs_to: key.scenes.to_vec() });
+                }
+                continue;
+            }
+        }
+        let items: Vec<&Value> = match v {
+            Value::Array(a) => {
+                if a.is_empty() {
+                    problems.push(Problem::Value {
+                        field: k.clone(),
+                        value: "[]".into(),
+                        allowed: format!("{} or a non-empty list of them", key.kind.describe()),
+                        location: loc.into(),
+                        points: 1,
+                    });
+                    continue;
+                }
+                a.iter().collect()
+            }
+            other => vec![other],
+        };
+        let mut vals = vec![];
+        for it in items {
+            match scalar_of(key, it) {
+                Ok(s) => {
+                    if vals.contains(&s) {
+                        problems.push(Problem::Value {
+                            field: k.clone(),
+                            value: json_repr(v),
+                            allowed: "a list of distinct values (each value once)".into(),
+                            location: loc.into(),
+                            points: 1,
+                        });
+                    } else {
+                        vals.push(s);
+                    }
+                }
+                Err(allowed) => problems.push(Problem::Value {
+                    field: k.clone(),
+                    value: json_repr(it),
+                    allowed: format!("{allowed} ({}), or a list of them", key.doc),
+                    location: loc.into(),
+                    points: 1,
+                }),
+            }
+        }
+        axes.push((key, vals));
+    }
+    (axes, seeds)
+}
+
+fn parse_seeds(v: &Value, loc: &str, problems: &mut Vec<Problem>) -> Option<Seeds> {
+    let bad = |problems: &mut Vec<Problem>, value: String, allowed: String| {
+        problems.push(Problem::Value { field: "seeds".into(), value, allowed, location: loc.into(), points: 1 });
+    };
+    match v {
+        Value::Number(n) => match n.as_u64() {
+            Some(c) if (1..=MAX_SEEDS).contains(&c) => Some(Seeds::Count(c)),
+            _ => {
+                bad(problems, n.to_string(), format!("a count 1 <= seeds <= {MAX_SEEDS}, or a list of seeds"));
+                None
+            }
+        },
+        Value::Array(a) if !a.is_empty() => {
+            let mut out: Vec<u64> = vec![];
+            for x in a {
+                match x.as_u64() {
+                    Some(s) if !out.contains(&s) => out.push(s),
+                    Some(s) => {
+                        bad(problems, s.to_string(), "distinct seeds (this one is listed twice)".into());
+                        return None;
+                    }
+                    None => {
+                        bad(problems, json_repr(x), "non-negative integers".into());
+                        return None;
+                    }
+                }
+            }
+            Some(Seeds::List(out))
+        }
+        other => {
+            bad(problems, json_repr(other), "a count n (seeds 0..n) or a non-empty list of distinct non-negative integers".into());
+            None
+        }
+    }
+}
+
+fn cartesian(axes: &Axes) -> Vec<Vec<(&'static Key, Scalar)>> {
+    let mut out: Vec<Vec<(&'static Key, Scalar)>> = vec![vec![]];
+    for (k, vals) in axes {
+        let mut next = Vec::with_capacity(out.len() * vals.len());
+        for prefix in &out {
+            for v in vals {
+                let mut p = prefix.clone();
+                p.push((*k, v.clone()));
+                next.push(p);
+            }
+        }
+        out = next;
+    }
+    out
+}
+
+/// Enskog pair correlation at contact (physics.md section 8).
+pub fn enskog_g2(dim: usize, phi: f64) -> f64 {
+    if dim == 2 {
+        (1.0 - 7.0 * phi / 16.0) / (1.0 - phi).powi(2)
+    } else {
+        (2.0 - phi) / (2.0 * (1.0 - phi).powi(3))
+    }
+}
+
+/// Enskog collision frequency per particle at temperature T = 1 (m = d = 1):
+/// omega = n g2 S_D sqrt(1/pi) with S_D the area of the unit sphere, i.e.
+/// 2 n g2 sqrt(pi) in 2D and 4 n g2 sqrt(pi) in 3D.
+pub fn enskog_collision_frequency(gas: &GasSpec) -> f64 {
+    let c = if gas.dim == 2 { 2.0 } else { 4.0 };
+    c * gas.number_density() * enskog_g2(gas.dim, gas.realised_phi()) * std::f64::consts::PI.sqrt()
+}
+
+type Built = (SceneSpec, Vec<(&'static str, Scalar)>, Vec<String>);
+
+/// Free cooling: keys -> `FreeCoolingSpec` with defaults, then engine validation.
+fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built, Vec<Problem>> {
+    let loc = if location == "manifest" { String::new() } else { format!("{location}: ") };
+    let get = |n: &str| a.iter().find(|(k, _)| k.name == n).map(|(_, v)| v.clone());
+    let f = |n: &str| match get(n) {
+        Some(Scalar::F(x)) => Some(x),
+        _ => None,
+    };
+    let u = |n: &str| match get(n) {
+        Some(Scalar::U(x)) => Some(x),
+        _ => None,
+    };
+    let b = |n: &str| matches!(get(n), Some(Scalar::B(true)));
+    let mut problems = vec![];
+    let mut warnings = vec![];
+    let mut need = |n: &str, what: &str| {
+        if get(n).is_none() {
+            problems.push(Problem::Missing { field: n.into(), location: loc.clone(), allowed: what.into() });
+        }
+    };
+    need("dim", "dimension, 2 or 3");
+    need("L", "box side in particle diameters");
+    need("phi", "volume fraction");
+    need("r", "normal restitution 0..=1");
+    need("t_max", "last sample time");
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let dim = u("dim").unwrap_or(0) as usize;
+    let gas = GasSpec { dim, side: f("L").unwrap_or(f64::NAN), phi: f("phi").unwrap_or(f64::NAN) };
+    let r0 = f("r").unwrap_or(f64::NAN);
+    let delta = f("delta").unwrap_or(0.0);
+    let sigma = f("sigma").unwrap_or(f64::INFINITY);
+    let restitution = Restitution { r0, delta, sigma };
+    let rough = get("beta").is_some();
+    let default_q = if dim == 2 { 0.5 } else { 0.4 };
+    let law = if rough {
+        LawSpec::Rough { restitution, beta: f("beta").unwrap_or(f64::NAN), q: f("q").unwrap_or(default_q) }
+    } else {
+        for n in ["q", "K0"] {
+            if get(n).is_some() {
+                problems.push(Problem::Value {
+                    field: n.into(),
+                    value: get(n).map(|v| v.to_string()).unwrap_or_default(),
+                    allowed: format!("`{n}` only for rough particles: give `beta` too (beta = -1 smooth ..= 1 perfectly rough)"),
+                    location: loc.clone(),
+                    points: 1,
+                });
+            }
+        }
+        LawSpec::Smooth(restitution)
+    };
+    let k0 = if rough { Some(f("K0").unwrap_or(1.0)) } else { None };
+    let t_max = f("t_max").unwrap_or(f64::NAN);
+    let gas_ok = {
+        let mut e = vec![];
+        gas.validate(&mut e);
+        e.is_empty()
+    };
+    let t_first = match f("t_first") {
+        Some(t) => t,
+        None if gas_ok && t_max.is_finite() => (0.1 / enskog_collision_frequency(&gas)).min(t_max / 1000.0),
+        None => t_max / 1000.0,
+    };
+    let samples = u("samples").map(|s| s.min(usize::MAX as u64) as usize).unwrap_or(60);
+    let spec = SceneSpec::FreeCooling(FreeCoolingSpec {
+        gas,
+        law,
+        k0,
+        grid: SampleGrid { t_max, t_first, samples },
+        max_collisions: u("max_collisions"),
+        extras: Extras { clusters: b("clusters"), velocity_distribution: b("velocity_distribution") },
+    });
+    for e in spec.validate() {
+        problems.push(Problem::Value { field: e.field, value: e.value, allowed: e.allowed, location: loc.clone(), points: 1 });
+    }
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    if restitution.allows_collapse() {
+        warnings.push(format!(
+            "delta = 0 with r = {r0} < 1: inelastic collapse possible (the run may stop with an error); \
+             set delta, e.g. \"delta\": 1e-4, so slow collisions are elastic"
+        ));
+    }
+
+    // Effective parameters, in KEYS order: what the point id hashes.
+    let mut params: Vec<(&'static str, Scalar)> = vec![("scene", Scalar::S(Scene::FreeCooling.name().into()))];
+    let mut push = |n: &'static str, v: Scalar| params.push((n, v));
+    push("dim", Scalar::U(dim as u64));
+    push("L", Scalar::F(gas.side));
+    push("phi", Scalar::F(gas.phi));
+    push("r", Scalar::F(r0));
+    push("delta", Scalar::F(delta));
+    push("sigma", Scalar::F(sigma));
+    if let LawSpec::Rough { beta, q, .. } = law {
+        push("beta", Scalar::F(beta));
+        push("q", Scalar::F(q));
+        push("K0", Scalar::F(k0.unwrap_or(1.0)));
+    }
+    push("t_max", Scalar::F(t_max));
+    push("t_first", Scalar::F(t_first));
+    push("samples", Scalar::U(samples as u64));
+    if let Some(m) = u("max_collisions") {
+        push("max_collisions", Scalar::U(m));
+    }
+    push("clusters", Scalar::B(b("clusters")));
+    push("velocity_distribution", Scalar::B(b("velocity_distribution")));
+    Ok((spec, params, warnings))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn problems(text: &str) -> Vec<String> {
+        match Manifest::from_str(text) {
+            Ok(_) => vec![],
+            Err(e) => e.problems.iter().map(|p| p.to_string()).collect(),
+        }
+    }
+
+    const OK: &str = r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": [10, 20], "phi": 0.1,
+        "r": [0.9, 0.5], "delta": 1e-4, "t_max": 10, "seeds": 3}"#;
+
+    #[test]
+    fn grid_is_cartesian_product_in_key_order() {
+        let m = Manifest::from_str(OK).unwrap();
+        assert_eq!(m.points.len(), 4);
+        let lr: Vec<(String, String)> = m
+            .points
+            .iter()
+            .map(|p| {
+                let g = |n| p.params.iter().find(|(k, _)| *k == n).unwrap().1.to_string();
+                (g("L"), g("r"))
+            })
+            .collect();
+        assert_eq!(lr[0], ("10".into(), "0.9".into()));
+        assert_eq!(lr[1], ("10".into(), "0.5".into()));
+        assert_eq!(lr[2], ("20".into(), "0.9".into()));
+        assert_eq!(m.points[0].seeds, vec![0, 1, 2]);
+        assert!(m.warnings.is_empty());
+    }
+
+    #[test]
+    fn defaults_and_collapse_warning() {
+        let m = Manifest::from_str(r#"{"name": "t", "scene": "free_cooling", "dim": 3, "L": 10, "phi": 0.1, "r": 0.9, "t_max": 100, "seeds": [4, 2]}"#).unwrap();
+        let p = &m.points[0];
+        let SceneSpec::FreeCooling(fc) = p.spec else { panic!() };
+        assert_eq!(fc.grid.samples, 60);
+        assert!(fc.grid.t_first > 0.0 && fc.grid.t_first <= 0.1);
+        assert!(m.warnings[0].contains("inelastic collapse possible"), "{:?}", m.warnings);
+        assert_eq!(p.seeds, vec![4, 2]);
+    }
+
+    #[test]
+    fn typo_gets_suggestion() {
+        let p = problems(r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": 10, "phii": 0.1, "r": 0.9, "t_max": 1, "seeds": 1}"#);
+        assert!(p.iter().any(|m| m.contains("unknown key `phii`; did you mean `phi`?")), "{p:?}");
+    }
+
+    #[test]
+    fn wrong_scene_named() {
+        let p = problems(r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": 10, "phi": 0.1, "r": 0.9, "v0": 1, "t_max": 1, "seeds": 1}"#);
+        assert!(p.iter().any(|m| m.contains("`v0` is not a parameter of scene free_cooling")), "{p:?}");
+    }
+
+    #[test]
+    fn syntax_error_has_line_and_column() {
+        let p = problems("{\"name\": \"t\",\n \"dim\": 2,,\n}");
+        assert!(p[0].contains("line 2, column"), "{p:?}");
+    }
+
+    #[test]
+    fn ranges_from_engine_one_message_per_problem() {
+        let p = problems(r#"{"name": "t", "scene": "free_cooling", "dim": 3, "L": [10, 12, 14], "phi": 0.7, "r": 1.5, "delta": -1, "t_max": 1, "seeds": 1}"#);
+        assert_eq!(p.len(), 3, "{p:?}");
+        assert!(p.iter().any(|m| m.starts_with("phi = 0.7") && m.contains("0.64") && m.contains("(in 3 points)")), "{p:?}");
+        assert!(p.iter().any(|m| m.starts_with("r = 1.5")));
+        assert!(p.iter().any(|m| m.starts_with("delta = -1")));
+    }
+
+    #[test]
+    fn nan_and_strings_refused() {
+        let p = problems(r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": "NaN", "phi": 0.1, "r": 0.9, "t_max": 1, "seeds": 1}"#);
+        assert!(p.iter().any(|m| m.starts_with("L = \"NaN\"") && m.contains("a number")), "{p:?}");
+    }
+
+    #[test]
+    fn points_override_top_level() {
+        let m = Manifest::from_str(
+            r#"{"name": "t", "scene": "free_cooling", "dim": 2, "phi": 0.1, "r": 0.9, "delta": 1e-4, "t_max": 1, "seeds": 2,
+                "points": [{"L": 10}, {"L": 20, "r": [0.5, 0.6], "seeds": [7]}]}"#,
+        )
+        .unwrap();
+        assert_eq!(m.points.len(), 3);
+        assert_eq!(m.points[2].seeds, vec![7]);
+    }
+
+    #[test]
+    fn smooth_only_refuses_q() {
+        let p = problems(r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": 10, "phi": 0.1, "r": 0.9, "q": 0.5, "t_max": 1, "seeds": 1}"#);
+        assert!(p.iter().any(|m| m.contains("give `beta` too")), "{p:?}");
+    }
+
+    #[test]
+    fn planned_scene_refused_clearly() {
+        let p = problems(r#"{"name": "t", "scene": "explosion", "dim": 2, "L": 10, "phi": 0.2, "v0": 1, "t_max": 1, "seeds": 1}"#);
+        assert!(p.iter().any(|m| m.contains("planned but not implemented")), "{p:?}");
+    }
+}

@@ -1,0 +1,359 @@
+//! The sweep directory: paths, the lock, the record of what the directory
+//! holds (`sweep.json`), and the check that a new manifest is compatible with
+//! the results already there.
+//!
+//! **Compatibility.** A rerun may add points and seeds (the sweep is
+//! extended). It may not drop a point or a seed that the directory already
+//! holds: with content-derived ids that is exactly the case where the
+//! manifest changed the meaning of existing jobs (e.g. `t_max` or `r` was
+//! edited), and assembling would silently mix or orphan results. Such runs
+//! are refused; `--fresh` discards the old results instead.
+//!
+//! **Locking.** `DIR/.lock` is held with `flock` for the whole run:
+//! exclusively by `run`, `assemble` and `--fresh`, shared by `--shard` runs
+//! (which also hold `DIR/.lock-shard-<i>-of-<n>` exclusively), so shards of
+//! one Slurm array run side by side but never alongside a full run. flock
+//! is reliable on local file systems; on NFS it depends on the mount.
+
+use super::job::{read_verified, write_atomic, JobRecord};
+use crate::plan::{Job, Plan};
+use fs2::FileExt;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fs;
+use std::io::{Read, Seek, Write};
+use std::path::{Path, PathBuf};
+
+/// Record file format version.
+const RECORD_FORMAT: &str = "granular-sweep/dir/1";
+
+/// What a sweep directory holds: its name and, per point id, the canonical
+/// parameters and the seeds planned so far.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DirRecord {
+    pub format: String,
+    pub name: String,
+    pub scene: String,
+    pub points: BTreeMap<String, RecordPoint>,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RecordPoint {
+    pub params_json: String,
+    pub seeds: Vec<u64>,
+}
+
+/// Errors about the directory, worded for the user.
+#[derive(Debug, thiserror::Error)]
+pub enum DirError {
+    #[error("{path}: {source}")]
+    Io { path: String, source: std::io::Error },
+    #[error(
+        "{dir} is in use by another sweep process ({holder}); wait for it to finish, or use another --out"
+    )]
+    Locked { dir: String, holder: String },
+    #[error("{0}")]
+    Incompatible(String),
+    #[error("{path}: {message}")]
+    Corrupt { path: String, message: String },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> DirError + '_ {
+    move |source| DirError::Io { path: path.display().to_string(), source }
+}
+
+/// A held lock; released on drop.
+#[derive(Debug)]
+pub struct DirLock {
+    _files: Vec<fs::File>,
+}
+
+/// Status of the planned jobs found on disk.
+#[derive(Debug, Default)]
+pub struct Scan {
+    /// Verified finished jobs: index into `plan.jobs`.
+    pub finished: Vec<usize>,
+    /// Not finished (absent, or a corrupt file that was removed).
+    pub todo: Vec<usize>,
+    /// Messages about removed or suspicious files.
+    pub warnings: Vec<String>,
+    /// Previous failures: job index -> message.
+    pub failed: BTreeMap<usize, String>,
+}
+
+/// Paths of one sweep directory.
+#[derive(Clone, Debug)]
+pub struct SweepDir {
+    pub root: PathBuf,
+}
+
+impl SweepDir {
+    pub fn new(root: impl Into<PathBuf>) -> Self {
+        Self { root: root.into() }
+    }
+
+    pub fn ensemble(&self, name: &str) -> PathBuf {
+        self.root.join(format!("{name}.h5"))
+    }
+    pub fn jobs(&self) -> PathBuf {
+        self.root.join("jobs")
+    }
+    pub fn job_file(&self, job_id: &str) -> PathBuf {
+        self.jobs().join(format!("{job_id}.job"))
+    }
+    pub fn failed_file(&self, job_id: &str) -> PathBuf {
+        self.jobs().join(format!("{job_id}.failed"))
+    }
+    pub fn record(&self) -> PathBuf {
+        self.root.join("sweep.json")
+    }
+    pub fn manifest_copy(&self) -> PathBuf {
+        self.root.join("manifest.json")
+    }
+    fn lock_path(&self) -> PathBuf {
+        self.root.join(".lock")
+    }
+
+    /// Creates the directory tree (only after the manifest was accepted).
+    pub fn create(&self) -> Result<(), DirError> {
+        fs::create_dir_all(self.jobs()).map_err(io(&self.jobs()))
+    }
+
+    fn open_lock(&self, path: &Path) -> Result<fs::File, DirError> {
+        fs::OpenOptions::new().read(true).write(true).create(true).truncate(false).open(path).map_err(io(path))
+    }
+
+    fn holder(f: &mut fs::File) -> String {
+        let mut s = String::new();
+        let _ = f.rewind();
+        let _ = f.read_to_string(&mut s);
+        let s = s.trim();
+        if s.is_empty() {
+            "a process that has not written its id yet".into()
+        } else {
+            s.to_string()
+        }
+    }
+
+    fn write_holder(f: &mut fs::File, what: &str) {
+        let _ = f.set_len(0);
+        let _ = f.rewind();
+        let _ = writeln!(
+            f,
+            "`{what}`, pid {} on {}, since {}",
+            std::process::id(),
+            crate::provenance::host(),
+            crate::provenance::rfc3339(crate::provenance::unix_now())
+        );
+        let _ = f.flush();
+    }
+
+    /// Exclusive lock for `run`, `assemble`, `--fresh`.
+    pub fn lock_exclusive(&self, what: &str) -> Result<DirLock, DirError> {
+        let p = self.lock_path();
+        let mut f = self.open_lock(&p)?;
+        if f.try_lock_exclusive().is_err() {
+            return Err(DirError::Locked { dir: self.root.display().to_string(), holder: Self::holder(&mut f) });
+        }
+        Self::write_holder(&mut f, what);
+        Ok(DirLock { _files: vec![f] })
+    }
+
+    /// Shared lock plus an exclusive per-shard lock for `run --shard i/n`.
+    pub fn lock_shard(&self, what: &str, i: usize, n: usize) -> Result<DirLock, DirError> {
+        let p = self.lock_path();
+        let mut main = self.open_lock(&p)?;
+        if main.try_lock_shared().is_err() {
+            return Err(DirError::Locked { dir: self.root.display().to_string(), holder: Self::holder(&mut main) });
+        }
+        let sp = self.root.join(format!(".lock-shard-{i}-of-{n}"));
+        let mut shard = self.open_lock(&sp)?;
+        if shard.try_lock_exclusive().is_err() {
+            return Err(DirError::Locked {
+                dir: format!("{} (shard {i}/{n})", self.root.display()),
+                holder: Self::holder(&mut shard),
+            });
+        }
+        Self::write_holder(&mut shard, what);
+        Ok(DirLock { _files: vec![main, shard] })
+    }
+
+    pub fn read_record(&self) -> Result<Option<DirRecord>, DirError> {
+        let p = self.record();
+        match fs::read_to_string(&p) {
+            Ok(s) => serde_json::from_str(&s)
+                .map(Some)
+                .map_err(|e| DirError::Corrupt { path: p.display().to_string(), message: e.to_string() }),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(io(&p)(e)),
+        }
+    }
+
+    /// Refuses a plan that drops points or seeds the directory already holds.
+    /// Read-only: call before touching anything.
+    pub fn check_compatible(&self, plan: &Plan) -> Result<(), DirError> {
+        let Some(rec) = self.read_record()? else { return Ok(()) };
+        let dir = self.root.display();
+        if rec.name != plan.name {
+            return Err(DirError::Incompatible(format!(
+                "{dir} holds the sweep `{}`, not `{}`; use another --out (or --fresh to discard `{}`)",
+                rec.name, plan.name, rec.name
+            )));
+        }
+        let mut lines = vec![];
+        for (id, rp) in &rec.points {
+            let done = |seeds: &[u64]| seeds.iter().filter(|s| self.job_file(&crate::plan::job_id(id, **s)).exists()).count();
+            match plan.point_by_id(id) {
+                None => {
+                    let n = done(&rp.seeds);
+                    if n > 0 {
+                        lines.push(format!("point {id} {} ({n} finished realizations) is not in the manifest", rp.params_json));
+                    }
+                }
+                Some(p) => {
+                    let dropped: Vec<u64> = rp.seeds.iter().copied().filter(|s| !p.seeds.contains(s)).collect();
+                    let n = done(&dropped);
+                    if n > 0 {
+                        lines.push(format!(
+                            "point {id} {}: {n} finished seeds are not in the manifest's seeds any more ({:?}{})",
+                            rp.params_json,
+                            &dropped[..dropped.len().min(5)],
+                            if dropped.len() > 5 { ", ..." } else { "" }
+                        ));
+                    }
+                }
+            }
+        }
+        if lines.is_empty() {
+            return Ok(());
+        }
+        Err(DirError::Incompatible(format!(
+            "the manifest changed in a way that changes existing results in {dir} (adding points or seeds is fine; \
+             removing or editing them is not):\n  - {}\nRerun with --fresh to discard the existing results, \
+             restore the manifest, or use another --out",
+            lines.join("\n  - ")
+        )))
+    }
+
+    /// Records the plan's points and seeds (merged with what is there) and a
+    /// copy of the manifest.
+    pub fn write_record(&self, plan: &Plan, manifest_text: &str) -> Result<(), DirError> {
+        let mut rec = self.read_record()?.unwrap_or_default();
+        rec.format = RECORD_FORMAT.into();
+        rec.name = plan.name.clone();
+        rec.scene = plan.scene.name().into();
+        for p in &plan.points {
+            let e = rec.points.entry(p.id.clone()).or_default();
+            e.params_json = p.params_json.clone();
+            for s in &p.seeds {
+                if !e.seeds.contains(s) {
+                    e.seeds.push(*s);
+                }
+            }
+            e.seeds.sort_unstable();
+        }
+        let text = serde_json::to_string_pretty(&rec).expect("record serialises");
+        write_atomic(&self.record(), text.as_bytes()).map_err(io(&self.record()))?;
+        write_atomic(&self.manifest_copy(), manifest_text.as_bytes()).map_err(io(&self.manifest_copy()))
+    }
+
+    /// Deletes results (jobs, failures, ensemble, record) for `--fresh`.
+    pub fn discard(&self, name: Option<&str>) -> Result<(), DirError> {
+        let jobs = self.jobs();
+        if jobs.exists() {
+            fs::remove_dir_all(&jobs).map_err(io(&jobs))?;
+        }
+        let mut files = vec![self.record(), self.manifest_copy()];
+        if let Some(rec) = self.read_record().ok().flatten() {
+            files.push(self.ensemble(&rec.name));
+        }
+        if let Some(n) = name {
+            files.push(self.ensemble(n));
+        }
+        for f in files {
+            if f.exists() {
+                fs::remove_file(&f).map_err(io(&f))?;
+            }
+        }
+        self.create()
+    }
+
+    /// Finds which planned jobs are finished (verifying each file), removes
+    /// corrupt files and stray temporaries.
+    pub fn scan(&self, plan: &Plan, remove_corrupt: bool) -> Scan {
+        let mut scan = Scan::default();
+        if remove_corrupt {
+            if let Ok(rd) = fs::read_dir(self.jobs()) {
+                for e in rd.flatten() {
+                    let name = e.file_name().to_string_lossy().to_string();
+                    if name.starts_with('.') && name.contains(".tmp-") {
+                        let _ = fs::remove_file(e.path());
+                    }
+                }
+            }
+        }
+        for (k, job) in plan.jobs.iter().enumerate() {
+            let p = &plan.points[job.point];
+            let path = self.job_file(&job.id);
+            if path.exists() {
+                match read_verified(&path, &job.id, &p.params_json) {
+                    Ok(rec) => {
+                        if rec.git_commit != crate::provenance::GIT_COMMIT && scan.warnings.len() < 20 {
+                            scan.warnings.push(format!(
+                                "job {} was computed by another build ({}); results from different builds may differ",
+                                job.id, rec.tool
+                            ));
+                        }
+                        scan.finished.push(k);
+                        continue;
+                    }
+                    Err(e) => {
+                        scan.warnings.push(format!("job file {} is not valid ({e}); it will be recomputed", path.display()));
+                        if remove_corrupt {
+                            let _ = fs::remove_file(&path);
+                        }
+                    }
+                }
+            }
+            if let Ok(msg) = fs::read_to_string(self.failed_file(&job.id)) {
+                scan.failed.insert(k, msg.trim().to_string());
+            }
+            scan.todo.push(k);
+        }
+        scan
+    }
+
+    /// Persists one finished job atomically and clears an earlier failure.
+    pub fn save_job(&self, rec: &JobRecord) -> Result<(), DirError> {
+        let p = self.job_file(&rec.job_id);
+        write_atomic(&p, &rec.encode()).map_err(io(&p))?;
+        let _ = fs::remove_file(self.failed_file(&rec.job_id));
+        Ok(())
+    }
+
+    pub fn save_failure(&self, job: &Job, message: &str) -> Result<(), DirError> {
+        let p = self.failed_file(&job.id);
+        write_atomic(&p, message.as_bytes()).map_err(io(&p))
+    }
+
+    /// Loads the finished records of every point, sorted by seed; `None` for a
+    /// point with missing jobs lists them instead.
+    pub fn load_all(&self, plan: &Plan) -> Result<Vec<Vec<JobRecord>>, Vec<String>> {
+        let mut out: Vec<Vec<JobRecord>> = plan.points.iter().map(|_| vec![]).collect();
+        let mut missing = vec![];
+        for job in &plan.jobs {
+            let p = &plan.points[job.point];
+            match read_verified(&self.job_file(&job.id), &job.id, &p.params_json) {
+                Ok(r) => out[job.point].push(r),
+                Err(e) => missing.push(format!("{} ({e})", job.id)),
+            }
+        }
+        if !missing.is_empty() {
+            return Err(missing);
+        }
+        for v in &mut out {
+            v.sort_by_key(|r| r.seed);
+        }
+        Ok(out)
+    }
+}

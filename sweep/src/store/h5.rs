@@ -1,0 +1,377 @@
+//! Writes and reads the HDF5 ensemble file (layout: see the `store` module).
+//!
+//! The writer is called by one thread only (hdf5-metno serialises every HDF5
+//! call behind a global lock anyway). It writes `<file>.tmp` and renames it,
+//! so readers never see a half-written ensemble. [`read_ensemble`] is the
+//! reader other modules (status, export, plots, finite-size scaling) use.
+
+use super::{mean_stderr, names, prov, root, JobRecord, LAYOUT, POINTS, PROVENANCE};
+use crate::manifest::Scalar;
+use crate::plan::Plan;
+use crate::provenance;
+use hdf5_metno as h5;
+use h5::types::VarLenUnicode;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::str::FromStr;
+
+/// Failure to write or read an ensemble file.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {message}")]
+pub struct StoreError {
+    pub path: String,
+    pub message: String,
+}
+
+fn err(path: &Path, e: impl std::fmt::Display) -> StoreError {
+    StoreError { path: path.display().to_string(), message: e.to_string() }
+}
+
+fn vlu(s: &str) -> VarLenUnicode {
+    // Interior NUL bytes cannot be stored in HDF5 strings.
+    VarLenUnicode::from_str(&s.replace('\0', " ")).expect("string without NUL")
+}
+
+fn attr_str(loc: &h5::Location, name: &str, value: &str) -> h5::Result<()> {
+    loc.new_attr::<VarLenUnicode>().shape(()).create(name)?.write_scalar(&vlu(value))
+}
+
+fn attr_f64(loc: &h5::Location, name: &str, value: f64) -> h5::Result<()> {
+    loc.new_attr::<f64>().shape(()).create(name)?.write_scalar(&value)
+}
+
+fn attr_u64(loc: &h5::Location, name: &str, value: u64) -> h5::Result<()> {
+    loc.new_attr::<u64>().shape(()).create(name)?.write_scalar(&value)
+}
+
+fn attr_bool(loc: &h5::Location, name: &str, value: bool) -> h5::Result<()> {
+    loc.new_attr::<bool>().shape(()).create(name)?.write_scalar(&value)
+}
+
+fn ds_f64(g: &h5::Group, name: &str, shape: &[usize], data: &[f64]) -> h5::Result<h5::Dataset> {
+    let ds = g.new_dataset::<f64>().obj_track_times(false).shape(shape.to_vec()).create(name)?;
+    ds.write_raw(data)?;
+    Ok(ds)
+}
+
+fn ds_u64(g: &h5::Group, name: &str, data: &[u64]) -> h5::Result<h5::Dataset> {
+    let ds = g.new_dataset::<u64>().obj_track_times(false).shape(data.len()).create(name)?;
+    ds.write_raw(data)?;
+    Ok(ds)
+}
+
+fn group(parent: &h5::Group, name: &str) -> h5::Result<h5::Group> {
+    parent.create_group_builder().obj_track_times(false).create(name)
+}
+
+/// Writes the ensemble of `plan` from `records[i]` (the realizations of
+/// `plan.points[i]`, sorted by seed) to `path`, atomically.
+pub fn write_ensemble(path: &Path, plan: &Plan, manifest_text: &str, records: &[Vec<JobRecord>]) -> Result<(), StoreError> {
+    let tmp = path.with_extension("h5.tmp");
+    let _ = std::fs::remove_file(&tmp);
+    write_file(&tmp, plan, manifest_text, records).map_err(|e| err(path, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| err(path, e))?;
+    Ok(())
+}
+
+fn write_file(path: &Path, plan: &Plan, manifest_text: &str, records: &[Vec<JobRecord>]) -> h5::Result<()> {
+    let f = h5::File::with_options().with_fcpl(|p| p.obj_track_times(false)).create(path)?;
+    attr_str(&f, root::LAYOUT, LAYOUT)?;
+    attr_str(&f, root::NAME, &plan.name)?;
+    attr_str(&f, root::SCENE, plan.scene.name())?;
+    attr_str(&f, root::MANIFEST, manifest_text)?;
+    attr_str(&f, root::MANIFEST_SHA256, &crate::plan::hash_text(manifest_text))?;
+    attr_str(&f, root::TOOL, &provenance::tool_description())?;
+    attr_str(&f, root::TOOL_VERSION, provenance::TOOL_VERSION)?;
+    attr_str(&f, root::GIT_COMMIT, provenance::GIT_COMMIT)?;
+    attr_str(&f, root::GIT_DIRTY, provenance::GIT_DIRTY)?;
+    attr_str(&f, root::RNG_ALGORITHM, engine::RNG_ALGORITHM)?;
+    attr_u64(&f, root::N_POINTS, plan.points.len() as u64)?;
+    let ids: Vec<VarLenUnicode> = plan.points.iter().map(|p| vlu(&p.id)).collect();
+    f.new_attr::<VarLenUnicode>().shape(ids.len()).create(root::POINT_IDS)?.write_raw(&ids)?;
+
+    let all: Vec<&JobRecord> = records.iter().flatten().collect();
+    let pg = group(&f, PROVENANCE)?;
+    attr_str(&pg, prov::HOST, &provenance::host())?;
+    let mut hosts: Vec<&str> = all.iter().map(|r| r.host.as_str()).collect();
+    hosts.sort_unstable();
+    hosts.dedup();
+    attr_str(&pg, prov::HOSTS, &hosts.join(","))?;
+    attr_str(&pg, prov::ASSEMBLED_AT, &provenance::rfc3339(provenance::unix_now()))?;
+    let first = all.iter().map(|r| r.started).fold(f64::INFINITY, f64::min);
+    let last = all.iter().map(|r| r.started + r.wall_seconds).fold(0.0, f64::max);
+    if first.is_finite() {
+        attr_str(&pg, prov::FIRST_JOB_STARTED, &provenance::rfc3339(first))?;
+        attr_str(&pg, prov::LAST_JOB_FINISHED, &provenance::rfc3339(last))?;
+    }
+    attr_f64(&pg, prov::CPU_SECONDS, all.iter().map(|r| r.wall_seconds).sum())?;
+
+    let points = group(&f, POINTS)?;
+    for (i, (p, recs)) in plan.points.iter().zip(records).enumerate() {
+        let g = group(&points, &p.id)?;
+        for (k, v) in &p.params {
+            match v {
+                Scalar::F(x) => attr_f64(&g, k, *x)?,
+                Scalar::U(x) => attr_u64(&g, k, *x)?,
+                Scalar::B(x) => attr_bool(&g, k, *x)?,
+                Scalar::S(x) => attr_str(&g, k, x)?,
+            }
+        }
+        attr_u64(&g, names::N_PARTICLES, p.n_particles as u64)?;
+        attr_str(&g, names::PARAMS_JSON, &p.params_json)?;
+        attr_u64(&g, names::N_REALIZATIONS, recs.len() as u64)?;
+        attr_u64(&g, names::INDEX, i as u64)?;
+        let mut notes: Vec<&str> = recs.iter().flat_map(|r| r.notes.iter().map(String::as_str)).collect();
+        notes.sort_unstable();
+        notes.dedup();
+        attr_str(&g, names::NOTES, &notes.join("\n"))?;
+        let mut stops: BTreeMap<&str, usize> = BTreeMap::new();
+        for r in recs {
+            *stops.entry(r.stop.as_str()).or_default() += 1;
+        }
+        let stops: Vec<String> = stops.iter().map(|(k, n)| format!("{k}: {n}")).collect();
+        attr_str(&g, names::STOP, &stops.join(", "))?;
+
+        let Some(first) = recs.first() else { continue };
+        let n_t = first.time.len();
+        ds_f64(&g, names::TIME, &[n_t], &first.time)?;
+        ds_u64(&g, names::SEEDS, &recs.iter().map(|r| r.seed).collect::<Vec<_>>())?;
+        ds_u64(&g, names::ENGINE_SEEDS, &recs.iter().map(|r| r.engine_seed).collect::<Vec<_>>())?;
+        ds_u64(&g, names::COLLISIONS, &recs.iter().map(|r| r.collisions).collect::<Vec<_>>())?;
+        ds_u64(&g, names::EVENTS, &recs.iter().map(|r| r.events).collect::<Vec<_>>())?;
+        let ict: Vec<f64> = recs.iter().map(|r| r.initial_collision_time).collect();
+        ds_f64(&g, names::INITIAL_COLLISION_TIME, &[recs.len()], &ict)?;
+        let wall: Vec<f64> = recs.iter().map(|r| r.wall_seconds).collect();
+        ds_f64(&g, names::WALL_SECONDS, &[recs.len()], &wall)?;
+
+        for (name, _) in &first.series {
+            let rows: Vec<&[f64]> = recs
+                .iter()
+                .map(|r| r.series.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice()).unwrap_or(&[]))
+                .collect();
+            if rows.iter().any(|r| r.len() != n_t) {
+                return Err(h5::Error::from(format!(
+                    "point {}: observable {name} missing or of the wrong length in some realizations",
+                    p.id
+                )));
+            }
+            let og = group(&g, name)?;
+            attr_str(&og, names::KIND, names::KIND_SERIES)?;
+            let (mean, se) = mean_stderr(&rows);
+            ds_f64(&og, names::MEAN, &[n_t], &mean)?;
+            ds_f64(&og, names::STDERR, &[n_t], &se)?;
+            let flat: Vec<f64> = rows.concat();
+            ds_f64(&og, names::REALIZATIONS, &[recs.len(), n_t], &flat)?;
+        }
+        for (name, edges, _) in &first.histograms {
+            let n_b = edges.len().saturating_sub(1);
+            let rows: Vec<Vec<f64>> = recs
+                .iter()
+                .map(|r| {
+                    r.histograms.iter().find(|(n, _, _)| n == name).map(|(_, _, v)| v.concat()).unwrap_or_default()
+                })
+                .collect();
+            if rows.iter().any(|r| r.len() != n_t * n_b) {
+                return Err(h5::Error::from(format!("point {}: histogram {name} inconsistent between realizations", p.id)));
+            }
+            let refs: Vec<&[f64]> = rows.iter().map(|r| r.as_slice()).collect();
+            let hg = group(&g, name)?;
+            attr_str(&hg, names::KIND, names::KIND_HISTOGRAM)?;
+            ds_f64(&hg, names::EDGES, &[edges.len()], edges)?;
+            let (mean, se) = mean_stderr(&refs);
+            ds_f64(&hg, names::MEAN, &[n_t, n_b], &mean)?;
+            ds_f64(&hg, names::STDERR, &[n_t, n_b], &se)?;
+            ds_f64(&hg, names::REALIZATIONS, &[recs.len(), n_t, n_b], &rows.concat())?;
+        }
+    }
+    f.close()?;
+    Ok(())
+}
+
+/// One observable of a point: ensemble mean, standard error, every realization.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Observable {
+    pub name: String,
+    pub mean: Vec<f64>,
+    pub stderr: Vec<f64>,
+    /// `realizations[k][t]`, rows in the order of `PointData::seeds`.
+    pub realizations: Vec<Vec<f64>>,
+}
+
+/// A histogram observable: `mean[t][bin]`, `realizations[k][t][bin]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HistogramData {
+    pub name: String,
+    pub edges: Vec<f64>,
+    pub mean: Vec<Vec<f64>>,
+    pub stderr: Vec<Vec<f64>>,
+    pub realizations: Vec<Vec<Vec<f64>>>,
+}
+
+/// One parameter point read back from an ensemble file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointData {
+    pub id: String,
+    /// Effective parameters by key (numbers as JSON numbers, "inf" as a string).
+    pub params: BTreeMap<String, serde_json::Value>,
+    pub params_json: String,
+    pub n_particles: u64,
+    pub time: Vec<f64>,
+    pub seeds: Vec<u64>,
+    pub engine_seeds: Vec<u64>,
+    pub collisions: Vec<u64>,
+    pub events: Vec<u64>,
+    pub initial_collision_time: Vec<f64>,
+    pub wall_seconds: Vec<f64>,
+    pub observables: Vec<Observable>,
+    pub histograms: Vec<HistogramData>,
+    pub notes: String,
+}
+
+impl PointData {
+    /// A numeric parameter (`"inf"` reads as infinity).
+    pub fn param_f64(&self, key: &str) -> Option<f64> {
+        match self.params.get(key)? {
+            serde_json::Value::Number(n) => n.as_f64(),
+            serde_json::Value::String(s) if s == "inf" => Some(f64::INFINITY),
+            _ => None,
+        }
+    }
+
+    pub fn observable(&self, name: &str) -> Option<&Observable> {
+        self.observables.iter().find(|o| o.name == name)
+    }
+
+    pub fn n_realizations(&self) -> usize {
+        self.seeds.len()
+    }
+}
+
+/// An ensemble file read back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ensemble {
+    pub name: String,
+    pub scene: String,
+    pub manifest: String,
+    pub manifest_sha256: String,
+    pub tool: String,
+    pub git_commit: String,
+    pub git_dirty: String,
+    pub rng_algorithm: String,
+    /// Volatile provenance (`/provenance` attributes), as text.
+    pub provenance: BTreeMap<String, String>,
+    /// Points in manifest order.
+    pub points: Vec<PointData>,
+}
+
+impl Ensemble {
+    pub fn point(&self, id: &str) -> Option<&PointData> {
+        self.points.iter().find(|p| p.id == id)
+    }
+}
+
+fn read_str(loc: &h5::Location, name: &str) -> h5::Result<String> {
+    Ok(loc.attr(name)?.read_scalar::<VarLenUnicode>()?.as_str().to_string())
+}
+
+fn split(flat: Vec<f64>, row: usize) -> Vec<Vec<f64>> {
+    if row == 0 {
+        return vec![];
+    }
+    flat.chunks(row).map(<[f64]>::to_vec).collect()
+}
+
+/// Reads an ensemble file written by [`write_ensemble`].
+pub fn read_ensemble(path: &Path) -> Result<Ensemble, StoreError> {
+    read_file(path).map_err(|e| err(path, e))
+}
+
+fn read_file(path: &Path) -> h5::Result<Ensemble> {
+    let f = h5::File::open(path)?;
+    let layout = read_str(&f, root::LAYOUT)?;
+    if layout != LAYOUT {
+        return Err(h5::Error::from(format!("layout {layout:?} is not {LAYOUT:?} (written by another version of sweep)")));
+    }
+    let mut provenance = BTreeMap::new();
+    if let Ok(pg) = f.group(PROVENANCE) {
+        for a in pg.attr_names()? {
+            let at = pg.attr(&a)?;
+            let v = match at.read_scalar::<VarLenUnicode>() {
+                Ok(s) => s.as_str().to_string(),
+                Err(_) => at.read_scalar::<f64>().map(|x| x.to_string()).unwrap_or_default(),
+            };
+            provenance.insert(a, v);
+        }
+    }
+    let pts = f.group(POINTS)?;
+    let mut points = vec![];
+    for id in pts.member_names()? {
+        let g = pts.group(&id)?;
+        let params_json = read_str(&g, names::PARAMS_JSON)?;
+        let params: BTreeMap<String, serde_json::Value> =
+            serde_json::from_str(&params_json).map_err(|e| h5::Error::from(format!("params_json of {id}: {e}")))?;
+        let index = g.attr(names::INDEX)?.read_scalar::<u64>()?;
+        let n_particles = g.attr(names::N_PARTICLES)?.read_scalar::<u64>()?;
+        let notes = read_str(&g, names::NOTES).unwrap_or_default();
+        let mut pd = PointData {
+            id: id.clone(),
+            params,
+            params_json,
+            n_particles,
+            time: vec![],
+            seeds: vec![],
+            engine_seeds: vec![],
+            collisions: vec![],
+            events: vec![],
+            initial_collision_time: vec![],
+            wall_seconds: vec![],
+            observables: vec![],
+            histograms: vec![],
+            notes,
+        };
+        if g.link_exists(names::TIME) {
+            pd.time = g.dataset(names::TIME)?.read_raw()?;
+            pd.seeds = g.dataset(names::SEEDS)?.read_raw()?;
+            pd.engine_seeds = g.dataset(names::ENGINE_SEEDS)?.read_raw()?;
+            pd.collisions = g.dataset(names::COLLISIONS)?.read_raw()?;
+            pd.events = g.dataset(names::EVENTS)?.read_raw()?;
+            pd.initial_collision_time = g.dataset(names::INITIAL_COLLISION_TIME)?.read_raw()?;
+            pd.wall_seconds = g.dataset(names::WALL_SECONDS)?.read_raw()?;
+        }
+        let n_t = pd.time.len();
+        for m in g.member_names()? {
+            let Ok(og) = g.group(&m) else { continue };
+            let kind = read_str(&og, names::KIND).unwrap_or_default();
+            let mean: Vec<f64> = og.dataset(names::MEAN)?.read_raw()?;
+            let stderr: Vec<f64> = og.dataset(names::STDERR)?.read_raw()?;
+            let real: Vec<f64> = og.dataset(names::REALIZATIONS)?.read_raw()?;
+            if kind == names::KIND_HISTOGRAM {
+                let edges: Vec<f64> = og.dataset(names::EDGES)?.read_raw()?;
+                let n_b = edges.len().saturating_sub(1);
+                pd.histograms.push(HistogramData {
+                    name: m,
+                    edges,
+                    mean: split(mean, n_b),
+                    stderr: split(stderr, n_b),
+                    realizations: split(real, n_t * n_b).into_iter().map(|r| split(r, n_b)).collect(),
+                });
+            } else {
+                pd.observables.push(Observable { name: m, mean, stderr, realizations: split(real, n_t) });
+            }
+        }
+        points.push((index, pd));
+    }
+    points.sort_by_key(|(i, _)| *i);
+    Ok(Ensemble {
+        name: read_str(&f, root::NAME)?,
+        scene: read_str(&f, root::SCENE)?,
+        manifest: read_str(&f, root::MANIFEST)?,
+        manifest_sha256: read_str(&f, root::MANIFEST_SHA256)?,
+        tool: read_str(&f, root::TOOL)?,
+        git_commit: read_str(&f, root::GIT_COMMIT)?,
+        git_dirty: read_str(&f, root::GIT_DIRTY)?,
+        rng_algorithm: read_str(&f, root::RNG_ALGORITHM)?,
+        provenance,
+        points: points.into_iter().map(|(_, p)| p).collect(),
+    })
+}

@@ -1,0 +1,327 @@
+//! The result of one finished job, as a small self-verifying binary file
+//! `DIR/jobs/<job-id>.job`.
+//!
+//! Format (all integers little endian): the magic `GSJOB\0\0\x01`, then the
+//! fields of [`JobRecord`] in declaration order (`u64`, `f64` as IEEE bits, so
+//! every value including NaN round-trips bitwise; strings and vectors are a
+//! `u64` length followed by the items), then the SHA-256 of everything before
+//! it. A file is *finished* only if the magic, the checksum, the job id and the
+//! point's canonical parameters all match: a torn or foreign file is detected,
+//! deleted and its job rerun.
+//!
+//! Files are written to a temporary name in the same directory, synced, then
+//! renamed, so a crash (even SIGKILL) never leaves a file that looks finished.
+
+use sha2::{Digest, Sha256};
+use std::fs;
+use std::io::Write;
+use std::path::Path;
+
+const MAGIC: &[u8; 8] = b"GSJOB\0\0\x01";
+
+/// One realization with the metadata needed to verify and assemble it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JobRecord {
+    pub job_id: String,
+    pub point_id: String,
+    /// Canonical parameters of the point (verifies the job's meaning on resume).
+    pub params_json: String,
+    pub seed: u64,
+    pub engine_seed: u64,
+    /// Tool description and git commit of the binary that computed it.
+    pub tool: String,
+    pub git_commit: String,
+    pub host: String,
+    /// Unix seconds when the job started.
+    pub started: f64,
+    pub wall_seconds: f64,
+    pub time: Vec<f64>,
+    /// Observables `(name, values)`, in the engine's order.
+    pub series: Vec<(String, Vec<f64>)>,
+    /// Histograms `(name, edges, values[t][bin])`.
+    pub histograms: Vec<(String, Vec<f64>, Vec<Vec<f64>>)>,
+    pub n_particles: u64,
+    pub collisions: u64,
+    pub events: u64,
+    pub initial_collision_time: f64,
+    /// Why the run ended (`Completed`, `CollisionLimit`, ...).
+    pub stop: String,
+    pub notes: Vec<String>,
+}
+
+#[derive(Default)]
+struct Enc(Vec<u8>);
+
+impl Enc {
+    fn u(&mut self, x: u64) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn f(&mut self, x: f64) {
+        self.u(x.to_bits());
+    }
+    fn s(&mut self, s: &str) {
+        self.u(s.len() as u64);
+        self.0.extend_from_slice(s.as_bytes());
+    }
+    fn fs(&mut self, v: &[f64]) {
+        self.u(v.len() as u64);
+        for &x in v {
+            self.f(x);
+        }
+    }
+}
+
+struct Dec<'a>(&'a [u8]);
+
+impl Dec<'_> {
+    fn u(&mut self) -> Result<u64, String> {
+        if self.0.len() < 8 {
+            return Err("truncated".into());
+        }
+        let (a, b) = self.0.split_at(8);
+        self.0 = b;
+        Ok(u64::from_le_bytes(a.try_into().expect("8 bytes")))
+    }
+    fn f(&mut self) -> Result<f64, String> {
+        self.u().map(f64::from_bits)
+    }
+    fn len(&mut self, item: usize) -> Result<usize, String> {
+        let n = self.u()? as usize;
+        if n.saturating_mul(item) > self.0.len() {
+            return Err("length exceeds file".into());
+        }
+        Ok(n)
+    }
+    fn s(&mut self) -> Result<String, String> {
+        let n = self.len(1)?;
+        let (a, b) = self.0.split_at(n);
+        self.0 = b;
+        String::from_utf8(a.to_vec()).map_err(|_| "invalid utf-8".to_string())
+    }
+    fn fs(&mut self) -> Result<Vec<f64>, String> {
+        let n = self.len(8)?;
+        (0..n).map(|_| self.f()).collect()
+    }
+}
+
+impl JobRecord {
+    pub fn encode(&self) -> Vec<u8> {
+        let mut e = Enc::default();
+        e.0.extend_from_slice(MAGIC);
+        e.s(&self.job_id);
+        e.s(&self.point_id);
+        e.s(&self.params_json);
+        e.u(self.seed);
+        e.u(self.engine_seed);
+        e.s(&self.tool);
+        e.s(&self.git_commit);
+        e.s(&self.host);
+        e.f(self.started);
+        e.f(self.wall_seconds);
+        e.fs(&self.time);
+        e.u(self.series.len() as u64);
+        for (n, v) in &self.series {
+            e.s(n);
+            e.fs(v);
+        }
+        e.u(self.histograms.len() as u64);
+        for (n, edges, vals) in &self.histograms {
+            e.s(n);
+            e.fs(edges);
+            e.u(vals.len() as u64);
+            for row in vals {
+                e.fs(row);
+            }
+        }
+        e.u(self.n_particles);
+        e.u(self.collisions);
+        e.u(self.events);
+        e.f(self.initial_collision_time);
+        e.s(&self.stop);
+        e.u(self.notes.len() as u64);
+        for n in &self.notes {
+            e.s(n);
+        }
+        let digest = Sha256::digest(&e.0);
+        e.0.extend_from_slice(&digest);
+        e.0
+    }
+
+    /// Decodes and checks magic and checksum (not the identity: see [`read_verified`]).
+    pub fn decode(bytes: &[u8]) -> Result<JobRecord, String> {
+        if bytes.len() < MAGIC.len() + 32 || &bytes[..8] != MAGIC {
+            return Err("not a sweep job file (bad magic or too short)".into());
+        }
+        let (body, sum) = bytes.split_at(bytes.len() - 32);
+        if Sha256::digest(body).as_slice() != sum {
+            return Err("checksum mismatch (torn or modified file)".into());
+        }
+        let mut d = Dec(&body[8..]);
+        let job_id = d.s()?;
+        let point_id = d.s()?;
+        let params_json = d.s()?;
+        let seed = d.u()?;
+        let engine_seed = d.u()?;
+        let tool = d.s()?;
+        let git_commit = d.s()?;
+        let host = d.s()?;
+        let started = d.f()?;
+        let wall_seconds = d.f()?;
+        let time = d.fs()?;
+        let ns = d.len(16)?;
+        let mut series = Vec::with_capacity(ns);
+        for _ in 0..ns {
+            series.push((d.s()?, d.fs()?));
+        }
+        let nh = d.len(24)?;
+        let mut histograms = Vec::with_capacity(nh);
+        for _ in 0..nh {
+            let n = d.s()?;
+            let edges = d.fs()?;
+            let rows = d.len(8)?;
+            let vals = (0..rows).map(|_| d.fs()).collect::<Result<Vec<_>, _>>()?;
+            histograms.push((n, edges, vals));
+        }
+        let n_particles = d.u()?;
+        let collisions = d.u()?;
+        let events = d.u()?;
+        let initial_collision_time = d.f()?;
+        let stop = d.s()?;
+        let nn = d.len(8)?;
+        let notes = (0..nn).map(|_| d.s()).collect::<Result<Vec<_>, _>>()?;
+        if !d.0.is_empty() {
+            return Err("trailing bytes".into());
+        }
+        Ok(JobRecord {
+            job_id,
+            point_id,
+            params_json,
+            seed,
+            engine_seed,
+            tool,
+            git_commit,
+            host,
+            started,
+            wall_seconds,
+            time,
+            series,
+            histograms,
+            n_particles,
+            collisions,
+            events,
+            initial_collision_time,
+            stop,
+            notes,
+        })
+    }
+
+    /// Checks internal consistency: every series and histogram has one value per sample time.
+    pub fn check_shapes(&self) -> Result<(), String> {
+        let n = self.time.len();
+        for (name, v) in &self.series {
+            if v.len() != n {
+                return Err(format!("series {name} has {} values for {n} times", v.len()));
+            }
+        }
+        for (name, edges, vals) in &self.histograms {
+            if vals.len() != n || vals.iter().any(|r| r.len() + 1 != edges.len()) {
+                return Err(format!("histogram {name} does not match {n} times x {} bins", edges.len().saturating_sub(1)));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Writes `bytes` to `path` atomically: temporary file in the same directory,
+/// fsync, rename, fsync of the directory.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        path.file_name().and_then(|s| s.to_str()).unwrap_or("file"),
+        std::process::id()
+    ));
+    {
+        let mut f = fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    fs::rename(&tmp, path)?;
+    if let Ok(d) = fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+/// Reads a job file and verifies it belongs to `job_id` with parameters `params_json`.
+pub fn read_verified(path: &Path, job_id: &str, params_json: &str) -> Result<JobRecord, String> {
+    let bytes = fs::read(path).map_err(|e| e.to_string())?;
+    let rec = JobRecord::decode(&bytes)?;
+    if rec.job_id != job_id {
+        return Err(format!("file holds job {} instead", rec.job_id));
+    }
+    if rec.params_json != params_json {
+        return Err(format!("parameters differ: file has {}", rec.params_json));
+    }
+    rec.check_shapes()?;
+    Ok(rec)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn sample() -> JobRecord {
+        JobRecord {
+            job_id: "abc-1".into(),
+            point_id: "abc".into(),
+            params_json: "{\"L\":10.0}".into(),
+            seed: 1,
+            engine_seed: u64::MAX - 3,
+            tool: "sweep".into(),
+            git_commit: "deadbeef".into(),
+            host: "h".into(),
+            started: 1.5,
+            wall_seconds: 0.25,
+            time: vec![0.0, 0.1, 1.0],
+            series: vec![("T".into(), vec![1.0, f64::NAN, -0.0]), ("K".into(), vec![1.0, 0.5, f64::INFINITY])],
+            histograms: vec![("P_v".into(), vec![0.0, 1.0, 2.0], vec![vec![0.5, 0.5]; 3])],
+            n_particles: 100,
+            collisions: 12345,
+            events: 99999,
+            initial_collision_time: 0.3,
+            stop: "Completed".into(),
+            notes: vec!["note".into()],
+        }
+    }
+
+    #[test]
+    fn round_trip_is_bitwise() {
+        let r = sample();
+        let d = JobRecord::decode(&r.encode()).unwrap();
+        assert_eq!(d.series[0].1[1].to_bits(), f64::NAN.to_bits());
+        assert_eq!(d.series[0].1[2].to_bits(), (-0.0f64).to_bits());
+        assert_eq!(d.encode(), r.encode());
+    }
+
+    #[test]
+    fn corruption_detected() {
+        let mut b = sample().encode();
+        let k = b.len() / 2;
+        b[k] ^= 1;
+        assert!(JobRecord::decode(&b).unwrap_err().contains("checksum"));
+        let b = sample().encode();
+        assert!(JobRecord::decode(&b[..b.len() - 5]).is_err());
+    }
+
+    #[test]
+    fn atomic_write_and_verify() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("abc-1.job");
+        write_atomic(&p, &sample().encode()).unwrap();
+        assert!(read_verified(&p, "abc-1", "{\"L\":10.0}").is_ok());
+        assert!(read_verified(&p, "abc-2", "{\"L\":10.0}").is_err());
+        assert!(read_verified(&p, "abc-1", "{\"L\":11.0}").unwrap_err().contains("parameters differ"));
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary left behind");
+    }
+}

@@ -1,0 +1,166 @@
+//! Everything persistent: the layout of a sweep directory, the per-job result
+//! files, and the HDF5 ensemble file. This module owns every path, dataset
+//! and attribute name; other modules use the constants and functions here.
+//!
+//! ## Sweep directory `DIR` (default `results/<name>/`)
+//!
+//! ```text
+//! DIR/<name>.h5           the ensemble (assembled from the job files; rewritten whole)
+//! DIR/jobs/<job-id>.job   one finished realization each (see `job`); the source of truth
+//! DIR/jobs/<job-id>.failed the error of a job that failed (rerun next time)
+//! DIR/sweep.json          which points (canonical parameters) and seeds DIR holds
+//! DIR/manifest.json       the manifest of the latest run (for status and assemble)
+//! DIR/.lock               flock: exclusive for run/assemble, shared for --shard runs
+//! ```
+//!
+//! ## Ensemble file `DIR/<name>.h5`
+//!
+//! ```text
+//! /                               attributes: layout ("granular-sweep/1"), name, scene,
+//!                                 manifest (text), manifest_sha256, tool, tool_version,
+//!                                 git_commit, git_dirty, rng_algorithm, n_points, point_ids
+//! /provenance                     attributes that differ between runs of the same
+//!                                 manifest: host, hosts (of the jobs), assembled_at,
+//!                                 first_job_started, last_job_finished, cpu_seconds
+//! /points/<point-id>/             one group per parameter point; attributes: every
+//!                                 effective parameter (scene, dim, L, phi, r, delta,
+//!                                 sigma ["inf" -> f64 infinity], t_max, ...), N,
+//!                                 params_json, n_realizations, index, notes
+//!     time                        f64 [n_t]   natural units (m = d = 1, T(0) = 1)
+//!     seeds                       u64 [n_r]   manifest seeds, ascending (row order below)
+//!     engine_seeds                u64 [n_r]   the u64 the engine was seeded with
+//!     collisions, events          u64 [n_r]
+//!     initial_collision_time      f64 [n_r]
+//!     wall_seconds                f64 [n_r]   (volatile: differs between runs)
+//!     <obs>/mean, <obs>/stderr    f64 [n_t]   (attribute kind = "series")
+//!     <obs>/realizations          f64 [n_r, n_t]
+//!     <hist>/edges                f64 [n_b + 1] (attribute kind = "histogram")
+//!     <hist>/mean, <hist>/stderr  f64 [n_t, n_b]
+//!     <hist>/realizations         f64 [n_r, n_t, n_b]
+//! ```
+//!
+//! Only the observables a scene produces are stored (e.g. `K` only for rough
+//! particles). `stderr` is the sample standard deviation (n - 1) divided by
+//! sqrt(n); with a single realization it is 0 (never NaN), and
+//! `n_realizations` says how much to trust it.
+//!
+//! **Determinism.** Every dataset and attribute except the `/provenance`
+//! group and the `wall_seconds` datasets is a pure function of the manifest
+//! and the code: identical for any `--jobs`, for shards, and after a kill and
+//! resume. [`VOLATILE`] lists what comparisons must skip. Object timestamps
+//! are switched off so the HDF5 metadata is stable too.
+
+pub mod dir;
+pub mod h5;
+pub mod job;
+
+pub use dir::SweepDir;
+pub use h5::{read_ensemble, write_ensemble, Ensemble, HistogramData, Observable, PointData};
+pub use job::JobRecord;
+
+/// Layout identifier written to the root attribute `layout`.
+pub const LAYOUT: &str = "granular-sweep/1";
+
+/// Group of the parameter points.
+pub const POINTS: &str = "points";
+/// Group of run-dependent provenance.
+pub const PROVENANCE: &str = "provenance";
+
+/// Names that are volatile (differ between runs of the same manifest).
+pub const VOLATILE: &[&str] = &[PROVENANCE, "wall_seconds"];
+
+/// Dataset and attribute names inside a point group.
+pub mod names {
+    pub const TIME: &str = "time";
+    pub const SEEDS: &str = "seeds";
+    pub const ENGINE_SEEDS: &str = "engine_seeds";
+    pub const COLLISIONS: &str = "collisions";
+    pub const EVENTS: &str = "events";
+    pub const INITIAL_COLLISION_TIME: &str = "initial_collision_time";
+    pub const WALL_SECONDS: &str = "wall_seconds";
+    pub const MEAN: &str = "mean";
+    pub const STDERR: &str = "stderr";
+    pub const REALIZATIONS: &str = "realizations";
+    pub const EDGES: &str = "edges";
+    pub const KIND: &str = "kind";
+    pub const KIND_SERIES: &str = "series";
+    pub const KIND_HISTOGRAM: &str = "histogram";
+    pub const PARAMS_JSON: &str = "params_json";
+    pub const N_REALIZATIONS: &str = "n_realizations";
+    pub const N_PARTICLES: &str = "N";
+    pub const INDEX: &str = "index";
+    pub const NOTES: &str = "notes";
+    pub const STOP: &str = "stop_reasons";
+}
+
+/// Root attribute names.
+pub mod root {
+    pub const LAYOUT: &str = "layout";
+    pub const NAME: &str = "name";
+    pub const SCENE: &str = "scene";
+    pub const MANIFEST: &str = "manifest";
+    pub const MANIFEST_SHA256: &str = "manifest_sha256";
+    pub const TOOL: &str = "tool";
+    pub const TOOL_VERSION: &str = "tool_version";
+    pub const GIT_COMMIT: &str = "git_commit";
+    pub const GIT_DIRTY: &str = "git_dirty";
+    pub const RNG_ALGORITHM: &str = "rng_algorithm";
+    pub const N_POINTS: &str = "n_points";
+    pub const POINT_IDS: &str = "point_ids";
+}
+
+/// `/provenance` attribute names.
+pub mod prov {
+    pub const HOST: &str = "host";
+    pub const HOSTS: &str = "hosts";
+    pub const ASSEMBLED_AT: &str = "assembled_at";
+    pub const FIRST_JOB_STARTED: &str = "first_job_started";
+    pub const LAST_JOB_FINISHED: &str = "last_job_finished";
+    pub const CPU_SECONDS: &str = "cpu_seconds";
+}
+
+/// Mean and standard error of `rows` (each one realization), column by
+/// column, summing in row order (deterministic). With one row stderr is 0.
+pub fn mean_stderr(rows: &[&[f64]]) -> (Vec<f64>, Vec<f64>) {
+    let n = rows.len();
+    let m = rows.first().map_or(0, |r| r.len());
+    let mut mean = vec![0.0; m];
+    let mut se = vec![0.0; m];
+    if n == 0 {
+        return (mean, se);
+    }
+    for j in 0..m {
+        let mut s = 0.0;
+        for r in rows {
+            s += r[j];
+        }
+        let mu = s / n as f64;
+        mean[j] = mu;
+        if n > 1 {
+            let mut ss = 0.0;
+            for r in rows {
+                ss += (r[j] - mu) * (r[j] - mu);
+            }
+            se[j] = (ss / (n - 1) as f64).sqrt() / (n as f64).sqrt();
+        }
+    }
+    (mean, se)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stderr_definition() {
+        let a = [1.0, 10.0];
+        let b = [3.0, 10.0];
+        let (m, s) = mean_stderr(&[&a, &b]);
+        assert_eq!(m, vec![2.0, 10.0]);
+        // sample sd = sqrt(2), / sqrt(2) = 1
+        assert!((s[0] - 1.0).abs() < 1e-15);
+        assert_eq!(s[1], 0.0);
+        let (_, s1) = mean_stderr(&[&a]);
+        assert_eq!(s1, vec![0.0, 0.0]);
+    }
+}
