@@ -8,6 +8,15 @@
 //! * [`spec`]: typed, validated parameters of every scene (what manifests map onto).
 //! * [`output`]: what a realization returns (series on a log-spaced time grid).
 //! * [`error`]: typed errors whose messages name the cause and the remedy.
+//! * [`particles`]: structure-of-arrays state, advanced lazily.
+//! * [`events`]: pair and cell-crossing prediction, the event calendar.
+//! * [`laws`]: collision laws (smooth, rough) behind one trait.
+//! * [`edmd`]: the event loop, generic over dimension and law.
+//! * [`init`], [`random`]: initial states from a seeded Xoshiro256++ stream.
+//! * [`observe`]: observables as pure functions of a state.
+//! * [`scenes`]: free cooling (and more), each a named scene with typed parameters.
+//! * [`theory`]: kinetic-theory predictions (Enskog, Haff, Sonine).
+//! * [`bench`]: collisions-per-second measurement.
 //!
 //! ```
 //! use engine::spec::*;
@@ -21,14 +30,24 @@
 //! });
 //! let out = engine::run(&spec, 42, &engine::output::Silent).unwrap();
 //! let t = out.series("T").unwrap();
-//! assert_eq!(t[0], 1.0);
+//! assert!((t[0] - 1.0).abs() < 1e-12);
 //! assert!(t[10] < 1.0);
 //! ```
 
+pub mod bench;
+pub mod edmd;
 pub mod error;
+pub mod events;
 pub mod geometry;
+pub mod init;
+pub mod laws;
+pub mod observe;
 pub mod output;
+pub mod particles;
+pub mod random;
+pub mod scenes;
 pub mod spec;
+pub mod theory;
 
 pub use error::{EngineError, ParamError};
 pub use output::{Progress, Realization};
@@ -41,8 +60,7 @@ pub fn run(spec: &SceneSpec, seed: u64, progress: &dyn Progress) -> Result<Reali
     if !errs.is_empty() {
         return Err(EngineError::InvalidParameters(errs));
     }
-    let _ = (seed, progress);
-    todo!("engine core lands in the next commit")
+    scenes::run(spec, seed, progress)
 }
 
 /// Name of the random number generator, recorded in every output file.

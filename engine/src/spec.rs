@@ -286,3 +286,29 @@ mod tests {
         assert!(e[0].to_string().contains("0.64"));
     }
 }
+
+impl SceneSpec {
+    /// Kinetic-theory estimate of the number of collisions a realization
+    /// makes (Enskog rate integrated along Haff's law), for cost estimates.
+    pub fn expected_collisions(&self) -> f64 {
+        match self {
+            SceneSpec::FreeCooling(s) => {
+                let g = &s.gas;
+                let (n, phi) = (g.number_density(), g.realised_phi());
+                let omega0 = crate::theory::collision_frequency(g.dim, n, phi, 1.0);
+                let r = match s.law {
+                    LawSpec::Smooth(r) => r.r0,
+                    LawSpec::Rough { restitution, .. } => restitution.r0,
+                };
+                let c = crate::theory::haff_rate(g.dim, n, phi, r);
+                let t = s.grid.t_max;
+                let per_particle = if c * t < 1e-9 {
+                    omega0 * t
+                } else {
+                    omega0 * (2.0 / c) * (1.0 + 0.5 * c * t).ln()
+                };
+                0.5 * g.n_particles() as f64 * per_particle
+            }
+        }
+    }
+}

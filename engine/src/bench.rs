@@ -1,0 +1,95 @@
+//! Throughput measurement: build a thermal state of N spheres and time a
+//! fixed number of collisions, set-up excluded. Used by `sweep bench`.
+
+use crate::edmd::Edmd;
+use crate::error::EngineError;
+use crate::geometry::PeriodicBox;
+use crate::init::{thermal_spins, thermal_velocities};
+use crate::laws::{CollisionLaw, Rough, Smooth};
+use crate::output::Silent;
+use crate::particles::{spin_components, Particles};
+use crate::random::Stream;
+use crate::spec::{unit_sphere_volume, GasSpec, LawSpec};
+use std::time::Instant;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchReport {
+    pub n: usize,
+    /// Box side used: (N v_D / phi)^(1/D).
+    pub side: f64,
+    pub setup_seconds: f64,
+    pub seconds: f64,
+    pub collisions: u64,
+    pub events: u64,
+    /// Heap bytes per particle held by the dynamics (not the process peak).
+    pub state_bytes_per_particle: usize,
+}
+
+impl BenchReport {
+    pub fn collisions_per_second(&self) -> f64 {
+        self.collisions as f64 / self.seconds
+    }
+}
+
+pub fn run(dim: usize, n: usize, phi: f64, law: LawSpec, collisions: u64) -> Result<BenchReport, EngineError> {
+    let side = (n as f64 * unit_sphere_volume(dim) / phi).powf(1.0 / dim as f64);
+    let mut errs = vec![];
+    GasSpec { dim, side, phi }.validate(&mut errs);
+    if !errs.is_empty() {
+        return Err(errs.into());
+    }
+    match (dim, law) {
+        (2, LawSpec::Smooth(r)) => go::<2, _>(side, n, phi, Smooth::new(r), None, collisions),
+        (2, LawSpec::Rough { restitution, beta, q }) => {
+            go::<2, _>(side, n, phi, Rough::new(restitution, beta, q), Some(q), collisions)
+        }
+        (_, LawSpec::Smooth(r)) => go::<3, _>(side, n, phi, Smooth::new(r), None, collisions),
+        (_, LawSpec::Rough { restitution, beta, q }) => {
+            go::<3, _>(side, n, phi, Rough::new(restitution, beta, q), Some(q), collisions)
+        }
+    }
+}
+
+fn go<const D: usize, L: CollisionLaw<D>>(
+    side: f64,
+    n: usize,
+    phi: f64,
+    law: L,
+    q: Option<f64>,
+    collisions: u64,
+) -> Result<BenchReport, EngineError> {
+    let start = Instant::now();
+    let mut rng = Stream::new(12345);
+    let bx = PeriodicBox::<D>::new(side);
+    let mut notes = vec![];
+    let pos = crate::scenes::start::positions::<D>(&mut rng, &bx, n, phi, &mut notes)?;
+    let vel = thermal_velocities::<D>(&mut rng, n, 1.0);
+    let spin = match q {
+        Some(q) => thermal_spins(&mut rng, n, spin_components(D), q, 1.0),
+        None => vec![],
+    };
+    let p = Particles { time: vec![0.0; n], pos, vel, spin };
+    let mut sim = Edmd::new(bx, p, law, 1e-3);
+    let setup_seconds = start.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    let mut t = 1.0;
+    while sim.collisions < collisions {
+        if !sim.run_until(t, collisions, &Silent)? {
+            break;
+        }
+        t *= 2.0;
+        if sim.collisions == 0 && t > 1e12 {
+            break;
+        }
+    }
+    let seconds = t0.elapsed().as_secs_f64();
+    Ok(BenchReport {
+        n,
+        side,
+        setup_seconds,
+        seconds,
+        collisions: sim.collisions,
+        events: sim.events,
+        state_bytes_per_particle: sim.bytes_per_particle(),
+    })
+}

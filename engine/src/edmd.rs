@@ -1,0 +1,416 @@
+//! The event loop of event-driven molecular dynamics for equal hard spheres
+//! of unit diameter in a periodic box, generic over the collision law.
+//!
+//! Each particle holds one collision candidate (partner, time, and the
+//! partner's collision counter at prediction) and its next cell-crossing
+//! time; the calendar orders particles by the earlier of the two. A
+//! collision whose partner has collided since the prediction is stale and
+//! triggers a fresh prediction when it reaches the top. A cell crossing does
+//! not change a trajectory, so it keeps the candidate and scans only the slab
+//! of cells that newly became neighbours. Particles are advanced lazily: an
+//! event touches only the particles involved, never all N.
+
+use crate::error::EngineError;
+use crate::events::predict::{exit_time, pair_time};
+use crate::events::{EventQueue, NO_PARTNER};
+use crate::geometry::vector::{norm2, scale, sub, Vector};
+use crate::geometry::{CellGrid, PeriodicBox};
+use crate::laws::CollisionLaw;
+use crate::output::Progress;
+use crate::particles::Particles;
+
+const NIL: u32 = u32::MAX;
+/// Collisions within one "burst" window after which the run is declared collapsed.
+const COLLAPSE_BURST: u64 = 200_000;
+
+/// One realization's hard-sphere dynamics.
+pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
+    pub bx: PeriodicBox<D>,
+    pub grid: CellGrid<D>,
+    pub p: Particles<D>,
+    pub law: L,
+    /// Contact distance (diameter 1).
+    sigma: f64,
+    cell: Vec<u32>,
+    head: Vec<u32>,
+    next: Vec<u32>,
+    prev: Vec<u32>,
+    /// Collisions each particle has had (wrapping); invalidates predictions.
+    counter: Vec<u32>,
+    c_time: Vec<f64>,
+    c_partner: Vec<u32>,
+    c_count: Vec<u32>,
+    x_time: Vec<f64>,
+    x_code: Vec<u8>,
+    queue: EventQueue,
+    /// Current time relative to `origin`.
+    now: f64,
+    origin: f64,
+    pub collisions: u64,
+    pub events: u64,
+    /// Collision-burst detector for inelastic collapse.
+    burst_start: f64,
+    burst_count: u64,
+    burst_eps: f64,
+    last_pair: (u32, u32),
+    /// Time at which every particle had collided once on average (-1 until then).
+    pub first_collision_time: f64,
+    progress_pending: u64,
+}
+
+impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
+    /// Builds the calendar for particles at time 0. `time_scale` is a typical
+    /// mean free time, used to recognise a collapse (collisions piling up with
+    /// no progress of time).
+    pub fn new(bx: PeriodicBox<D>, p: Particles<D>, law: L, time_scale: f64) -> Self {
+        let n = p.len();
+        let sigma = 1.0;
+        let grid = CellGrid::new(bx.side, sigma);
+        let mut s = Self {
+            bx,
+            grid,
+            p,
+            law,
+            sigma,
+            cell: vec![0; n],
+            head: vec![],
+            next: vec![NIL; n],
+            prev: vec![NIL; n],
+            counter: vec![0; n],
+            c_time: vec![f64::INFINITY; n],
+            c_partner: vec![NO_PARTNER; n],
+            c_count: vec![0; n],
+            x_time: vec![f64::INFINITY; n],
+            x_code: vec![0; n],
+            queue: EventQueue::new(n),
+            now: 0.0,
+            origin: 0.0,
+            collisions: 0,
+            events: 0,
+            burst_start: 0.0,
+            burst_count: 0,
+            burst_eps: 1e-9 * time_scale.max(1e-300),
+            last_pair: (0, 0),
+            first_collision_time: -1.0,
+            progress_pending: 0,
+        };
+        s.rebuild_cells();
+        s.predict_all();
+        s
+    }
+
+    pub fn len(&self) -> usize {
+        self.p.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.p.is_empty()
+    }
+
+    /// Absolute simulation time.
+    pub fn time(&self) -> f64 {
+        self.origin + self.now
+    }
+
+    fn rebuild_cells(&mut self) {
+        self.head = vec![NIL; self.grid.count];
+        for i in 0..self.p.len() {
+            let w = self.bx.wrap(&self.p.pos[i]);
+            self.p.pos[i] = w;
+            let c = self.grid.cell_of(&w);
+            self.cell[i] = c as u32;
+            self.link(i, c);
+        }
+    }
+
+    #[inline(always)]
+    fn link(&mut self, i: usize, c: usize) {
+        let h = self.head[c];
+        self.next[i] = h;
+        self.prev[i] = NIL;
+        if h != NIL {
+            self.prev[h as usize] = i as u32;
+        }
+        self.head[c] = i as u32;
+    }
+
+    #[inline(always)]
+    fn unlink(&mut self, i: usize) {
+        let c = self.cell[i] as usize;
+        let (p, n) = (self.prev[i], self.next[i]);
+        if p == NIL {
+            self.head[c] = n;
+        } else {
+            self.next[p as usize] = n;
+        }
+        if n != NIL {
+            self.prev[n as usize] = p;
+        }
+    }
+
+    fn predict_all(&mut self) {
+        for i in 0..self.p.len() {
+            self.predict_full(i);
+        }
+    }
+
+    /// Earliest collision of `i` (already advanced to `now`) with the
+    /// particles of cell `c`, compared against the current best.
+    #[inline(always)]
+    fn scan_cell(&self, i: usize, c: usize, ri: &Vector<D>, best: &mut (f64, u32)) {
+        let vi = self.p.vel[i];
+        let mut j = self.head[c];
+        while j != NIL {
+            let ju = j as usize;
+            if ju != i {
+                let rj = self.p.position_at(ju, self.now);
+                let dr = self.bx.min_image(ri, &rj);
+                let dv = sub(&vi, &self.p.vel[ju]);
+                let t = pair_time(&dr, &dv, self.sigma);
+                if self.now + t < best.0 {
+                    *best = (self.now + t, j);
+                }
+            }
+            j = self.next[ju];
+        }
+    }
+
+    /// The next cell-crossing of `i` (already advanced to `now`).
+    #[inline(always)]
+    fn predict_crossing(&mut self, i: usize) {
+        if self.grid.per_axis == 1 {
+            self.x_time[i] = f64::INFINITY;
+            return;
+        }
+        let cc = self.grid.coords(self.cell[i] as usize);
+        let w = self.grid.width;
+        let mut best = f64::INFINITY;
+        let mut code = 0u8;
+        for k in 0..D {
+            let (t, dir) = exit_time(self.p.pos[i][k], self.p.vel[i][k], cc[k] as f64 * w, w);
+            if t < best {
+                best = t;
+                code = (2 * k + usize::from(dir > 0)) as u8;
+            }
+        }
+        self.x_time[i] = self.now + best;
+        self.x_code[i] = code;
+    }
+
+    #[inline(always)]
+    fn schedule(&mut self, i: usize) {
+        let t = self.c_time[i].min(self.x_time[i]);
+        self.queue.set(i, t);
+    }
+
+    /// Full prediction of particle `i`: every neighbour cell, and the crossing.
+    fn predict_full(&mut self, i: usize) {
+        self.p.advance(i, self.now);
+        let ri = self.p.pos[i];
+        let mut best = (f64::INFINITY, NO_PARTNER);
+        let c = self.cell[i] as usize;
+        let grid = &self.grid;
+        grid.for_each_neighbour(c, |nc| self.scan_cell(i, nc, &ri, &mut best));
+        self.set_candidate(i, best);
+        self.predict_crossing(i);
+        self.schedule(i);
+    }
+
+    #[inline(always)]
+    fn set_candidate(&mut self, i: usize, best: (f64, u32)) {
+        self.c_time[i] = best.0;
+        self.c_partner[i] = best.1;
+        if best.1 != NO_PARTNER {
+            self.c_count[i] = self.counter[best.1 as usize];
+        }
+    }
+
+    #[inline(always)]
+    fn candidate_valid(&self, i: usize) -> bool {
+        let j = self.c_partner[i];
+        j == NO_PARTNER || self.c_count[i] == self.counter[j as usize]
+    }
+
+    fn cross(&mut self, i: usize) {
+        self.p.advance(i, self.now);
+        let code = self.x_code[i] as usize;
+        let axis = code / 2;
+        let dir: i32 = if code % 2 == 1 { 1 } else { -1 };
+        let n = self.grid.per_axis;
+        let mut cc = self.grid.coords(self.cell[i] as usize);
+        if dir > 0 {
+            if cc[axis] == n - 1 {
+                cc[axis] = 0;
+                self.p.pos[i][axis] -= self.bx.side;
+            } else {
+                cc[axis] += 1;
+            }
+        } else if cc[axis] == 0 {
+            cc[axis] = n - 1;
+            self.p.pos[i][axis] += self.bx.side;
+        } else {
+            cc[axis] -= 1;
+        }
+        self.unlink(i);
+        let nc = self.grid.index(&cc);
+        self.cell[i] = nc as u32;
+        self.link(i, nc);
+        if self.candidate_valid(i) {
+            let ri = self.p.pos[i];
+            let mut best = (self.c_time[i], self.c_partner[i]);
+            let grid = &self.grid;
+            grid.for_each_new_neighbour(nc, axis, dir, |c| self.scan_cell(i, c, &ri, &mut best));
+            self.set_candidate(i, best);
+            self.predict_crossing(i);
+            self.schedule(i);
+        } else {
+            self.predict_full(i);
+        }
+    }
+
+    fn collide(&mut self, i: usize, j: usize) -> Result<(), EngineError> {
+        self.p.advance(i, self.now);
+        self.p.advance(j, self.now);
+        let dr = self.bx.min_image(&self.p.pos[i], &self.p.pos[j]);
+        let e = scale(1.0 / norm2(&dr).sqrt(), &dr);
+        self.law.collide(&mut self.p.vel, &mut self.p.spin, i, j, &e);
+        self.counter[i] = self.counter[i].wrapping_add(1);
+        self.counter[j] = self.counter[j].wrapping_add(1);
+        self.collisions += 1;
+        self.progress_pending += 1;
+        if self.first_collision_time < 0.0 && 2 * self.collisions >= self.p.len() as u64 {
+            self.first_collision_time = self.time();
+        }
+        self.check_burst(i, j)?;
+        self.predict_full(i);
+        self.predict_full(j);
+        Ok(())
+    }
+
+    fn check_burst(&mut self, i: usize, j: usize) -> Result<(), EngineError> {
+        let eps = self.burst_eps.max(1e-13 * self.time().abs());
+        if self.now - self.burst_start > eps {
+            self.burst_start = self.now;
+            self.burst_count = 0;
+            return Ok(());
+        }
+        self.burst_count += 1;
+        self.last_pair = (i as u32, j as u32);
+        if self.burst_count > COLLAPSE_BURST {
+            return Err(EngineError::InelasticCollapse {
+                time: self.time(),
+                particles: vec![i, j],
+                collisions: self.burst_count,
+                last_interval: self.now - self.burst_start,
+            });
+        }
+        Ok(())
+    }
+
+    /// Processes events up to and including time `t` (absolute), leaving the
+    /// clock at `t`. Stops early (returning Ok(false)) once `max_collisions`
+    /// collisions have happened.
+    pub fn run_until(&mut self, t: f64, max_collisions: u64, progress: &dyn Progress) -> Result<bool, EngineError> {
+        let t_rel = t - self.origin;
+        while let Some((te, i)) = self.queue.top() {
+            if te > t_rel {
+                break;
+            }
+            if self.collisions >= max_collisions {
+                return Ok(false);
+            }
+            self.now = te;
+            self.events += 1;
+            if self.x_time[i] <= self.c_time[i] {
+                self.cross(i);
+            } else if self.candidate_valid(i) {
+                let j = self.c_partner[i] as usize;
+                self.collide(i, j)?;
+                if self.progress_pending >= 8192 {
+                    progress.collisions(self.progress_pending);
+                    self.progress_pending = 0;
+                    if progress.cancelled() {
+                        return Err(EngineError::Cancelled { time: self.time() });
+                    }
+                }
+            } else {
+                self.predict_full(i);
+            }
+        }
+        self.now = t_rel;
+        Ok(true)
+    }
+
+    /// Brings every particle to the current time, moves the time origin to
+    /// now and predicts every event afresh. Done at sample times: it keeps
+    /// time values small (round-off) and makes the state at a sample a pure
+    /// function of positions and velocities (exact checkpoints).
+    pub fn synchronise(&mut self, progress: &dyn Progress) {
+        if self.progress_pending > 0 {
+            progress.collisions(self.progress_pending);
+            self.progress_pending = 0;
+        }
+        let now = self.now;
+        for i in 0..self.p.len() {
+            self.p.advance(i, now);
+            self.p.time[i] = 0.0;
+        }
+        self.origin += now;
+        self.burst_start -= now;
+        self.now = 0.0;
+        if self.grid.per_axis == 1 {
+            for i in 0..self.p.len() {
+                self.p.pos[i] = self.bx.wrap(&self.p.pos[i]);
+            }
+        }
+        self.queue = EventQueue::new(self.p.len());
+        self.predict_all();
+    }
+
+    /// Positions of all particles at the current time, wrapped into the box.
+    pub fn positions_now(&self) -> Vec<Vector<D>> {
+        (0..self.p.len())
+            .map(|i| self.bx.wrap(&self.p.position_at(i, self.now)))
+            .collect()
+    }
+
+    /// Smallest centre distance over all neighbouring pairs divided by the
+    /// diameter (validation: must never fall below 1 - round-off).
+    pub fn min_distance(&self) -> f64 {
+        let mut best = f64::INFINITY;
+        for i in 0..self.p.len() {
+            let ri = self.p.position_at(i, self.now);
+            self.grid.for_each_neighbour(self.cell[i] as usize, |c| {
+                let mut j = self.head[c];
+                while j != NIL {
+                    let ju = j as usize;
+                    if ju != i {
+                        let rj = self.p.position_at(ju, self.now);
+                        let d = norm2(&self.bx.min_image(&ri, &rj)).sqrt();
+                        best = best.min(d);
+                    }
+                    j = self.next[ju];
+                }
+            });
+        }
+        best / self.sigma
+    }
+
+    /// Heap bytes per particle held by the dynamics (particles, cells, calendar).
+    pub fn bytes_per_particle(&self) -> usize {
+        let n = self.p.len().max(1);
+        self.p.bytes_per_particle()
+            + (self.cell.capacity() * 4
+                + self.head.capacity() * 4
+                + self.next.capacity() * 4
+                + self.prev.capacity() * 4
+                + self.counter.capacity() * 4
+                + self.c_time.capacity() * 8
+                + self.c_partner.capacity() * 4
+                + self.c_count.capacity() * 4
+                + self.x_time.capacity() * 8
+                + self.x_code.capacity())
+                / n
+            + self.queue.bytes_per_particle()
+    }
+}

@@ -1,0 +1,67 @@
+//! Prediction of pair collision times and cell-crossing times for particles
+//! moving ballistically. Written to be robust to round-off: a pair found
+//! overlapping while approaching collides at once; a pair at contact that is
+//! not approaching never does.
+
+use crate::geometry::vector::{dot, Vector};
+
+/// Time from now until two spheres whose centres are `dr` apart (i minus j)
+/// with relative velocity `dv` touch at distance `sigma`, or infinity.
+#[inline(always)]
+pub fn pair_time<const D: usize>(dr: &Vector<D>, dv: &Vector<D>, sigma: f64) -> f64 {
+    let b = dot(dr, dv);
+    if b >= 0.0 {
+        return f64::INFINITY;
+    }
+    let dv2 = dot(dv, dv);
+    let c = dot(dr, dr) - sigma * sigma;
+    if c <= 0.0 {
+        // Overlapping (round-off) or at contact while approaching: collide now,
+        // unless the approach is pure round-off noise at contact.
+        return if b < -1e-12 * dv2.sqrt() * sigma { 0.0 } else { f64::INFINITY };
+    }
+    let disc = b * b - dv2 * c;
+    if disc <= 0.0 {
+        return f64::INFINITY;
+    }
+    // Stable root: c / (-b + sqrt(disc)).
+    c / (-b + disc.sqrt())
+}
+
+/// Time until a particle at coordinate `x` with velocity `v` leaves the
+/// interval `[lo, lo + width]`, and the direction (+1 or -1).
+#[inline(always)]
+pub fn exit_time(x: f64, v: f64, lo: f64, width: f64) -> (f64, i32) {
+    if v > 0.0 {
+        (((lo + width - x) / v).max(0.0), 1)
+    } else if v < 0.0 {
+        (((lo - x) / v).max(0.0), -1)
+    } else {
+        (f64::INFINITY, 0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn head_on_and_miss() {
+        // 3 apart, closing at 2: contact (distance 1) after 1.
+        assert!((pair_time(&[3.0, 0.0], &[-2.0, 0.0], 1.0) - 1.0).abs() < 1e-15);
+        assert_eq!(pair_time(&[3.0, 0.0], &[2.0, 0.0], 1.0), f64::INFINITY);
+        // Impact parameter 1.5 > sigma: miss.
+        assert_eq!(pair_time(&[3.0, 1.5], &[-2.0, 0.0], 1.0), f64::INFINITY);
+        // Overlapping and approaching: now.
+        assert_eq!(pair_time(&[0.9, 0.0], &[-1.0, 0.0], 1.0), 0.0);
+        // Overlapping and receding: never.
+        assert_eq!(pair_time(&[0.9, 0.0], &[1.0, 0.0], 1.0), f64::INFINITY);
+    }
+
+    #[test]
+    fn exits() {
+        assert_eq!(exit_time(0.25, 0.5, 0.0, 1.0), (1.5, 1));
+        assert_eq!(exit_time(0.25, -0.5, 0.0, 1.0), (0.5, -1));
+        assert_eq!(exit_time(1.0 + 1e-17, 1.0, 0.0, 1.0), (0.0, 1));
+    }
+}

@@ -1,0 +1,257 @@
+//! Initial states (physics.md section 1): non-overlapping positions, by
+//! random sequential insertion at moderate density or a lattice (FCC in 3D,
+//! a triangular-like lattice in 2D) with vacancies at high density, and
+//! Gaussian velocities with zero total momentum rescaled to T(0) = 1 exactly.
+
+use crate::error::EngineError;
+use crate::geometry::vector::{norm2, Vector};
+use crate::geometry::{CellGrid, PeriodicBox};
+use crate::random::Stream;
+
+/// Above this phi, random insertion is replaced by a lattice start.
+pub fn insertion_limit(dim: usize) -> f64 {
+    if dim == 2 {
+        0.45
+    } else {
+        0.25
+    }
+}
+
+/// Random sequential insertion of `n` unit-diameter spheres; fails (never
+/// loops forever) after `50 n + 10^5` rejected attempts.
+pub fn random_positions<const D: usize>(
+    rng: &mut Stream,
+    bx: &PeriodicBox<D>,
+    n: usize,
+) -> Result<Vec<Vector<D>>, EngineError> {
+    let grid = CellGrid::<D>::new(bx.side, 1.0);
+    let mut cells: Vec<Vec<u32>> = vec![Vec::new(); grid.count];
+    let mut pos: Vec<Vector<D>> = Vec::with_capacity(n);
+    let max_rejects = 50 * n as u64 + 100_000;
+    let mut rejects = 0u64;
+    while pos.len() < n {
+        let mut x = [0.0; D];
+        for v in x.iter_mut() {
+            *v = rng.uniform() * bx.side;
+        }
+        let c = grid.cell_of(&x);
+        let mut ok = true;
+        grid.for_each_neighbour(c, |nc| {
+            if ok {
+                for &j in &cells[nc] {
+                    if norm2(&bx.min_image(&x, &pos[j as usize])) < 1.0 {
+                        ok = false;
+                        break;
+                    }
+                }
+            }
+        });
+        if ok {
+            cells[c].push(pos.len() as u32);
+            pos.push(x);
+        } else {
+            rejects += 1;
+            if rejects > max_rejects {
+                let phi = n as f64 * crate::spec::unit_sphere_volume(D) / bx.volume();
+                return Err(EngineError::PackingFailed {
+                    n,
+                    phi,
+                    attempts: rejects,
+                    remedy: "lower phi, or let the lattice start handle it".into(),
+                });
+            }
+        }
+    }
+    Ok(pos)
+}
+
+/// `n` sites chosen at random from a lattice filling the box: FCC in 3D,
+/// staggered rows in 2D, with nearest-neighbour distance >= 1.
+pub fn lattice_positions<const D: usize>(
+    rng: &mut Stream,
+    bx: &PeriodicBox<D>,
+    n: usize,
+) -> Result<Vec<Vector<D>>, EngineError> {
+    let l = bx.side;
+    let mut sites: Vec<Vector<D>> = Vec::new();
+    let nn;
+    if D == 3 {
+        // A face-centred orthorhombic lattice: (mx, my, mz) cells of 4 sites,
+        // chosen to maximise the nearest-neighbour distance.
+        let top = (n as f64 / 4.0).cbrt().ceil() as usize + 2;
+        let mut best = (1usize, 1usize, 1usize, 0.0f64);
+        for mx in 1..=top {
+            for my in 1..=top {
+                for mz in 1..=top {
+                    if 4 * mx * my * mz < n {
+                        continue;
+                    }
+                    let (ax, ay, az) = (l / mx as f64, l / my as f64, l / mz as f64);
+                    let d = ax
+                        .min(ay)
+                        .min(az)
+                        .min(0.5 * (ax * ax + ay * ay).sqrt())
+                        .min(0.5 * (ax * ax + az * az).sqrt())
+                        .min(0.5 * (ay * ay + az * az).sqrt());
+                    if d > best.3 {
+                        best = (mx, my, mz, d);
+                    }
+                }
+            }
+        }
+        let (mx, my, mz, d) = best;
+        nn = d;
+        let (ax, ay, az) = (l / mx as f64, l / my as f64, l / mz as f64);
+        let basis = [[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]];
+        for ix in 0..mx {
+            for iy in 0..my {
+                for iz in 0..mz {
+                    for b in &basis {
+                        let mut x = [0.0; D];
+                        x[0] = (ix as f64 + b[0] + 0.25) * ax;
+                        x[1] = (iy as f64 + b[1] + 0.25) * ay;
+                        x[2] = (iz as f64 + b[2] + 0.25) * az;
+                        sites.push(x);
+                    }
+                }
+            }
+        }
+    } else {
+        // Staggered rows: ny (even) rows of nx sites, odd rows shifted by half a spacing.
+        let mut best: Option<(usize, usize, f64)> = None;
+        let mut ny = 2;
+        while ny <= 2 * n + 2 {
+            let nx = n.div_ceil(ny).max(1);
+            let ax = l / nx as f64;
+            let ay = l / ny as f64;
+            let d = ax.min((0.25 * ax * ax + ay * ay).sqrt()).min(2.0 * ay);
+            if best.is_none_or(|b| d > b.2) {
+                best = Some((nx, ny, d));
+            }
+            ny += 2;
+        }
+        let (nx, ny, d) = best.unwrap_or((1, 2, 0.0));
+        nn = d;
+        let ax = l / nx as f64;
+        let ay = l / ny as f64;
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let mut x = [0.0; D];
+                x[0] = (ix as f64 + 0.25 + if iy % 2 == 1 { 0.5 } else { 0.0 }) * ax;
+                x[1] = (iy as f64 + 0.5) * ay;
+                sites.push(x);
+            }
+        }
+    }
+    if nn < 1.0 + 1e-9 || sites.len() < n {
+        let phi = n as f64 * crate::spec::unit_sphere_volume(D) / bx.volume();
+        return Err(EngineError::PackingFailed {
+            n,
+            phi,
+            attempts: 0,
+            remedy: format!(
+                "no lattice start fits either (nearest-neighbour distance {nn:.4} < 1); lower phi"
+            ),
+        });
+    }
+    // Choose n of the sites uniformly at random (partial Fisher-Yates).
+    for k in 0..n {
+        let r = k + rng.below(sites.len() - k);
+        sites.swap(k, r);
+    }
+    sites.truncate(n);
+    Ok(sites.into_iter().map(|x| bx.wrap(&x)).collect())
+}
+
+/// Gaussian velocities, zero total momentum, T = (1/(D N)) sum v^2 = `temperature` exactly.
+pub fn thermal_velocities<const D: usize>(rng: &mut Stream, n: usize, temperature: f64) -> Vec<Vector<D>> {
+    let mut v: Vec<Vector<D>> = (0..n)
+        .map(|_| {
+            let mut x = [0.0; D];
+            for c in x.iter_mut() {
+                *c = rng.gaussian();
+            }
+            x
+        })
+        .collect();
+    let mut mean = [0.0; D];
+    for x in &v {
+        for k in 0..D {
+            mean[k] += x[k] / n as f64;
+        }
+    }
+    for x in v.iter_mut() {
+        for k in 0..D {
+            x[k] -= mean[k];
+        }
+    }
+    let t: f64 = v.iter().map(norm2).sum::<f64>() / (D * n) as f64;
+    if t > 0.0 {
+        let s = (temperature / t).sqrt();
+        for x in v.iter_mut() {
+            for c in x.iter_mut() {
+                *c *= s;
+            }
+        }
+    }
+    v
+}
+
+/// Gaussian angular velocities with rotational temperature K = `k0` exactly
+/// (K = (2/(2D-3)) (1/N) sum I w^2 / 2 with I = q/4 for unit mass and diameter).
+pub fn thermal_spins(rng: &mut Stream, n: usize, comps: usize, q: f64, k0: f64) -> Vec<f64> {
+    let mut w: Vec<f64> = (0..n * comps).map(|_| rng.gaussian()).collect();
+    let inertia = q / 4.0;
+    let k: f64 = w.iter().map(|x| inertia * x * x).sum::<f64>() / (n * comps) as f64;
+    let s = if k > 0.0 { (k0 / k).sqrt() } else { 0.0 };
+    for x in w.iter_mut() {
+        *x *= s;
+    }
+    w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn min_dist<const D: usize>(bx: &PeriodicBox<D>, p: &[Vector<D>]) -> f64 {
+        let mut m = f64::INFINITY;
+        for i in 0..p.len() {
+            for j in 0..i {
+                m = m.min(norm2(&bx.min_image(&p[i], &p[j])).sqrt());
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn insertion_has_no_overlap() {
+        let bx = PeriodicBox::<3>::new(8.0);
+        let p = random_positions(&mut Stream::new(3), &bx, 150).unwrap();
+        assert_eq!(p.len(), 150);
+        assert!(min_dist(&bx, &p) >= 1.0);
+    }
+
+    #[test]
+    fn lattices_fit_dense_packings() {
+        let bx = PeriodicBox::<3>::new(8.0);
+        let n = (0.55 * 512.0 / (std::f64::consts::PI / 6.0)) as usize;
+        let p = lattice_positions(&mut Stream::new(3), &bx, n).unwrap();
+        assert!(min_dist(&bx, &p) >= 1.0 - 1e-12);
+        let bx2 = PeriodicBox::<2>::new(12.0);
+        let n2 = (0.8 * 144.0 / (std::f64::consts::PI / 4.0)) as usize;
+        let p2 = lattice_positions(&mut Stream::new(3), &bx2, n2).unwrap();
+        assert_eq!(p2.len(), n2);
+        assert!(min_dist(&bx2, &p2) >= 1.0 - 1e-12);
+    }
+
+    #[test]
+    fn velocities_have_zero_momentum_and_unit_temperature() {
+        let v = thermal_velocities::<3>(&mut Stream::new(5), 1000, 1.0);
+        let t: f64 = v.iter().map(norm2).sum::<f64>() / 3000.0;
+        assert!((t - 1.0).abs() < 1e-14);
+        for k in 0..3 {
+            assert!(v.iter().map(|x| x[k]).sum::<f64>().abs() < 1e-12);
+        }
+    }
+}

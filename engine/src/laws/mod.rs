@@ -1,0 +1,26 @@
+//! Collision laws: *what* happens when two hard particles touch. The event
+//! loop (`edmd`) decides *when*; it is generic over [`CollisionLaw`] so the
+//! chosen law is inlined into the hot path (one `match` in `scenes` picks it).
+
+pub mod rough;
+pub mod smooth;
+
+pub use rough::Rough;
+pub use smooth::Smooth;
+
+use crate::geometry::vector::Vector;
+
+/// A binary, instantaneous collision rule for equal unit-mass, unit-diameter
+/// particles.
+pub trait CollisionLaw<const D: usize>: Sync + Send {
+    /// Whether particles carry angular velocity (allocated only if true).
+    const NEEDS_SPIN: bool;
+
+    /// Applies the collision of `i` and `j` at contact. `e` is the unit vector
+    /// from `j` to `i`; the pair is approaching: `(v_i - v_j) . e < 0`.
+    /// `spin` holds `spin_components(D)` values per particle, or is empty.
+    fn collide(&self, vel: &mut [Vector<D>], spin: &mut [f64], i: usize, j: usize, e: &Vector<D>);
+
+    /// True if the law can dissipate at arbitrarily small normal speed.
+    fn allows_collapse(&self) -> bool;
+}

@@ -1,0 +1,4 @@
+//! Observables: pure functions of a state, separate from when they are
+//! sampled (the scenes own the schedule).
+
+pub mod energy;

@@ -1,0 +1,108 @@
+//! Free cooling of a homogeneous granular gas: thermal start at T(0) = 1,
+//! smooth or rough inelastic collisions, T(t) (and K(t) for rough particles)
+//! sampled on the log-spaced grid.
+
+use crate::edmd::Edmd;
+use crate::error::EngineError;
+use crate::geometry::PeriodicBox;
+use crate::init::{thermal_spins, thermal_velocities};
+use crate::laws::{CollisionLaw, Rough, Smooth};
+use crate::observe::energy::{rotational_temperature, translational_temperature};
+use crate::output::{Progress, Realization, Series, StopReason};
+use crate::particles::{spin_components, Particles};
+use crate::random::Stream;
+use crate::spec::{FreeCoolingSpec, LawSpec};
+use crate::theory;
+
+pub fn run(spec: &FreeCoolingSpec, seed: u64, progress: &dyn Progress) -> Result<Realization, EngineError> {
+    match (spec.gas.dim, spec.law) {
+        (2, LawSpec::Smooth(r)) => run_d::<2, _>(spec, Smooth::new(r), None, seed, progress),
+        (3, LawSpec::Smooth(r)) => run_d::<3, _>(spec, Smooth::new(r), None, seed, progress),
+        (2, LawSpec::Rough { restitution, beta, q }) => {
+            run_d::<2, _>(spec, Rough::new(restitution, beta, q), Some(q), seed, progress)
+        }
+        (_, LawSpec::Rough { restitution, beta, q }) => {
+            run_d::<3, _>(spec, Rough::new(restitution, beta, q), Some(q), seed, progress)
+        }
+        (_, LawSpec::Smooth(r)) => run_d::<3, _>(spec, Smooth::new(r), None, seed, progress),
+    }
+}
+
+/// Enskog mean free time at T = 1 for this gas.
+pub fn mean_free_time(spec: &FreeCoolingSpec) -> f64 {
+    let g = &spec.gas;
+    1.0 / theory::collision_frequency(g.dim, g.number_density(), g.realised_phi(), 1.0)
+}
+
+fn run_d<const D: usize, L: CollisionLaw<D>>(
+    spec: &FreeCoolingSpec,
+    law: L,
+    q: Option<f64>,
+    seed: u64,
+    progress: &dyn Progress,
+) -> Result<Realization, EngineError> {
+    let mut rng = Stream::new(seed);
+    let n = spec.gas.n_particles();
+    let bx = PeriodicBox::<D>::new(spec.gas.side);
+    let mut notes = vec![];
+    if law.allows_collapse() {
+        notes.push("delta = 0 with r < 1: inelastic collapse is possible and would stop the run".into());
+    }
+    let pos = super::start::positions::<D>(&mut rng, &bx, n, spec.gas.phi, &mut notes)?;
+    let vel = thermal_velocities::<D>(&mut rng, n, 1.0);
+    let spin = match q {
+        Some(q) if L::NEEDS_SPIN => thermal_spins(&mut rng, n, spin_components(D), q, spec.k0.unwrap_or(1.0)),
+        _ => vec![],
+    };
+    let particles = Particles {
+        time: vec![0.0; n],
+        pos,
+        vel,
+        spin,
+    };
+    let mut sim = Edmd::new(bx, particles, law, mean_free_time(spec));
+    let times = spec.grid.times();
+    let mut temp = Vec::with_capacity(times.len());
+    let mut rot = Vec::with_capacity(times.len());
+    let mut cpp = Vec::with_capacity(times.len());
+    let max_coll = spec.max_collisions.unwrap_or(u64::MAX);
+    let mut stop = StopReason::Completed;
+    for &t in &times {
+        if stop == StopReason::Completed && !sim.run_until(t, max_coll, progress)? {
+            stop = StopReason::CollisionLimit;
+        }
+        if stop == StopReason::Completed {
+            sim.synchronise(progress);
+        }
+        temp.push(translational_temperature(&sim.p.vel, n));
+        if let Some(q) = q {
+            rot.push(rotational_temperature(&sim.p.spin, D, q, n));
+        }
+        cpp.push(2.0 * sim.collisions as f64 / n as f64);
+    }
+    let mut series = vec![Series { name: "T".into(), values: temp.clone() }];
+    if q.is_some() {
+        let ratio = rot.iter().zip(&temp).map(|(k, t)| k / t).collect();
+        series.push(Series { name: "K".into(), values: rot });
+        series.push(Series { name: "K_over_T".into(), values: ratio });
+    }
+    series.push(Series { name: "collisions_per_particle".into(), values: cpp });
+    let tau0 = if sim.first_collision_time > 0.0 {
+        sim.first_collision_time
+    } else if sim.collisions > 0 {
+        sim.time() * n as f64 / (2.0 * sim.collisions as f64)
+    } else {
+        f64::INFINITY
+    };
+    Ok(Realization {
+        time: times,
+        series,
+        histograms: vec![],
+        n_particles: n,
+        collisions: sim.collisions,
+        events: sim.events,
+        initial_collision_time: if tau0.is_finite() { tau0 } else { 0.0 },
+        stop,
+        notes,
+    })
+}

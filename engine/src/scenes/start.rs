@@ -1,0 +1,54 @@
+//! Initial configurations shared by the hard-sphere scenes: positions by
+//! random insertion, or at high density a lattice melted by elastic
+//! collisions (said in the realization's notes).
+
+use crate::edmd::Edmd;
+use crate::error::EngineError;
+use crate::geometry::vector::Vector;
+use crate::geometry::PeriodicBox;
+use crate::init::{insertion_limit, lattice_positions, random_positions, thermal_velocities};
+use crate::laws::Smooth;
+use crate::output::Silent;
+use crate::particles::Particles;
+use crate::random::Stream;
+use crate::spec::Restitution;
+
+/// Elastic collisions per particle used to melt a lattice start.
+pub const EQUILIBRATION_COLLISIONS_PER_PARTICLE: u64 = 20;
+
+/// Non-overlapping positions for `n` unit spheres at volume fraction `phi`.
+pub fn positions<const D: usize>(
+    rng: &mut Stream,
+    bx: &PeriodicBox<D>,
+    n: usize,
+    phi: f64,
+    notes: &mut Vec<String>,
+) -> Result<Vec<Vector<D>>, EngineError> {
+    if phi <= insertion_limit(D) {
+        return random_positions(rng, bx, n);
+    }
+    let pos = lattice_positions(rng, bx, n)?;
+    let vel = thermal_velocities::<D>(rng, n, 1.0);
+    let p = Particles {
+        time: vec![0.0; n],
+        pos,
+        vel,
+        spin: vec![],
+    };
+    let mut sim = Edmd::new(*bx, p, Smooth::new(Restitution::constant(1.0)), 1.0);
+    let target = EQUILIBRATION_COLLISIONS_PER_PARTICLE * n as u64 / 2;
+    let mut t = 1.0;
+    while sim.collisions < target {
+        sim.run_until(t, target, &Silent)?;
+        t *= 2.0;
+    }
+    sim.synchronise(&Silent);
+    notes.push(format!(
+        "phi = {phi} is above the random-insertion limit {} in {D}D: started from a lattice \
+         (FCC in 3D, staggered rows in 2D) with random vacancies, melted by {} elastic collisions \
+         per particle",
+        insertion_limit(D),
+        EQUILIBRATION_COLLISIONS_PER_PARTICLE
+    ));
+    Ok(sim.positions_now())
+}
