@@ -1,4 +1,299 @@
+//! The `sweep` command line: one subcommand per verb (run, check, status,
+//! export, bench, assemble). Errors print as `Error: {:#}` and exit non-zero;
+//! machine-readable output (`--json`, `--csv`) goes to stdout, everything
+//! else to stderr.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use sweep::manifest::Manifest;
+use sweep::plan::Plan;
+use sweep::run::{RunOptions, Shard};
+use sweep::store::SweepDir;
+
+#[derive(Parser)]
+#[command(name = "sweep", version = sweep_version(), about = "Run campaigns of granular-gas simulations from JSON manifests into HDF5 ensembles")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+fn sweep_version() -> &'static str {
+    Box::leak(sweep::provenance::tool_description().trim_start_matches("sweep ").to_string().into_boxed_str())
+}
+
+#[derive(Args)]
+struct OutArg {
+    /// Output directory (default: results/<name>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run (or resume) every job of a manifest and assemble DIR/<name>.h5.
+    Run {
+        manifest: PathBuf,
+        #[command(flatten)]
+        out: OutArg,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Discard existing results in the output directory first.
+        #[arg(long)]
+        fresh: bool,
+        /// Run only shard i of n (1-based) of the unfinished jobs; implies --no-assemble.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<Shard>,
+        /// Do not assemble the ensemble file at the end (see `sweep assemble`).
+        #[arg(long)]
+        no_assemble: bool,
+        /// Plain log lines instead of a progress bar, even on a terminal.
+        #[arg(long)]
+        plain: bool,
+    },
+    /// Validate a manifest and print the plan and its estimated cost; runs nothing.
+    Check {
+        manifest: PathBuf,
+        /// Do not measure the engine's collision rate (use an assumed rate).
+        #[arg(long)]
+        no_measure: bool,
+        /// Print the plan as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// What is done and left, error against run time, seeds for a target error.
+    Status {
+        dir: PathBuf,
+        /// Relative standard error to reach, e.g. 0.01.
+        #[arg(long)]
+        target_error: Option<f64>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print an ensemble file as CSV or JSON on stdout.
+    Export {
+        file: PathBuf,
+        /// Only this point (id or unique prefix).
+        #[arg(long)]
+        point: Option<String>,
+        #[arg(long, conflicts_with = "json")]
+        csv: bool,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Engine throughput: collisions per second, bytes per particle, set-up time.
+    Bench {
+        #[arg(long, default_value_t = 3)]
+        dim: usize,
+        #[arg(long, default_value_t = 10_000)]
+        n: usize,
+        #[arg(long, default_value_t = 0.2)]
+        phi: f64,
+        #[arg(long, default_value_t = 1.0)]
+        r: f64,
+        #[arg(long, default_value_t = 0.0)]
+        delta: f64,
+        #[arg(long, default_value_t = 1_000_000)]
+        collisions: u64,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Assemble DIR/<name>.h5 from finished job files (after sharded runs).
+    Assemble {
+        manifest: PathBuf,
+        #[command(flatten)]
+        out: OutArg,
+    },
+}
+
+/// Reads and validates a manifest: both phases, then the plan. Warnings go to stderr.
+fn load(path: &Path) -> Result<(String, Plan)> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read manifest {}", path.display()))?;
+    let m = Manifest::from_str(&text).with_context(|| format!("manifest {}", path.display()))?;
+    let plan = Plan::new(&m).with_context(|| format!("manifest {}", path.display()))?;
+    for w in &plan.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok((text, plan))
+}
+
+fn out_dir(out: &OutArg, plan: &Plan) -> SweepDir {
+    SweepDir::new(out.out.clone().unwrap_or_else(|| Path::new("results").join(&plan.name)))
+}
+
 fn main() {
-    eprintln!("sweep: not yet wired");
-    std::process::exit(2);
+    if let Err(e) = real_main() {
+        eprintln!("Error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn real_main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run { manifest, out, jobs, fresh, shard, no_assemble, plain } => {
+            let (text, plan) = load(&manifest)?;
+            let dir = out_dir(&out, &plan);
+            let mut opts = RunOptions { fresh, shard, assemble: !no_assemble && shard.is_none(), plain_progress: plain, ..Default::default() };
+            if let Some(j) = jobs {
+                if j == 0 {
+                    bail!("--jobs 0: give at least 1 worker");
+                }
+                opts.jobs = j;
+            }
+            eprintln!(
+                "sweep `{}`: {} points, {} jobs -> {}{}",
+                plan.name,
+                plan.points.len(),
+                plan.jobs.len(),
+                dir.root.display(),
+                shard.map(|s| format!(" (shard {}/{})", s.index, s.count)).unwrap_or_default()
+            );
+            let s = sweep::run::run(&plan, &text, &dir, &opts)?;
+            eprintln!(
+                "sweep: {} jobs run now, {} were already finished, {} unfinished; {:.3e} collisions in {:.1} s ({:.1} CPU s)",
+                s.ran, s.already_finished, s.unfinished, s.collisions as f64, s.wall_seconds, s.cpu_seconds
+            );
+            if let Some(p) = &s.ensemble {
+                eprintln!("sweep: wrote {}", p.display());
+            }
+            if !s.failed.is_empty() {
+                bail!(
+                    "{} job(s) failed (messages in {}/jobs/*.failed); first: {}: {}",
+                    s.failed.len(),
+                    dir.root.display(),
+                    s.failed[0].0,
+                    s.failed[0].1
+                );
+            }
+            if s.unfinished > 0 && shard.is_none() && !no_assemble {
+                bail!("{} jobs unfinished; rerun to resume", s.unfinished);
+            }
+        }
+        Command::Check { manifest, no_measure, json } => {
+            let (_text, plan) = load(&manifest)?;
+            let rate = if no_measure { None } else { measure_rate(&plan) };
+            print_check(&plan, rate, json);
+        }
+        Command::Status { dir, target_error, json } => {
+            if let Some(t) = target_error {
+                if !(t > 0.0 && t < 1.0) {
+                    bail!("--target-error {t}: give a relative error between 0 and 1, e.g. 0.01");
+                }
+            }
+            let r = sweep::status::status(&SweepDir::new(dir), target_error).map_err(anyhow::Error::msg)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                print!("{}", sweep::status::render(&r));
+            }
+        }
+        Command::Export { file, point, csv, json } => {
+            let e = sweep::store::read_ensemble(&file)?;
+            let pts = sweep::export::select(&e, point.as_deref()).map_err(anyhow::Error::msg)?;
+            if csv || !json {
+                print!("{}", sweep::export::to_csv(&pts));
+            } else {
+                println!("{}", sweep::export::to_json(&e, &pts));
+            }
+        }
+        Command::Bench { dim, n, phi, r, delta, collisions, json } => {
+            let b = sweep::bench::run(dim, n, phi, r, delta, collisions)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&b)?);
+            } else {
+                println!(
+                    "{}D N = {} phi = {} r = {} delta = {}: {} collisions in {:.3} s = {:.4e} collisions/s; \
+                     set-up {:.3} s; peak RSS {:.1} MB = {:.0} bytes/particle (state {} bytes/particle)",
+                    b.dim,
+                    b.n,
+                    b.phi,
+                    b.r,
+                    b.delta,
+                    b.collisions,
+                    b.seconds,
+                    b.collisions_per_second,
+                    b.setup_seconds,
+                    b.peak_rss_bytes as f64 / 1e6,
+                    b.bytes_per_particle,
+                    b.state_bytes_per_particle
+                );
+            }
+        }
+        Command::Assemble { manifest, out } => {
+            let (text, plan) = load(&manifest)?;
+            let dir = out_dir(&out, &plan);
+            let p = sweep::run::assemble(&plan, &text, &dir)?;
+            eprintln!("sweep: wrote {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+/// Collision rate measured on a short run of the plan's largest point
+/// (capped at 2e5 collisions), or None if the engine fails.
+fn measure_rate(plan: &Plan) -> Option<f64> {
+    let p = plan.points.iter().max_by(|a, b| a.n_particles.cmp(&b.n_particles))?;
+    let engine::SceneSpec::FreeCooling(mut fc) = p.spec else { return None };
+    fc.max_collisions = Some(200_000);
+    let t0 = std::time::Instant::now();
+    let r = engine::run(&engine::SceneSpec::FreeCooling(fc), 1, &engine::output::Silent).ok()?;
+    let s = t0.elapsed().as_secs_f64();
+    (r.collisions > 1000 && s > 0.0).then(|| r.collisions as f64 / s)
+}
+
+/// Assumed collision rate when not measured (one core of the reference machine).
+const ASSUMED_RATE: f64 = 1.0e6;
+
+fn print_check(plan: &Plan, rate: Option<f64>, json: bool) {
+    let r = rate.unwrap_or(ASSUMED_RATE);
+    let mut total_coll = 0.0;
+    let mut rows = vec![];
+    for p in &plan.points {
+        let c = sweep::cost::expected_collisions(&p.spec);
+        total_coll += c * p.seeds.len() as f64;
+        rows.push((p, c));
+    }
+    let cpu = total_coll / r;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if json {
+        let v = serde_json::json!({
+            "name": plan.name,
+            "scene": plan.scene.name(),
+            "points": rows.iter().map(|(p, c)| serde_json::json!({
+                "id": p.id, "params": serde_json::from_str::<serde_json::Value>(&p.params_json).unwrap_or_default(),
+                "N": p.n_particles, "seeds": p.seeds, "expected_collisions": c,
+            })).collect::<Vec<_>>(),
+            "jobs": plan.jobs.len(),
+            "expected_collisions": total_coll,
+            "collisions_per_second": r,
+            "rate_measured": rate.is_some(),
+            "cpu_seconds": cpu,
+            "warnings": plan.warnings,
+        });
+        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+        return;
+    }
+    println!("sweep `{}` (scene {}): {} points, {} jobs", plan.name, plan.scene, plan.points.len(), plan.jobs.len());
+    for (p, c) in &rows {
+        let params: Vec<String> = p.params.iter().filter(|(k, _)| *k != "scene").map(|(k, v)| format!("{k}={v}")).collect();
+        println!(
+            "  {}  N={:<8} seeds={:<4} ~{:.2e} collisions/realization  {}",
+            p.id,
+            p.n_particles,
+            p.seeds.len(),
+            c,
+            params.join(" ")
+        );
+    }
+    println!(
+        "estimated cost: {:.2e} collisions at {:.2e} collisions/s ({}) = {} CPU, about {} on {} cores",
+        total_coll,
+        r,
+        if rate.is_some() { "measured on the largest point" } else { "assumed" },
+        sweep::cost::human_seconds(cpu),
+        sweep::cost::human_seconds(cpu / cores as f64),
+        cores
+    );
 }

@@ -114,7 +114,7 @@ impl Kind {
 }
 
 /// One scene parameter a manifest may give.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Key {
     pub name: &'static str,
     pub kind: Kind,

@@ -200,8 +200,9 @@ pub fn run(plan: &Plan, manifest_text: &str, dir: &SweepDir, opts: &RunOptions) 
         let (tx, rx) = mpsc::channel::<Msg>();
         let next = AtomicUsize::new(0);
         let mut reporter = Reporter::new(todo.len(), opts.plain_progress);
+        let counters_ref = &counters;
         let (ran, failed, cpu, save_err) = std::thread::scope(|scope| {
-            let writer = scope.spawn(|| {
+            let writer = scope.spawn(move || {
                 let mut ran = 0;
                 let mut failed = vec![];
                 let mut cpu = 0.0;
@@ -226,9 +227,9 @@ pub fn run(plan: &Plan, manifest_text: &str, dir: &SweepDir, opts: &RunOptions) 
                                     failed.push((j.id.clone(), msg));
                                 }
                             }
-                            reporter.job_done(&counters);
+                            reporter.job_done(counters_ref);
                         }
-                        Err(mpsc::RecvTimeoutError::Timeout) => reporter.tick(&counters),
+                        Err(mpsc::RecvTimeoutError::Timeout) => reporter.tick(counters_ref),
                         Err(mpsc::RecvTimeoutError::Disconnected) => break,
                     }
                 }

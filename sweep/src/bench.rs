@@ -1,0 +1,53 @@
+//! `sweep bench`: engine throughput on a thermal state (set-up excluded),
+//! plus the process's peak resident memory per particle (VmHWM / N), which
+//! includes everything the process holds, not only the particle state.
+
+use engine::spec::{LawSpec, Restitution};
+use serde::Serialize;
+
+/// What `sweep bench --json` prints.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchResult {
+    pub dim: usize,
+    pub n: usize,
+    pub phi: f64,
+    pub r: f64,
+    pub delta: f64,
+    pub side: f64,
+    pub collisions: u64,
+    pub events: u64,
+    pub seconds: f64,
+    pub setup_seconds: f64,
+    pub collisions_per_second: f64,
+    /// Peak resident set size / N (bytes).
+    pub bytes_per_particle: f64,
+    /// Heap bytes per particle of the dynamics state, as the engine counts it.
+    pub state_bytes_per_particle: usize,
+    pub peak_rss_bytes: u64,
+    pub tool: String,
+    pub host: String,
+}
+
+pub fn run(dim: usize, n: usize, phi: f64, r: f64, delta: f64, collisions: u64) -> Result<BenchResult, engine::EngineError> {
+    let law = LawSpec::Smooth(Restitution { r0: r, delta, sigma: f64::INFINITY });
+    let rep = engine::bench::run(dim, n, phi, law, collisions)?;
+    let rss = crate::provenance::peak_rss_bytes().unwrap_or(0);
+    Ok(BenchResult {
+        dim,
+        n: rep.n,
+        phi,
+        r,
+        delta,
+        side: rep.side,
+        collisions: rep.collisions,
+        events: rep.events,
+        seconds: rep.seconds,
+        setup_seconds: rep.setup_seconds,
+        collisions_per_second: rep.collisions_per_second(),
+        bytes_per_particle: rss as f64 / rep.n.max(1) as f64,
+        state_bytes_per_particle: rep.state_bytes_per_particle,
+        peak_rss_bytes: rss,
+        tool: crate::provenance::tool_description(),
+        host: crate::provenance::host(),
+    })
+}

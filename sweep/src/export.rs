@@ -1,0 +1,109 @@
+//! `sweep export`: the ensemble file as CSV (one row per point, observable
+//! and time: mean, stderr, n) or JSON (everything, including realizations),
+//! for users without an HDF5 reader. Non-finite numbers become `null` in
+//! JSON and `nan`/`inf` in CSV.
+
+use crate::store::{Ensemble, PointData};
+use serde_json::{json, Value};
+use std::collections::BTreeSet;
+
+fn num(x: f64) -> Value {
+    serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
+}
+
+fn nums(v: &[f64]) -> Value {
+    Value::Array(v.iter().map(|&x| num(x)).collect())
+}
+
+fn point_json(p: &PointData) -> Value {
+    json!({
+        "id": p.id,
+        "params": p.params,
+        "N": p.n_particles,
+        "n_realizations": p.n_realizations(),
+        "time": nums(&p.time),
+        "seeds": p.seeds,
+        "engine_seeds": p.engine_seeds,
+        "collisions": p.collisions,
+        "initial_collision_time": nums(&p.initial_collision_time),
+        "wall_seconds": nums(&p.wall_seconds),
+        "observables": p.observables.iter().map(|o| (o.name.clone(), json!({
+            "mean": nums(&o.mean),
+            "stderr": nums(&o.stderr),
+            "realizations": o.realizations.iter().map(|r| nums(r)).collect::<Vec<_>>(),
+        }))).collect::<serde_json::Map<_, _>>(),
+        "histograms": p.histograms.iter().map(|h| (h.name.clone(), json!({
+            "edges": nums(&h.edges),
+            "mean": h.mean.iter().map(|r| nums(r)).collect::<Vec<_>>(),
+            "stderr": h.stderr.iter().map(|r| nums(r)).collect::<Vec<_>>(),
+        }))).collect::<serde_json::Map<_, _>>(),
+    })
+}
+
+/// Selects one point (by id or unique id prefix) or all.
+pub fn select<'a>(e: &'a Ensemble, point: Option<&str>) -> Result<Vec<&'a PointData>, String> {
+    match point {
+        None => Ok(e.points.iter().collect()),
+        Some(id) => {
+            let m: Vec<&PointData> = e.points.iter().filter(|p| p.id.starts_with(id)).collect();
+            match m.len() {
+                1 => Ok(m),
+                0 => Err(format!(
+                    "no point {id} in the file; points: {}",
+                    e.points.iter().map(|p| p.id.as_str()).collect::<Vec<_>>().join(", ")
+                )),
+                _ => Err(format!("point prefix {id} is ambiguous ({} points match)", m.len())),
+            }
+        }
+    }
+}
+
+pub fn to_json(e: &Ensemble, points: &[&PointData]) -> String {
+    let v = json!({
+        "name": e.name,
+        "scene": e.scene,
+        "tool": e.tool,
+        "git_commit": e.git_commit,
+        "git_dirty": e.git_dirty,
+        "rng_algorithm": e.rng_algorithm,
+        "manifest_sha256": e.manifest_sha256,
+        "provenance": e.provenance,
+        "points": points.iter().map(|p| point_json(p)).collect::<Vec<_>>(),
+    });
+    serde_json::to_string_pretty(&v).expect("json")
+}
+
+fn csv_field(v: &Value) -> String {
+    match v {
+        Value::String(s) if s.contains([',', '"', '\n']) => format!("\"{}\"", s.replace('"', "\"\"")),
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+pub fn to_csv(points: &[&PointData]) -> String {
+    let keys: BTreeSet<&str> = points.iter().flat_map(|p| p.params.keys().map(String::as_str)).collect();
+    let mut out = String::from("point");
+    for k in &keys {
+        out.push(',');
+        out.push_str(k);
+    }
+    out.push_str(",N,observable,time,mean,stderr,n_realizations\n");
+    for p in points {
+        let params: String = keys.iter().map(|k| format!(",{}", p.params.get(*k).map(csv_field).unwrap_or_default())).collect();
+        for o in &p.observables {
+            for (i, t) in p.time.iter().enumerate() {
+                out.push_str(&format!(
+                    "{}{params},{},{},{t:e},{:e},{:e},{}\n",
+                    p.id,
+                    p.n_particles,
+                    o.name,
+                    o.mean[i],
+                    o.stderr[i],
+                    p.n_realizations()
+                ));
+            }
+        }
+    }
+    out
+}
