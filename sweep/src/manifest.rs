@@ -850,7 +850,12 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
         max_collisions: u("max_collisions"),
         extras: Extras { clusters: b("clusters"), velocity_distribution: b("velocity_distribution") },
     });
+    let t_first_defaulted = get("t_first").is_none();
     for e in spec.validate() {
+        // A defaulted t_first is wrong only because t_max is; say that once.
+        if t_first_defaulted && e.field == "t_first" {
+            continue;
+        }
         problems.push(Problem::Value { field: e.field, value: e.value, allowed: e.allowed, location: loc.clone(), points: 1 });
     }
     if !problems.is_empty() {

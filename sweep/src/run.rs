@@ -199,8 +199,10 @@ pub fn run(plan: &Plan, manifest_text: &str, dir: &SweepDir, opts: &RunOptions) 
             .map_err(|e| RunError::Pool(workers, e.to_string()))?;
         let (tx, rx) = mpsc::channel::<Msg>();
         let next = AtomicUsize::new(0);
-        let mut reporter = Reporter::new(todo.len(), opts.plain_progress);
+        let total_cost: f64 = todo.iter().map(|&k| cost[plan.jobs[k].point]).sum();
+        let mut reporter = Reporter::new(todo.len(), total_cost, opts.plain_progress);
         let counters_ref = &counters;
+        let cost = &cost;
         let (ran, failed, cpu, save_err) = std::thread::scope(|scope| {
             let writer = scope.spawn(move || {
                 let mut ran = 0;
@@ -227,7 +229,7 @@ pub fn run(plan: &Plan, manifest_text: &str, dir: &SweepDir, opts: &RunOptions) 
                                     failed.push((j.id.clone(), msg));
                                 }
                             }
-                            reporter.job_done(counters_ref);
+                            reporter.job_done(counters_ref, cost[j.point]);
                         }
                         Err(mpsc::RecvTimeoutError::Timeout) => reporter.tick(counters_ref),
                         Err(mpsc::RecvTimeoutError::Disconnected) => break,
