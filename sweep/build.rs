@@ -7,7 +7,9 @@ use std::process::Command;
 
 fn git(args: &[&str]) -> Option<String> {
     let out = Command::new("git").args(args).output().ok()?;
-    out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
 fn main() {
@@ -35,7 +37,13 @@ fn main() {
             println!("cargo:rerun-if-changed={}", refs.display());
         }
     }
-    for p in ["src", "../engine/src", "../Cargo.toml", "Cargo.toml", "build.rs"] {
+    for p in [
+        "src",
+        "../engine/src",
+        "../Cargo.toml",
+        "Cargo.toml",
+        "build.rs",
+    ] {
         println!("cargo:rerun-if-changed={p}");
     }
 }

@@ -273,7 +273,8 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.p.advance(j, self.now);
         let dr = self.bx.min_image(&self.p.pos[i], &self.p.pos[j]);
         let e = scale(1.0 / norm2(&dr).sqrt(), &dr);
-        self.law.collide(&mut self.p.vel, &mut self.p.spin, i, j, &e);
+        self.law
+            .collide(&mut self.p.vel, &mut self.p.spin, i, j, &e);
         self.counter[i] = self.counter[i].wrapping_add(1);
         self.counter[j] = self.counter[j].wrapping_add(1);
         self.collisions += 1;
@@ -310,7 +311,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// Processes events up to and including time `t` (absolute), leaving the
     /// clock at `t`. Stops early (returning Ok(false)) once `max_collisions`
     /// collisions have happened.
-    pub fn run_until(&mut self, t: f64, max_collisions: u64, progress: &dyn Progress) -> Result<bool, EngineError> {
+    pub fn run_until(
+        &mut self,
+        t: f64,
+        max_collisions: u64,
+        progress: &dyn Progress,
+    ) -> Result<bool, EngineError> {
         let t_rel = t - self.origin;
         while let Some((te, i)) = self.queue.top() {
             if te > t_rel {

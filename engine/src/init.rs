@@ -102,7 +102,12 @@ pub fn lattice_positions<const D: usize>(
         let (mx, my, mz, d) = best;
         nn = d;
         let (ax, ay, az) = (l / mx as f64, l / my as f64, l / mz as f64);
-        let basis = [[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]];
+        let basis = [
+            [0.0, 0.0, 0.0],
+            [0.5, 0.5, 0.0],
+            [0.5, 0.0, 0.5],
+            [0.0, 0.5, 0.5],
+        ];
         for ix in 0..mx {
             for iy in 0..my {
                 for iz in 0..mz {
@@ -164,7 +169,11 @@ pub fn lattice_positions<const D: usize>(
 }
 
 /// Gaussian velocities, zero total momentum, T = (1/(D N)) sum v^2 = `temperature` exactly.
-pub fn thermal_velocities<const D: usize>(rng: &mut Stream, n: usize, temperature: f64) -> Vec<Vector<D>> {
+pub fn thermal_velocities<const D: usize>(
+    rng: &mut Stream,
+    n: usize,
+    temperature: f64,
+) -> Vec<Vector<D>> {
     let mut v: Vec<Vector<D>> = (0..n)
         .map(|_| {
             let mut x = [0.0; D];

@@ -28,8 +28,19 @@ pub struct BenchResult {
     pub host: String,
 }
 
-pub fn run(dim: usize, n: usize, phi: f64, r: f64, delta: f64, collisions: u64) -> Result<BenchResult, engine::EngineError> {
-    let law = LawSpec::Smooth(Restitution { r0: r, delta, sigma: f64::INFINITY });
+pub fn run(
+    dim: usize,
+    n: usize,
+    phi: f64,
+    r: f64,
+    delta: f64,
+    collisions: u64,
+) -> Result<BenchResult, engine::EngineError> {
+    let law = LawSpec::Smooth(Restitution {
+        r0: r,
+        delta,
+        sigma: f64::INFINITY,
+    });
     let rep = engine::bench::run(dim, n, phi, law, collisions)?;
     let rss = crate::provenance::peak_rss_bytes().unwrap_or(0);
     Ok(BenchResult {

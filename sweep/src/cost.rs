@@ -42,10 +42,22 @@ mod tests {
 
     fn spec(r0: f64, delta: f64, t_max: f64) -> SceneSpec {
         SceneSpec::FreeCooling(FreeCoolingSpec {
-            gas: GasSpec { dim: 2, side: 100.0, phi: 0.1 },
-            law: LawSpec::Smooth(Restitution { r0, delta, sigma: f64::INFINITY }),
+            gas: GasSpec {
+                dim: 2,
+                side: 100.0,
+                phi: 0.1,
+            },
+            law: LawSpec::Smooth(Restitution {
+                r0,
+                delta,
+                sigma: f64::INFINITY,
+            }),
             k0: None,
-            grid: SampleGrid { t_max, t_first: 0.01, samples: 10 },
+            grid: SampleGrid {
+                t_max,
+                t_first: 0.01,
+                samples: 10,
+            },
             max_collisions: None,
             extras: Extras::default(),
         })
@@ -57,7 +69,9 @@ mod tests {
         let e2 = expected_collisions(&spec(1.0, 0.0, 20.0));
         assert!((e2 / e1 - 2.0).abs() < 1e-9);
         assert!(expected_collisions(&spec(0.5, 0.0, 20.0)) < e2);
-        let SceneSpec::FreeCooling(mut fc) = spec(1.0, 0.0, 20.0) else { unreachable!() };
+        let SceneSpec::FreeCooling(mut fc) = spec(1.0, 0.0, 20.0) else {
+            unreachable!()
+        };
         fc.max_collisions = Some(10);
         assert_eq!(expected_collisions(&SceneSpec::FreeCooling(fc)), 10.0);
         assert_eq!(human_seconds(30.0), "30 s");

@@ -50,9 +50,16 @@ pub fn select<'a>(e: &'a Ensemble, point: Option<&str>) -> Result<Vec<&'a PointD
                 1 => Ok(m),
                 0 => Err(format!(
                     "no point {id} in the file; points: {}",
-                    e.points.iter().map(|p| p.id.as_str()).collect::<Vec<_>>().join(", ")
+                    e.points
+                        .iter()
+                        .map(|p| p.id.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )),
-                _ => Err(format!("point prefix {id} is ambiguous ({} points match)", m.len())),
+                _ => Err(format!(
+                    "point prefix {id} is ambiguous ({} points match)",
+                    m.len()
+                )),
             }
         }
     }
@@ -75,14 +82,19 @@ pub fn to_json(e: &Ensemble, points: &[&PointData]) -> String {
 
 fn csv_field(v: &Value) -> String {
     match v {
-        Value::String(s) if s.contains([',', '"', '\n']) => format!("\"{}\"", s.replace('"', "\"\"")),
+        Value::String(s) if s.contains([',', '"', '\n']) => {
+            format!("\"{}\"", s.replace('"', "\"\""))
+        }
         Value::String(s) => s.clone(),
         other => other.to_string(),
     }
 }
 
 pub fn to_csv(points: &[&PointData]) -> String {
-    let keys: BTreeSet<&str> = points.iter().flat_map(|p| p.params.keys().map(String::as_str)).collect();
+    let keys: BTreeSet<&str> = points
+        .iter()
+        .flat_map(|p| p.params.keys().map(String::as_str))
+        .collect();
     let mut out = String::from("point");
     for k in &keys {
         out.push(',');
@@ -90,7 +102,10 @@ pub fn to_csv(points: &[&PointData]) -> String {
     }
     out.push_str(",N,observable,time,mean,stderr,n_realizations\n");
     for p in points {
-        let params: String = keys.iter().map(|k| format!(",{}", p.params.get(*k).map(csv_field).unwrap_or_default())).collect();
+        let params: String = keys
+            .iter()
+            .map(|k| format!(",{}", p.params.get(*k).map(csv_field).unwrap_or_default()))
+            .collect();
         for o in &p.observables {
             for (i, t) in p.time.iter().enumerate() {
                 out.push_str(&format!(

@@ -19,7 +19,12 @@ struct Cli {
 }
 
 fn sweep_version() -> &'static str {
-    Box::leak(sweep::provenance::tool_description().trim_start_matches("sweep ").to_string().into_boxed_str())
+    Box::leak(
+        sweep::provenance::tool_description()
+            .trim_start_matches("sweep ")
+            .to_string()
+            .into_boxed_str(),
+    )
 }
 
 #[derive(Args)]
@@ -109,7 +114,8 @@ enum Command {
 
 /// Reads and validates a manifest: both phases, then the plan. Warnings go to stderr.
 fn load(path: &Path) -> Result<(String, Plan)> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read manifest {}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read manifest {}", path.display()))?;
     let m = Manifest::from_str(&text).with_context(|| format!("manifest {}", path.display()))?;
     let plan = Plan::new(&m).with_context(|| format!("manifest {}", path.display()))?;
     for w in &plan.warnings {
@@ -119,7 +125,11 @@ fn load(path: &Path) -> Result<(String, Plan)> {
 }
 
 fn out_dir(out: &OutArg, plan: &Plan) -> SweepDir {
-    SweepDir::new(out.out.clone().unwrap_or_else(|| Path::new("results").join(&plan.name)))
+    SweepDir::new(
+        out.out
+            .clone()
+            .unwrap_or_else(|| Path::new("results").join(&plan.name)),
+    )
 }
 
 fn main() {
@@ -132,10 +142,24 @@ fn main() {
 fn real_main() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { manifest, out, jobs, fresh, shard, no_assemble, plain } => {
+        Command::Run {
+            manifest,
+            out,
+            jobs,
+            fresh,
+            shard,
+            no_assemble,
+            plain,
+        } => {
             let (text, plan) = load(&manifest)?;
             let dir = out_dir(&out, &plan);
-            let mut opts = RunOptions { fresh, shard, assemble: !no_assemble && shard.is_none(), plain_progress: plain, ..Default::default() };
+            let mut opts = RunOptions {
+                fresh,
+                shard,
+                assemble: !no_assemble && shard.is_none(),
+                plain_progress: plain,
+                ..Default::default()
+            };
             if let Some(j) = jobs {
                 if j == 0 {
                     bail!("--jobs 0: give at least 1 worker");
@@ -148,7 +172,9 @@ fn real_main() -> Result<()> {
                 plan.points.len(),
                 plan.jobs.len(),
                 dir.root.display(),
-                shard.map(|s| format!(" (shard {}/{})", s.index, s.count)).unwrap_or_default()
+                shard
+                    .map(|s| format!(" (shard {}/{})", s.index, s.count))
+                    .unwrap_or_default()
             );
             let s = sweep::run::run(&plan, &text, &dir, &opts)?;
             eprintln!(
@@ -171,25 +197,43 @@ fn real_main() -> Result<()> {
                 bail!("{} jobs unfinished; rerun to resume", s.unfinished);
             }
         }
-        Command::Check { manifest, no_measure, json } => {
+        Command::Check {
+            manifest,
+            no_measure,
+            json,
+        } => {
             let (_text, plan) = load(&manifest)?;
-            let rate = if no_measure { None } else { measure_rate(&plan) };
+            let rate = if no_measure {
+                None
+            } else {
+                measure_rate(&plan)
+            };
             print_check(&plan, rate, json);
         }
-        Command::Status { dir, target_error, json } => {
+        Command::Status {
+            dir,
+            target_error,
+            json,
+        } => {
             if let Some(t) = target_error {
                 if !(t > 0.0 && t < 1.0) {
                     bail!("--target-error {t}: give a relative error between 0 and 1, e.g. 0.01");
                 }
             }
-            let r = sweep::status::status(&SweepDir::new(dir), target_error).map_err(anyhow::Error::msg)?;
+            let r = sweep::status::status(&SweepDir::new(dir), target_error)
+                .map_err(anyhow::Error::msg)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&r)?);
             } else {
                 print!("{}", sweep::status::render(&r));
             }
         }
-        Command::Export { file, point, csv, json } => {
+        Command::Export {
+            file,
+            point,
+            csv,
+            json,
+        } => {
             let e = sweep::store::read_ensemble(&file)?;
             let pts = sweep::export::select(&e, point.as_deref()).map_err(anyhow::Error::msg)?;
             if csv || !json {
@@ -198,7 +242,15 @@ fn real_main() -> Result<()> {
                 println!("{}", sweep::export::to_json(&e, &pts));
             }
         }
-        Command::Bench { dim, n, phi, r, delta, collisions, json } => {
+        Command::Bench {
+            dim,
+            n,
+            phi,
+            r,
+            delta,
+            collisions,
+            json,
+        } => {
             let b = sweep::bench::run(dim, n, phi, r, delta, collisions)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&b)?);
@@ -234,11 +286,21 @@ fn real_main() -> Result<()> {
 /// Collision rate measured on a short run of the plan's largest point
 /// (capped at 2e5 collisions), or None if the engine fails.
 fn measure_rate(plan: &Plan) -> Option<f64> {
-    let p = plan.points.iter().max_by(|a, b| a.n_particles.cmp(&b.n_particles))?;
-    let engine::SceneSpec::FreeCooling(mut fc) = p.spec else { return None };
+    let p = plan
+        .points
+        .iter()
+        .max_by(|a, b| a.n_particles.cmp(&b.n_particles))?;
+    let engine::SceneSpec::FreeCooling(mut fc) = p.spec else {
+        return None;
+    };
     fc.max_collisions = Some(200_000);
     let t0 = std::time::Instant::now();
-    let r = engine::run(&engine::SceneSpec::FreeCooling(fc), 1, &engine::output::Silent).ok()?;
+    let r = engine::run(
+        &engine::SceneSpec::FreeCooling(fc),
+        1,
+        &engine::output::Silent,
+    )
+    .ok()?;
     let s = t0.elapsed().as_secs_f64();
     (r.collisions > 1000 && s > 0.0).then(|| r.collisions as f64 / s)
 }
@@ -275,9 +337,20 @@ fn print_check(plan: &Plan, rate: Option<f64>, json: bool) {
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
         return;
     }
-    println!("sweep `{}` (scene {}): {} points, {} jobs", plan.name, plan.scene, plan.points.len(), plan.jobs.len());
+    println!(
+        "sweep `{}` (scene {}): {} points, {} jobs",
+        plan.name,
+        plan.scene,
+        plan.points.len(),
+        plan.jobs.len()
+    );
     for (p, c) in &rows {
-        let params: Vec<String> = p.params.iter().filter(|(k, _)| *k != "scene").map(|(k, v)| format!("{k}={v}")).collect();
+        let params: Vec<String> = p
+            .params
+            .iter()
+            .filter(|(k, _)| *k != "scene")
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect();
         println!(
             "  {}  N={:<8} seeds={:<4} ~{:.2e} collisions/realization  {}",
             p.id,

@@ -36,9 +36,7 @@
 //!   `K0` = 1.
 //! * `clusters`, `velocity_distribution` = false; `max_collisions` = no limit.
 
-use engine::spec::{
-    Extras, FreeCoolingSpec, GasSpec, LawSpec, Restitution, SampleGrid, SceneSpec,
-};
+use engine::spec::{Extras, FreeCoolingSpec, GasSpec, LawSpec, Restitution, SampleGrid, SceneSpec};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -108,7 +106,13 @@ impl Kind {
             Kind::FloatOrInf => "a number or \"inf\"".into(),
             Kind::Count => "a non-negative integer".into(),
             Kind::Bool => "true or false".into(),
-            Kind::Choice(c) => format!("one of {}", c.iter().map(|s| format!("\"{s}\"")).collect::<Vec<_>>().join(", ")),
+            Kind::Choice(c) => format!(
+                "one of {}",
+                c.iter()
+                    .map(|s| format!("\"{s}\""))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
         }
     }
 }
@@ -129,30 +133,150 @@ use Scene::{Aggregation as AG, Explosion as EX, FreeCooling as FC, ViscoelasticE
 /// Every scene parameter. Order matters: grids expand in this order (the
 /// last listed key varies fastest) and `sweep check` prints in this order.
 pub const KEYS: &[Key] = &[
-    Key { name: "dim", kind: Kind::Count, scenes: &[FC, AG, EX, VE], doc: "dimension: 2 (disks) or 3 (spheres)" },
-    Key { name: "L", kind: Kind::Float, scenes: &[FC, AG, EX, VE], doc: "box side, particle diameters" },
-    Key { name: "phi", kind: Kind::Float, scenes: &[FC, AG, EX, VE], doc: "volume fraction N v_D / L^D" },
-    Key { name: "r", kind: Kind::Float, scenes: &[FC, EX], doc: "normal restitution of fast collisions, 0..=1" },
-    Key { name: "delta", kind: Kind::Float, scenes: &[FC, EX], doc: "restitution cross-over normal speed (initial thermal speed units), >= 0" },
-    Key { name: "sigma", kind: Kind::FloatOrInf, scenes: &[FC, EX], doc: "sharpness of the cross-over, > 0; \"inf\" = cut-off model" },
-    Key { name: "beta", kind: Kind::Float, scenes: &[FC], doc: "tangential restitution -1..=1; giving it makes particles rough" },
-    Key { name: "q", kind: Kind::Float, scenes: &[FC, AG], doc: "reduced moment of inertia I/(m d^2/4), 0 < q <= 2/3" },
-    Key { name: "K0", kind: Kind::Float, scenes: &[FC], doc: "initial rotational temperature (rough only), >= 0" },
-    Key { name: "rotation", kind: Kind::Bool, scenes: &[AG], doc: "aggregates carry angular momentum" },
-    Key { name: "v0", kind: Kind::Float, scenes: &[EX, VE], doc: "speed of the impulse particles" },
-    Key { name: "lambda", kind: Kind::Float, scenes: &[EX], doc: "ambient thermal speed / v0 (0 = gas at rest)" },
-    Key { name: "kappa", kind: Kind::Float, scenes: &[EX], doc: "hopping threshold (absent = no hopping)" },
-    Key { name: "n_check", kind: Kind::Count, scenes: &[EX], doc: "collisions between hopping checks" },
-    Key { name: "rho", kind: Kind::Float, scenes: &[VE], doc: "elastic constant of the Hertz force" },
-    Key { name: "A", kind: Kind::Float, scenes: &[VE], doc: "dissipative constant (time)" },
-    Key { name: "h", kind: Kind::Float, scenes: &[VE], doc: "integration time step" },
-    Key { name: "integrator", kind: Kind::Choice(&["rk4", "verlet"]), scenes: &[VE], doc: "integration scheme" },
-    Key { name: "t_max", kind: Kind::Float, scenes: &[FC, AG, EX, VE], doc: "last sample time (natural units, T(0) = 1), > 0" },
-    Key { name: "t_first", kind: Kind::Float, scenes: &[FC, AG, EX, VE], doc: "first non-zero sample time, 0 < t_first <= t_max" },
-    Key { name: "samples", kind: Kind::Count, scenes: &[FC, AG, EX, VE], doc: "number of log-spaced samples after t = 0" },
-    Key { name: "max_collisions", kind: Kind::Count, scenes: &[FC, AG, EX], doc: "stop a realization after this many collisions" },
-    Key { name: "clusters", kind: Kind::Bool, scenes: &[FC], doc: "record cluster statistics" },
-    Key { name: "velocity_distribution", kind: Kind::Bool, scenes: &[FC], doc: "record P(v) and the kurtosis" },
+    Key {
+        name: "dim",
+        kind: Kind::Count,
+        scenes: &[FC, AG, EX, VE],
+        doc: "dimension: 2 (disks) or 3 (spheres)",
+    },
+    Key {
+        name: "L",
+        kind: Kind::Float,
+        scenes: &[FC, AG, EX, VE],
+        doc: "box side, particle diameters",
+    },
+    Key {
+        name: "phi",
+        kind: Kind::Float,
+        scenes: &[FC, AG, EX, VE],
+        doc: "volume fraction N v_D / L^D",
+    },
+    Key {
+        name: "r",
+        kind: Kind::Float,
+        scenes: &[FC, EX],
+        doc: "normal restitution of fast collisions, 0..=1",
+    },
+    Key {
+        name: "delta",
+        kind: Kind::Float,
+        scenes: &[FC, EX],
+        doc: "restitution cross-over normal speed (initial thermal speed units), >= 0",
+    },
+    Key {
+        name: "sigma",
+        kind: Kind::FloatOrInf,
+        scenes: &[FC, EX],
+        doc: "sharpness of the cross-over, > 0; \"inf\" = cut-off model",
+    },
+    Key {
+        name: "beta",
+        kind: Kind::Float,
+        scenes: &[FC],
+        doc: "tangential restitution -1..=1; giving it makes particles rough",
+    },
+    Key {
+        name: "q",
+        kind: Kind::Float,
+        scenes: &[FC, AG],
+        doc: "reduced moment of inertia I/(m d^2/4), 0 < q <= 2/3",
+    },
+    Key {
+        name: "K0",
+        kind: Kind::Float,
+        scenes: &[FC],
+        doc: "initial rotational temperature (rough only), >= 0",
+    },
+    Key {
+        name: "rotation",
+        kind: Kind::Bool,
+        scenes: &[AG],
+        doc: "aggregates carry angular momentum",
+    },
+    Key {
+        name: "v0",
+        kind: Kind::Float,
+        scenes: &[EX, VE],
+        doc: "speed of the impulse particles",
+    },
+    Key {
+        name: "lambda",
+        kind: Kind::Float,
+        scenes: &[EX],
+        doc: "ambient thermal speed / v0 (0 = gas at rest)",
+    },
+    Key {
+        name: "kappa",
+        kind: Kind::Float,
+        scenes: &[EX],
+        doc: "hopping threshold (absent = no hopping)",
+    },
+    Key {
+        name: "n_check",
+        kind: Kind::Count,
+        scenes: &[EX],
+        doc: "collisions between hopping checks",
+    },
+    Key {
+        name: "rho",
+        kind: Kind::Float,
+        scenes: &[VE],
+        doc: "elastic constant of the Hertz force",
+    },
+    Key {
+        name: "A",
+        kind: Kind::Float,
+        scenes: &[VE],
+        doc: "dissipative constant (time)",
+    },
+    Key {
+        name: "h",
+        kind: Kind::Float,
+        scenes: &[VE],
+        doc: "integration time step",
+    },
+    Key {
+        name: "integrator",
+        kind: Kind::Choice(&["rk4", "verlet"]),
+        scenes: &[VE],
+        doc: "integration scheme",
+    },
+    Key {
+        name: "t_max",
+        kind: Kind::Float,
+        scenes: &[FC, AG, EX, VE],
+        doc: "last sample time (natural units, T(0) = 1), > 0",
+    },
+    Key {
+        name: "t_first",
+        kind: Kind::Float,
+        scenes: &[FC, AG, EX, VE],
+        doc: "first non-zero sample time, 0 < t_first <= t_max",
+    },
+    Key {
+        name: "samples",
+        kind: Kind::Count,
+        scenes: &[FC, AG, EX, VE],
+        doc: "number of log-spaced samples after t = 0",
+    },
+    Key {
+        name: "max_collisions",
+        kind: Kind::Count,
+        scenes: &[FC, AG, EX],
+        doc: "stop a realization after this many collisions",
+    },
+    Key {
+        name: "clusters",
+        kind: Kind::Bool,
+        scenes: &[FC],
+        doc: "record cluster statistics",
+    },
+    Key {
+        name: "velocity_distribution",
+        kind: Kind::Bool,
+        scenes: &[FC],
+        doc: "record P(v) and the kurtosis",
+    },
 ];
 
 /// Keys that structure the manifest rather than parameterise a scene.
@@ -188,39 +312,90 @@ impl fmt::Display for Scalar {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Problem {
     /// The text is not JSON.
-    Syntax { line: usize, column: usize, message: String },
+    Syntax {
+        line: usize,
+        column: usize,
+        message: String,
+    },
     /// A key no scene knows.
-    UnknownKey { key: String, location: String, suggestion: Option<String> },
+    UnknownKey {
+        key: String,
+        location: String,
+        suggestion: Option<String>,
+    },
     /// A known key used in a scene it does not belong to.
-    WrongScene { key: String, scene: Scene, belongs_to: Vec<Scene> },
+    WrongScene {
+        key: String,
+        scene: Scene,
+        belongs_to: Vec<Scene>,
+    },
     /// A required key is absent.
-    Missing { field: String, location: String, allowed: String },
+    Missing {
+        field: String,
+        location: String,
+        allowed: String,
+    },
     /// A value of the wrong type or outside its range. `points` counts the
     /// grid points where the same problem occurred.
-    Value { field: String, value: String, allowed: String, location: String, points: usize },
+    Value {
+        field: String,
+        value: String,
+        allowed: String,
+        location: String,
+        points: usize,
+    },
 }
 
 impl fmt::Display for Problem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Problem::Syntax { line, column, message } => {
-                write!(f, "JSON syntax error at line {line}, column {column}: {message}")
+            Problem::Syntax {
+                line,
+                column,
+                message,
+            } => {
+                write!(
+                    f,
+                    "JSON syntax error at line {line}, column {column}: {message}"
+                )
             }
-            Problem::UnknownKey { key, location, suggestion } => {
+            Problem::UnknownKey {
+                key,
+                location,
+                suggestion,
+            } => {
                 write!(f, "{location}unknown key `{key}`")?;
                 match suggestion {
                     Some(s) => write!(f, "; did you mean `{s}`?"),
                     None => write!(f, "; known keys: {}", known_keys().join(", ")),
                 }
             }
-            Problem::WrongScene { key, scene, belongs_to } => {
+            Problem::WrongScene {
+                key,
+                scene,
+                belongs_to,
+            } => {
                 let b: Vec<_> = belongs_to.iter().map(|s| s.name()).collect();
-                write!(f, "key `{key}` is not a parameter of scene {scene} (it belongs to: {})", b.join(", "))
+                write!(
+                    f,
+                    "key `{key}` is not a parameter of scene {scene} (it belongs to: {})",
+                    b.join(", ")
+                )
             }
-            Problem::Missing { field, location, allowed } => {
+            Problem::Missing {
+                field,
+                location,
+                allowed,
+            } => {
                 write!(f, "{location}missing key `{field}`: {allowed}")
             }
-            Problem::Value { field, value, allowed, location, points } => {
+            Problem::Value {
+                field,
+                value,
+                allowed,
+                location,
+                points,
+            } => {
                 write!(f, "{location}{field} = {value} is not allowed: {allowed}")?;
                 if *points > 1 {
                     write!(f, " (in {points} points)")?;
@@ -232,7 +407,11 @@ impl fmt::Display for Problem {
 }
 
 fn known_keys() -> Vec<&'static str> {
-    STRUCTURAL.iter().copied().chain(KEYS.iter().map(|k| k.name)).collect()
+    STRUCTURAL
+        .iter()
+        .copied()
+        .chain(KEYS.iter().map(|k| k.name))
+        .collect()
 }
 
 /// A refused manifest: every problem found, in document order.
@@ -244,7 +423,11 @@ pub struct ManifestError {
 impl fmt::Display for ManifestError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let n = self.problems.len();
-        write!(f, "the manifest has {n} problem{}; nothing was run", if n == 1 { "" } else { "s" })?;
+        write!(
+            f,
+            "the manifest has {n} problem{}; nothing was run",
+            if n == 1 { "" } else { "s" }
+        )?;
         for p in &self.problems {
             write!(f, "\n  - {p}")?;
         }
@@ -341,7 +524,11 @@ pub fn suggest(unknown: &str) -> Option<String> {
     let lower = unknown.to_lowercase();
     let mut best: Option<(usize, &str)> = None;
     for k in known_keys() {
-        let d = if k.to_lowercase() == lower { 0 } else { levenshtein(&lower, &k.to_lowercase()) };
+        let d = if k.to_lowercase() == lower {
+            0
+        } else {
+            levenshtein(&lower, &k.to_lowercase())
+        };
         if best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, k));
         }
@@ -364,13 +551,17 @@ fn scalar_of(key: &Key, v: &Value) -> Result<Scalar, String> {
     match (key.kind, v) {
         (Kind::Float, Value::Number(n)) => Ok(Scalar::F(n.as_f64().unwrap_or(f64::NAN))),
         (Kind::FloatOrInf, Value::Number(n)) => Ok(Scalar::F(n.as_f64().unwrap_or(f64::NAN))),
-        (Kind::FloatOrInf, Value::String(s)) if s == "inf" || s == "infinity" => Ok(Scalar::F(f64::INFINITY)),
+        (Kind::FloatOrInf, Value::String(s)) if s == "inf" || s == "infinity" => {
+            Ok(Scalar::F(f64::INFINITY))
+        }
         (Kind::Count, Value::Number(n)) => {
             if let Some(u) = n.as_u64() {
                 Ok(Scalar::U(u))
             } else {
                 match n.as_f64() {
-                    Some(x) if x >= 0.0 && x.fract() == 0.0 && x < 9.0e15 => Ok(Scalar::U(x as u64)),
+                    Some(x) if x >= 0.0 && x.fract() == 0.0 && x < 9.0e15 => {
+                        Ok(Scalar::U(x as u64))
+                    }
                     _ => Err(key.kind.describe()),
                 }
             }
@@ -385,7 +576,11 @@ impl RawManifest {
     /// Phase 1: JSON syntax, shape, keys and types.
     pub fn parse(text: &str) -> Result<RawManifest, ManifestError> {
         let doc: Value = serde_json::from_str(text).map_err(|e| ManifestError {
-            problems: vec![Problem::Syntax { line: e.line(), column: e.column(), message: strip_position(&e.to_string()) }],
+            problems: vec![Problem::Syntax {
+                line: e.line(),
+                column: e.column(),
+                message: strip_position(&e.to_string()),
+            }],
         })?;
         let mut problems = vec![];
         let Value::Object(top) = doc else {
@@ -422,7 +617,12 @@ impl RawManifest {
             }
         };
 
-        let scene_names = Scene::ALL.iter().filter(|s| s.implemented()).map(|s| s.name()).collect::<Vec<_>>().join(", ");
+        let scene_names = Scene::ALL
+            .iter()
+            .filter(|s| s.implemented())
+            .map(|s| s.name())
+            .collect::<Vec<_>>()
+            .join(", ");
         let scene = match top.get("scene") {
             Some(Value::String(s)) => match Scene::from_name(s) {
                 Some(sc) if sc.implemented() => Some(sc),
@@ -480,7 +680,8 @@ impl RawManifest {
         }
 
         let mut wrong_scene: BTreeMap<&'static str, ()> = BTreeMap::new();
-        let (base_axes, base_seeds) = parse_params(&top, "", scene, &mut problems, &mut wrong_scene, true);
+        let (base_axes, base_seeds) =
+            parse_params(&top, "", scene, &mut problems, &mut wrong_scene, true);
 
         let mut sources = vec![];
         match top.get("points") {
@@ -489,10 +690,16 @@ impl RawManifest {
                     problems.push(Problem::Missing {
                         field: "seeds".into(),
                         location: String::new(),
-                        allowed: "a count n (seeds 0..n) or a list of distinct non-negative integers".into(),
+                        allowed:
+                            "a count n (seeds 0..n) or a list of distinct non-negative integers"
+                                .into(),
                     });
                 }
-                sources.push(Source { location: "manifest".into(), axes: base_axes, seeds: base_seeds });
+                sources.push(Source {
+                    location: "manifest".into(),
+                    axes: base_axes,
+                    seeds: base_seeds,
+                });
             }
             Some(Value::Array(entries)) if !entries.is_empty() => {
                 for (i, e) in entries.iter().enumerate() {
@@ -507,7 +714,8 @@ impl RawManifest {
                         });
                         continue;
                     };
-                    let (axes, seeds) = parse_params(obj, &loc, scene, &mut problems, &mut wrong_scene, false);
+                    let (axes, seeds) =
+                        parse_params(obj, &loc, scene, &mut problems, &mut wrong_scene, false);
                     let mut merged = base_axes.clone();
                     for (k, vals) in axes {
                         if let Some(slot) = merged.iter_mut().find(|(mk, _)| mk.name == k.name) {
@@ -521,10 +729,15 @@ impl RawManifest {
                         problems.push(Problem::Missing {
                             field: "seeds".into(),
                             location: loc.clone(),
-                            allowed: "seeds at the top level or in every point: a count or a list".into(),
+                            allowed: "seeds at the top level or in every point: a count or a list"
+                                .into(),
                         });
                     }
-                    sources.push(Source { location: format!("points[{i}]"), axes: merged, seeds });
+                    sources.push(Source {
+                        location: format!("points[{i}]"),
+                        axes: merged,
+                        seeds,
+                    });
                 }
             }
             Some(v) => problems.push(Problem::Value {
@@ -537,7 +750,11 @@ impl RawManifest {
         }
 
         if problems.is_empty() {
-            Ok(RawManifest { name, scene: scene.expect("scene checked"), sources })
+            Ok(RawManifest {
+                name,
+                scene: scene.expect("scene checked"),
+                sources,
+            })
         } else {
             Err(ManifestError { problems })
         }
@@ -581,7 +798,12 @@ impl RawManifest {
             }
         }
         if problems.is_empty() {
-            Ok(Manifest { name: self.name.clone(), scene: self.scene, points, warnings })
+            Ok(Manifest {
+                name: self.name.clone(),
+                scene: self.scene,
+                points,
+                warnings,
+            })
         } else {
             Err(ManifestError { problems })
         }
@@ -593,8 +815,20 @@ fn add_problem(problems: &mut Vec<Problem>, p: Problem) {
     for q in problems.iter_mut() {
         match (q, &p) {
             (
-                Problem::Value { field, value, allowed, location, points },
-                Problem::Value { field: f2, value: v2, allowed: a2, location: l2, .. },
+                Problem::Value {
+                    field,
+                    value,
+                    allowed,
+                    location,
+                    points,
+                },
+                Problem::Value {
+                    field: f2,
+                    value: v2,
+                    allowed: a2,
+                    location: l2,
+                    ..
+                },
             ) if field == f2 && value == v2 && allowed == a2 && location == l2 => {
                 *points += 1;
                 return;
@@ -617,7 +851,8 @@ fn valid_name(s: &str) -> bool {
     !s.is_empty()
         && s.len() <= 100
         && !s.starts_with('.')
-        && s.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
 }
 
 /// Parses the parameter keys (and `seeds`) of one JSON object.
@@ -641,7 +876,9 @@ fn parse_params(
                 problems.push(Problem::Value {
                     field: k.clone(),
                     value: json_repr(v),
-                    allowed: format!("`{k}` only at the top level of the manifest, not inside points"),
+                    allowed: format!(
+                        "`{k}` only at the top level of the manifest, not inside points"
+                    ),
                     location: loc.into(),
                     points: 1,
                 });
@@ -649,13 +886,21 @@ fn parse_params(
             continue;
         }
         let Some(key) = key(k) else {
-            problems.push(Problem::UnknownKey { key: k.clone(), location: loc.into(), suggestion: suggest(k) });
+            problems.push(Problem::UnknownKey {
+                key: k.clone(),
+                location: loc.into(),
+                suggestion: suggest(k),
+            });
             continue;
         };
         if let Some(sc) = scene {
             if !key.scenes.contains(&sc) {
                 if wrong_scene.insert(key.name, ()).is_none() {
-                    problems.push(Problem::WrongScene { key: key.name.into(), scene: sc, belongs_to: key.scenes.to_vec() });
+                    problems.push(Problem::WrongScene {
+                        key: key.name.into(),
+                        scene: sc,
+                        belongs_to: key.scenes.to_vec(),
+                    });
                 }
                 continue;
             }
@@ -708,13 +953,23 @@ fn parse_params(
 
 fn parse_seeds(v: &Value, loc: &str, problems: &mut Vec<Problem>) -> Option<Seeds> {
     let bad = |problems: &mut Vec<Problem>, value: String, allowed: String| {
-        problems.push(Problem::Value { field: "seeds".into(), value, allowed, location: loc.into(), points: 1 });
+        problems.push(Problem::Value {
+            field: "seeds".into(),
+            value,
+            allowed,
+            location: loc.into(),
+            points: 1,
+        });
     };
     match v {
         Value::Number(n) => match n.as_u64() {
             Some(c) if (1..=MAX_SEEDS).contains(&c) => Some(Seeds::Count(c)),
             _ => {
-                bad(problems, n.to_string(), format!("a count 1 <= seeds <= {MAX_SEEDS}, or a list of seeds"));
+                bad(
+                    problems,
+                    n.to_string(),
+                    format!("a count 1 <= seeds <= {MAX_SEEDS}, or a list of seeds"),
+                );
                 None
             }
         },
@@ -724,7 +979,11 @@ fn parse_seeds(v: &Value, loc: &str, problems: &mut Vec<Problem>) -> Option<Seed
                 match x.as_u64() {
                     Some(s) if !out.contains(&s) => out.push(s),
                     Some(s) => {
-                        bad(problems, s.to_string(), "distinct seeds (this one is listed twice)".into());
+                        bad(
+                            problems,
+                            s.to_string(),
+                            "distinct seeds (this one is listed twice)".into(),
+                        );
                         return None;
                     }
                     None => {
@@ -736,7 +995,12 @@ fn parse_seeds(v: &Value, loc: &str, problems: &mut Vec<Problem>) -> Option<Seed
             Some(Seeds::List(out))
         }
         other => {
-            bad(problems, json_repr(other), "a count n (seeds 0..n) or a non-empty list of distinct non-negative integers".into());
+            bad(
+                problems,
+                json_repr(other),
+                "a count n (seeds 0..n) or a non-empty list of distinct non-negative integers"
+                    .into(),
+            );
             None
         }
     }
@@ -779,7 +1043,11 @@ type Built = (SceneSpec, Vec<(&'static str, Scalar)>, Vec<String>);
 
 /// Free cooling: keys -> `FreeCoolingSpec` with defaults, then engine validation.
 fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built, Vec<Problem>> {
-    let loc = if location == "manifest" { String::new() } else { format!("{location}: ") };
+    let loc = if location == "manifest" {
+        String::new()
+    } else {
+        format!("{location}: ")
+    };
     let get = |n: &str| a.iter().find(|(k, _)| k.name == n).map(|(_, v)| v.clone());
     let f = |n: &str| match get(n) {
         Some(Scalar::F(x)) => Some(x),
@@ -794,7 +1062,11 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
     let mut warnings = vec![];
     let mut need = |n: &str, what: &str| {
         if get(n).is_none() {
-            problems.push(Problem::Missing { field: n.into(), location: loc.clone(), allowed: what.into() });
+            problems.push(Problem::Missing {
+                field: n.into(),
+                location: loc.clone(),
+                allowed: what.into(),
+            });
         }
     };
     need("dim", "dimension, 2 or 3");
@@ -806,7 +1078,11 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
         return Err(problems);
     }
     let dim = u("dim").unwrap_or(0) as usize;
-    let gas = GasSpec { dim, side: f("L").unwrap_or(f64::NAN), phi: f("phi").unwrap_or(f64::NAN) };
+    let gas = GasSpec {
+        dim,
+        side: f("L").unwrap_or(f64::NAN),
+        phi: f("phi").unwrap_or(f64::NAN),
+    };
     let r0 = f("r").unwrap_or(f64::NAN);
     let delta = f("delta").unwrap_or(0.0);
     let sigma = f("sigma").unwrap_or(f64::INFINITY);
@@ -814,7 +1090,11 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
     let rough = get("beta").is_some();
     let default_q = if dim == 2 { 0.5 } else { 0.4 };
     let law = if rough {
-        LawSpec::Rough { restitution, beta: f("beta").unwrap_or(f64::NAN), q: f("q").unwrap_or(default_q) }
+        LawSpec::Rough {
+            restitution,
+            beta: f("beta").unwrap_or(f64::NAN),
+            q: f("q").unwrap_or(default_q),
+        }
     } else {
         for n in ["q", "K0"] {
             if get(n).is_some() {
@@ -829,7 +1109,11 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
         }
         LawSpec::Smooth(restitution)
     };
-    let k0 = if rough { Some(f("K0").unwrap_or(1.0)) } else { None };
+    let k0 = if rough {
+        Some(f("K0").unwrap_or(1.0))
+    } else {
+        None
+    };
     let t_max = f("t_max").unwrap_or(f64::NAN);
     let gas_ok = {
         let mut e = vec![];
@@ -838,17 +1122,28 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
     };
     let t_first = match f("t_first") {
         Some(t) => t,
-        None if gas_ok && t_max.is_finite() => (0.1 / enskog_collision_frequency(&gas)).min(t_max / 1000.0),
+        None if gas_ok && t_max.is_finite() => {
+            (0.1 / enskog_collision_frequency(&gas)).min(t_max / 1000.0)
+        }
         None => t_max / 1000.0,
     };
-    let samples = u("samples").map(|s| s.min(usize::MAX as u64) as usize).unwrap_or(60);
+    let samples = u("samples")
+        .map(|s| s.min(usize::MAX as u64) as usize)
+        .unwrap_or(60);
     let spec = SceneSpec::FreeCooling(FreeCoolingSpec {
         gas,
         law,
         k0,
-        grid: SampleGrid { t_max, t_first, samples },
+        grid: SampleGrid {
+            t_max,
+            t_first,
+            samples,
+        },
         max_collisions: u("max_collisions"),
-        extras: Extras { clusters: b("clusters"), velocity_distribution: b("velocity_distribution") },
+        extras: Extras {
+            clusters: b("clusters"),
+            velocity_distribution: b("velocity_distribution"),
+        },
     });
     let t_first_defaulted = get("t_first").is_none();
     for e in spec.validate() {
@@ -856,7 +1151,13 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
         if t_first_defaulted && e.field == "t_first" {
             continue;
         }
-        problems.push(Problem::Value { field: e.field, value: e.value, allowed: e.allowed, location: loc.clone(), points: 1 });
+        problems.push(Problem::Value {
+            field: e.field,
+            value: e.value,
+            allowed: e.allowed,
+            location: loc.clone(),
+            points: 1,
+        });
     }
     if !problems.is_empty() {
         return Err(problems);
@@ -869,7 +1170,8 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
     }
 
     // Effective parameters, in KEYS order: what the point id hashes.
-    let mut params: Vec<(&'static str, Scalar)> = vec![("scene", Scalar::S(Scene::FreeCooling.name().into()))];
+    let mut params: Vec<(&'static str, Scalar)> =
+        vec![("scene", Scalar::S(Scene::FreeCooling.name().into()))];
     let mut push = |n: &'static str, v: Scalar| params.push((n, v));
     push("dim", Scalar::U(dim as u64));
     push("L", Scalar::F(gas.side));
@@ -889,7 +1191,10 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
         push("max_collisions", Scalar::U(m));
     }
     push("clusters", Scalar::B(b("clusters")));
-    push("velocity_distribution", Scalar::B(b("velocity_distribution")));
+    push(
+        "velocity_distribution",
+        Scalar::B(b("velocity_distribution")),
+    );
     Ok((spec, params, warnings))
 }
 
@@ -915,7 +1220,14 @@ mod tests {
             .points
             .iter()
             .map(|p| {
-                let g = |n| p.params.iter().find(|(k, _)| *k == n).unwrap().1.to_string();
+                let g = |n| {
+                    p.params
+                        .iter()
+                        .find(|(k, _)| *k == n)
+                        .unwrap()
+                        .1
+                        .to_string()
+                };
                 (g("L"), g("r"))
             })
             .collect();
@@ -930,23 +1242,41 @@ mod tests {
     fn defaults_and_collapse_warning() {
         let m = Manifest::from_str(r#"{"name": "t", "scene": "free_cooling", "dim": 3, "L": 10, "phi": 0.1, "r": 0.9, "t_max": 100, "seeds": [4, 2]}"#).unwrap();
         let p = &m.points[0];
-        let SceneSpec::FreeCooling(fc) = p.spec else { panic!() };
+        let SceneSpec::FreeCooling(fc) = p.spec else {
+            panic!()
+        };
         assert_eq!(fc.grid.samples, 60);
         assert!(fc.grid.t_first > 0.0 && fc.grid.t_first <= 0.1);
-        assert!(m.warnings[0].contains("inelastic collapse possible"), "{:?}", m.warnings);
+        assert!(
+            m.warnings[0].contains("inelastic collapse possible"),
+            "{:?}",
+            m.warnings
+        );
         assert_eq!(p.seeds, vec![4, 2]);
     }
 
     #[test]
     fn typo_gets_suggestion() {
-        let p = problems(r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": 10, "phii": 0.1, "r": 0.9, "t_max": 1, "seeds": 1}"#);
-        assert!(p.iter().any(|m| m.contains("unknown key `phii`; did you mean `phi`?")), "{p:?}");
+        let p = problems(
+            r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": 10, "phii": 0.1, "r": 0.9, "t_max": 1, "seeds": 1}"#,
+        );
+        assert!(
+            p.iter()
+                .any(|m| m.contains("unknown key `phii`; did you mean `phi`?")),
+            "{p:?}"
+        );
     }
 
     #[test]
     fn wrong_scene_named() {
-        let p = problems(r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": 10, "phi": 0.1, "r": 0.9, "v0": 1, "t_max": 1, "seeds": 1}"#);
-        assert!(p.iter().any(|m| m.contains("`v0` is not a parameter of scene free_cooling")), "{p:?}");
+        let p = problems(
+            r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": 10, "phi": 0.1, "r": 0.9, "v0": 1, "t_max": 1, "seeds": 1}"#,
+        );
+        assert!(
+            p.iter()
+                .any(|m| m.contains("`v0` is not a parameter of scene free_cooling")),
+            "{p:?}"
+        );
     }
 
     #[test]
@@ -957,17 +1287,30 @@ mod tests {
 
     #[test]
     fn ranges_from_engine_one_message_per_problem() {
-        let p = problems(r#"{"name": "t", "scene": "free_cooling", "dim": 3, "L": [10, 12, 14], "phi": 0.7, "r": 1.5, "delta": -1, "t_max": 1, "seeds": 1}"#);
+        let p = problems(
+            r#"{"name": "t", "scene": "free_cooling", "dim": 3, "L": [10, 12, 14], "phi": 0.7, "r": 1.5, "delta": -1, "t_max": 1, "seeds": 1}"#,
+        );
         assert_eq!(p.len(), 3, "{p:?}");
-        assert!(p.iter().any(|m| m.starts_with("phi = 0.7") && m.contains("0.64") && m.contains("(in 3 points)")), "{p:?}");
+        assert!(
+            p.iter().any(|m| m.starts_with("phi = 0.7")
+                && m.contains("0.64")
+                && m.contains("(in 3 points)")),
+            "{p:?}"
+        );
         assert!(p.iter().any(|m| m.starts_with("r = 1.5")));
         assert!(p.iter().any(|m| m.starts_with("delta = -1")));
     }
 
     #[test]
     fn nan_and_strings_refused() {
-        let p = problems(r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": "NaN", "phi": 0.1, "r": 0.9, "t_max": 1, "seeds": 1}"#);
-        assert!(p.iter().any(|m| m.starts_with("L = \"NaN\"") && m.contains("a number")), "{p:?}");
+        let p = problems(
+            r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": "NaN", "phi": 0.1, "r": 0.9, "t_max": 1, "seeds": 1}"#,
+        );
+        assert!(
+            p.iter()
+                .any(|m| m.starts_with("L = \"NaN\"") && m.contains("a number")),
+            "{p:?}"
+        );
     }
 
     #[test]
@@ -983,13 +1326,20 @@ mod tests {
 
     #[test]
     fn smooth_only_refuses_q() {
-        let p = problems(r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": 10, "phi": 0.1, "r": 0.9, "q": 0.5, "t_max": 1, "seeds": 1}"#);
+        let p = problems(
+            r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": 10, "phi": 0.1, "r": 0.9, "q": 0.5, "t_max": 1, "seeds": 1}"#,
+        );
         assert!(p.iter().any(|m| m.contains("give `beta` too")), "{p:?}");
     }
 
     #[test]
     fn planned_scene_refused_clearly() {
-        let p = problems(r#"{"name": "t", "scene": "explosion", "dim": 2, "L": 10, "phi": 0.2, "v0": 1, "t_max": 1, "seeds": 1}"#);
-        assert!(p.iter().any(|m| m.contains("planned but not implemented")), "{p:?}");
+        let p = problems(
+            r#"{"name": "t", "scene": "explosion", "dim": 2, "L": 10, "phi": 0.2, "v0": 1, "t_max": 1, "seeds": 1}"#,
+        );
+        assert!(
+            p.iter().any(|m| m.contains("planned but not implemented")),
+            "{p:?}"
+        );
     }
 }

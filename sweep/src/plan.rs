@@ -77,7 +77,10 @@ pub fn canonical_json(params: &[(&'static str, Scalar)]) -> String {
 }
 
 fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// SHA-256 in hex of arbitrary text (manifest hashes).
@@ -127,16 +130,34 @@ impl Plan {
             };
             let mut seeds = ps.seeds.clone();
             seeds.sort_unstable();
-            points.push(Point { id, params: ps.params.clone(), params_json, spec: ps.spec, n_particles, seeds });
+            points.push(Point {
+                id,
+                params: ps.params.clone(),
+                params_json,
+                spec: ps.spec,
+                n_particles,
+                seeds,
+            });
         }
         let mut jobs = vec![];
         for (i, p) in points.iter().enumerate() {
             for &seed in &p.seeds {
                 let id = job_id(&p.id, seed);
-                jobs.push(Job { point: i, seed, engine_seed: engine_seed(&id), id });
+                jobs.push(Job {
+                    point: i,
+                    seed,
+                    engine_seed: engine_seed(&id),
+                    id,
+                });
             }
         }
-        Ok(Plan { name: m.name.clone(), scene: m.scene, points, jobs, warnings: m.warnings.clone() })
+        Ok(Plan {
+            name: m.name.clone(),
+            scene: m.scene,
+            points,
+            jobs,
+            warnings: m.warnings.clone(),
+        })
     }
 
     pub fn point_by_id(&self, id: &str) -> Option<&Point> {
@@ -162,21 +183,32 @@ mod tests {
 
     #[test]
     fn numbers_normalised_in_ids() {
-        let a = plan(r#"{"name":"a","scene":"free_cooling","dim":2,"L":20,"phi":0.1,"r":0.9,"delta":1e-4,"t_max":10,"seeds":1}"#);
-        let b = plan(r#"{"name":"b","seeds":[0],"scene":"free_cooling","dim":2.0,"L":20.0,"phi":1e-1,"r":9e-1,"delta":0.00010,"sigma":"inf","t_max":1e1,"samples":60}"#);
+        let a = plan(
+            r#"{"name":"a","scene":"free_cooling","dim":2,"L":20,"phi":0.1,"r":0.9,"delta":1e-4,"t_max":10,"seeds":1}"#,
+        );
+        let b = plan(
+            r#"{"name":"b","seeds":[0],"scene":"free_cooling","dim":2.0,"L":20.0,"phi":1e-1,"r":9e-1,"delta":0.00010,"sigma":"inf","t_max":1e1,"samples":60}"#,
+        );
         assert_eq!(a.points[0].id, b.points[0].id);
         assert_eq!(a.points[0].params_json, b.points[0].params_json);
         assert_eq!(a.jobs[0].engine_seed, b.jobs[0].engine_seed);
         assert_eq!(a.points[0].id.len(), POINT_ID_LEN);
-        let c = plan(r#"{"name":"a","scene":"free_cooling","dim":2,"L":20,"phi":0.1,"r":0.91,"delta":1e-4,"t_max":10,"seeds":1}"#);
+        let c = plan(
+            r#"{"name":"a","scene":"free_cooling","dim":2,"L":20,"phi":0.1,"r":0.91,"delta":1e-4,"t_max":10,"seeds":1}"#,
+        );
         assert_ne!(a.points[0].id, c.points[0].id);
     }
 
     #[test]
     fn jobs_ordered_and_seeds_distinct() {
-        let p = plan(r#"{"name":"a","scene":"free_cooling","dim":2,"L":[20,30],"phi":0.1,"r":0.9,"delta":1e-4,"t_max":10,"seeds":[3,1,2]}"#);
+        let p = plan(
+            r#"{"name":"a","scene":"free_cooling","dim":2,"L":[20,30],"phi":0.1,"r":0.9,"delta":1e-4,"t_max":10,"seeds":[3,1,2]}"#,
+        );
         assert_eq!(p.jobs.len(), 6);
-        assert_eq!(p.jobs.iter().map(|j| j.seed).collect::<Vec<_>>(), vec![1, 2, 3, 1, 2, 3]);
+        assert_eq!(
+            p.jobs.iter().map(|j| j.seed).collect::<Vec<_>>(),
+            vec![1, 2, 3, 1, 2, 3]
+        );
         let mut s: Vec<u64> = p.jobs.iter().map(|j| j.engine_seed).collect();
         s.sort_unstable();
         s.dedup();

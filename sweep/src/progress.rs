@@ -81,7 +81,10 @@ impl Reporter {
         let el = self.start.elapsed().as_secs_f64();
         if self.done_cost > 0.0 && self.done < self.total {
             let left = (self.total_cost - self.done_cost).max(0.0);
-            format!(", ETA {}", crate::cost::human_seconds(el / self.done_cost * left))
+            format!(
+                ", ETA {}",
+                crate::cost::human_seconds(el / self.done_cost * left)
+            )
         } else {
             String::new()
         }

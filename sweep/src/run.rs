@@ -103,7 +103,9 @@ pub fn run_job(plan: &Plan, job: &Job, counters: &Counters) -> Result<JobRecord,
     let p = &plan.points[job.point];
     let started = provenance::unix_now();
     let t0 = Instant::now();
-    let result = catch_unwind(AssertUnwindSafe(|| engine::run(&p.spec, job.engine_seed, &JobProgress(counters))));
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        engine::run(&p.spec, job.engine_seed, &JobProgress(counters))
+    }));
     let wall = t0.elapsed().as_secs_f64();
     let real = match result {
         Ok(Ok(r)) => r,
@@ -129,8 +131,16 @@ pub fn run_job(plan: &Plan, job: &Job, counters: &Counters) -> Result<JobRecord,
         started,
         wall_seconds: wall,
         time: real.time,
-        series: real.series.into_iter().map(|s| (s.name, s.values)).collect(),
-        histograms: real.histograms.into_iter().map(|h| (h.name, h.edges, h.values)).collect(),
+        series: real
+            .series
+            .into_iter()
+            .map(|s| (s.name, s.values))
+            .collect(),
+        histograms: real
+            .histograms
+            .into_iter()
+            .map(|h| (h.name, h.edges, h.values))
+            .collect(),
         n_particles: real.n_particles as u64,
         collisions: real.collisions,
         events: real.events,
@@ -138,16 +148,25 @@ pub fn run_job(plan: &Plan, job: &Job, counters: &Counters) -> Result<JobRecord,
         stop: format!("{:?}", real.stop),
         notes: real.notes,
     };
-    rec.check_shapes().map_err(|e| format!("engine output inconsistent: {e}"))?;
+    rec.check_shapes()
+        .map_err(|e| format!("engine output inconsistent: {e}"))?;
     Ok(rec)
 }
 
 enum Msg {
-    Done { job: usize, result: Result<JobRecord, String> },
+    Done {
+        job: usize,
+        result: Result<JobRecord, String>,
+    },
 }
 
 /// Runs `plan` into `dir`. The manifest must already be validated.
-pub fn run(plan: &Plan, manifest_text: &str, dir: &SweepDir, opts: &RunOptions) -> Result<RunSummary, RunError> {
+pub fn run(
+    plan: &Plan,
+    manifest_text: &str,
+    dir: &SweepDir,
+    opts: &RunOptions,
+) -> Result<RunSummary, RunError> {
     let t_start = Instant::now();
     // Read-only checks first: a refused run touches nothing.
     if !opts.fresh {
@@ -160,7 +179,9 @@ pub fn run(plan: &Plan, manifest_text: &str, dir: &SweepDir, opts: &RunOptions) 
     };
     if opts.fresh {
         if opts.shard.is_some() {
-            return Err(RunError::Assemble("--fresh cannot be combined with --shard (shards share one directory)".into()));
+            return Err(RunError::Assemble(
+                "--fresh cannot be combined with --shard (shards share one directory)".into(),
+            ));
         }
         dir.discard(Some(&plan.name))?;
     } else {
@@ -176,12 +197,21 @@ pub fn run(plan: &Plan, manifest_text: &str, dir: &SweepDir, opts: &RunOptions) 
         .todo
         .iter()
         .copied()
-        .filter(|&k| opts.shard.is_none_or(|s| shard_of(k, s.count) == s.index - 1))
+        .filter(|&k| {
+            opts.shard
+                .is_none_or(|s| shard_of(k, s.count) == s.index - 1)
+        })
         .collect();
     // Longest first: fewer idle workers at the end. Ties keep plan order.
-    let cost: Vec<f64> = plan.points.iter().map(|p| expected_collisions(&p.spec)).collect();
+    let cost: Vec<f64> = plan
+        .points
+        .iter()
+        .map(|p| expected_collisions(&p.spec))
+        .collect();
     todo.sort_by(|&a, &b| {
-        cost[plan.jobs[b].point].partial_cmp(&cost[plan.jobs[a].point]).unwrap_or(std::cmp::Ordering::Equal)
+        cost[plan.jobs[b].point]
+            .partial_cmp(&cost[plan.jobs[a].point])
+            .unwrap_or(std::cmp::Ordering::Equal)
     });
 
     let mut summary = RunSummary {
@@ -223,7 +253,10 @@ pub fn run(plan: &Plan, manifest_text: &str, dir: &SweepDir, opts: &RunOptions) 
                                 }
                                 Err(msg) => {
                                     let p = &plan.points[j.point];
-                                    let text = format!("job {} ({} seed {}): {msg}", j.id, p.params_json, j.seed);
+                                    let text = format!(
+                                        "job {} ({} seed {}): {msg}",
+                                        j.id, p.params_json, j.seed
+                                    );
                                     reporter.println(&format!("error: {text}"));
                                     let _ = dir.save_failure(j, &text);
                                     failed.push((j.id.clone(), msg));
@@ -284,7 +317,8 @@ fn assemble_locked(plan: &Plan, manifest_text: &str, dir: &SweepDir) -> Result<P
         ))
     })?;
     let path = dir.ensemble(&plan.name);
-    write_ensemble(&path, plan, manifest_text, &records).map_err(|e| RunError::Assemble(e.to_string()))?;
+    write_ensemble(&path, plan, manifest_text, &records)
+        .map_err(|e| RunError::Assemble(e.to_string()))?;
     Ok(path)
 }
 
@@ -303,7 +337,10 @@ mod tests {
 
     #[test]
     fn shard_parses() {
-        assert_eq!("2/5".parse::<Shard>().unwrap(), Shard { index: 2, count: 5 });
+        assert_eq!(
+            "2/5".parse::<Shard>().unwrap(),
+            Shard { index: 2, count: 5 }
+        );
         assert!("0/5".parse::<Shard>().is_err());
         assert!("6/5".parse::<Shard>().is_err());
         assert!("x".parse::<Shard>().is_err());

@@ -57,15 +57,24 @@ fn shown_indices(n_t: usize) -> Vec<usize> {
         return vec![];
     }
     let last = n_t - 1;
-    let mut v: Vec<usize> = [0.25, 0.5, 0.75, 1.0].iter().map(|f| ((last as f64 * f).round() as usize).max(1)).collect();
+    let mut v: Vec<usize> = [0.25, 0.5, 0.75, 1.0]
+        .iter()
+        .map(|f| ((last as f64 * f).round() as usize).max(1))
+        .collect();
     v.dedup();
     v
 }
 
 pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, String> {
-    let text = std::fs::read_to_string(dir.manifest_copy())
-        .map_err(|e| format!("{}: {e} (is {} a sweep directory?)", dir.manifest_copy().display(), dir.root.display()))?;
-    let m = Manifest::from_str(&text).map_err(|e| format!("{}: {e}", dir.manifest_copy().display()))?;
+    let text = std::fs::read_to_string(dir.manifest_copy()).map_err(|e| {
+        format!(
+            "{}: {e} (is {} a sweep directory?)",
+            dir.manifest_copy().display(),
+            dir.root.display()
+        )
+    })?;
+    let m =
+        Manifest::from_str(&text).map_err(|e| format!("{}: {e}", dir.manifest_copy().display()))?;
     let plan = Plan::new(&m).map_err(|e| e.to_string())?;
     let scan = dir.scan(&plan, false);
     let finished: BTreeSet<usize> = scan.finished.iter().copied().collect();
@@ -79,7 +88,13 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
             let vals: BTreeSet<String> = plan
                 .points
                 .iter()
-                .map(|p| p.params.iter().find(|(kk, _)| kk == k).map(|(_, v)| v.to_string()).unwrap_or_default())
+                .map(|p| {
+                    p.params
+                        .iter()
+                        .find(|(kk, _)| kk == k)
+                        .map(|(_, v)| v.to_string())
+                        .unwrap_or_default()
+                })
                 .collect();
             vals.len() > 1
         })
@@ -87,23 +102,41 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
 
     let mut points = vec![];
     for (pi, p) in plan.points.iter().enumerate() {
-        let jobs: Vec<usize> = (0..plan.jobs.len()).filter(|&k| plan.jobs[k].point == pi).collect();
+        let jobs: Vec<usize> = (0..plan.jobs.len())
+            .filter(|&k| plan.jobs[k].point == pi)
+            .collect();
         let mut recs = vec![];
         for &k in &jobs {
             if finished.contains(&k) {
                 let j = &plan.jobs[k];
-                if let Ok(r) = crate::store::job::read_verified(&dir.job_file(&j.id), &j.id, &p.params_json) {
+                if let Ok(r) =
+                    crate::store::job::read_verified(&dir.job_file(&j.id), &j.id, &p.params_json)
+                {
                     recs.push(r);
                 }
             }
         }
         recs.sort_by_key(|r| r.seed);
         let label = if varying.is_empty() {
-            p.params.iter().filter(|(k, _)| *k != "scene").map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ")
+            p.params
+                .iter()
+                .filter(|(k, _)| *k != "scene")
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect::<Vec<_>>()
+                .join(" ")
         } else {
             varying
                 .iter()
-                .map(|k| format!("{k}={}", p.params.iter().find(|(kk, _)| kk == k).map(|(_, v)| v.to_string()).unwrap_or_default()))
+                .map(|k| {
+                    format!(
+                        "{k}={}",
+                        p.params
+                            .iter()
+                            .find(|(kk, _)| kk == k)
+                            .map(|(_, v)| v.to_string())
+                            .unwrap_or_default()
+                    )
+                })
                 .collect::<Vec<_>>()
                 .join(" ")
         };
@@ -114,13 +147,19 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
             for (name, _) in &first.series {
                 let rows: Vec<&[f64]> = recs
                     .iter()
-                    .filter_map(|r| r.series.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice()))
+                    .filter_map(|r| {
+                        r.series
+                            .iter()
+                            .find(|(n, _)| n == name)
+                            .map(|(_, v)| v.as_slice())
+                    })
                     .collect();
                 let (mean, se) = mean_stderr(&rows);
                 let rel: Vec<(f64, Option<f64>)> = idx
                     .iter()
                     .map(|&i| {
-                        let e = (rows.len() >= 2 && mean[i] != 0.0 && mean[i].is_finite()).then(|| se[i] / mean[i].abs());
+                        let e = (rows.len() >= 2 && mean[i] != 0.0 && mean[i].is_finite())
+                            .then(|| se[i] / mean[i].abs());
                         (first.time[i], e)
                     })
                     .collect();
@@ -132,7 +171,10 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
                         }
                     }
                 }
-                errors.push(ObsError { observable: name.clone(), rel_err: rel });
+                errors.push(ObsError {
+                    observable: name.clone(),
+                    rel_err: rel,
+                });
             }
         }
         points.push(PointStatus {
@@ -172,7 +214,8 @@ fn fmt_err(e: Option<f64>) -> String {
 pub fn render(r: &StatusReport) -> String {
     use std::fmt::Write;
     let mut s = String::new();
-    let _ = writeln!(
+    let _ =
+        writeln!(
         s,
         "sweep `{}` in {}: {}/{} realizations done, {} left, {} failed; CPU {}; ensemble file {}",
         r.name,
@@ -192,15 +235,27 @@ pub fn render(r: &StatusReport) -> String {
             p.label,
             p.finished,
             p.planned,
-            if p.failed > 0 { format!(", {} failed", p.failed) } else { String::new() },
+            if p.failed > 0 {
+                format!(", {} failed", p.failed)
+            } else {
+                String::new()
+            },
             crate::cost::human_seconds(p.cpu_seconds),
             p.collisions as f64
         );
         if let Some(first) = p.errors.first() {
-            let head: Vec<String> = first.rel_err.iter().map(|(t, _)| format!("t={t:<10.4e}")).collect();
+            let head: Vec<String> = first
+                .rel_err
+                .iter()
+                .map(|(t, _)| format!("t={t:<10.4e}"))
+                .collect();
             let _ = writeln!(s, "  {:<26}{}", "relative stderr", head.join("  "));
             for o in &p.errors {
-                let cells: Vec<String> = o.rel_err.iter().map(|(_, e)| format!("{:<12}", fmt_err(*e))).collect();
+                let cells: Vec<String> = o
+                    .rel_err
+                    .iter()
+                    .map(|(_, e)| format!("{:<12}", fmt_err(*e)))
+                    .collect();
                 let _ = writeln!(s, "  {:<26}{}", o.observable, cells.join("  "));
             }
         }
@@ -208,16 +263,27 @@ pub fn render(r: &StatusReport) -> String {
             match p.seeds_needed {
                 Some(n) => {
                     let more = n.saturating_sub(p.finished as u64);
-                    let _ = writeln!(s, "  target {:.2}%: about {n} seeds in total ({more} more)", 100.0 * t);
+                    let _ = writeln!(
+                        s,
+                        "  target {:.2}%: about {n} seeds in total ({more} more)",
+                        100.0 * t
+                    );
                 }
                 None => {
-                    let _ = writeln!(s, "  target {:.2}%: needs at least 2 finished realizations to estimate", 100.0 * t);
+                    let _ = writeln!(
+                        s,
+                        "  target {:.2}%: needs at least 2 finished realizations to estimate",
+                        100.0 * t
+                    );
                 }
             }
         }
     }
     if !r.failures.is_empty() {
-        let _ = writeln!(s, "\nfailures (rerun `sweep run` to retry; fix the parameters if they fail again):");
+        let _ = writeln!(
+            s,
+            "\nfailures (rerun `sweep run` to retry; fix the parameters if they fail again):"
+        );
         for f in &r.failures {
             let _ = writeln!(s, "  {f}");
         }

@@ -63,23 +63,41 @@ fn bad_manifests_are_refused_with_their_message() {
                 continue;
             }
             if !stderr.starts_with("Error: ") {
-                failures.push(format!("{} ({verb}): stderr does not start with `Error: `: {stderr}", case.display()));
+                failures.push(format!(
+                    "{} ({verb}): stderr does not start with `Error: `: {stderr}",
+                    case.display()
+                ));
             }
             for line in expected.lines().filter(|l| !l.trim().is_empty()) {
                 if !stderr.contains(line.trim()) {
-                    failures.push(format!("{} ({verb}): expected `{}` in:\n{stderr}", case.display(), line.trim()));
+                    failures.push(format!(
+                        "{} ({verb}): expected `{}` in:\n{stderr}",
+                        case.display(),
+                        line.trim()
+                    ));
                 }
             }
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
-    assert_eq!(listing(&out), before, "a refused run touched the existing results");
+    assert_eq!(
+        listing(&out),
+        before,
+        "a refused run touched the existing results"
+    );
 }
 
 #[test]
 fn missing_manifest_file_is_a_clear_error() {
-    let o = Command::cargo_bin("sweep").unwrap().args(["check", "/nonexistent/m.json"]).output().unwrap();
+    let o = Command::cargo_bin("sweep")
+        .unwrap()
+        .args(["check", "/nonexistent/m.json"])
+        .output()
+        .unwrap();
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
-    assert!(e.contains("cannot read manifest /nonexistent/m.json"), "{e}");
+    assert!(
+        e.contains("cannot read manifest /nonexistent/m.json"),
+        "{e}"
+    );
 }

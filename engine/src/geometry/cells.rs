@@ -107,7 +107,13 @@ impl<const D: usize> CellGrid<D> {
     /// particle moves from `cell` one step along `axis` in direction `dir`
     /// (+1 or -1): the far slab of the new neighbourhood.
     #[inline]
-    pub fn for_each_new_neighbour(&self, new_cell: usize, axis: usize, dir: i32, mut f: impl FnMut(usize)) {
+    pub fn for_each_new_neighbour(
+        &self,
+        new_cell: usize,
+        axis: usize,
+        dir: i32,
+        mut f: impl FnMut(usize),
+    ) {
         if self.per_axis == 1 {
             return;
         }

@@ -18,7 +18,11 @@ pub struct Rough {
 
 impl Rough {
     pub fn new(restitution: Restitution, beta: f64, q: f64) -> Self {
-        Self { restitution, beta, q }
+        Self {
+            restitution,
+            beta,
+            q,
+        }
     }
 
     /// eta = q (1 + beta) / (2q + 2): the fraction of the tangential slip

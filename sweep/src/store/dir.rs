@@ -47,7 +47,10 @@ pub struct RecordPoint {
 #[derive(Debug, thiserror::Error)]
 pub enum DirError {
     #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
     #[error(
         "{dir} is in use by another sweep process ({holder}); wait for it to finish, or use another --out"
     )]
@@ -59,7 +62,10 @@ pub enum DirError {
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> DirError + '_ {
-    move |source| DirError::Io { path: path.display().to_string(), source }
+    move |source| DirError::Io {
+        path: path.display().to_string(),
+        source,
+    }
 }
 
 /// A held lock; released on drop.
@@ -120,7 +126,13 @@ impl SweepDir {
     }
 
     fn open_lock(&self, path: &Path) -> Result<fs::File, DirError> {
-        fs::OpenOptions::new().read(true).write(true).create(true).truncate(false).open(path).map_err(io(path))
+        fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(path)
+            .map_err(io(path))
     }
 
     fn holder(f: &mut fs::File) -> String {
@@ -153,7 +165,10 @@ impl SweepDir {
         let p = self.lock_path();
         let mut f = self.open_lock(&p)?;
         if f.try_lock_exclusive().is_err() {
-            return Err(DirError::Locked { dir: self.root.display().to_string(), holder: Self::holder(&mut f) });
+            return Err(DirError::Locked {
+                dir: self.root.display().to_string(),
+                holder: Self::holder(&mut f),
+            });
         }
         Self::write_holder(&mut f, what);
         Ok(DirLock { _files: vec![f] })
@@ -164,7 +179,10 @@ impl SweepDir {
         let p = self.lock_path();
         let mut main = self.open_lock(&p)?;
         if main.try_lock_shared().is_err() {
-            return Err(DirError::Locked { dir: self.root.display().to_string(), holder: Self::holder(&mut main) });
+            return Err(DirError::Locked {
+                dir: self.root.display().to_string(),
+                holder: Self::holder(&mut main),
+            });
         }
         let sp = self.root.join(format!(".lock-shard-{i}-of-{n}"));
         let mut shard = self.open_lock(&sp)?;
@@ -175,7 +193,9 @@ impl SweepDir {
             });
         }
         Self::write_holder(&mut shard, what);
-        Ok(DirLock { _files: vec![main, shard] })
+        Ok(DirLock {
+            _files: vec![main, shard],
+        })
     }
 
     pub fn read_record(&self) -> Result<Option<DirRecord>, DirError> {
@@ -183,7 +203,10 @@ impl SweepDir {
         match fs::read_to_string(&p) {
             Ok(s) => serde_json::from_str(&s)
                 .map(Some)
-                .map_err(|e| DirError::Corrupt { path: p.display().to_string(), message: e.to_string() }),
+                .map_err(|e| DirError::Corrupt {
+                    path: p.display().to_string(),
+                    message: e.to_string(),
+                }),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
             Err(e) => Err(io(&p)(e)),
         }
@@ -192,7 +215,9 @@ impl SweepDir {
     /// Refuses a plan that drops points or seeds the directory already holds.
     /// Read-only: call before touching anything.
     pub fn check_compatible(&self, plan: &Plan) -> Result<(), DirError> {
-        let Some(rec) = self.read_record()? else { return Ok(()) };
+        let Some(rec) = self.read_record()? else {
+            return Ok(());
+        };
         let dir = self.root.display();
         if rec.name != plan.name {
             return Err(DirError::Incompatible(format!(
@@ -202,16 +227,29 @@ impl SweepDir {
         }
         let mut lines = vec![];
         for (id, rp) in &rec.points {
-            let done = |seeds: &[u64]| seeds.iter().filter(|s| self.job_file(&crate::plan::job_id(id, **s)).exists()).count();
+            let done = |seeds: &[u64]| {
+                seeds
+                    .iter()
+                    .filter(|s| self.job_file(&crate::plan::job_id(id, **s)).exists())
+                    .count()
+            };
             match plan.point_by_id(id) {
                 None => {
                     let n = done(&rp.seeds);
                     if n > 0 {
-                        lines.push(format!("point {id} {} ({n} finished realizations) is not in the manifest", rp.params_json));
+                        lines.push(format!(
+                            "point {id} {} ({n} finished realizations) is not in the manifest",
+                            rp.params_json
+                        ));
                     }
                 }
                 Some(p) => {
-                    let dropped: Vec<u64> = rp.seeds.iter().copied().filter(|s| !p.seeds.contains(s)).collect();
+                    let dropped: Vec<u64> = rp
+                        .seeds
+                        .iter()
+                        .copied()
+                        .filter(|s| !p.seeds.contains(s))
+                        .collect();
                     let n = done(&dropped);
                     if n > 0 {
                         lines.push(format!(
@@ -254,7 +292,8 @@ impl SweepDir {
         }
         let text = serde_json::to_string_pretty(&rec).expect("record serialises");
         write_atomic(&self.record(), text.as_bytes()).map_err(io(&self.record()))?;
-        write_atomic(&self.manifest_copy(), manifest_text.as_bytes()).map_err(io(&self.manifest_copy()))
+        write_atomic(&self.manifest_copy(), manifest_text.as_bytes())
+            .map_err(io(&self.manifest_copy()))
     }
 
     /// Deletes results (jobs, failures, ensemble, record) for `--fresh`.
@@ -298,7 +337,9 @@ impl SweepDir {
             if path.exists() {
                 match read_verified(&path, &job.id, &p.params_json) {
                     Ok(rec) => {
-                        if rec.git_commit != crate::provenance::GIT_COMMIT && scan.warnings.len() < 20 {
+                        if rec.git_commit != crate::provenance::GIT_COMMIT
+                            && scan.warnings.len() < 20
+                        {
                             scan.warnings.push(format!(
                                 "job {} was computed by another build ({}); results from different builds may differ",
                                 job.id, rec.tool
@@ -308,7 +349,10 @@ impl SweepDir {
                         continue;
                     }
                     Err(e) => {
-                        scan.warnings.push(format!("job file {} is not valid ({e}); it will be recomputed", path.display()));
+                        scan.warnings.push(format!(
+                            "job file {} is not valid ({e}); it will be recomputed",
+                            path.display()
+                        ));
                         if remove_corrupt {
                             let _ = fs::remove_file(&path);
                         }

@@ -9,8 +9,8 @@ use super::{mean_stderr, names, prov, root, JobRecord, LAYOUT, POINTS, PROVENANC
 use crate::manifest::Scalar;
 use crate::plan::Plan;
 use crate::provenance;
-use hdf5_metno as h5;
 use h5::types::VarLenUnicode;
+use hdf5_metno as h5;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::str::FromStr;
@@ -24,7 +24,10 @@ pub struct StoreError {
 }
 
 fn err(path: &Path, e: impl std::fmt::Display) -> StoreError {
-    StoreError { path: path.display().to_string(), message: e.to_string() }
+    StoreError {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
 }
 
 fn vlu(s: &str) -> VarLenUnicode {
@@ -33,40 +36,68 @@ fn vlu(s: &str) -> VarLenUnicode {
 }
 
 fn attr_str(loc: &h5::Location, name: &str, value: &str) -> h5::Result<()> {
-    loc.new_attr::<VarLenUnicode>().shape(()).create(name)?.write_scalar(&vlu(value))
+    loc.new_attr::<VarLenUnicode>()
+        .shape(())
+        .create(name)?
+        .write_scalar(&vlu(value))
 }
 
 fn attr_f64(loc: &h5::Location, name: &str, value: f64) -> h5::Result<()> {
-    loc.new_attr::<f64>().shape(()).create(name)?.write_scalar(&value)
+    loc.new_attr::<f64>()
+        .shape(())
+        .create(name)?
+        .write_scalar(&value)
 }
 
 fn attr_u64(loc: &h5::Location, name: &str, value: u64) -> h5::Result<()> {
-    loc.new_attr::<u64>().shape(()).create(name)?.write_scalar(&value)
+    loc.new_attr::<u64>()
+        .shape(())
+        .create(name)?
+        .write_scalar(&value)
 }
 
 fn attr_bool(loc: &h5::Location, name: &str, value: bool) -> h5::Result<()> {
-    loc.new_attr::<bool>().shape(()).create(name)?.write_scalar(&value)
+    loc.new_attr::<bool>()
+        .shape(())
+        .create(name)?
+        .write_scalar(&value)
 }
 
 fn ds_f64(g: &h5::Group, name: &str, shape: &[usize], data: &[f64]) -> h5::Result<h5::Dataset> {
-    let ds = g.new_dataset::<f64>().obj_track_times(false).shape(shape.to_vec()).create(name)?;
+    let ds = g
+        .new_dataset::<f64>()
+        .obj_track_times(false)
+        .shape(shape.to_vec())
+        .create(name)?;
     ds.write_raw(data)?;
     Ok(ds)
 }
 
 fn ds_u64(g: &h5::Group, name: &str, data: &[u64]) -> h5::Result<h5::Dataset> {
-    let ds = g.new_dataset::<u64>().obj_track_times(false).shape(data.len()).create(name)?;
+    let ds = g
+        .new_dataset::<u64>()
+        .obj_track_times(false)
+        .shape(data.len())
+        .create(name)?;
     ds.write_raw(data)?;
     Ok(ds)
 }
 
 fn group(parent: &h5::Group, name: &str) -> h5::Result<h5::Group> {
-    parent.create_group_builder().obj_track_times(false).create(name)
+    parent
+        .create_group_builder()
+        .obj_track_times(false)
+        .create(name)
 }
 
 /// Writes the ensemble of `plan` from `records[i]` (the realizations of
 /// `plan.points[i]`, sorted by seed) to `path`, atomically.
-pub fn write_ensemble(path: &Path, plan: &Plan, manifest_text: &str, records: &[Vec<JobRecord>]) -> Result<(), StoreError> {
+pub fn write_ensemble(
+    path: &Path,
+    plan: &Plan,
+    manifest_text: &str,
+    records: &[Vec<JobRecord>],
+) -> Result<(), StoreError> {
     let tmp = path.with_extension("h5.tmp");
     let _ = std::fs::remove_file(&tmp);
     write_file(&tmp, plan, manifest_text, records).map_err(|e| err(path, e))?;
@@ -74,13 +105,24 @@ pub fn write_ensemble(path: &Path, plan: &Plan, manifest_text: &str, records: &[
     Ok(())
 }
 
-fn write_file(path: &Path, plan: &Plan, manifest_text: &str, records: &[Vec<JobRecord>]) -> h5::Result<()> {
-    let f = h5::File::with_options().with_fcpl(|p| p.obj_track_times(false)).create(path)?;
+fn write_file(
+    path: &Path,
+    plan: &Plan,
+    manifest_text: &str,
+    records: &[Vec<JobRecord>],
+) -> h5::Result<()> {
+    let f = h5::File::with_options()
+        .with_fcpl(|p| p.obj_track_times(false))
+        .create(path)?;
     attr_str(&f, root::LAYOUT, LAYOUT)?;
     attr_str(&f, root::NAME, &plan.name)?;
     attr_str(&f, root::SCENE, plan.scene.name())?;
     attr_str(&f, root::MANIFEST, manifest_text)?;
-    attr_str(&f, root::MANIFEST_SHA256, &crate::plan::hash_text(manifest_text))?;
+    attr_str(
+        &f,
+        root::MANIFEST_SHA256,
+        &crate::plan::hash_text(manifest_text),
+    )?;
     attr_str(&f, root::TOOL, &provenance::tool_description())?;
     attr_str(&f, root::TOOL_VERSION, provenance::TOOL_VERSION)?;
     attr_str(&f, root::GIT_COMMIT, provenance::GIT_COMMIT)?;
@@ -88,7 +130,10 @@ fn write_file(path: &Path, plan: &Plan, manifest_text: &str, records: &[Vec<JobR
     attr_str(&f, root::RNG_ALGORITHM, engine::RNG_ALGORITHM)?;
     attr_u64(&f, root::N_POINTS, plan.points.len() as u64)?;
     let ids: Vec<VarLenUnicode> = plan.points.iter().map(|p| vlu(&p.id)).collect();
-    f.new_attr::<VarLenUnicode>().shape(ids.len()).create(root::POINT_IDS)?.write_raw(&ids)?;
+    f.new_attr::<VarLenUnicode>()
+        .shape(ids.len())
+        .create(root::POINT_IDS)?
+        .write_raw(&ids)?;
 
     let all: Vec<&JobRecord> = records.iter().flatten().collect();
     let pg = group(&f, PROVENANCE)?;
@@ -97,14 +142,25 @@ fn write_file(path: &Path, plan: &Plan, manifest_text: &str, records: &[Vec<JobR
     hosts.sort_unstable();
     hosts.dedup();
     attr_str(&pg, prov::HOSTS, &hosts.join(","))?;
-    attr_str(&pg, prov::ASSEMBLED_AT, &provenance::rfc3339(provenance::unix_now()))?;
+    attr_str(
+        &pg,
+        prov::ASSEMBLED_AT,
+        &provenance::rfc3339(provenance::unix_now()),
+    )?;
     let first = all.iter().map(|r| r.started).fold(f64::INFINITY, f64::min);
-    let last = all.iter().map(|r| r.started + r.wall_seconds).fold(0.0, f64::max);
+    let last = all
+        .iter()
+        .map(|r| r.started + r.wall_seconds)
+        .fold(0.0, f64::max);
     if first.is_finite() {
         attr_str(&pg, prov::FIRST_JOB_STARTED, &provenance::rfc3339(first))?;
         attr_str(&pg, prov::LAST_JOB_FINISHED, &provenance::rfc3339(last))?;
     }
-    attr_f64(&pg, prov::CPU_SECONDS, all.iter().map(|r| r.wall_seconds).sum())?;
+    attr_f64(
+        &pg,
+        prov::CPU_SECONDS,
+        all.iter().map(|r| r.wall_seconds).sum(),
+    )?;
 
     let points = group(&f, POINTS)?;
     for (i, (p, recs)) in plan.points.iter().zip(records).enumerate() {
@@ -121,7 +177,10 @@ fn write_file(path: &Path, plan: &Plan, manifest_text: &str, records: &[Vec<JobR
         attr_str(&g, names::PARAMS_JSON, &p.params_json)?;
         attr_u64(&g, names::N_REALIZATIONS, recs.len() as u64)?;
         attr_u64(&g, names::INDEX, i as u64)?;
-        let mut notes: Vec<&str> = recs.iter().flat_map(|r| r.notes.iter().map(String::as_str)).collect();
+        let mut notes: Vec<&str> = recs
+            .iter()
+            .flat_map(|r| r.notes.iter().map(String::as_str))
+            .collect();
         notes.sort_unstable();
         notes.dedup();
         attr_str(&g, names::NOTES, &notes.join("\n"))?;
@@ -135,10 +194,26 @@ fn write_file(path: &Path, plan: &Plan, manifest_text: &str, records: &[Vec<JobR
         let Some(first) = recs.first() else { continue };
         let n_t = first.time.len();
         ds_f64(&g, names::TIME, &[n_t], &first.time)?;
-        ds_u64(&g, names::SEEDS, &recs.iter().map(|r| r.seed).collect::<Vec<_>>())?;
-        ds_u64(&g, names::ENGINE_SEEDS, &recs.iter().map(|r| r.engine_seed).collect::<Vec<_>>())?;
-        ds_u64(&g, names::COLLISIONS, &recs.iter().map(|r| r.collisions).collect::<Vec<_>>())?;
-        ds_u64(&g, names::EVENTS, &recs.iter().map(|r| r.events).collect::<Vec<_>>())?;
+        ds_u64(
+            &g,
+            names::SEEDS,
+            &recs.iter().map(|r| r.seed).collect::<Vec<_>>(),
+        )?;
+        ds_u64(
+            &g,
+            names::ENGINE_SEEDS,
+            &recs.iter().map(|r| r.engine_seed).collect::<Vec<_>>(),
+        )?;
+        ds_u64(
+            &g,
+            names::COLLISIONS,
+            &recs.iter().map(|r| r.collisions).collect::<Vec<_>>(),
+        )?;
+        ds_u64(
+            &g,
+            names::EVENTS,
+            &recs.iter().map(|r| r.events).collect::<Vec<_>>(),
+        )?;
         let ict: Vec<f64> = recs.iter().map(|r| r.initial_collision_time).collect();
         ds_f64(&g, names::INITIAL_COLLISION_TIME, &[recs.len()], &ict)?;
         let wall: Vec<f64> = recs.iter().map(|r| r.wall_seconds).collect();
@@ -147,7 +222,13 @@ fn write_file(path: &Path, plan: &Plan, manifest_text: &str, records: &[Vec<JobR
         for (name, _) in &first.series {
             let rows: Vec<&[f64]> = recs
                 .iter()
-                .map(|r| r.series.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice()).unwrap_or(&[]))
+                .map(|r| {
+                    r.series
+                        .iter()
+                        .find(|(n, _)| n == name)
+                        .map(|(_, v)| v.as_slice())
+                        .unwrap_or(&[])
+                })
                 .collect();
             if rows.iter().any(|r| r.len() != n_t) {
                 return Err(h5::Error::from(format!(
@@ -168,11 +249,18 @@ fn write_file(path: &Path, plan: &Plan, manifest_text: &str, records: &[Vec<JobR
             let rows: Vec<Vec<f64>> = recs
                 .iter()
                 .map(|r| {
-                    r.histograms.iter().find(|(n, _, _)| n == name).map(|(_, _, v)| v.concat()).unwrap_or_default()
+                    r.histograms
+                        .iter()
+                        .find(|(n, _, _)| n == name)
+                        .map(|(_, _, v)| v.concat())
+                        .unwrap_or_default()
                 })
                 .collect();
             if rows.iter().any(|r| r.len() != n_t * n_b) {
-                return Err(h5::Error::from(format!("point {}: histogram {name} inconsistent between realizations", p.id)));
+                return Err(h5::Error::from(format!(
+                    "point {}: histogram {name} inconsistent between realizations",
+                    p.id
+                )));
             }
             let refs: Vec<&[f64]> = rows.iter().map(|r| r.as_slice()).collect();
             let hg = group(&g, name)?;
@@ -181,7 +269,12 @@ fn write_file(path: &Path, plan: &Plan, manifest_text: &str, records: &[Vec<JobR
             let (mean, se) = mean_stderr(&refs);
             ds_f64(&hg, names::MEAN, &[n_t, n_b], &mean)?;
             ds_f64(&hg, names::STDERR, &[n_t, n_b], &se)?;
-            ds_f64(&hg, names::REALIZATIONS, &[recs.len(), n_t, n_b], &rows.concat())?;
+            ds_f64(
+                &hg,
+                names::REALIZATIONS,
+                &[recs.len(), n_t, n_b],
+                &rows.concat(),
+            )?;
         }
     }
     f.close()?;
@@ -271,7 +364,11 @@ impl Ensemble {
 }
 
 fn read_str(loc: &h5::Location, name: &str) -> h5::Result<String> {
-    Ok(loc.attr(name)?.read_scalar::<VarLenUnicode>()?.as_str().to_string())
+    Ok(loc
+        .attr(name)?
+        .read_scalar::<VarLenUnicode>()?
+        .as_str()
+        .to_string())
 }
 
 fn split(flat: Vec<f64>, row: usize) -> Vec<Vec<f64>> {
@@ -290,7 +387,9 @@ fn read_file(path: &Path) -> h5::Result<Ensemble> {
     let f = h5::File::open(path)?;
     let layout = read_str(&f, root::LAYOUT)?;
     if layout != LAYOUT {
-        return Err(h5::Error::from(format!("layout {layout:?} is not {LAYOUT:?} (written by another version of sweep)")));
+        return Err(h5::Error::from(format!(
+            "layout {layout:?} is not {LAYOUT:?} (written by another version of sweep)"
+        )));
     }
     let mut provenance = BTreeMap::new();
     if let Ok(pg) = f.group(PROVENANCE) {
@@ -298,7 +397,10 @@ fn read_file(path: &Path) -> h5::Result<Ensemble> {
             let at = pg.attr(&a)?;
             let v = match at.read_scalar::<VarLenUnicode>() {
                 Ok(s) => s.as_str().to_string(),
-                Err(_) => at.read_scalar::<f64>().map(|x| x.to_string()).unwrap_or_default(),
+                Err(_) => at
+                    .read_scalar::<f64>()
+                    .map(|x| x.to_string())
+                    .unwrap_or_default(),
             };
             provenance.insert(a, v);
         }
@@ -308,8 +410,8 @@ fn read_file(path: &Path) -> h5::Result<Ensemble> {
     for id in pts.member_names()? {
         let g = pts.group(&id)?;
         let params_json = read_str(&g, names::PARAMS_JSON)?;
-        let params: BTreeMap<String, serde_json::Value> =
-            serde_json::from_str(&params_json).map_err(|e| h5::Error::from(format!("params_json of {id}: {e}")))?;
+        let params: BTreeMap<String, serde_json::Value> = serde_json::from_str(&params_json)
+            .map_err(|e| h5::Error::from(format!("params_json of {id}: {e}")))?;
         let index = g.attr(names::INDEX)?.read_scalar::<u64>()?;
         let n_particles = g.attr(names::N_PARTICLES)?.read_scalar::<u64>()?;
         let notes = read_str(&g, names::NOTES).unwrap_or_default();
@@ -353,10 +455,18 @@ fn read_file(path: &Path) -> h5::Result<Ensemble> {
                     edges,
                     mean: split(mean, n_b),
                     stderr: split(stderr, n_b),
-                    realizations: split(real, n_t * n_b).into_iter().map(|r| split(r, n_b)).collect(),
+                    realizations: split(real, n_t * n_b)
+                        .into_iter()
+                        .map(|r| split(r, n_b))
+                        .collect(),
                 });
             } else {
-                pd.observables.push(Observable { name: m, mean, stderr, realizations: split(real, n_t) });
+                pd.observables.push(Observable {
+                    name: m,
+                    mean,
+                    stderr,
+                    realizations: split(real, n_t),
+                });
             }
         }
         points.push((index, pd));

@@ -220,12 +220,18 @@ impl JobRecord {
         let n = self.time.len();
         for (name, v) in &self.series {
             if v.len() != n {
-                return Err(format!("series {name} has {} values for {n} times", v.len()));
+                return Err(format!(
+                    "series {name} has {} values for {n} times",
+                    v.len()
+                ));
             }
         }
         for (name, edges, vals) in &self.histograms {
             if vals.len() != n || vals.iter().any(|r| r.len() + 1 != edges.len()) {
-                return Err(format!("histogram {name} does not match {n} times x {} bins", edges.len().saturating_sub(1)));
+                return Err(format!(
+                    "histogram {name} does not match {n} times x {} bins",
+                    edges.len().saturating_sub(1)
+                ));
             }
         }
         Ok(())
@@ -284,7 +290,10 @@ mod tests {
             started: 1.5,
             wall_seconds: 0.25,
             time: vec![0.0, 0.1, 1.0],
-            series: vec![("T".into(), vec![1.0, f64::NAN, -0.0]), ("K".into(), vec![1.0, 0.5, f64::INFINITY])],
+            series: vec![
+                ("T".into(), vec![1.0, f64::NAN, -0.0]),
+                ("K".into(), vec![1.0, 0.5, f64::INFINITY]),
+            ],
             histograms: vec![("P_v".into(), vec![0.0, 1.0, 2.0], vec![vec![0.5, 0.5]; 3])],
             n_particles: 100,
             collisions: 12345,
@@ -321,7 +330,13 @@ mod tests {
         write_atomic(&p, &sample().encode()).unwrap();
         assert!(read_verified(&p, "abc-1", "{\"L\":10.0}").is_ok());
         assert!(read_verified(&p, "abc-2", "{\"L\":10.0}").is_err());
-        assert!(read_verified(&p, "abc-1", "{\"L\":11.0}").unwrap_err().contains("parameters differ"));
-        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary left behind");
+        assert!(read_verified(&p, "abc-1", "{\"L\":11.0}")
+            .unwrap_err()
+            .contains("parameters differ"));
+        assert_eq!(
+            fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "no temporary left behind"
+        );
     }
 }

@@ -1,0 +1,395 @@
+//! The batch runner driven through the real binary: determinism for any
+//! `--jobs` and for shards, kill -9 at random moments then resume, resume
+//! skips and verifies finished jobs, extension by seeds, refusal of a
+//! changed manifest and of a concurrent run, and h5py reading the layout.
+//!
+//! Data comparisons skip exactly what `store::VOLATILE` names (the
+//! `/provenance` group and `wall_seconds`); everything else must agree
+//! bitwise (compared through the `{:?}` form of f64, which round-trips).
+
+use assert_cmd::Command;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+use sweep::store::{read_ensemble, Ensemble, JobRecord};
+
+/// 20 tiny jobs (4 points x 5 seeds).
+const TINY: &str = r#"{
+  "name": "tiny", "scene": "free_cooling", "dim": 2, "L": [12, 16], "phi": 0.15,
+  "r": [0.9, 0.7], "delta": 1e-4, "t_max": 30, "samples": 12, "seeds": 5
+}"#;
+
+/// Jobs of a few tenths of a second each, so a run can be killed midway.
+const MEDIUM: &str = r#"{
+  "name": "medium", "scene": "free_cooling", "dim": 2, "L": [60, 70], "phi": 0.2,
+  "r": 0.8, "delta": 1e-4, "t_max": 3000, "samples": 20, "seeds": 12
+}"#;
+
+fn write_manifest(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    fs::write(&p, text).unwrap();
+    p
+}
+
+fn sweep() -> Command {
+    Command::cargo_bin("sweep").unwrap()
+}
+
+fn run_ok(args: &[&str]) -> String {
+    let o = sweep().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "sweep {args:?} failed:\n{err}");
+    err
+}
+
+/// The ensemble with volatile fields blanked, as comparable text.
+fn data(path: &Path) -> String {
+    let mut e: Ensemble = read_ensemble(path).unwrap_or_else(|err| panic!("{err}"));
+    e.provenance.clear();
+    for p in &mut e.points {
+        p.wall_seconds.clear();
+    }
+    assert!(!e.points.is_empty());
+    format!("{e:?}")
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn jobs_1_jobs_2_and_shards_give_identical_data() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = write_manifest(tmp.path(), "tiny.json", TINY);
+    let (a, b, c) = (
+        tmp.path().join("a"),
+        tmp.path().join("b"),
+        tmp.path().join("c"),
+    );
+    run_ok(&["run", s(&m), "--out", s(&a), "--jobs", "1"]);
+    run_ok(&["run", s(&m), "--out", s(&b), "--jobs", "2"]);
+    let da = data(&a.join("tiny.h5"));
+    assert_eq!(da, data(&b.join("tiny.h5")), "--jobs 1 and --jobs 2 differ");
+
+    for i in 1..=3 {
+        let err = run_ok(&[
+            "run",
+            s(&m),
+            "--out",
+            s(&c),
+            "--jobs",
+            "1",
+            "--shard",
+            &format!("{i}/3"),
+        ]);
+        assert!(err.contains("(shard"), "{err}");
+        assert!(
+            !c.join("tiny.h5").exists(),
+            "a shard wrote the ensemble file"
+        );
+    }
+    run_ok(&["assemble", s(&m), "--out", s(&c)]);
+    assert_eq!(
+        da,
+        data(&c.join("tiny.h5")),
+        "sharded run + assemble differs"
+    );
+    assert_eq!(fs::read_dir(c.join("jobs")).unwrap().count(), 20);
+
+    // Export views of the same file.
+    let o = sweep()
+        .args(["export", s(&a.join("tiny.h5")), "--csv"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let csv = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        csv.starts_with("point,L,clusters,delta,dim,"),
+        "{}",
+        &csv[..80]
+    );
+    // 4 points x 2 observables x 13 times + header
+    assert_eq!(csv.lines().count(), 1 + 4 * 2 * 13);
+    let o = sweep()
+        .args(["export", s(&a.join("tiny.h5")), "--json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["points"].as_array().unwrap().len(), 4);
+    assert_eq!(
+        v["points"][0]["observables"]["T"]["realizations"]
+            .as_array()
+            .unwrap()
+            .len(),
+        5
+    );
+}
+
+#[test]
+fn resume_skips_verifies_and_extends() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = write_manifest(tmp.path(), "tiny.json", TINY);
+    let out = tmp.path().join("out");
+    run_ok(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
+    let h5 = out.join("tiny.h5");
+    let reference = data(&h5);
+    let jobs = out.join("jobs");
+    let mut files: Vec<PathBuf> = fs::read_dir(&jobs)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 20);
+    let mtime = |p: &Path| fs::metadata(p).unwrap().modified().unwrap();
+    let before: Vec<_> = files.iter().map(|p| mtime(p)).collect();
+
+    // Rerun: nothing to do, files untouched, same data.
+    let err = run_ok(&["run", s(&m), "--out", s(&out)]);
+    assert!(
+        err.contains("0 jobs run now, 20 were already finished"),
+        "{err}"
+    );
+    assert_eq!(files.iter().map(|p| mtime(p)).collect::<Vec<_>>(), before);
+    assert_eq!(data(&h5), reference);
+
+    // A torn job file is detected, removed and recomputed identically; a
+    // missing one is recomputed.
+    let bytes = fs::read(&files[3]).unwrap();
+    fs::write(&files[3], &bytes[..bytes.len() / 2]).unwrap();
+    fs::remove_file(&files[7]).unwrap();
+    let err = run_ok(&["run", s(&m), "--out", s(&out)]);
+    assert!(
+        err.contains("is not valid") && err.contains("2 jobs run now, 18 were already finished"),
+        "{err}"
+    );
+    let job_data = |b: &[u8]| {
+        let mut r = JobRecord::decode(b).unwrap();
+        (r.started, r.wall_seconds) = (0.0, 0.0); // volatile
+        format!("{r:?}")
+    };
+    assert_eq!(
+        job_data(&fs::read(&files[3]).unwrap()),
+        job_data(&bytes),
+        "recomputed job differs"
+    );
+    assert_eq!(data(&h5), reference);
+
+    // More seeds extend the sweep: only the new jobs run.
+    let m2 = write_manifest(
+        tmp.path(),
+        "tiny7.json",
+        &TINY.replace("\"seeds\": 5", "\"seeds\": 7"),
+    );
+    let err = run_ok(&["run", s(&m2), "--out", s(&out)]);
+    assert!(
+        err.contains("8 jobs run now, 20 were already finished"),
+        "{err}"
+    );
+    let e = read_ensemble(&h5).unwrap();
+    assert_eq!(e.points[0].seeds, vec![0, 1, 2, 3, 4, 5, 6]);
+    let st = sweep()
+        .args(["status", s(&out), "--target-error", "0.01"])
+        .output()
+        .unwrap();
+    let st = String::from_utf8(st.stdout).unwrap();
+    assert!(st.contains("28/28 realizations done, 0 left"), "{st}");
+    assert!(
+        st.contains("relative stderr") && st.contains("seeds in total"),
+        "{st}"
+    );
+}
+
+#[test]
+fn changed_manifest_is_refused_and_fresh_discards() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = write_manifest(tmp.path(), "tiny.json", TINY);
+    let out = tmp.path().join("out");
+    run_ok(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
+    let before = fs::read(out.join("tiny.h5")).unwrap();
+
+    let changed = write_manifest(
+        tmp.path(),
+        "changed.json",
+        &TINY.replace("\"t_max\": 30", "\"t_max\": 40"),
+    );
+    let o = sweep()
+        .args(["run", s(&changed), "--out", s(&out)])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("the manifest changed in a way that changes existing results")
+            && err.contains("--fresh"),
+        "{err}"
+    );
+    assert_eq!(
+        fs::read(out.join("tiny.h5")).unwrap(),
+        before,
+        "refused run touched the ensemble"
+    );
+
+    let fewer = write_manifest(
+        tmp.path(),
+        "fewer.json",
+        &TINY.replace("\"seeds\": 5", "\"seeds\": 3"),
+    );
+    let o = sweep()
+        .args(["run", s(&fewer), "--out", s(&out)])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr)
+        .contains("finished seeds are not in the manifest's seeds"));
+
+    let err = run_ok(&["run", s(&changed), "--out", s(&out), "--fresh"]);
+    assert!(
+        err.contains("20 jobs run now, 0 were already finished"),
+        "{err}"
+    );
+    let e = read_ensemble(&out.join("tiny.h5")).unwrap();
+    assert_eq!(e.points[0].param_f64("t_max"), Some(40.0));
+}
+
+/// Tiny pseudo-random numbers (no rand dependency); the seed is printed.
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+}
+
+#[test]
+fn kill_9_at_random_moments_then_resume_gives_identical_data() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = write_manifest(tmp.path(), "medium.json", MEDIUM);
+    let reference = tmp.path().join("ref");
+    let t0 = Instant::now();
+    run_ok(&["run", s(&m), "--out", s(&reference), "--jobs", "2"]);
+    let full = t0.elapsed();
+    let want = data(&reference.join("medium.h5"));
+
+    let seed = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_nanos() as u64;
+    eprintln!("kill test: uninterrupted run took {full:?}; LCG seed {seed}");
+    let mut rng = Lcg(seed);
+    let out = tmp.path().join("killed");
+    let bin = assert_cmd::cargo::cargo_bin("sweep");
+    let mut finished_before_resume = 0;
+    for round in 0..4 {
+        let mut child = std::process::Command::new(&bin)
+            .args(["run", s(&m), "--out", s(&out), "--jobs", "2"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        // Somewhere within the first ~60% of a full run.
+        let ms = 30 + rng.next() % (full.as_millis() as u64 * 6 / 10).max(50);
+        std::thread::sleep(Duration::from_millis(ms));
+        child.kill().unwrap(); // SIGKILL
+        child.wait().unwrap();
+        let n = fs::read_dir(out.join("jobs"))
+            .map(|d| {
+                d.flatten()
+                    .filter(|e| e.path().extension().is_some_and(|x| x == "job"))
+                    .count()
+            })
+            .unwrap_or(0);
+        eprintln!("kill round {round}: killed after {ms} ms, {n} job files");
+        finished_before_resume = n;
+    }
+    assert!(!out.join("medium.h5").exists() || finished_before_resume == 24);
+    let err = run_ok(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
+    assert!(
+        err.contains(&format!("{finished_before_resume} were already finished")),
+        "{err}"
+    );
+    assert_eq!(
+        data(&out.join("medium.h5")),
+        want,
+        "killed + resumed run differs from the uninterrupted one"
+    );
+}
+
+#[test]
+fn concurrent_run_on_one_directory_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = write_manifest(tmp.path(), "medium.json", MEDIUM);
+    let out = tmp.path().join("out");
+    let bin = assert_cmd::cargo::cargo_bin("sweep");
+    let mut first = std::process::Command::new(&bin)
+        .args(["run", s(&m), "--out", s(&out), "--jobs", "1"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until the first run holds the lock (it writes its id into it).
+    let t = Instant::now();
+    while fs::read_to_string(out.join(".lock"))
+        .map(|s| s.is_empty())
+        .unwrap_or(true)
+    {
+        assert!(
+            t.elapsed() < Duration::from_secs(20),
+            "first run never took the lock"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let o = sweep()
+        .args(["run", s(&m), "--out", s(&out)])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    let still_running = first.try_wait().unwrap().is_none();
+    first.kill().ok();
+    first.wait().unwrap();
+    assert!(
+        still_running,
+        "the first run ended before the second started; make MEDIUM bigger"
+    );
+    assert!(!o.status.success(), "second run was not refused");
+    assert!(
+        err.contains("is in use by another sweep process") && err.contains("pid"),
+        "{err}"
+    );
+    // assemble is refused the same way while a run holds the lock
+}
+
+#[test]
+fn h5py_reads_the_documented_layout() {
+    let have = std::process::Command::new("python3")
+        .args(["-c", "import h5py"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !have {
+        eprintln!("SKIPPED h5py_reads_the_documented_layout: python3 with h5py not available (pip install h5py)");
+        println!("SKIPPED: h5py not available");
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let m = write_manifest(tmp.path(), "tiny.json", TINY);
+    let out = tmp.path().join("out");
+    run_ok(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/h5py_layout.py");
+    let o = std::process::Command::new("python3")
+        .arg(&script)
+        .arg(out.join("tiny.h5"))
+        .args(["4", "5"])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("OK (4 points)"));
+}
