@@ -116,7 +116,7 @@ enum Command {
 fn load(path: &Path) -> Result<(String, Plan)> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read manifest {}", path.display()))?;
-    let m = Manifest::from_str(&text).with_context(|| format!("manifest {}", path.display()))?;
+    let m = Manifest::from_json(&text).with_context(|| format!("manifest {}", path.display()))?;
     let plan = Plan::new(&m).with_context(|| format!("manifest {}", path.display()))?;
     for w in &plan.warnings {
         eprintln!("warning: {w}");

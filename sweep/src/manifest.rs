@@ -499,7 +499,7 @@ pub struct Manifest {
 
 impl Manifest {
     /// Both phases at once.
-    pub fn from_str(text: &str) -> Result<Manifest, ManifestError> {
+    pub fn from_json(text: &str) -> Result<Manifest, ManifestError> {
         RawManifest::parse(text)?.expand()
     }
 }
@@ -529,7 +529,7 @@ pub fn suggest(unknown: &str) -> Option<String> {
         } else {
             levenshtein(&lower, &k.to_lowercase())
         };
-        if best.is_none_or(|(bd, _)| d < bd) {
+        if best.map_or(true, |(bd, _)| d < bd) {
             best = Some((d, k));
         }
     }
@@ -1203,7 +1203,7 @@ mod tests {
     use super::*;
 
     fn problems(text: &str) -> Vec<String> {
-        match Manifest::from_str(text) {
+        match Manifest::from_json(text) {
             Ok(_) => vec![],
             Err(e) => e.problems.iter().map(|p| p.to_string()).collect(),
         }
@@ -1214,7 +1214,7 @@ mod tests {
 
     #[test]
     fn grid_is_cartesian_product_in_key_order() {
-        let m = Manifest::from_str(OK).unwrap();
+        let m = Manifest::from_json(OK).unwrap();
         assert_eq!(m.points.len(), 4);
         let lr: Vec<(String, String)> = m
             .points
@@ -1240,7 +1240,7 @@ mod tests {
 
     #[test]
     fn defaults_and_collapse_warning() {
-        let m = Manifest::from_str(r#"{"name": "t", "scene": "free_cooling", "dim": 3, "L": 10, "phi": 0.1, "r": 0.9, "t_max": 100, "seeds": [4, 2]}"#).unwrap();
+        let m = Manifest::from_json(r#"{"name": "t", "scene": "free_cooling", "dim": 3, "L": 10, "phi": 0.1, "r": 0.9, "t_max": 100, "seeds": [4, 2]}"#).unwrap();
         let p = &m.points[0];
         let SceneSpec::FreeCooling(fc) = p.spec else {
             panic!()
@@ -1315,7 +1315,7 @@ mod tests {
 
     #[test]
     fn points_override_top_level() {
-        let m = Manifest::from_str(
+        let m = Manifest::from_json(
             r#"{"name": "t", "scene": "free_cooling", "dim": 2, "phi": 0.1, "r": 0.9, "delta": 1e-4, "t_max": 1, "seeds": 2,
                 "points": [{"L": 10}, {"L": 20, "r": [0.5, 0.6], "seeds": [7]}]}"#,
         )

@@ -178,7 +178,7 @@ mod tests {
     use super::*;
 
     fn plan(text: &str) -> Plan {
-        Plan::new(&Manifest::from_str(text).unwrap()).unwrap()
+        Plan::new(&Manifest::from_json(text).unwrap()).unwrap()
     }
 
     #[test]
@@ -218,7 +218,7 @@ mod tests {
 
     #[test]
     fn duplicate_points_refused() {
-        let m = Manifest::from_str(r#"{"name":"a","scene":"free_cooling","dim":2,"phi":0.1,"r":0.9,"delta":1e-4,"t_max":10,"seeds":1,"points":[{"L":20},{"L":20.0}]}"#).unwrap();
+        let m = Manifest::from_json(r#"{"name":"a","scene":"free_cooling","dim":2,"phi":0.1,"r":0.9,"delta":1e-4,"t_max":10,"seeds":1,"points":[{"L":20},{"L":20.0}]}"#).unwrap();
         let e = Plan::new(&m).unwrap_err().to_string();
         assert!(e.contains("points[0] and points[1]"), "{e}");
     }
@@ -226,7 +226,7 @@ mod tests {
     #[test]
     fn shards_partition() {
         let n = 3;
-        let mut seen = vec![0; 10];
+        let mut seen = [0; 10];
         for i in 0..n {
             for (k, s) in seen.iter_mut().enumerate() {
                 if shard_of(k, n) == i {

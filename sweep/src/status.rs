@@ -73,8 +73,8 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
             dir.root.display()
         )
     })?;
-    let m =
-        Manifest::from_str(&text).map_err(|e| format!("{}: {e}", dir.manifest_copy().display()))?;
+    let m = Manifest::from_json(&text)
+        .map_err(|e| format!("{}: {e}", dir.manifest_copy().display()))?;
     let plan = Plan::new(&m).map_err(|e| e.to_string())?;
     let scan = dir.scan(&plan, false);
     let finished: BTreeSet<usize> = scan.finished.iter().copied().collect();

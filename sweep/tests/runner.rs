@@ -291,8 +291,9 @@ fn kill_9_at_random_moments_then_resume_gives_identical_data() {
             .stderr(Stdio::null())
             .spawn()
             .unwrap();
-        // Somewhere within the first ~60% of a full run.
-        let ms = 30 + rng.next() % (full.as_millis() as u64 * 6 / 10).max(50);
+        // Somewhere within the first ~30% of a full run (each round resumes
+        // the previous one, so later rounds still land mid-run).
+        let ms = 30 + rng.next() % (full.as_millis() as u64 * 3 / 10).max(50);
         std::thread::sleep(Duration::from_millis(ms));
         child.kill().unwrap(); // SIGKILL
         child.wait().unwrap();

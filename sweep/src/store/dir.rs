@@ -164,7 +164,7 @@ impl SweepDir {
     pub fn lock_exclusive(&self, what: &str) -> Result<DirLock, DirError> {
         let p = self.lock_path();
         let mut f = self.open_lock(&p)?;
-        if f.try_lock_exclusive().is_err() {
+        if FileExt::try_lock_exclusive(&f).is_err() {
             return Err(DirError::Locked {
                 dir: self.root.display().to_string(),
                 holder: Self::holder(&mut f),
@@ -178,7 +178,7 @@ impl SweepDir {
     pub fn lock_shard(&self, what: &str, i: usize, n: usize) -> Result<DirLock, DirError> {
         let p = self.lock_path();
         let mut main = self.open_lock(&p)?;
-        if main.try_lock_shared().is_err() {
+        if FileExt::try_lock_shared(&main).is_err() {
             return Err(DirError::Locked {
                 dir: self.root.display().to_string(),
                 holder: Self::holder(&mut main),
@@ -186,7 +186,7 @@ impl SweepDir {
         }
         let sp = self.root.join(format!(".lock-shard-{i}-of-{n}"));
         let mut shard = self.open_lock(&sp)?;
-        if shard.try_lock_exclusive().is_err() {
+        if FileExt::try_lock_exclusive(&shard).is_err() {
             return Err(DirError::Locked {
                 dir: format!("{} (shard {i}/{n})", self.root.display()),
                 holder: Self::holder(&mut shard),
