@@ -9,7 +9,11 @@ fn main() {
     let phi: f64 = a.get(3).map_or(0.2, |s| s.parse().unwrap());
     let c: u64 = a.get(4).map_or(2_000_000, |s| s.parse().unwrap());
     let r: f64 = a.get(5).map_or(1.0, |s| s.parse().unwrap());
-    let law = LawSpec::Smooth(Restitution { r0: r, delta: 1e-4, sigma: f64::INFINITY });
+    let law = LawSpec::Smooth(Restitution {
+        r0: r,
+        delta: 1e-4,
+        sigma: f64::INFINITY,
+    });
     let rep = engine::bench::run(dim, n, phi, law, c).unwrap();
     println!(
         "dim {dim} N {n} phi {phi} r {r}: {} collisions in {:.3} s = {:.0}/s (setup {:.2} s, events/coll {:.2}, state {} B/particle)",

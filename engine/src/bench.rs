@@ -31,7 +31,13 @@ impl BenchReport {
     }
 }
 
-pub fn run(dim: usize, n: usize, phi: f64, law: LawSpec, collisions: u64) -> Result<BenchReport, EngineError> {
+pub fn run(
+    dim: usize,
+    n: usize,
+    phi: f64,
+    law: LawSpec,
+    collisions: u64,
+) -> Result<BenchReport, EngineError> {
     let side = (n as f64 * unit_sphere_volume(dim) / phi).powf(1.0 / dim as f64);
     let mut errs = vec![];
     GasSpec { dim, side, phi }.validate(&mut errs);
@@ -40,13 +46,37 @@ pub fn run(dim: usize, n: usize, phi: f64, law: LawSpec, collisions: u64) -> Res
     }
     match (dim, law) {
         (2, LawSpec::Smooth(r)) => go::<2, _>(side, n, phi, Smooth::new(r), None, collisions),
-        (2, LawSpec::Rough { restitution, beta, q }) => {
-            go::<2, _>(side, n, phi, Rough::new(restitution, beta, q), Some(q), collisions)
-        }
+        (
+            2,
+            LawSpec::Rough {
+                restitution,
+                beta,
+                q,
+            },
+        ) => go::<2, _>(
+            side,
+            n,
+            phi,
+            Rough::new(restitution, beta, q),
+            Some(q),
+            collisions,
+        ),
         (_, LawSpec::Smooth(r)) => go::<3, _>(side, n, phi, Smooth::new(r), None, collisions),
-        (_, LawSpec::Rough { restitution, beta, q }) => {
-            go::<3, _>(side, n, phi, Rough::new(restitution, beta, q), Some(q), collisions)
-        }
+        (
+            _,
+            LawSpec::Rough {
+                restitution,
+                beta,
+                q,
+            },
+        ) => go::<3, _>(
+            side,
+            n,
+            phi,
+            Rough::new(restitution, beta, q),
+            Some(q),
+            collisions,
+        ),
     }
 }
 
@@ -68,7 +98,7 @@ fn go<const D: usize, L: CollisionLaw<D>>(
         Some(q) => thermal_spins(&mut rng, n, spin_components(D), q, 1.0),
         None => vec![],
     };
-    let p = Particles { time: vec![0.0; n], pos, vel, spin };
+    let p = Particles::new(pos, vel, spin);
     let mut sim = Edmd::new(bx, p, law, 1e-3);
     let setup_seconds = start.elapsed().as_secs_f64();
     let t0 = Instant::now();

@@ -22,6 +22,11 @@ use crate::particles::Particles;
 const NIL: u32 = u32::MAX;
 /// Collisions within one "burst" window after which the run is declared collapsed.
 const COLLAPSE_BURST: u64 = 200_000;
+/// Collision rate, in units of the Enskog rate at the current temperature,
+/// above which a law that can collapse is declared collapsed.
+const COLLAPSE_RATE_FACTOR: f64 = 1000.0;
+/// Collisions per particle between two checks of the collision rate.
+const RATE_WINDOW_PER_PARTICLE: u64 = 20;
 
 /// One realization's hard-sphere dynamics.
 pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
@@ -53,6 +58,11 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     burst_count: u64,
     burst_eps: f64,
     last_pair: (u32, u32),
+    /// Enskog collision frequency per particle at T = 1.
+    omega0: f64,
+    rate_check: bool,
+    rate_window_start: f64,
+    rate_window_collisions: u64,
     /// Time at which every particle had collided once on average (-1 until then).
     pub first_collision_time: f64,
     progress_pending: u64,
@@ -91,9 +101,15 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             burst_count: 0,
             burst_eps: 1e-9 * time_scale.max(1e-300),
             last_pair: (0, 0),
+            omega0: 1.0 / time_scale.max(1e-300),
+            rate_check: false,
+            rate_window_start: 0.0,
+            rate_window_collisions: 0,
             first_collision_time: -1.0,
             progress_pending: 0,
         };
+        s.rate_check = s.law.allows_collapse();
+        s.sort_by_cell();
         s.rebuild_cells();
         s.predict_all();
         s
@@ -112,11 +128,40 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.origin + self.now
     }
 
+    /// Reorders particles by cell (a counting sort), so that neighbours are
+    /// close in memory: scanning a neighbourhood then touches few cache
+    /// lines. Only valid when no events are scheduled (before `predict_all`).
+    fn sort_by_cell(&mut self) {
+        let n = self.p.len();
+        if self.grid.per_axis == 1 || n < 2 {
+            return;
+        }
+        let mut count = vec![0u32; self.grid.count + 1];
+        let cells: Vec<u32> = self
+            .p
+            .kin
+            .iter()
+            .map(|k| self.grid.cell_of(&self.bx.wrap(&k.pos)) as u32)
+            .collect();
+        for &c in &cells {
+            count[c as usize + 1] += 1;
+        }
+        for c in 0..self.grid.count {
+            count[c + 1] += count[c];
+        }
+        let mut order = vec![0u32; n];
+        for (i, &c) in cells.iter().enumerate() {
+            order[count[c as usize] as usize] = i as u32;
+            count[c as usize] += 1;
+        }
+        self.p.permute(&order);
+    }
+
     fn rebuild_cells(&mut self) {
         self.head = vec![NIL; self.grid.count];
         for i in 0..self.p.len() {
-            let w = self.bx.wrap(&self.p.pos[i]);
-            self.p.pos[i] = w;
+            let w = self.bx.wrap(&self.p.kin[i].pos);
+            self.p.kin[i].pos = w;
             let c = self.grid.cell_of(&w);
             self.cell[i] = c as u32;
             self.link(i, c);
@@ -154,24 +199,51 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
     }
 
-    /// Earliest collision of `i` (already advanced to `now`) with the
-    /// particles of cell `c`, compared against the current best.
+    /// Earliest collision of `i` (already advanced to `now`, at `ri`) with
+    /// the particles of cell `c`, whose periodic image is shifted by `shift`,
+    /// compared against the current best.
     #[inline(always)]
-    fn scan_cell(&self, i: usize, c: usize, ri: &Vector<D>, best: &mut (f64, u32)) {
-        let vi = self.p.vel[i];
+    fn scan_cell(
+        &self,
+        i: usize,
+        c: usize,
+        ri: &Vector<D>,
+        shift: &Vector<D>,
+        best: &mut (f64, u32),
+    ) {
+        let vi = self.p.kin[i].vel;
         let mut j = self.head[c];
         while j != NIL {
             let ju = j as usize;
             if ju != i {
-                let rj = self.p.position_at(ju, self.now);
-                let dr = self.bx.min_image(ri, &rj);
-                let dv = sub(&vi, &self.p.vel[ju]);
+                let kj = &self.p.kin[ju];
+                let mut dr = [0.0; D];
+                let dt = self.now - kj.time;
+                for k in 0..D {
+                    dr[k] = ri[k] - (kj.pos[k] + dt * kj.vel[k] + shift[k]);
+                }
+                let dv = sub(&vi, &kj.vel);
                 let t = pair_time(&dr, &dv, self.sigma);
                 if self.now + t < best.0 {
                     *best = (self.now + t, j);
                 }
             }
             j = self.next[ju];
+        }
+    }
+
+    /// Earliest collision of `i` with anyone when the grid is one cell
+    /// (tiny boxes): all pairs, minimum image.
+    fn scan_all(&self, i: usize, ri: &Vector<D>, best: &mut (f64, u32)) {
+        let vi = self.p.kin[i].vel;
+        for (ju, kj) in self.p.kin.iter().enumerate() {
+            if ju != i {
+                let dr = self.bx.min_image(ri, &kj.position_at(self.now));
+                let t = pair_time(&dr, &sub(&vi, &kj.vel), self.sigma);
+                if self.now + t < best.0 {
+                    *best = (self.now + t, ju as u32);
+                }
+            }
         }
     }
 
@@ -187,7 +259,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let mut best = f64::INFINITY;
         let mut code = 0u8;
         for k in 0..D {
-            let (t, dir) = exit_time(self.p.pos[i][k], self.p.vel[i][k], cc[k] as f64 * w, w);
+            let (t, dir) = exit_time(
+                self.p.kin[i].pos[k],
+                self.p.kin[i].vel[k],
+                cc[k] as f64 * w,
+                w,
+            );
             if t < best {
                 best = t;
                 code = (2 * k + usize::from(dir > 0)) as u8;
@@ -206,11 +283,17 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// Full prediction of particle `i`: every neighbour cell, and the crossing.
     fn predict_full(&mut self, i: usize) {
         self.p.advance(i, self.now);
-        let ri = self.p.pos[i];
+        let ri = self.p.kin[i].pos;
         let mut best = (f64::INFINITY, NO_PARTNER);
-        let c = self.cell[i] as usize;
-        let grid = &self.grid;
-        grid.for_each_neighbour(c, |nc| self.scan_cell(i, nc, &ri, &mut best));
+        if self.grid.per_axis == 1 {
+            self.scan_all(i, &ri, &mut best);
+        } else {
+            let c = self.cell[i] as usize;
+            let grid = &self.grid;
+            grid.for_each_neighbour_image(c, self.bx.side, |nc, sh| {
+                self.scan_cell(i, nc, &ri, sh, &mut best)
+            });
+        }
         self.set_candidate(i, best);
         self.predict_crossing(i);
         self.schedule(i);
@@ -241,13 +324,13 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         if dir > 0 {
             if cc[axis] == n - 1 {
                 cc[axis] = 0;
-                self.p.pos[i][axis] -= self.bx.side;
+                self.p.kin[i].pos[axis] -= self.bx.side;
             } else {
                 cc[axis] += 1;
             }
         } else if cc[axis] == 0 {
             cc[axis] = n - 1;
-            self.p.pos[i][axis] += self.bx.side;
+            self.p.kin[i].pos[axis] += self.bx.side;
         } else {
             cc[axis] -= 1;
         }
@@ -256,10 +339,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.cell[i] = nc as u32;
         self.link(i, nc);
         if self.candidate_valid(i) {
-            let ri = self.p.pos[i];
+            let ri = self.p.kin[i].pos;
             let mut best = (self.c_time[i], self.c_partner[i]);
             let grid = &self.grid;
-            grid.for_each_new_neighbour(nc, axis, dir, |c| self.scan_cell(i, c, &ri, &mut best));
+            grid.for_each_new_neighbour_image(nc, axis, dir, self.bx.side, |c, sh| {
+                self.scan_cell(i, c, &ri, sh, &mut best)
+            });
             self.set_candidate(i, best);
             self.predict_crossing(i);
             self.schedule(i);
@@ -271,9 +356,10 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     fn collide(&mut self, i: usize, j: usize) -> Result<(), EngineError> {
         self.p.advance(i, self.now);
         self.p.advance(j, self.now);
-        let dr = self.bx.min_image(&self.p.pos[i], &self.p.pos[j]);
+        let dr = self.bx.min_image(&self.p.kin[i].pos, &self.p.kin[j].pos);
         let e = scale(1.0 / norm2(&dr).sqrt(), &dr);
-        self.law.collide(&mut self.p.vel, &mut self.p.spin, i, j, &e);
+        let (vi, vj, wi, wj) = self.p.pair_mut(i, j);
+        self.law.collide(vi, vj, wi, wj, &e);
         self.counter[i] = self.counter[i].wrapping_add(1);
         self.counter[j] = self.counter[j].wrapping_add(1);
         self.collisions += 1;
@@ -282,8 +368,35 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             self.first_collision_time = self.time();
         }
         self.check_burst(i, j)?;
+        if self.rate_check
+            && self.collisions - self.rate_window_collisions
+                >= RATE_WINDOW_PER_PARTICLE * self.p.len() as u64
+        {
+            self.check_rate(i, j)?;
+        }
         self.predict_full(i);
         self.predict_full(j);
+        Ok(())
+    }
+
+    /// A law that dissipates at any speed can collapse: collisions pile up
+    /// far faster than kinetic theory allows at the current temperature.
+    fn check_rate(&mut self, i: usize, j: usize) -> Result<(), EngineError> {
+        let n = self.p.len() as f64;
+        let per_particle = 2.0 * (self.collisions - self.rate_window_collisions) as f64 / n;
+        let elapsed = self.time() - self.rate_window_start;
+        let temperature = self.p.velocities().map(norm2).sum::<f64>() / (D as f64 * n);
+        let expected = self.omega0 * temperature.sqrt();
+        if elapsed <= 0.0 || per_particle / elapsed > COLLAPSE_RATE_FACTOR * expected {
+            return Err(EngineError::InelasticCollapse {
+                time: self.time(),
+                particles: vec![i, j],
+                collisions: self.collisions - self.rate_window_collisions,
+                last_interval: elapsed,
+            });
+        }
+        self.rate_window_start = self.time();
+        self.rate_window_collisions = self.collisions;
         Ok(())
     }
 
@@ -310,7 +423,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// Processes events up to and including time `t` (absolute), leaving the
     /// clock at `t`. Stops early (returning Ok(false)) once `max_collisions`
     /// collisions have happened.
-    pub fn run_until(&mut self, t: f64, max_collisions: u64, progress: &dyn Progress) -> Result<bool, EngineError> {
+    pub fn run_until(
+        &mut self,
+        t: f64,
+        max_collisions: u64,
+        progress: &dyn Progress,
+    ) -> Result<bool, EngineError> {
         let t_rel = t - self.origin;
         while let Some((te, i)) = self.queue.top() {
             if te > t_rel {
@@ -353,17 +471,14 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let now = self.now;
         for i in 0..self.p.len() {
             self.p.advance(i, now);
-            self.p.time[i] = 0.0;
+            self.p.kin[i].time = 0.0;
         }
         self.origin += now;
         self.burst_start -= now;
         self.now = 0.0;
-        if self.grid.per_axis == 1 {
-            for i in 0..self.p.len() {
-                self.p.pos[i] = self.bx.wrap(&self.p.pos[i]);
-            }
-        }
         self.queue = EventQueue::new(self.p.len());
+        self.sort_by_cell();
+        self.rebuild_cells();
         self.predict_all();
     }
 

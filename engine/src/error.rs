@@ -31,9 +31,9 @@ pub enum EngineError {
     InvalidParameters(Vec<ParamError>),
 
     #[error(
-        "inelastic collapse at t = {time:.6e}: particles {particles:?} collided {collisions} times \
-         with no progress of time (last interval {last_interval:.3e}); raise delta (the \
-         restitution cut-off velocity, e.g. delta = 1e-4) so slow collisions become elastic"
+        "inelastic collapse at t = {time:.6e}: {collisions} collisions within a time {last_interval:.3e}, \
+         far more than kinetic theory allows (last pair: particles {particles:?}); raise delta \
+         (the restitution cut-off velocity, e.g. delta = 1e-4) so slow collisions become elastic"
     )]
     InelasticCollapse {
         time: f64,

@@ -25,29 +25,47 @@ pub fn random_positions<const D: usize>(
     n: usize,
 ) -> Result<Vec<Vector<D>>, EngineError> {
     let grid = CellGrid::<D>::new(bx.side, 1.0);
-    let mut cells: Vec<Vec<u32>> = vec![Vec::new(); grid.count];
+    // Flat per-cell slots: a unit cell holds at most cap unit spheres' centres.
+    let cap: usize = if D == 2 { 4 } else { 8 };
+    let mut slots = vec![u32::MAX; grid.count * cap];
+    let mut fill = vec![0u8; grid.count];
     let mut pos: Vec<Vector<D>> = Vec::with_capacity(n);
     let max_rejects = 50 * n as u64 + 100_000;
     let mut rejects = 0u64;
+    let single = grid.per_axis == 1;
     while pos.len() < n {
         let mut x = [0.0; D];
         for v in x.iter_mut() {
             *v = rng.uniform() * bx.side;
         }
         let c = grid.cell_of(&x);
-        let mut ok = true;
-        grid.for_each_neighbour(c, |nc| {
-            if ok {
-                for &j in &cells[nc] {
-                    if norm2(&bx.min_image(&x, &pos[j as usize])) < 1.0 {
-                        ok = false;
-                        break;
+        let ok = if single {
+            pos.iter().all(|p| norm2(&bx.min_image(&x, p)) >= 1.0)
+        } else {
+            let mut ok = true;
+            grid.for_each_neighbour_image(c, bx.side, |nc, sh| {
+                if ok {
+                    for &j in &slots[nc * cap..nc * cap + fill[nc] as usize] {
+                        let p = &pos[j as usize];
+                        let mut d2 = 0.0;
+                        for k in 0..D {
+                            let d = x[k] - p[k] - sh[k];
+                            d2 += d * d;
+                        }
+                        if d2 < 1.0 {
+                            ok = false;
+                            break;
+                        }
                     }
                 }
-            }
-        });
+            });
+            ok && (fill[c] as usize) < cap
+        };
         if ok {
-            cells[c].push(pos.len() as u32);
+            if !single {
+                slots[c * cap + fill[c] as usize] = pos.len() as u32;
+                fill[c] += 1;
+            }
             pos.push(x);
         } else {
             rejects += 1;
@@ -102,7 +120,12 @@ pub fn lattice_positions<const D: usize>(
         let (mx, my, mz, d) = best;
         nn = d;
         let (ax, ay, az) = (l / mx as f64, l / my as f64, l / mz as f64);
-        let basis = [[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]];
+        let basis = [
+            [0.0, 0.0, 0.0],
+            [0.5, 0.5, 0.0],
+            [0.5, 0.0, 0.5],
+            [0.0, 0.5, 0.5],
+        ];
         for ix in 0..mx {
             for iy in 0..my {
                 for iz in 0..mz {
@@ -164,7 +187,11 @@ pub fn lattice_positions<const D: usize>(
 }
 
 /// Gaussian velocities, zero total momentum, T = (1/(D N)) sum v^2 = `temperature` exactly.
-pub fn thermal_velocities<const D: usize>(rng: &mut Stream, n: usize, temperature: f64) -> Vec<Vector<D>> {
+pub fn thermal_velocities<const D: usize>(
+    rng: &mut Stream,
+    n: usize,
+    temperature: f64,
+) -> Vec<Vector<D>> {
     let mut v: Vec<Vector<D>> = (0..n)
         .map(|_| {
             let mut x = [0.0; D];

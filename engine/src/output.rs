@@ -55,7 +55,10 @@ pub struct Realization {
 
 impl Realization {
     pub fn series(&self, name: &str) -> Option<&[f64]> {
-        self.series.iter().find(|s| s.name == name).map(|s| s.values.as_slice())
+        self.series
+            .iter()
+            .find(|s| s.name == name)
+            .map(|s| s.values.as_slice())
     }
 }
 

@@ -1,8 +1,11 @@
-//! Particle state as a structure of arrays. Positions are stored at each
-//! particle's own last-update time (`time`), so moving particles are advanced
-//! lazily: only the particles an event touches are updated. Spin, mass and
-//! radius arrays exist only when a collision law or scene needs them, so a
-//! smooth gas of equal spheres carries no rotational state at all.
+//! Particle state. The kinematic record a prediction reads (position, its
+//! local time, velocity) is kept together per particle, so scanning a
+//! neighbour costs one cache line rather than three; everything else is a
+//! separate array that exists only when a law or scene needs it, so a smooth
+//! gas of equal spheres carries no rotational state at all.
+//!
+//! Positions are stored at each particle's own last-update time: moving
+//! particles are advanced lazily, only when an event touches them.
 
 use crate::geometry::vector::{add_scaled, Vector};
 
@@ -12,37 +15,69 @@ pub const fn spin_components(d: usize) -> usize {
     d * (d - 1) / 2
 }
 
+/// Where a particle is, when, and how fast it moves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Kinematics<const D: usize> {
+    /// Position at local time `time`.
+    pub pos: Vector<D>,
+    /// Local time of `pos`, relative to the simulation's time origin.
+    pub time: f64,
+    pub vel: Vector<D>,
+}
+
+impl<const D: usize> Kinematics<D> {
+    #[inline(always)]
+    pub fn position_at(&self, t: f64) -> Vector<D> {
+        add_scaled(&self.pos, t - self.time, &self.vel)
+    }
+}
+
 #[derive(Clone, Debug, Default)]
 pub struct Particles<const D: usize> {
-    /// Position at the particle's local time `time[i]`.
-    pub pos: Vec<Vector<D>>,
-    pub vel: Vec<Vector<D>>,
-    /// Local time of `pos`, relative to the simulation's time origin.
-    pub time: Vec<f64>,
+    pub kin: Vec<Kinematics<D>>,
     /// Angular velocities, `spin_components(D)` per particle; empty for smooth laws.
     pub spin: Vec<f64>,
 }
 
 impl<const D: usize> Particles<D> {
+    /// Particles at rest in time at t = 0.
+    pub fn new(pos: Vec<Vector<D>>, vel: Vec<Vector<D>>, spin: Vec<f64>) -> Self {
+        let kin = pos
+            .into_iter()
+            .zip(vel)
+            .map(|(pos, vel)| Kinematics {
+                pos,
+                time: 0.0,
+                vel,
+            })
+            .collect();
+        Self { kin, spin }
+    }
+
     pub fn len(&self) -> usize {
-        self.pos.len()
+        self.kin.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.pos.is_empty()
+        self.kin.is_empty()
     }
 
     /// Position of particle `i` at time `t` (not wrapped into the box).
     #[inline(always)]
     pub fn position_at(&self, i: usize, t: f64) -> Vector<D> {
-        add_scaled(&self.pos[i], t - self.time[i], &self.vel[i])
+        self.kin[i].position_at(t)
     }
 
     /// Moves particle `i` forward to time `t`.
     #[inline(always)]
     pub fn advance(&mut self, i: usize, t: f64) {
-        self.pos[i] = self.position_at(i, t);
-        self.time[i] = t;
+        let k = &mut self.kin[i];
+        k.pos = k.position_at(t);
+        k.time = t;
+    }
+
+    pub fn velocities(&self) -> impl Iterator<Item = &Vector<D>> {
+        self.kin.iter().map(|k| &k.vel)
     }
 
     /// Angular velocity of particle `i` (empty slice without spin).
@@ -56,13 +91,61 @@ impl<const D: usize> Particles<D> {
         }
     }
 
+    /// Mutable velocities and spins of two distinct particles.
+    #[inline(always)]
+    pub fn pair_mut(
+        &mut self,
+        i: usize,
+        j: usize,
+    ) -> (&mut Vector<D>, &mut Vector<D>, &mut [f64], &mut [f64]) {
+        debug_assert!(i != j);
+        let s = spin_components(D);
+        let (ki, kj) = two_mut(&mut self.kin, i, j);
+        let (wi, wj): (&mut [f64], &mut [f64]) = if self.spin.is_empty() {
+            (&mut [], &mut [])
+        } else {
+            let (a, b) = two_chunks_mut(&mut self.spin, i, j, s);
+            (a, b)
+        };
+        (&mut ki.vel, &mut kj.vel, wi, wj)
+    }
+
+    /// Reorders particles so that new particle k is old particle `order[k]`.
+    pub fn permute(&mut self, order: &[u32]) {
+        self.kin = order.iter().map(|&i| self.kin[i as usize]).collect();
+        if !self.spin.is_empty() {
+            let s = spin_components(D);
+            let old = std::mem::take(&mut self.spin);
+            self.spin = order
+                .iter()
+                .flat_map(|&i| old[i as usize * s..(i as usize + 1) * s].iter().copied())
+                .collect();
+        }
+    }
+
     /// Bytes of heap memory per particle used by these arrays.
     pub fn bytes_per_particle(&self) -> usize {
         let n = self.len().max(1);
-        (self.pos.capacity() * std::mem::size_of::<Vector<D>>()
-            + self.vel.capacity() * std::mem::size_of::<Vector<D>>()
-            + self.time.capacity() * 8
-            + self.spin.capacity() * 8)
-            / n
+        (self.kin.capacity() * std::mem::size_of::<Kinematics<D>>() + self.spin.capacity() * 8) / n
+    }
+}
+
+fn two_mut<T>(v: &mut [T], i: usize, j: usize) -> (&mut T, &mut T) {
+    if i < j {
+        let (a, b) = v.split_at_mut(j);
+        (&mut a[i], &mut b[0])
+    } else {
+        let (a, b) = v.split_at_mut(i);
+        (&mut b[0], &mut a[j])
+    }
+}
+
+fn two_chunks_mut(v: &mut [f64], i: usize, j: usize, s: usize) -> (&mut [f64], &mut [f64]) {
+    if i < j {
+        let (a, b) = v.split_at_mut(j * s);
+        (&mut a[i * s..(i + 1) * s], &mut b[..s])
+    } else {
+        let (a, b) = v.split_at_mut(i * s);
+        (&mut b[..s], &mut a[j * s..(j + 1) * s])
     }
 }

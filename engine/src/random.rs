@@ -67,10 +67,12 @@ mod tests {
 
     #[test]
     fn reproducible() {
-        let a: Vec<f64> = (0..5).map({
-            let mut s = Stream::new(1);
-            move |_| s.uniform()
-        }).collect();
+        let a: Vec<f64> = (0..5)
+            .map({
+                let mut s = Stream::new(1);
+                move |_| s.uniform()
+            })
+            .collect();
         let mut s = Stream::new(1);
         assert!(a.iter().all(|&x| x == s.uniform()));
     }

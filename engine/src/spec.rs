@@ -55,7 +55,11 @@ impl Restitution {
             errs.push(ParamError::new("delta", self.delta, "delta >= 0 (finite)"));
         }
         if self.sigma.is_nan() || self.sigma <= 0.0 {
-            errs.push(ParamError::new("sigma", self.sigma, "sigma > 0, or \"inf\" for the cut-off model"));
+            errs.push(ParamError::new(
+                "sigma",
+                self.sigma,
+                "sigma > 0, or \"inf\" for the cut-off model",
+            ));
         }
     }
 
@@ -127,11 +131,19 @@ impl GasSpec {
 
     pub fn validate(&self, errs: &mut Vec<ParamError>) {
         if self.dim != 2 && self.dim != 3 {
-            errs.push(ParamError::new("dim", self.dim, "dim = 2 (disks) or 3 (spheres)"));
+            errs.push(ParamError::new(
+                "dim",
+                self.dim,
+                "dim = 2 (disks) or 3 (spheres)",
+            ));
             return;
         }
         if !(self.side.is_finite() && self.side > 2.0) {
-            errs.push(ParamError::new("L", self.side, "L > 2 particle diameters (finite)"));
+            errs.push(ParamError::new(
+                "L",
+                self.side,
+                "L > 2 particle diameters (finite)",
+            ));
         }
         let cp = close_packing(self.dim);
         if !(self.phi.is_finite() && self.phi > 0.0 && self.phi < cp) {
@@ -144,7 +156,10 @@ impl GasSpec {
             errs.push(ParamError::new(
                 "phi",
                 self.phi,
-                format!("phi * L^D / v_D >= 2 so the box holds at least two particles (L = {})", self.side),
+                format!(
+                    "phi * L^D / v_D >= 2 so the box holds at least two particles (L = {})",
+                    self.side
+                ),
             ));
         }
     }
@@ -173,7 +188,11 @@ impl SampleGrid {
         let b = self.t_max.ln();
         for k in 0..self.samples {
             let x = a + (b - a) * k as f64 / (self.samples - 1) as f64;
-            t.push(if k + 1 == self.samples { self.t_max } else { x.exp() });
+            t.push(if k + 1 == self.samples {
+                self.t_max
+            } else {
+                x.exp()
+            });
         }
         t
     }
@@ -183,10 +202,18 @@ impl SampleGrid {
             errs.push(ParamError::new("t_max", self.t_max, "t_max > 0 (finite)"));
         }
         if !(self.t_first.is_finite() && self.t_first > 0.0 && self.t_first <= self.t_max) {
-            errs.push(ParamError::new("t_first", self.t_first, "0 < t_first <= t_max"));
+            errs.push(ParamError::new(
+                "t_first",
+                self.t_first,
+                "0 < t_first <= t_max",
+            ));
         }
         if self.samples == 0 || self.samples > 100_000 {
-            errs.push(ParamError::new("samples", self.samples, "1 <= samples <= 100000"));
+            errs.push(ParamError::new(
+                "samples",
+                self.samples,
+                "1 <= samples <= 100000",
+            ));
         }
     }
 }
@@ -219,13 +246,21 @@ impl FreeCoolingSpec {
         self.gas.validate(&mut errs);
         match &self.law {
             LawSpec::Smooth(r) => r.validate(&mut errs),
-            LawSpec::Rough { restitution, beta, q } => {
+            LawSpec::Rough {
+                restitution,
+                beta,
+                q,
+            } => {
                 restitution.validate(&mut errs);
                 if !(beta.is_finite() && (-1.0..=1.0).contains(beta)) {
                     errs.push(ParamError::new("beta", beta, "-1 <= beta <= 1"));
                 }
                 if !(q.is_finite() && *q > 0.0 && *q <= 2.0 / 3.0) {
-                    errs.push(ParamError::new("q", q, "0 < q <= 2/3 (1/2 homogeneous disk, 2/5 sphere)"));
+                    errs.push(ParamError::new(
+                        "q",
+                        q,
+                        "0 < q <= 2/3 (1/2 homogeneous disk, 2/5 sphere)",
+                    ));
                 }
             }
         }
@@ -260,17 +295,29 @@ mod tests {
 
     #[test]
     fn restitution_models() {
-        let cut = Restitution { r0: 0.1, delta: 1e-4, sigma: f64::INFINITY };
+        let cut = Restitution {
+            r0: 0.1,
+            delta: 1e-4,
+            sigma: f64::INFINITY,
+        };
         assert_eq!(cut.at(1e-3), 0.1);
         assert_eq!(cut.at(1e-5), 1.0);
-        let smooth = Restitution { r0: 0.5, delta: 1.0, sigma: 2.0 };
+        let smooth = Restitution {
+            r0: 0.5,
+            delta: 1.0,
+            sigma: 2.0,
+        };
         assert!((smooth.at(1.0) - (0.5 * (-1.0f64).exp() + 0.5)).abs() < 1e-15);
         assert!((smooth.at(0.0) - 1.0).abs() < 1e-15);
     }
 
     #[test]
     fn grid_is_log_spaced_with_zero() {
-        let g = SampleGrid { t_max: 100.0, t_first: 0.01, samples: 5 };
+        let g = SampleGrid {
+            t_max: 100.0,
+            t_first: 0.01,
+            samples: 5,
+        };
         let t = g.times();
         assert_eq!(t.len(), 6);
         assert_eq!(t[0], 0.0);
@@ -281,7 +328,12 @@ mod tests {
     #[test]
     fn gas_validation_names_fields() {
         let mut e = vec![];
-        GasSpec { dim: 3, side: 10.0, phi: 0.7 }.validate(&mut e);
+        GasSpec {
+            dim: 3,
+            side: 10.0,
+            phi: 0.7,
+        }
+        .validate(&mut e);
         assert_eq!(e[0].field, "phi");
         assert!(e[0].to_string().contains("0.64"));
     }

@@ -28,7 +28,11 @@ pub fn sonine_a2(dim: usize, r: f64) -> f64 {
 
 /// Haff's cooling constant c in dT/dt = -c T^{3/2}, with the Sonine correction.
 pub fn haff_rate(dim: usize, n: f64, phi: f64, r: f64) -> f64 {
-    let pref = if dim == 2 { PI.sqrt() } else { 4.0 * PI.sqrt() / 3.0 };
+    let pref = if dim == 2 {
+        PI.sqrt()
+    } else {
+        4.0 * PI.sqrt() / 3.0
+    };
     pref * n * g2(dim, phi) * (1.0 - r * r) * (1.0 + 3.0 * sonine_a2(dim, r) / 16.0)
 }
 

@@ -19,9 +19,9 @@ fn check<const D: usize>(side: f64, n: usize, collisions: u64) {
     let bx = PeriodicBox::<D>::new(side);
     let pos = random_positions(&mut rng, &bx, n).unwrap();
     let vel = thermal_velocities::<D>(&mut rng, n, 1.0);
-    let p = Particles { time: vec![0.0; n], pos, vel, spin: vec![] };
+    let p = Particles::new(pos, vel, vec![]);
     let mut sim = Edmd::new(bx, p, Smooth::new(Restitution::constant(1.0)), 0.1);
-    let e0 = translational_temperature(&sim.p.vel, n);
+    let e0 = translational_temperature(sim.p.velocities(), n);
     let mut t = 1.0;
     let mut min_d = f64::INFINITY;
     while sim.collisions < collisions {
@@ -30,10 +30,14 @@ fn check<const D: usize>(side: f64, n: usize, collisions: u64) {
         sim.synchronise(&Silent);
         t *= 1.5;
     }
-    let e1 = translational_temperature(&sim.p.vel, n);
-    let p1 = momentum(&sim.p.vel);
+    let e1 = translational_temperature(sim.p.velocities(), n);
+    let p1 = momentum(sim.p.velocities());
     assert!(sim.collisions >= collisions);
-    assert!(((e1 - e0) / e0).abs() < 1e-10, "relative energy drift {}", (e1 - e0) / e0);
+    assert!(
+        ((e1 - e0) / e0).abs() < 1e-10,
+        "relative energy drift {}",
+        (e1 - e0) / e0
+    );
     for k in 0..D {
         assert!(p1[k].abs() < 1e-9 * (n as f64).sqrt(), "momentum {p1:?}");
     }

@@ -18,7 +18,11 @@ pub fn pair_time<const D: usize>(dr: &Vector<D>, dv: &Vector<D>, sigma: f64) -> 
     if c <= 0.0 {
         // Overlapping (round-off) or at contact while approaching: collide now,
         // unless the approach is pure round-off noise at contact.
-        return if b < -1e-12 * dv2.sqrt() * sigma { 0.0 } else { f64::INFINITY };
+        return if b < -1e-12 * dv2.sqrt() * sigma {
+            0.0
+        } else {
+            f64::INFINITY
+        };
     }
     let disc = b * b - dv2 * c;
     if disc <= 0.0 {

@@ -107,7 +107,11 @@ impl EventQueue {
                 break;
             }
             let r = l + 1;
-            let c = if r < n && self.heap[r].0 < self.heap[l].0 { r } else { l };
+            let c = if r < n && self.heap[r].0 < self.heap[l].0 {
+                r
+            } else {
+                l
+            };
             if self.heap[c].0 >= item.0 {
                 break;
             }

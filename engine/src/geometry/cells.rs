@@ -107,7 +107,13 @@ impl<const D: usize> CellGrid<D> {
     /// particle moves from `cell` one step along `axis` in direction `dir`
     /// (+1 or -1): the far slab of the new neighbourhood.
     #[inline]
-    pub fn for_each_new_neighbour(&self, new_cell: usize, axis: usize, dir: i32, mut f: impl FnMut(usize)) {
+    pub fn for_each_new_neighbour(
+        &self,
+        new_cell: usize,
+        axis: usize,
+        dir: i32,
+        mut f: impl FnMut(usize),
+    ) {
         if self.per_axis == 1 {
             return;
         }
@@ -138,6 +144,114 @@ impl<const D: usize> CellGrid<D> {
     }
 }
 
+impl<const D: usize> CellGrid<D> {
+    /// Per-axis neighbour cell offsets (already multiplied by the axis
+    /// stride) and the periodic image shift that brings a particle of that
+    /// cell next to one in `cell`: (lo, same, hi).
+    #[inline(always)]
+    fn axis_images(&self, cell: usize, side: f64) -> ([[usize; 3]; D], [[f64; 3]; D]) {
+        let n = self.per_axis;
+        let mut idx = [[0usize; 3]; D];
+        let mut sh = [[0.0f64; 3]; D];
+        let mut rest = cell;
+        let mut stride = 1;
+        for k in 0..D {
+            let ck = rest % n;
+            rest /= n;
+            let (lo, slo) = if ck == 0 {
+                (n - 1, -side)
+            } else {
+                (ck - 1, 0.0)
+            };
+            let (hi, shi) = if ck == n - 1 {
+                (0, side)
+            } else {
+                (ck + 1, 0.0)
+            };
+            idx[k] = [lo * stride, ck * stride, hi * stride];
+            sh[k] = [slo, 0.0, shi];
+            stride *= n;
+        }
+        (idx, sh)
+    }
+
+    /// Calls `f(cell, shift)` for the 3^D neighbourhood of `cell`, where
+    /// `shift` is the periodic image shift to add to the positions of that
+    /// cell's particles. Requires `per_axis >= 3`.
+    #[inline(always)]
+    pub fn for_each_neighbour_image(
+        &self,
+        cell: usize,
+        side: f64,
+        mut f: impl FnMut(usize, &[f64; D]),
+    ) {
+        let (idx, sh) = self.axis_images(cell, side);
+        if D == 2 {
+            for b in 0..3 {
+                for a in 0..3 {
+                    let mut s = [0.0; D];
+                    s[0] = sh[0][a];
+                    s[1] = sh[1][b];
+                    f(idx[0][a] + idx[1][b], &s);
+                }
+            }
+        } else {
+            for c in 0..3 {
+                for b in 0..3 {
+                    for a in 0..3 {
+                        let mut s = [0.0; D];
+                        s[0] = sh[0][a];
+                        s[1] = sh[1][b];
+                        s[2] = sh[2][c];
+                        f(idx[0][a] + idx[1][b] + idx[2][c], &s);
+                    }
+                }
+            }
+        }
+    }
+
+    /// As [`Self::for_each_new_neighbour`], with image shifts.
+    #[inline(always)]
+    pub fn for_each_new_neighbour_image(
+        &self,
+        new_cell: usize,
+        axis: usize,
+        dir: i32,
+        side: f64,
+        mut f: impl FnMut(usize, &[f64; D]),
+    ) {
+        let (mut idx, mut sh) = self.axis_images(new_cell, side);
+        let far = if dir > 0 { 2 } else { 0 };
+        idx[axis] = [idx[axis][far]; 3];
+        sh[axis] = [sh[axis][far]; 3];
+        // Along `axis` only the far layer: iterate the other axes fully.
+        if D == 2 {
+            let o = 1 - axis;
+            for a in 0..3 {
+                let mut s = [0.0; D];
+                s[axis] = sh[axis][0];
+                s[o] = sh[o][a];
+                f(idx[axis][0] + idx[o][a], &s);
+            }
+        } else {
+            let (o1, o2) = match axis {
+                0 => (1, 2),
+                1 => (0, 2),
+                _ => (0, 1),
+            };
+            for b in 0..3 {
+                for a in 0..3 {
+                    let mut s = [0.0; D];
+                    s[axis] = sh[axis][0];
+                    s[o1] = sh[o1][a];
+                    s[o2] = sh[o2][b];
+                    f(idx[axis][0] + idx[o1][a] + idx[o2][b], &s);
+                }
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -155,6 +269,39 @@ mod tests {
         g.for_each_new_neighbour(g.index(&[1, 0, 0]), 0, 1, |c| slab.push(g.coords(c)));
         assert_eq!(slab.len(), 9);
         assert!(slab.iter().all(|c| c[0] == 2));
+    }
+
+    #[test]
+    fn image_iteration_matches_plain_iteration() {
+        let g = CellGrid::<3>::new(5.0, 1.0);
+        for cell in [0, 7, g.count - 1] {
+            let mut plain = vec![];
+            g.for_each_neighbour(cell, |c| plain.push(c));
+            let mut img = vec![];
+            g.for_each_neighbour_image(cell, 5.0, |c, s| {
+                // A particle at the centre of c, shifted, is within 1.5 cells of the centre of `cell`.
+                let (a, b) = (g.coords(cell), g.coords(c));
+                for k in 0..3 {
+                    let d = (b[k] as f64 - a[k] as f64) * g.width + s[k];
+                    assert!(d.abs() <= g.width + 1e-12);
+                }
+                img.push(c)
+            });
+            plain.sort();
+            img.sort();
+            assert_eq!(plain, img);
+            let mut slab = vec![];
+            g.for_each_new_neighbour(cell, 1, -1, |c| slab.push(c));
+            let mut slab_img = vec![];
+            g.for_each_new_neighbour_image(cell, 1, -1, 5.0, |c, s| {
+                let (a, b) = (g.coords(cell), g.coords(c));
+                assert!(((b[1] as f64 - a[1] as f64) * g.width + s[1] + g.width).abs() < 1e-12);
+                slab_img.push(c)
+            });
+            slab.sort();
+            slab_img.sort();
+            assert_eq!(slab, slab_img);
+        }
     }
 
     #[test]

@@ -16,10 +16,17 @@ pub trait CollisionLaw<const D: usize>: Sync + Send {
     /// Whether particles carry angular velocity (allocated only if true).
     const NEEDS_SPIN: bool;
 
-    /// Applies the collision of `i` and `j` at contact. `e` is the unit vector
-    /// from `j` to `i`; the pair is approaching: `(v_i - v_j) . e < 0`.
-    /// `spin` holds `spin_components(D)` values per particle, or is empty.
-    fn collide(&self, vel: &mut [Vector<D>], spin: &mut [f64], i: usize, j: usize, e: &Vector<D>);
+    /// Applies the collision of particles i and j at contact. `e` is the unit
+    /// vector from j to i; the pair is approaching: `(v_i - v_j) . e < 0`.
+    /// Spins hold `spin_components(D)` values each, or are empty.
+    fn collide(
+        &self,
+        vi: &mut Vector<D>,
+        vj: &mut Vector<D>,
+        wi: &mut [f64],
+        wj: &mut [f64],
+        e: &Vector<D>,
+    );
 
     /// True if the law can dissipate at arbitrarily small normal speed.
     fn allows_collapse(&self) -> bool;

@@ -18,7 +18,11 @@ pub struct Rough {
 
 impl Rough {
     pub fn new(restitution: Restitution, beta: f64, q: f64) -> Self {
-        Self { restitution, beta, q }
+        Self {
+            restitution,
+            beta,
+            q,
+        }
     }
 
     /// eta = q (1 + beta) / (2q + 2): the fraction of the tangential slip
@@ -59,14 +63,21 @@ impl<const D: usize> CollisionLaw<D> for Rough {
     const NEEDS_SPIN: bool = true;
 
     #[inline(always)]
-    fn collide(&self, vel: &mut [Vector<D>], spin: &mut [f64], i: usize, j: usize, e: &Vector<D>) {
+    fn collide(
+        &self,
+        vi: &mut Vector<D>,
+        vj: &mut Vector<D>,
+        wi: &mut [f64],
+        wj: &mut [f64],
+        e: &Vector<D>,
+    ) {
         let s = crate::particles::spin_components(D);
-        let wi_x_e = spin_cross::<D>(&spin[i * s..(i + 1) * s], e);
-        let wj_x_e = spin_cross::<D>(&spin[j * s..(j + 1) * s], e);
+        let wi_x_e = spin_cross::<D>(wi, e);
+        let wj_x_e = spin_cross::<D>(wj, e);
         // Contact-point relative velocity g (d/2 = 1/2).
         let mut g = [0.0; D];
         for k in 0..D {
-            g[k] = (vel[i][k] - 0.5 * wi_x_e[k]) - (vel[j][k] + 0.5 * wj_x_e[k]);
+            g[k] = (vi[k] - 0.5 * wi_x_e[k]) - (vj[k] + 0.5 * wj_x_e[k]);
         }
         let g_n_len = dot(&g, e);
         let mut g_t = [0.0; D];
@@ -74,24 +85,23 @@ impl<const D: usize> CollisionLaw<D> for Rough {
             g_t[k] = g[k] - g_n_len * e[k];
         }
         // The cut-off applies to the normal relative speed of the centres.
-        let mut v_n = 0.0;
-        for k in 0..D {
-            v_n += (vel[i][k] - vel[j][k]) * e[k];
-        }
+        let v_n = dot(&crate::geometry::vector::sub(vi, vj), e);
         let r = self.restitution.at(v_n.abs());
-        let a = 0.5 * (1.0 + r) * g_n_len;
+        // g . e equals v_n exactly in exact arithmetic (w x e is normal to e);
+        // using v_n makes beta = -1 reproduce the smooth law bit for bit.
+        let a = 0.5 * (1.0 + r) * v_n;
         let eta = self.eta();
         for k in 0..D {
             let dv = a * e[k] + eta * g_t[k];
-            vel[i][k] -= dv;
-            vel[j][k] += dv;
+            vi[k] -= dv;
+            vj[k] += dv;
         }
         let mut exg = [0.0; 3];
         cross_to_spin::<D>(e, &g_t, &mut exg);
         let c = (1.0 + self.beta) / (self.q + 1.0); // d = 1
         for k in 0..s {
-            spin[i * s + k] += c * exg[k];
-            spin[j * s + k] += c * exg[k];
+            wi[k] += c * exg[k];
+            wj[k] += c * exg[k];
         }
     }
 

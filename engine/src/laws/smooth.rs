@@ -28,12 +28,19 @@ impl<const D: usize> CollisionLaw<D> for Smooth {
     const NEEDS_SPIN: bool = false;
 
     #[inline(always)]
-    fn collide(&self, vel: &mut [Vector<D>], _spin: &mut [f64], i: usize, j: usize, e: &Vector<D>) {
-        let v_n = dot(&sub(&vel[i], &vel[j]), e);
+    fn collide(
+        &self,
+        vi: &mut Vector<D>,
+        vj: &mut Vector<D>,
+        _wi: &mut [f64],
+        _wj: &mut [f64],
+        e: &Vector<D>,
+    ) {
+        let v_n = dot(&sub(vi, vj), e);
         let dv = self.normal_impulse(v_n);
         for k in 0..D {
-            vel[i][k] += dv * e[k];
-            vel[j][k] -= dv * e[k];
+            vi[k] += dv * e[k];
+            vj[k] -= dv * e[k];
         }
     }
 
@@ -49,17 +56,17 @@ mod tests {
     #[test]
     fn head_on_elastic_exchanges_velocities() {
         let law = Smooth::new(Restitution::constant(1.0));
-        let mut v = vec![[-1.0, 0.0], [1.0, 0.0]];
-        CollisionLaw::<2>::collide(&law, &mut v, &mut [], 0, 1, &[1.0, 0.0]);
-        assert_eq!(v, vec![[1.0, 0.0], [-1.0, 0.0]]);
+        let (mut a, mut b) = ([-1.0, 0.0], [1.0, 0.0]);
+        CollisionLaw::<2>::collide(&law, &mut a, &mut b, &mut [], &mut [], &[1.0, 0.0]);
+        assert_eq!((a, b), ([1.0, 0.0], [-1.0, 0.0]));
     }
 
     #[test]
     fn perfectly_inelastic_stops_normal_motion() {
         let law = Smooth::new(Restitution::constant(0.0));
-        let mut v = vec![[-1.0, 0.5, 0.0], [1.0, 0.0, 0.0]];
-        CollisionLaw::<3>::collide(&law, &mut v, &mut [], 0, 1, &[1.0, 0.0, 0.0]);
-        assert_eq!(v[0][0], v[1][0]);
-        assert_eq!(v[0][1], 0.5);
+        let (mut a, mut b) = ([-1.0, 0.5, 0.0], [1.0, 0.0, 0.0]);
+        CollisionLaw::<3>::collide(&law, &mut a, &mut b, &mut [], &mut [], &[1.0, 0.0, 0.0]);
+        assert_eq!(a[0], b[0]);
+        assert_eq!(a[1], 0.5);
     }
 }

@@ -14,16 +14,42 @@ use crate::random::Stream;
 use crate::spec::{FreeCoolingSpec, LawSpec};
 use crate::theory;
 
-pub fn run(spec: &FreeCoolingSpec, seed: u64, progress: &dyn Progress) -> Result<Realization, EngineError> {
+pub fn run(
+    spec: &FreeCoolingSpec,
+    seed: u64,
+    progress: &dyn Progress,
+) -> Result<Realization, EngineError> {
     match (spec.gas.dim, spec.law) {
         (2, LawSpec::Smooth(r)) => run_d::<2, _>(spec, Smooth::new(r), None, seed, progress),
         (3, LawSpec::Smooth(r)) => run_d::<3, _>(spec, Smooth::new(r), None, seed, progress),
-        (2, LawSpec::Rough { restitution, beta, q }) => {
-            run_d::<2, _>(spec, Rough::new(restitution, beta, q), Some(q), seed, progress)
-        }
-        (_, LawSpec::Rough { restitution, beta, q }) => {
-            run_d::<3, _>(spec, Rough::new(restitution, beta, q), Some(q), seed, progress)
-        }
+        (
+            2,
+            LawSpec::Rough {
+                restitution,
+                beta,
+                q,
+            },
+        ) => run_d::<2, _>(
+            spec,
+            Rough::new(restitution, beta, q),
+            Some(q),
+            seed,
+            progress,
+        ),
+        (
+            _,
+            LawSpec::Rough {
+                restitution,
+                beta,
+                q,
+            },
+        ) => run_d::<3, _>(
+            spec,
+            Rough::new(restitution, beta, q),
+            Some(q),
+            seed,
+            progress,
+        ),
         (_, LawSpec::Smooth(r)) => run_d::<3, _>(spec, Smooth::new(r), None, seed, progress),
     }
 }
@@ -46,20 +72,19 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
     let bx = PeriodicBox::<D>::new(spec.gas.side);
     let mut notes = vec![];
     if law.allows_collapse() {
-        notes.push("delta = 0 with r < 1: inelastic collapse is possible and would stop the run".into());
+        notes.push(
+            "delta = 0 with r < 1: inelastic collapse is possible and would stop the run".into(),
+        );
     }
     let pos = super::start::positions::<D>(&mut rng, &bx, n, spec.gas.phi, &mut notes)?;
     let vel = thermal_velocities::<D>(&mut rng, n, 1.0);
     let spin = match q {
-        Some(q) if L::NEEDS_SPIN => thermal_spins(&mut rng, n, spin_components(D), q, spec.k0.unwrap_or(1.0)),
+        Some(q) if L::NEEDS_SPIN => {
+            thermal_spins(&mut rng, n, spin_components(D), q, spec.k0.unwrap_or(1.0))
+        }
         _ => vec![],
     };
-    let particles = Particles {
-        time: vec![0.0; n],
-        pos,
-        vel,
-        spin,
-    };
+    let particles = Particles::new(pos, vel, spin);
     let mut sim = Edmd::new(bx, particles, law, mean_free_time(spec));
     let times = spec.grid.times();
     let mut temp = Vec::with_capacity(times.len());
@@ -74,19 +99,31 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
         if stop == StopReason::Completed {
             sim.synchronise(progress);
         }
-        temp.push(translational_temperature(&sim.p.vel, n));
+        temp.push(translational_temperature(sim.p.velocities(), n));
         if let Some(q) = q {
             rot.push(rotational_temperature(&sim.p.spin, D, q, n));
         }
         cpp.push(2.0 * sim.collisions as f64 / n as f64);
     }
-    let mut series = vec![Series { name: "T".into(), values: temp.clone() }];
+    let mut series = vec![Series {
+        name: "T".into(),
+        values: temp.clone(),
+    }];
     if q.is_some() {
         let ratio = rot.iter().zip(&temp).map(|(k, t)| k / t).collect();
-        series.push(Series { name: "K".into(), values: rot });
-        series.push(Series { name: "K_over_T".into(), values: ratio });
+        series.push(Series {
+            name: "K".into(),
+            values: rot,
+        });
+        series.push(Series {
+            name: "K_over_T".into(),
+            values: ratio,
+        });
     }
-    series.push(Series { name: "collisions_per_particle".into(), values: cpp });
+    series.push(Series {
+        name: "collisions_per_particle".into(),
+        values: cpp,
+    });
     let tau0 = if sim.first_collision_time > 0.0 {
         sim.first_collision_time
     } else if sim.collisions > 0 {

@@ -10,7 +10,11 @@ use crate::error::EngineError;
 use crate::output::{Progress, Realization};
 use crate::spec::SceneSpec;
 
-pub fn run(spec: &SceneSpec, seed: u64, progress: &dyn Progress) -> Result<Realization, EngineError> {
+pub fn run(
+    spec: &SceneSpec,
+    seed: u64,
+    progress: &dyn Progress,
+) -> Result<Realization, EngineError> {
     match spec {
         SceneSpec::FreeCooling(s) => free_cooling::run(s, seed, progress),
     }

@@ -29,12 +29,7 @@ pub fn positions<const D: usize>(
     }
     let pos = lattice_positions(rng, bx, n)?;
     let vel = thermal_velocities::<D>(rng, n, 1.0);
-    let p = Particles {
-        time: vec![0.0; n],
-        pos,
-        vel,
-        spin: vec![],
-    };
+    let p = Particles::new(pos, vel, vec![]);
     let mut sim = Edmd::new(*bx, p, Smooth::new(Restitution::constant(1.0)), 1.0);
     let target = EQUILIBRATION_COLLISIONS_PER_PARTICLE * n as u64 / 2;
     let mut t = 1.0;

@@ -1,0 +1,80 @@
+//! Helpers shared by the physics tests: build specs, average realizations.
+#![allow(dead_code)]
+
+use engine::spec::*;
+
+pub fn smooth(
+    dim: usize,
+    side: f64,
+    phi: f64,
+    r: f64,
+    delta: f64,
+    t_max: f64,
+    samples: usize,
+) -> SceneSpec {
+    SceneSpec::FreeCooling(FreeCoolingSpec {
+        gas: GasSpec { dim, side, phi },
+        law: LawSpec::Smooth(Restitution {
+            r0: r,
+            delta,
+            sigma: f64::INFINITY,
+        }),
+        k0: None,
+        grid: SampleGrid {
+            t_max,
+            t_first: t_max / 100.0,
+            samples,
+        },
+        max_collisions: None,
+        extras: Extras::default(),
+    })
+}
+
+pub fn rough(
+    dim: usize,
+    side: f64,
+    phi: f64,
+    r: f64,
+    beta: f64,
+    k0: f64,
+    t_max: f64,
+    samples: usize,
+) -> SceneSpec {
+    let q = if dim == 2 { 0.5 } else { 0.4 };
+    SceneSpec::FreeCooling(FreeCoolingSpec {
+        gas: GasSpec { dim, side, phi },
+        law: LawSpec::Rough {
+            restitution: Restitution::constant(r),
+            beta,
+            q,
+        },
+        k0: Some(k0),
+        grid: SampleGrid {
+            t_max,
+            t_first: t_max / 100.0,
+            samples,
+        },
+        max_collisions: None,
+        extras: Extras::default(),
+    })
+}
+
+/// Box side giving about `n` particles at `phi`.
+pub fn side_for(dim: usize, n: usize, phi: f64) -> f64 {
+    (n as f64 * unit_sphere_volume(dim) / phi).powf(1.0 / dim as f64)
+}
+
+/// Mean over seeds of a named series, with the time grid.
+pub fn ensemble(spec: &SceneSpec, seeds: std::ops::Range<u64>, name: &str) -> (Vec<f64>, Vec<f64>) {
+    let runs: Vec<_> = seeds
+        .map(|s| engine::run(spec, s, &engine::output::Silent).expect("run"))
+        .collect();
+    let nt = runs[0].time.len();
+    let mut mean = vec![0.0; nt];
+    for r in &runs {
+        for (m, v) in mean.iter_mut().zip(r.series(name).unwrap()) {
+            *m += v / runs.len() as f64;
+        }
+    }
+    (runs[0].time.clone(), mean)
+}
