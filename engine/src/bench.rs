@@ -98,12 +98,7 @@ fn go<const D: usize, L: CollisionLaw<D>>(
         Some(q) => thermal_spins(&mut rng, n, spin_components(D), q, 1.0),
         None => vec![],
     };
-    let p = Particles {
-        time: vec![0.0; n],
-        pos,
-        vel,
-        spin,
-    };
+    let p = Particles::new(pos, vel, spin);
     let mut sim = Edmd::new(bx, p, law, 1e-3);
     let setup_seconds = start.elapsed().as_secs_f64();
     let t0 = Instant::now();

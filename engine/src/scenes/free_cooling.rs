@@ -84,12 +84,7 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
         }
         _ => vec![],
     };
-    let particles = Particles {
-        time: vec![0.0; n],
-        pos,
-        vel,
-        spin,
-    };
+    let particles = Particles::new(pos, vel, spin);
     let mut sim = Edmd::new(bx, particles, law, mean_free_time(spec));
     let times = spec.grid.times();
     let mut temp = Vec::with_capacity(times.len());
@@ -104,7 +99,7 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
         if stop == StopReason::Completed {
             sim.synchronise(progress);
         }
-        temp.push(translational_temperature(&sim.p.vel, n));
+        temp.push(translational_temperature(sim.p.velocities(), n));
         if let Some(q) = q {
             rot.push(rotational_temperature(&sim.p.spin, D, q, n));
         }
