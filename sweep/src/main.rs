@@ -104,6 +104,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// List every manifest key: type, scenes, meaning and unit.
+    Keys,
     /// Assemble DIR/<name>.h5 from finished job files (after sharded runs).
     Assemble {
         manifest: PathBuf,
@@ -177,9 +179,18 @@ fn real_main() -> Result<()> {
                     .unwrap_or_default()
             );
             let s = sweep::run::run(&plan, &text, &dir, &opts)?;
+            let busy = s.wall_seconds * s.workers as f64;
             eprintln!(
-                "sweep: {} jobs run now, {} were already finished, {} unfinished; {:.3e} collisions in {:.1} s ({:.1} CPU s)",
-                s.ran, s.already_finished, s.unfinished, s.collisions as f64, s.wall_seconds, s.cpu_seconds
+                "sweep: {} jobs run now, {} were already finished, {} unfinished; {:.3e} collisions in {:.3} s \
+                 on {} workers ({:.3} s in the engine, {:.1}% of worker time outside it)",
+                s.ran,
+                s.already_finished,
+                s.unfinished,
+                s.collisions as f64,
+                s.wall_seconds,
+                s.workers,
+                s.cpu_seconds,
+                if busy > 0.0 && s.ran > 0 { 100.0 * (busy - s.cpu_seconds).max(0.0) / busy } else { 0.0 }
             );
             if let Some(p) = &s.ensemble {
                 eprintln!("sweep: wrote {}", p.display());
@@ -273,6 +284,7 @@ fn real_main() -> Result<()> {
                 );
             }
         }
+        Command::Keys => print!("{}", sweep::manifest::describe_keys()),
         Command::Assemble { manifest, out } => {
             let (text, plan) = load(&manifest)?;
             let dir = out_dir(&out, &plan);

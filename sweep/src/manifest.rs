@@ -161,13 +161,13 @@ pub const KEYS: &[Key] = &[
         name: "delta",
         kind: Kind::Float,
         scenes: &[FC, EX],
-        doc: "restitution cross-over normal speed (initial thermal speed units), >= 0",
+        doc: "restitution cross-over normal speed (initial thermal speed units), >= 0; default 0 (warns when r < 1)",
     },
     Key {
         name: "sigma",
         kind: Kind::FloatOrInf,
         scenes: &[FC, EX],
-        doc: "sharpness of the cross-over, > 0; \"inf\" = cut-off model",
+        doc: "sharpness of the cross-over, > 0; \"inf\" = cut-off model (default)",
     },
     Key {
         name: "beta",
@@ -179,13 +179,13 @@ pub const KEYS: &[Key] = &[
         name: "q",
         kind: Kind::Float,
         scenes: &[FC, AG],
-        doc: "reduced moment of inertia I/(m d^2/4), 0 < q <= 2/3",
+        doc: "reduced moment of inertia I/(m d^2/4), 0 < q <= 2/3; default 1/2 (2D), 2/5 (3D)",
     },
     Key {
         name: "K0",
         kind: Kind::Float,
         scenes: &[FC],
-        doc: "initial rotational temperature (rough only), >= 0",
+        doc: "initial rotational temperature (rough only), >= 0; default 1",
     },
     Key {
         name: "rotation",
@@ -251,36 +251,59 @@ pub const KEYS: &[Key] = &[
         name: "t_first",
         kind: Kind::Float,
         scenes: &[FC, AG, EX, VE],
-        doc: "first non-zero sample time, 0 < t_first <= t_max",
+        doc: "first non-zero sample time, 0 < t_first <= t_max; default min(0.1 Enskog mean free time, t_max/1000)",
     },
     Key {
         name: "samples",
         kind: Kind::Count,
         scenes: &[FC, AG, EX, VE],
-        doc: "number of log-spaced samples after t = 0",
+        doc: "number of log-spaced samples after t = 0, >= 1; default 60",
     },
     Key {
         name: "max_collisions",
         kind: Kind::Count,
         scenes: &[FC, AG, EX],
-        doc: "stop a realization after this many collisions",
+        doc: "stop a realization after this many collisions; default: no limit",
     },
     Key {
         name: "clusters",
         kind: Kind::Bool,
         scenes: &[FC],
-        doc: "record cluster statistics",
+        doc: "record cluster statistics; default false",
     },
     Key {
         name: "velocity_distribution",
         kind: Kind::Bool,
         scenes: &[FC],
-        doc: "record P(v) and the kurtosis",
+        doc: "record P(v) and the kurtosis; default false",
     },
 ];
 
 /// Keys that structure the manifest rather than parameterise a scene.
 pub const STRUCTURAL: &[&str] = &["name", "scene", "seeds", "points", "description"];
+
+/// The key table as text (for `sweep keys`).
+pub fn describe_keys() -> String {
+    let mut s = String::from(
+        "structural keys (every scene):\n  name         string: the sweep's name, output file <name>.h5\n  \
+         scene        one of: free_cooling (planned: aggregation, explosion, viscoelastic_explosion)\n  \
+         seeds        count n (seeds 0..n) or list of distinct non-negative integers\n  \
+         points       list of objects, each overriding the top-level keys, expanded as its own grid\n  \
+         description  free text\n\nscene parameters (a value, or a list: the grid is the cartesian product; \
+         ranges are checked by the engine):\n",
+    );
+    for k in KEYS {
+        let scenes: Vec<&str> = k.scenes.iter().map(|s| s.name()).collect();
+        s.push_str(&format!(
+            "  {:<22} {:<28} {}  [{}]\n",
+            k.name,
+            k.kind.describe(),
+            k.doc,
+            scenes.join(", ")
+        ));
+    }
+    s
+}
 
 /// Looks up a parameter key.
 pub fn key(name: &str) -> Option<&'static Key> {

@@ -86,6 +86,8 @@ pub struct RunSummary {
     pub collisions: u64,
     pub cpu_seconds: f64,
     pub wall_seconds: f64,
+    /// Worker threads used.
+    pub workers: usize,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -98,8 +100,15 @@ pub enum RunError {
     Assemble(String),
 }
 
-/// Runs one job in the calling thread. Engine errors and panics become `Err(message)`.
-pub fn run_job(plan: &Plan, job: &Job, counters: &Counters) -> Result<JobRecord, String> {
+/// Runs one job in the calling thread. Engine errors and panics become
+/// `Err(message)`; the second value is the wall time spent in the engine.
+pub fn run_job(plan: &Plan, job: &Job, counters: &Counters) -> (Result<JobRecord, String>, f64) {
+    let t0 = Instant::now();
+    let r = run_job_inner(plan, job, counters);
+    (r, t0.elapsed().as_secs_f64())
+}
+
+fn run_job_inner(plan: &Plan, job: &Job, counters: &Counters) -> Result<JobRecord, String> {
     let p = &plan.points[job.point];
     let started = provenance::unix_now();
     let t0 = Instant::now();
@@ -157,6 +166,7 @@ enum Msg {
     Done {
         job: usize,
         result: Result<JobRecord, String>,
+        seconds: f64,
     },
 }
 
@@ -168,6 +178,12 @@ pub fn run(
     opts: &RunOptions,
 ) -> Result<RunSummary, RunError> {
     let t_start = Instant::now();
+    let timing = std::env::var_os("SWEEP_TIMING").is_some();
+    let phase = |what: &str| {
+        if timing {
+            eprintln!("timing: {what} at {:.4} s", t_start.elapsed().as_secs_f64());
+        }
+    };
     // Read-only checks first: a refused run touches nothing.
     if !opts.fresh {
         dir.check_compatible(plan)?;
@@ -187,9 +203,11 @@ pub fn run(
     } else {
         dir.check_compatible(plan)?; // again, now that we hold the lock
     }
+    phase("locked");
     dir.write_record(plan, manifest_text)?;
-
+    phase("record written");
     let scan = dir.scan(plan, true);
+    phase("scanned");
     for w in &scan.warnings {
         eprintln!("warning: {w}");
     }
@@ -241,11 +259,15 @@ pub fn run(
                 let mut save_err: Option<DirError> = None;
                 loop {
                     match rx.recv_timeout(Duration::from_millis(500)) {
-                        Ok(Msg::Done { job, result }) => {
+                        Ok(Msg::Done {
+                            job,
+                            result,
+                            seconds,
+                        }) => {
                             let j = &plan.jobs[job];
+                            cpu += seconds;
                             match result {
                                 Ok(rec) => {
-                                    cpu += rec.wall_seconds;
                                     if let Err(e) = dir.save_job(&rec) {
                                         save_err.get_or_insert(e);
                                     }
@@ -278,8 +300,15 @@ pub fn run(
                     s.spawn(move |_| loop {
                         let i = next.fetch_add(1, Ordering::Relaxed);
                         let Some(&k) = todo.get(i) else { break };
-                        let result = run_job(plan, &plan.jobs[k], counters);
-                        if tx.send(Msg::Done { job: k, result }).is_err() {
+                        let (result, seconds) = run_job(plan, &plan.jobs[k], counters);
+                        if tx
+                            .send(Msg::Done {
+                                job: k,
+                                result,
+                                seconds,
+                            })
+                            .is_err()
+                        {
                             break;
                         }
                     });
@@ -299,10 +328,13 @@ pub fn run(
     let finished_now = summary.already_finished + summary.ran;
     summary.unfinished = plan.jobs.len() - finished_now;
 
+    phase("jobs done");
     if opts.assemble && opts.shard.is_none() && summary.unfinished == 0 {
         summary.ensemble = Some(assemble_locked(plan, manifest_text, dir)?);
+        phase("assembled");
     }
     summary.wall_seconds = t_start.elapsed().as_secs_f64();
+    summary.workers = workers;
     Ok(summary)
 }
 

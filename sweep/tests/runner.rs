@@ -394,3 +394,61 @@ fn h5py_reads_the_documented_layout() {
     );
     assert!(String::from_utf8_lossy(&o.stdout).contains("OK (4 points)"));
 }
+
+/// One point collapses (r = 0.1, delta = 0: the engine stops it with an
+/// error), the other is fine: the good jobs are kept, the failures are
+/// recorded and reported, the run exits non-zero and no ensemble is written.
+#[test]
+fn failed_jobs_are_reported_kept_apart_and_block_assembly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = write_manifest(
+        tmp.path(),
+        "collapse.json",
+        r#"{"name": "collapse", "scene": "free_cooling", "dim": 2, "L": 20, "phi": 0.5, "r": 0.1, "samples": 20, "seeds": 2,
+            "points": [{"delta": 0, "t_max": 10000}, {"delta": 1e-4, "t_max": 100}]}"#,
+    );
+    let out = tmp.path().join("out");
+    let o = sweep()
+        .args(["run", s(&m), "--out", s(&out), "--jobs", "2"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("inelastic collapse possible"),
+        "the warning is missing: {err}"
+    );
+    assert!(
+        err.contains("Error: 2 job(s) failed") && err.contains("raise delta"),
+        "{err}"
+    );
+    assert!(!out.join("collapse.h5").exists());
+    let names: Vec<String> = fs::read_dir(out.join("jobs"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .collect();
+    assert_eq!(
+        names.iter().filter(|n| n.ends_with(".job")).count(),
+        2,
+        "{names:?}"
+    );
+    assert_eq!(
+        names.iter().filter(|n| n.ends_with(".failed")).count(),
+        2,
+        "{names:?}"
+    );
+
+    let st = sweep().args(["status", s(&out)]).output().unwrap();
+    let st = String::from_utf8(st.stdout).unwrap();
+    assert!(
+        st.contains("2/4 realizations done, 2 left, 2 failed") && st.contains("inelastic collapse"),
+        "{st}"
+    );
+    let o = sweep()
+        .args(["assemble", s(&m), "--out", s(&out)])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("2 of 4 jobs are not finished"));
+}

@@ -291,8 +291,8 @@ impl SweepDir {
             e.seeds.sort_unstable();
         }
         let text = serde_json::to_string_pretty(&rec).expect("record serialises");
-        write_atomic(&self.record(), text.as_bytes()).map_err(io(&self.record()))?;
-        write_atomic(&self.manifest_copy(), manifest_text.as_bytes())
+        write_atomic(&self.record(), text.as_bytes(), false).map_err(io(&self.record()))?;
+        write_atomic(&self.manifest_copy(), manifest_text.as_bytes(), false)
             .map_err(io(&self.manifest_copy()))
     }
 
@@ -370,14 +370,14 @@ impl SweepDir {
     /// Persists one finished job atomically and clears an earlier failure.
     pub fn save_job(&self, rec: &JobRecord) -> Result<(), DirError> {
         let p = self.job_file(&rec.job_id);
-        write_atomic(&p, &rec.encode()).map_err(io(&p))?;
+        write_atomic(&p, &rec.encode(), false).map_err(io(&p))?;
         let _ = fs::remove_file(self.failed_file(&rec.job_id));
         Ok(())
     }
 
     pub fn save_failure(&self, job: &Job, message: &str) -> Result<(), DirError> {
         let p = self.failed_file(&job.id);
-        write_atomic(&p, message.as_bytes()).map_err(io(&p))
+        write_atomic(&p, message.as_bytes(), false).map_err(io(&p))
     }
 
     /// Loads the finished records of every point, sorted by seed; `None` for a

@@ -9,8 +9,12 @@
 //! point's canonical parameters all match: a torn or foreign file is detected,
 //! deleted and its job rerun.
 //!
-//! Files are written to a temporary name in the same directory, synced, then
-//! renamed, so a crash (even SIGKILL) never leaves a file that looks finished.
+//! Files are written to a temporary name in the same directory, then
+//! renamed, so a crash (even SIGKILL) never leaves a file that looks
+//! finished. Job files are not fsynced one by one (on this machine that cost
+//! about 5 ms per job, more than a tiny job itself): durability against a
+//! power cut comes from verification instead, since a file damaged by one
+//! fails its checksum and its job is simply recomputed.
 
 use sha2::{Digest, Sha256};
 use std::fs;
@@ -239,8 +243,8 @@ impl JobRecord {
 }
 
 /// Writes `bytes` to `path` atomically: temporary file in the same directory,
-/// fsync, rename, fsync of the directory.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+/// then rename; with `durable`, also fsync of the file and the directory.
+pub fn write_atomic(path: &Path, bytes: &[u8], durable: bool) -> std::io::Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let tmp = dir.join(format!(
         ".{}.tmp-{}",
@@ -250,11 +254,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     {
         let mut f = fs::File::create(&tmp)?;
         f.write_all(bytes)?;
-        f.sync_all()?;
+        if durable {
+            f.sync_all()?;
+        }
     }
     fs::rename(&tmp, path)?;
-    if let Ok(d) = fs::File::open(dir) {
-        let _ = d.sync_all();
+    if durable {
+        if let Ok(d) = fs::File::open(dir) {
+            let _ = d.sync_all();
+        }
     }
     Ok(())
 }
@@ -327,7 +335,7 @@ mod tests {
     fn atomic_write_and_verify() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("abc-1.job");
-        write_atomic(&p, &sample().encode()).unwrap();
+        write_atomic(&p, &sample().encode(), false).unwrap();
         assert!(read_verified(&p, "abc-1", "{\"L\":10.0}").is_ok());
         assert!(read_verified(&p, "abc-2", "{\"L\":10.0}").is_err());
         assert!(read_verified(&p, "abc-1", "{\"L\":11.0}")
