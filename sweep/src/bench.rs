@@ -1,6 +1,7 @@
 //! `sweep bench`: engine throughput on a thermal state (set-up excluded),
 //! plus the process's peak resident memory per particle (VmHWM / N), which
-//! includes everything the process holds, not only the particle state.
+//! includes everything the process holds, not only the particle state
+//! (the increase over the RSS before the run is reported too).
 
 use engine::spec::{LawSpec, Restitution};
 use serde::Serialize;
@@ -24,6 +25,9 @@ pub struct BenchResult {
     /// Heap bytes per particle of the dynamics state, as the engine counts it.
     pub state_bytes_per_particle: usize,
     pub peak_rss_bytes: u64,
+    /// (peak RSS - RSS before the state was built) / N: the process's fixed
+    /// ~10 MB (libraries, HDF5) dominate `bytes_per_particle` at small N.
+    pub bytes_per_particle_above_baseline: f64,
     pub tool: String,
     pub host: String,
 }
@@ -36,6 +40,7 @@ pub fn run(
     delta: f64,
     collisions: u64,
 ) -> Result<BenchResult, engine::EngineError> {
+    let baseline = crate::provenance::rss_bytes().unwrap_or(0);
     let law = LawSpec::Smooth(Restitution {
         r0: r,
         delta,
@@ -58,6 +63,8 @@ pub fn run(
         bytes_per_particle: rss as f64 / rep.n.max(1) as f64,
         state_bytes_per_particle: rep.state_bytes_per_particle,
         peak_rss_bytes: rss,
+        bytes_per_particle_above_baseline: rss.saturating_sub(baseline) as f64
+            / rep.n.max(1) as f64,
         tool: crate::provenance::tool_description(),
         host: crate::provenance::host(),
     })

@@ -268,7 +268,8 @@ fn real_main() -> Result<()> {
             } else {
                 println!(
                     "{}D N = {} phi = {} r = {} delta = {}: {} collisions in {:.3} s = {:.4e} collisions/s; \
-                     set-up {:.3} s; peak RSS {:.1} MB = {:.0} bytes/particle (state {} bytes/particle)",
+                     set-up {:.3} s; peak RSS {:.1} MB = {:.0} bytes/particle ({:.0} above the process baseline, \
+                     state {} bytes/particle)",
                     b.dim,
                     b.n,
                     b.phi,
@@ -280,6 +281,7 @@ fn real_main() -> Result<()> {
                     b.setup_seconds,
                     b.peak_rss_bytes as f64 / 1e6,
                     b.bytes_per_particle,
+                    b.bytes_per_particle_above_baseline,
                     b.state_bytes_per_particle
                 );
             }

@@ -91,9 +91,10 @@ impl Reporter {
     }
 
     fn bar_message(&self) -> String {
+        let avg = self.coll as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
         format!(
             "{:.3e} collisions/s, elapsed {}{}",
-            self.rate,
+            if self.rate > 0.0 { self.rate } else { avg },
             crate::cost::human_seconds(self.start.elapsed().as_secs_f64()),
             self.eta()
         )
