@@ -358,20 +358,26 @@ fn print_check(plan: &Plan, rate: Option<f64>, json: bool) {
         plan.points.len(),
         plan.jobs.len()
     );
+    let varying = plan.varying_keys();
+    let common: Vec<&str> = plan.points[0]
+        .params
+        .iter()
+        .map(|(k, _)| *k)
+        .filter(|k| *k != "scene" && !varying.contains(k))
+        .collect();
+    println!("  common: {}", plan.points[0].label(&common));
+    println!(
+        "  {:<16}  {:>8}  {:>5}  {:>14}  parameters",
+        "point", "N", "seeds", "collisions/rlz"
+    );
     for (p, c) in &rows {
-        let params: Vec<String> = p
-            .params
-            .iter()
-            .filter(|(k, _)| *k != "scene")
-            .map(|(k, v)| format!("{k}={v}"))
-            .collect();
         println!(
-            "  {}  N={:<8} seeds={:<4} ~{:.2e} collisions/realization  {}",
+            "  {:<16}  {:>8}  {:>5}  {:>14.2e}  {}",
             p.id,
             p.n_particles,
             p.seeds.len(),
             c,
-            params.join(" ")
+            p.label(&varying)
         );
     }
     println!(

@@ -163,6 +163,37 @@ impl Plan {
     pub fn point_by_id(&self, id: &str) -> Option<&Point> {
         self.points.iter().find(|p| p.id == id)
     }
+
+    /// Keys whose value differs between points (what labels a point), in table order.
+    pub fn varying_keys(&self) -> Vec<&'static str> {
+        let Some(first) = self.points.first() else {
+            return vec![];
+        };
+        first
+            .params
+            .iter()
+            .map(|(k, _)| *k)
+            .filter(|k| {
+                let v0 = first.param(k);
+                self.points.iter().any(|p| p.param(k) != v0)
+            })
+            .collect()
+    }
+}
+
+impl Point {
+    /// An effective parameter by key.
+    pub fn param(&self, key: &str) -> Option<&Scalar> {
+        self.params.iter().find(|(k, _)| *k == key).map(|(_, v)| v)
+    }
+
+    /// `k=v` for the given keys.
+    pub fn label(&self, keys: &[&str]) -> String {
+        keys.iter()
+            .filter_map(|k| self.param(k).map(|v| format!("{k}={v}")))
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
 }
 
 /// Which of `n` shards a job at position `index` of the full job list belongs

@@ -80,24 +80,12 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
     let finished: BTreeSet<usize> = scan.finished.iter().copied().collect();
 
     // Parameters that vary between points label the rows.
-    let varying: Vec<&str> = plan.points[0]
+    let varying = plan.varying_keys();
+    let all: Vec<&str> = plan.points[0]
         .params
         .iter()
         .map(|(k, _)| *k)
-        .filter(|k| {
-            let vals: BTreeSet<String> = plan
-                .points
-                .iter()
-                .map(|p| {
-                    p.params
-                        .iter()
-                        .find(|(kk, _)| kk == k)
-                        .map(|(_, v)| v.to_string())
-                        .unwrap_or_default()
-                })
-                .collect();
-            vals.len() > 1
-        })
+        .filter(|k| *k != "scene")
         .collect();
 
     let mut points = vec![];
@@ -117,29 +105,7 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
             }
         }
         recs.sort_by_key(|r| r.seed);
-        let label = if varying.is_empty() {
-            p.params
-                .iter()
-                .filter(|(k, _)| *k != "scene")
-                .map(|(k, v)| format!("{k}={v}"))
-                .collect::<Vec<_>>()
-                .join(" ")
-        } else {
-            varying
-                .iter()
-                .map(|k| {
-                    format!(
-                        "{k}={}",
-                        p.params
-                            .iter()
-                            .find(|(kk, _)| kk == k)
-                            .map(|(_, v)| v.to_string())
-                            .unwrap_or_default()
-                    )
-                })
-                .collect::<Vec<_>>()
-                .join(" ")
-        };
+        let label = p.label(if varying.is_empty() { &all } else { &varying });
         let mut errors = vec![];
         let mut needed: Option<u64> = None;
         if let Some(first) = recs.first() {
