@@ -16,12 +16,13 @@ fn main() {
     });
     let rep = engine::bench::run(dim, n, phi, law, c).unwrap();
     println!(
-        "dim {dim} N {n} phi {phi} r {r}: {} collisions in {:.3} s = {:.0}/s (setup {:.2} s, events/coll {:.2}, state {} B/particle)",
+        "dim {dim} N {n} phi {phi} r {r}: {} collisions in {:.3} s = {:.0}/s (setup {:.2} s, events/coll {:.2}, crossings/coll {:.2}, state {} B/particle)",
         rep.collisions,
         rep.seconds,
         rep.collisions_per_second(),
         rep.setup_seconds,
         rep.events as f64 / rep.collisions as f64,
+        rep.crossings as f64 / rep.collisions as f64,
         rep.state_bytes_per_particle
     );
 }

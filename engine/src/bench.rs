@@ -21,6 +21,7 @@ pub struct BenchReport {
     pub seconds: f64,
     pub collisions: u64,
     pub events: u64,
+    pub crossings: u64,
     /// Heap bytes per particle held by the dynamics (not the process peak).
     pub state_bytes_per_particle: usize,
 }
@@ -120,6 +121,7 @@ fn go<const D: usize, L: CollisionLaw<D>>(
         seconds,
         collisions: sim.collisions,
         events: sim.events,
+        crossings: sim.crossings,
         state_bytes_per_particle: sim.bytes_per_particle(),
     })
 }

@@ -53,6 +53,8 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     origin: f64,
     pub collisions: u64,
     pub events: u64,
+    /// Cell crossings processed (diagnostics).
+    pub crossings: u64,
     /// Collision-burst detector for inelastic collapse.
     burst_start: f64,
     burst_count: u64,
@@ -66,7 +68,12 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     /// Time at which every particle had collided once on average (-1 until then).
     pub first_collision_time: f64,
     progress_pending: u64,
+    /// Events since the last synchronisation (which re-sorts memory by cell).
+    events_since_sync: u64,
 }
+
+/// Events per particle between two re-sorts of particle memory by cell.
+const RESORT_EVENTS_PER_PARTICLE: u64 = 40;
 
 impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// Builds the calendar for particles at time 0. `time_scale` is a typical
@@ -92,11 +99,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             c_count: vec![0; n],
             x_time: vec![f64::INFINITY; n],
             x_code: vec![0; n],
-            queue: EventQueue::new(n),
+            queue: EventQueue::new(n, 0.0, 1.0),
             now: 0.0,
             origin: 0.0,
             collisions: 0,
             events: 0,
+            crossings: 0,
             burst_start: 0.0,
             burst_count: 0,
             burst_eps: 1e-9 * time_scale.max(1e-300),
@@ -107,6 +115,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             rate_window_collisions: 0,
             first_collision_time: -1.0,
             progress_pending: 0,
+            events_since_sync: 0,
         };
         s.rate_check = s.law.allows_collapse();
         s.sort_by_cell();
@@ -193,9 +202,28 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
     }
 
+    /// Predicts every particle's event afresh into a new calendar whose
+    /// bucket width is matched to the present event rate.
     fn predict_all(&mut self) {
-        for i in 0..self.p.len() {
+        let n = self.p.len();
+        self.queue = EventQueue::new(n, self.now, 1.0);
+        for i in 0..n {
             self.predict_full(i);
+        }
+        let (mut sum, mut count) = (0.0, 0usize);
+        for i in 0..n {
+            let t = self.c_time[i].min(self.x_time[i]);
+            if t.is_finite() {
+                sum += t - self.now;
+                count += 1;
+            }
+        }
+        // About two events per bucket: a particle's next event is typically
+        // `mean` ahead, so the system as a whole has one every mean / count.
+        let width = if count > 0 { 2.0 * (sum / count as f64) / count as f64 } else { 1.0 };
+        self.queue = EventQueue::new(n, self.now, width.max(1e-300));
+        for i in 0..n {
+            self.schedule(i);
         }
     }
 
@@ -429,7 +457,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         max_collisions: u64,
         progress: &dyn Progress,
     ) -> Result<bool, EngineError> {
-        let t_rel = t - self.origin;
+        let mut t_rel = t - self.origin;
         while let Some((te, i)) = self.queue.top() {
             if te > t_rel {
                 break;
@@ -437,9 +465,19 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             if self.collisions >= max_collisions {
                 return Ok(false);
             }
+            if self.events_since_sync > RESORT_EVENTS_PER_PARTICLE * self.p.len() as u64 {
+                // Keeps neighbours close in memory as particles diffuse; a
+                // deterministic function of the event count.
+                self.now = te;
+                self.synchronise(progress);
+                t_rel = t - self.origin;
+                continue;
+            }
             self.now = te;
             self.events += 1;
+            self.events_since_sync += 1;
             if self.x_time[i] <= self.c_time[i] {
+                self.crossings += 1;
                 self.cross(i);
             } else if self.candidate_valid(i) {
                 let j = self.c_partner[i] as usize;
@@ -474,9 +512,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             self.p.kin[i].time = 0.0;
         }
         self.origin += now;
+        self.events_since_sync = 0;
         self.burst_start -= now;
         self.now = 0.0;
-        self.queue = EventQueue::new(self.p.len());
         self.sort_by_cell();
         self.rebuild_cells();
         self.predict_all();

@@ -3,10 +3,11 @@
 //! Stale collisions are recognised by per-particle collision counters and
 //! re-predicted when they reach the top (lazy invalidation).
 
+pub mod calendar;
 pub mod predict;
 pub mod queue;
 
-pub use queue::EventQueue;
+pub use calendar::EventQueue;
 
 /// No partner: no collision candidate.
 pub const NO_PARTNER: u32 = u32::MAX;
