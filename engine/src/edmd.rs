@@ -220,7 +220,11 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
         // About two events per bucket: a particle's next event is typically
         // `mean` ahead, so the system as a whole has one every mean / count.
-        let width = if count > 0 { 2.0 * (sum / count as f64) / count as f64 } else { 1.0 };
+        let width = if count > 0 {
+            2.0 * (sum / count as f64) / count as f64
+        } else {
+            1.0
+        };
         self.queue = EventQueue::new(n, self.now, width.max(1e-300));
         for i in 0..n {
             self.schedule(i);

@@ -43,7 +43,11 @@ impl EventQueue {
     /// width `width` (about the mean time between two events of the system).
     pub fn new(n: usize, now: f64, width: f64) -> Self {
         let m = n.next_power_of_two().clamp(16, 1 << 26);
-        let width = if width.is_finite() && width > 0.0 { width } else { 1.0 };
+        let width = if width.is_finite() && width > 0.0 {
+            width
+        } else {
+            1.0
+        };
         Self {
             loc: vec![ABSENT; n],
             time: vec![f64::INFINITY; n],
@@ -265,7 +269,11 @@ impl EventQueue {
                 break;
             }
             let r = l + 1;
-            let c = if r < n && self.heap[r].0 < self.heap[l].0 { r } else { l };
+            let c = if r < n && self.heap[r].0 < self.heap[l].0 {
+                r
+            } else {
+                l
+            };
             if self.heap[c].0 >= item.0 {
                 break;
             }
