@@ -70,6 +70,11 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     progress_pending: u64,
     /// Events since the last synchronisation (which re-sorts memory by cell).
     events_since_sync: u64,
+    /// Stop when a colliding particle is farther than `.1` from `.0` (an
+    /// explosion front reaching the periodic boundary).
+    pub front_limit: Option<(Vector<D>, f64)>,
+    /// Set when `front_limit` stopped the run.
+    pub front_reached: bool,
 }
 
 /// Events per particle between two re-sorts of particle memory by cell.
@@ -116,6 +121,8 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             first_collision_time: -1.0,
             progress_pending: 0,
             events_since_sync: 0,
+            front_limit: None,
+            front_reached: false,
         };
         s.rate_check = s.law.allows_collapse();
         s.sort_by_cell();
@@ -208,7 +215,14 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let n = self.p.len();
         self.queue = EventQueue::new(n, self.now, 1.0);
         for i in 0..n {
-            self.predict_full(i);
+            if self.p.kin[i].vel == [0.0; D] {
+                // At rest: it can only be hit, and whoever moves will find it.
+                self.c_time[i] = f64::INFINITY;
+                self.c_partner[i] = NO_PARTNER;
+                self.x_time[i] = f64::INFINITY;
+            } else {
+                self.predict_full(i);
+            }
         }
         let (mut sum, mut count) = (0.0, 0usize);
         for i in 0..n {
@@ -399,6 +413,17 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         if self.first_collision_time < 0.0 && 2 * self.collisions >= self.p.len() as u64 {
             self.first_collision_time = self.time();
         }
+        if !self.p.active.is_empty() {
+            self.p.active[i] = true;
+            self.p.active[j] = true;
+        }
+        if let Some((c, radius)) = self.front_limit {
+            for k in [i, j] {
+                if norm2(&self.bx.min_image(&self.p.kin[k].pos, &c)) > radius * radius {
+                    self.front_reached = true;
+                }
+            }
+        }
         self.check_burst(i, j)?;
         if self.rate_check
             && self.collisions - self.rate_window_collisions
@@ -454,7 +479,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
 
     /// Processes events up to and including time `t` (absolute), leaving the
     /// clock at `t`. Stops early (returning Ok(false)) once `max_collisions`
-    /// collisions have happened.
+    /// collisions have happened or when `front_limit` is crossed.
     pub fn run_until(
         &mut self,
         t: f64,
@@ -486,6 +511,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             } else if self.candidate_valid(i) {
                 let j = self.c_partner[i] as usize;
                 self.collide(i, j)?;
+                if self.front_reached {
+                    return Ok(false);
+                }
                 if self.progress_pending >= 8192 {
                     progress.collisions(self.progress_pending);
                     self.progress_pending = 0;

@@ -24,12 +24,32 @@ pub fn random_positions<const D: usize>(
     bx: &PeriodicBox<D>,
     n: usize,
 ) -> Result<Vec<Vector<D>>, EngineError> {
+    random_positions_around(rng, bx, vec![], n)
+}
+
+/// Random sequential insertion around already placed, non-overlapping
+/// particles `fixed` (which come first in the result), up to `n` in all.
+pub fn random_positions_around<const D: usize>(
+    rng: &mut Stream,
+    bx: &PeriodicBox<D>,
+    fixed: Vec<Vector<D>>,
+    n: usize,
+) -> Result<Vec<Vector<D>>, EngineError> {
     let grid = CellGrid::<D>::new(bx.side, 1.0);
     // Flat per-cell slots: a unit cell holds at most cap unit spheres' centres.
     let cap: usize = if D == 2 { 4 } else { 8 };
     let mut slots = vec![u32::MAX; grid.count * cap];
     let mut fill = vec![0u8; grid.count];
     let mut pos: Vec<Vector<D>> = Vec::with_capacity(n);
+    for x in fixed {
+        let x = bx.wrap(&x);
+        let c = grid.cell_of(&x);
+        if grid.per_axis > 1 && (fill[c] as usize) < cap {
+            slots[c * cap + fill[c] as usize] = pos.len() as u32;
+            fill[c] += 1;
+        }
+        pos.push(x);
+    }
     let max_rejects = 50 * n as u64 + 100_000;
     let mut rejects = 0u64;
     let single = grid.per_axis == 1;

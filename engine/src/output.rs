@@ -30,6 +30,9 @@ pub enum StopReason {
     Completed,
     /// Hit the manifest's max_collisions before t_max; later samples repeat the last state.
     CollisionLimit,
+    /// An explosion front reached the periodic boundary; the series end at
+    /// the last sample before that (they are shorter than the time grid).
+    FrontReachedBoundary,
 }
 
 /// The result of one realization.

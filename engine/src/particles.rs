@@ -37,6 +37,9 @@ pub struct Particles<const D: usize> {
     pub kin: Vec<Kinematics<D>>,
     /// Angular velocities, `spin_components(D)` per particle; empty for smooth laws.
     pub spin: Vec<f64>,
+    /// Whether each particle has collided at least once (explosions); empty
+    /// when a scene does not track activity.
+    pub active: Vec<bool>,
 }
 
 impl<const D: usize> Particles<D> {
@@ -51,7 +54,11 @@ impl<const D: usize> Particles<D> {
                 vel,
             })
             .collect();
-        Self { kin, spin }
+        Self {
+            kin,
+            spin,
+            active: vec![],
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -113,6 +120,9 @@ impl<const D: usize> Particles<D> {
     /// Reorders particles so that new particle k is old particle `order[k]`.
     pub fn permute(&mut self, order: &[u32]) {
         self.kin = order.iter().map(|&i| self.kin[i as usize]).collect();
+        if !self.active.is_empty() {
+            self.active = order.iter().map(|&i| self.active[i as usize]).collect();
+        }
         if !self.spin.is_empty() {
             let s = spin_components(D);
             let old = std::mem::take(&mut self.spin);
@@ -126,7 +136,10 @@ impl<const D: usize> Particles<D> {
     /// Bytes of heap memory per particle used by these arrays.
     pub fn bytes_per_particle(&self) -> usize {
         let n = self.len().max(1);
-        (self.kin.capacity() * std::mem::size_of::<Kinematics<D>>() + self.spin.capacity() * 8) / n
+        (self.kin.capacity() * std::mem::size_of::<Kinematics<D>>()
+            + self.spin.capacity() * 8
+            + self.active.capacity())
+            / n
     }
 }
 

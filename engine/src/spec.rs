@@ -274,17 +274,96 @@ impl FreeCoolingSpec {
     }
 }
 
+/// A granular explosion (physics.md section 5): a gas at rest hit by an
+/// isotropic impulse at the box centre (2D: four particles along the axes,
+/// 3D: six), with smooth inelastic collisions.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ExplosionSpec {
+    /// Box and density (phi up to the random-insertion limit: 0.45 in 2D, 0.25 in 3D).
+    pub gas: GasSpec,
+    /// Speed of each impulse particle, v0 > 0 (the unit of velocity).
+    pub v0: f64,
+    /// Normal restitution model (the literature uses delta = 1e-4 v0).
+    pub restitution: Restitution,
+    pub grid: SampleGrid,
+    pub max_collisions: Option<u64>,
+}
+
+impl ExplosionSpec {
+    pub fn validate(&self) -> Vec<ParamError> {
+        let mut errs = vec![];
+        self.gas.validate(&mut errs);
+        let limit = crate::init::insertion_limit(self.gas.dim);
+        if errs.is_empty() && self.gas.phi > limit {
+            errs.push(ParamError::new(
+                "phi",
+                self.gas.phi,
+                format!("0 < phi <= {limit} for explosions in {}D (random insertion around the impulse)", self.gas.dim),
+            ));
+        }
+        if errs.is_empty() && self.gas.n_particles() < 2 * self.gas.dim + 1 {
+            errs.push(ParamError::new(
+                "L",
+                self.gas.side,
+                "a box holding more particles than the impulse (2D) particles",
+            ));
+        }
+        if !(self.v0.is_finite() && self.v0 > 0.0) {
+            errs.push(ParamError::new("v0", self.v0, "v0 > 0 (finite)"));
+        }
+        self.restitution.validate(&mut errs);
+        self.grid.validate(&mut errs);
+        errs
+    }
+}
+
 /// Every scene the engine runs.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub enum SceneSpec {
     FreeCooling(FreeCoolingSpec),
+    Explosion(ExplosionSpec),
 }
 
 impl SceneSpec {
     pub fn validate(&self) -> Vec<ParamError> {
         match self {
             SceneSpec::FreeCooling(s) => s.validate(),
+            SceneSpec::Explosion(s) => s.validate(),
+        }
+    }
+}
+
+impl SceneSpec {
+    /// Kinetic-theory estimate of the number of collisions a realization
+    /// makes (Enskog rate integrated along Haff's law), for cost estimates.
+    pub fn expected_collisions(&self) -> f64 {
+        match self {
+            SceneSpec::FreeCooling(s) => {
+                let g = &s.gas;
+                let (n, phi) = (g.number_density(), g.realised_phi());
+                let omega0 = crate::theory::collision_frequency(g.dim, n, phi, 1.0);
+                let r = match s.law {
+                    LawSpec::Smooth(r) => r.r0,
+                    LawSpec::Rough { restitution, .. } => restitution.r0,
+                };
+                let c = crate::theory::haff_rate(g.dim, n, phi, r);
+                let t = s.grid.t_max;
+                let per_particle = if c * t < 1e-9 {
+                    omega0 * t
+                } else {
+                    omega0 * (2.0 / c) * (1.0 + 0.5 * c * t).ln()
+                };
+                0.5 * g.n_particles() as f64 * per_particle
+            }
+            // Inelastic front: N_a ~ t^{D/(D+1)}, a few collisions per active
+            // particle per unit time at most; elastic grows faster. A crude
+            // upper estimate: every particle reached collides ~ v0 t_max times.
+            SceneSpec::Explosion(s) => {
+                let n = s.gas.n_particles() as f64;
+                let reach = (s.v0 * s.grid.t_max).min(n);
+                n.min(reach.powi(s.gas.dim as i32)) * 10.0
+            }
         }
     }
 }
@@ -336,31 +415,5 @@ mod tests {
         .validate(&mut e);
         assert_eq!(e[0].field, "phi");
         assert!(e[0].to_string().contains("0.64"));
-    }
-}
-
-impl SceneSpec {
-    /// Kinetic-theory estimate of the number of collisions a realization
-    /// makes (Enskog rate integrated along Haff's law), for cost estimates.
-    pub fn expected_collisions(&self) -> f64 {
-        match self {
-            SceneSpec::FreeCooling(s) => {
-                let g = &s.gas;
-                let (n, phi) = (g.number_density(), g.realised_phi());
-                let omega0 = crate::theory::collision_frequency(g.dim, n, phi, 1.0);
-                let r = match s.law {
-                    LawSpec::Smooth(r) => r.r0,
-                    LawSpec::Rough { restitution, .. } => restitution.r0,
-                };
-                let c = crate::theory::haff_rate(g.dim, n, phi, r);
-                let t = s.grid.t_max;
-                let per_particle = if c * t < 1e-9 {
-                    omega0 * t
-                } else {
-                    omega0 * (2.0 / c) * (1.0 + 0.5 * c * t).ln()
-                };
-                0.5 * g.n_particles() as f64 * per_particle
-            }
-        }
     }
 }

@@ -27,7 +27,6 @@ pub struct EventQueue {
     heap: Vec<(f64, u32)>,
     /// Start time of bucket 0 of year 0.
     base: f64,
-    width: f64,
     inv_width: f64,
     /// log2 of the number of buckets M.
     shift: u32,
@@ -57,7 +56,6 @@ impl EventQueue {
             overflow_head: NIL,
             heap: Vec::with_capacity(64),
             base: now,
-            width,
             inv_width: 1.0 / width,
             shift: m.trailing_zeros(),
             current: 0,

@@ -3,6 +3,7 @@
 //! a concrete collision law lives here, so the event loop is monomorphised
 //! for each law and dimension.
 
+pub mod explosion;
 pub mod free_cooling;
 pub mod start;
 
@@ -17,5 +18,6 @@ pub fn run(
 ) -> Result<Realization, EngineError> {
     match spec {
         SceneSpec::FreeCooling(s) => free_cooling::run(s, seed, progress),
+        SceneSpec::Explosion(s) => explosion::run(s, seed, progress),
     }
 }

@@ -1,0 +1,207 @@
+//! The granular explosion (physics.md section 5): all particles at rest
+//! except the impulse particles at the box centre. Resting particles cost
+//! nothing: they have no events of their own and are only found by the
+//! moving particles that hit them. A particle is active once it has
+//! collided (the impulse particles from t = 0). Observables: R (mean
+//! distance of the active particles from their centre of mass), Na, E,
+//! Pr (radial momentum about the impulse point) and collisions per active
+//! particle. The run stops cleanly if the front reaches the boundary.
+
+use crate::edmd::Edmd;
+use crate::error::EngineError;
+use crate::geometry::vector::{dot, norm2, Vector};
+use crate::geometry::PeriodicBox;
+use crate::init::random_positions_around;
+use crate::laws::Smooth;
+use crate::output::{Progress, Realization, Series, StopReason};
+use crate::particles::Particles;
+use crate::random::Stream;
+use crate::spec::ExplosionSpec;
+
+pub fn run(
+    spec: &ExplosionSpec,
+    seed: u64,
+    progress: &dyn Progress,
+) -> Result<Realization, EngineError> {
+    if spec.gas.dim == 2 {
+        run_d::<2>(spec, seed, progress)
+    } else {
+        run_d::<3>(spec, seed, progress)
+    }
+}
+
+/// Distance of an impulse particle from the centre: adjacent impulse
+/// particles are a sqrt(2) = 1.06 apart, so none overlap.
+const IMPULSE_OFFSET: f64 = 0.75;
+
+/// Explosion observables of a state at one time (pure function).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrontState {
+    pub radius: f64,
+    pub active: usize,
+    pub energy: f64,
+    pub radial_momentum: f64,
+}
+
+pub fn front_state<const D: usize>(
+    bx: &PeriodicBox<D>,
+    centre: &Vector<D>,
+    pos: &[Vector<D>],
+    vel: &[Vector<D>],
+    active: &[bool],
+) -> FrontState {
+    let mut cm = [0.0; D];
+    let mut na = 0usize;
+    let mut pr = 0.0;
+    for k in 0..pos.len() {
+        if active[k] {
+            let d = bx.min_image(&pos[k], centre);
+            for a in 0..D {
+                cm[a] += d[a];
+            }
+            na += 1;
+            let l = norm2(&d).sqrt();
+            if l > 0.0 {
+                pr += dot(&vel[k], &d) / l;
+            }
+        }
+    }
+    for c in cm.iter_mut() {
+        *c /= na.max(1) as f64;
+    }
+    let mut r = 0.0;
+    for k in 0..pos.len() {
+        if active[k] {
+            let d = bx.min_image(&pos[k], centre);
+            let mut s = 0.0;
+            for a in 0..D {
+                s += (d[a] - cm[a]).powi(2);
+            }
+            r += s.sqrt();
+        }
+    }
+    FrontState {
+        radius: r / na.max(1) as f64,
+        active: na,
+        energy: 0.5 * vel.iter().map(norm2).sum::<f64>(),
+        radial_momentum: pr,
+    }
+}
+
+fn run_d<const D: usize>(
+    spec: &ExplosionSpec,
+    seed: u64,
+    progress: &dyn Progress,
+) -> Result<Realization, EngineError> {
+    let mut rng = Stream::new(seed);
+    let n = spec.gas.n_particles();
+    let side = spec.gas.side;
+    let bx = PeriodicBox::<D>::new(side);
+    let centre = [0.5 * side; D];
+    let mut fixed = vec![];
+    let mut vel = vec![];
+    for a in 0..D {
+        for s in [1.0, -1.0] {
+            let mut x = centre;
+            x[a] += s * IMPULSE_OFFSET;
+            let mut v = [0.0; D];
+            v[a] = s * spec.v0;
+            fixed.push(x);
+            vel.push(v);
+        }
+    }
+    let n_impulse = fixed.len();
+    let pos = random_positions_around(&mut rng, &bx, fixed, n)?;
+    vel.resize(n, [0.0; D]);
+    let mut p = Particles::new(pos, vel, vec![]);
+    p.active = (0..n).map(|k| k < n_impulse).collect();
+    // Mean free time of a particle moving at v0 through the resting gas.
+    let tau = 1.0
+        / (spec.gas.number_density()
+            * spec.v0
+            * if D == 2 {
+                1.0
+            } else {
+                std::f64::consts::PI / 4.0
+            });
+    let mut sim = Edmd::new(bx, p, Smooth::new(spec.restitution), tau);
+    let limit = 0.5 * side - 1.5;
+    sim.front_limit = Some((centre, limit));
+    let mut notes = vec![];
+    if spec.v0 * spec.grid.t_max > limit {
+        notes.push(format!(
+            "v0 t_max = {} exceeds the distance to the boundary ({limit:.1}): the run stops cleanly \
+             if the front gets there (the series then end early)",
+            spec.v0 * spec.grid.t_max
+        ));
+    }
+    let times = spec.grid.times();
+    let (mut rr, mut na, mut en, mut pr, mut cpa) = (vec![], vec![], vec![], vec![], vec![]);
+    let max_coll = spec.max_collisions.unwrap_or(u64::MAX);
+    let mut stop = StopReason::Completed;
+    let mut reached = 0;
+    for &t in &times {
+        if stop == StopReason::Completed && !sim.run_until(t, max_coll, progress)? {
+            stop = if sim.front_reached {
+                StopReason::FrontReachedBoundary
+            } else {
+                StopReason::CollisionLimit
+            };
+        }
+        if stop == StopReason::FrontReachedBoundary {
+            break;
+        }
+        if stop == StopReason::Completed {
+            sim.synchronise(progress);
+        }
+        let pos = sim.positions_now();
+        let vel: Vec<Vector<D>> = sim.p.velocities().copied().collect();
+        let f = front_state(&bx, &centre, &pos, &vel, &sim.p.active);
+        rr.push(f.radius);
+        na.push(f.active as f64);
+        en.push(f.energy);
+        pr.push(f.radial_momentum);
+        cpa.push(2.0 * sim.collisions as f64 / f.active.max(1) as f64);
+        reached += 1;
+    }
+    if stop == StopReason::FrontReachedBoundary {
+        notes.push(format!(
+            "the front reached the boundary at t = {:.4e}: series end at sample {reached} of {}",
+            sim.time(),
+            times.len()
+        ));
+    }
+    let series = vec![
+        Series {
+            name: "R".into(),
+            values: rr,
+        },
+        Series {
+            name: "Na".into(),
+            values: na,
+        },
+        Series {
+            name: "E".into(),
+            values: en,
+        },
+        Series {
+            name: "Pr".into(),
+            values: pr,
+        },
+        Series {
+            name: "collisions_per_active".into(),
+            values: cpa,
+        },
+    ];
+    Ok(Realization {
+        time: times[..reached].to_vec(),
+        series,
+        histograms: vec![],
+        n_particles: n,
+        collisions: sim.collisions,
+        events: sim.events,
+        initial_collision_time: tau,
+        stop,
+        notes,
+    })
+}
