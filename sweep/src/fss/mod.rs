@@ -1,0 +1,1 @@
+//! Finite-size scaling (see `physics.md` section 9).
