@@ -541,7 +541,7 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<Tick> {
     let mut out = Vec::new();
     let inside = |p: f64| p >= lo - eps && p <= hi + eps;
     if n_dec >= 2 {
-        let step = ((n_dec as f64) / 7.0).ceil().max(1.0) as i64;
+        let step = ((n_dec as f64) / 9.0).ceil().max(1.0) as i64;
         let minor = hi - lo <= 7.5;
         for k in (k0 - 1)..=(k1 + 1) {
             let p = k as f64;
@@ -1095,7 +1095,7 @@ impl Scene {
 
         // --- curves ----------------------------------------------------
         let line_w = px(1.6) as u32;
-        for sr in &self.series {
+        for (k_series, sr) in self.series.iter().enumerate() {
             if sr.line {
                 let pts: Vec<_> = sr
                     .pts
@@ -1109,10 +1109,26 @@ impl Scene {
                 }
             }
             if sr.markers {
+                // Dense curves get markers every `spacing` pixels of path
+                // length, with a phase per curve so that overlapping curves
+                // (a good collapse) show interleaved markers of every size.
                 let n = sr.pts.iter().flatten().count();
-                let r = if n > 60 { 2.6 } else { 3.6 } * s;
+                let r = 3.6 * s;
+                let spacing = if n > 25 { 17.0 * s } else { 0.0 };
+                let n_series = self.series.len().max(1) as f64;
+                let mut next = spacing * (k_series as f64 / n_series);
+                let mut walked = 0.0;
+                let mut prev: Option<(f64, f64)> = None;
                 for p in sr.pts.iter().flatten() {
                     let q = frame.map((p.x, p.y));
+                    if let Some(a) = prev {
+                        walked += ((q.0 - a.0).powi(2) + (q.1 - a.1).powi(2)).sqrt();
+                    }
+                    prev = Some(q);
+                    if walked + 1e-9 < next {
+                        continue;
+                    }
+                    next = walked + spacing;
                     if frame.contains(q) {
                         draw_marker(root, sr.marker, q, r, sr.color, s)?;
                     }

@@ -1,0 +1,549 @@
+//! The `sweep collapse` subcommand: read ensemble files, group the points
+//! into series of sizes, analyse each group, draw the raw and collapsed
+//! curves, and print a short table (or JSON with `--json`).
+//!
+//! JSON output: one object per group with at least `theta`, `theta_err`,
+//! `z`, `z_err`, `quality`, `n_bootstrap` (see [`CollapseResult`] for the
+//! rest), plus `group`, `observable`, `files`, `plots`, `skipped`. With one
+//! group the object is printed alone, with several a JSON array of them.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use serde::Serialize;
+
+use super::bootstrap::{analyse, AnalysisOptions, CollapseResult};
+use super::data::{group_series, Group, SizeSeries};
+use super::fit::CollapseOptions;
+use super::quality::XWindow;
+use super::reader::read_files;
+use crate::plot::{Curve, Figure};
+
+/// Arguments of `sweep collapse`.
+#[derive(clap::Args, Clone, Debug, PartialEq)]
+pub struct CollapseArgs {
+    /// Ensemble HDF5 files (layout: /points/<id>/{time, <obs>/mean, <obs>/stderr, <obs>/realizations}).
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Observable to collapse (a group name under each point).
+    #[arg(long, default_value = "T")]
+    pub observable: String,
+    /// Ignore samples before this time.
+    #[arg(long)]
+    pub t_min: Option<f64>,
+    /// Ignore samples after this time.
+    #[arg(long)]
+    pub t_max: Option<f64>,
+    /// Lower end of the window of x = t / L^z in which the collapse is measured.
+    #[arg(long)]
+    pub x_min: Option<f64>,
+    /// Upper end of the x window.
+    #[arg(long)]
+    pub x_max: Option<f64>,
+    /// Hold theta at this value and fit z only.
+    #[arg(long)]
+    pub fix_theta: Option<f64>,
+    /// Hold z at this value and fit theta only.
+    #[arg(long)]
+    pub fix_z: Option<f64>,
+    /// Collapse each combination of these parameters separately (comma-separated keys).
+    #[arg(long, value_delimiter = ',')]
+    pub group_by: Vec<String>,
+    /// Parameters whose differences between sizes are acceptable (comma-separated keys).
+    #[arg(long, value_delimiter = ',')]
+    pub ignore: Vec<String>,
+    /// Upper end in x of the direct power-law fit T ~ t^-theta (default: lowest quarter of the x range, in ln x).
+    #[arg(long)]
+    pub pl_x_max: Option<f64>,
+    /// Lower end in x of the late-time fit f ~ x^-eta (default: highest quarter of the x range).
+    #[arg(long)]
+    pub late_x_min: Option<f64>,
+    /// Print JSON on stdout instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Directory for the plots (default: next to the first input file).
+    #[arg(long)]
+    pub plot_dir: Option<PathBuf>,
+    /// Do not draw plots.
+    #[arg(long)]
+    pub no_plots: bool,
+    /// Bootstrap replicates over realizations (0: no error bars).
+    #[arg(long, default_value_t = 200)]
+    pub n_bootstrap: usize,
+    /// Seed of the bootstrap generator.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+impl CollapseArgs {
+    /// Defaults for everything but the files.
+    pub fn new(files: Vec<PathBuf>) -> Self {
+        CollapseArgs {
+            files,
+            observable: "T".into(),
+            t_min: None,
+            t_max: None,
+            x_min: None,
+            x_max: None,
+            fix_theta: None,
+            fix_z: None,
+            group_by: vec![],
+            ignore: vec![],
+            pl_x_max: None,
+            late_x_min: None,
+            json: false,
+            plot_dir: None,
+            no_plots: false,
+            n_bootstrap: 200,
+            seed: 1,
+        }
+    }
+
+    /// Check the numbers and turn them into analysis options.
+    pub fn options(&self) -> anyhow::Result<AnalysisOptions> {
+        let pos = |name: &str, v: Option<f64>| -> anyhow::Result<()> {
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0) {
+                    bail!("--{name} = {v} must be a positive number");
+                }
+            }
+            Ok(())
+        };
+        for (n, v) in [
+            ("t-min", self.t_min),
+            ("t-max", self.t_max),
+            ("x-min", self.x_min),
+            ("x-max", self.x_max),
+            ("fix-z", self.fix_z),
+            ("pl-x-max", self.pl_x_max),
+            ("late-x-min", self.late_x_min),
+        ] {
+            pos(n, v)?;
+        }
+        if let Some(t) = self.fix_theta {
+            if !t.is_finite() {
+                bail!("--fix-theta = {t} must be a finite number");
+            }
+        }
+        if let (Some(a), Some(b)) = (self.t_min, self.t_max) {
+            if a >= b {
+                bail!("--t-min = {a} must be below --t-max = {b}");
+            }
+        }
+        if let (Some(a), Some(b)) = (self.x_min, self.x_max) {
+            if a >= b {
+                bail!("--x-min = {a} must be below --x-max = {b}");
+            }
+        }
+        Ok(AnalysisOptions {
+            collapse: CollapseOptions {
+                t_min: self.t_min,
+                t_max: self.t_max,
+                window: XWindow {
+                    x_min: self.x_min,
+                    x_max: self.x_max,
+                },
+                fix_theta: self.fix_theta,
+                fix_z: self.fix_z,
+                ..CollapseOptions::default()
+            },
+            pl_x_max: self.pl_x_max,
+            late_x_min: self.late_x_min,
+            n_bootstrap: self.n_bootstrap,
+            seed: self.seed,
+            window_variants: true,
+        })
+    }
+}
+
+/// The outcome for one group.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GroupReport {
+    /// Values of the `--group-by` keys.
+    pub group: BTreeMap<String, String>,
+    /// Parameters shared by all sizes of the group.
+    pub params: BTreeMap<String, String>,
+    pub observable: String,
+    pub files: Vec<PathBuf>,
+    #[serde(flatten)]
+    pub result: CollapseResult,
+    /// SVG and PNG files written.
+    pub plots: Vec<PathBuf>,
+    /// Points without the observable.
+    pub skipped: Vec<String>,
+}
+
+/// Run the analysis and write the plots; nothing is printed.
+pub fn execute(args: &CollapseArgs) -> anyhow::Result<Vec<GroupReport>> {
+    let opts = args.options()?;
+    let (series, skipped) = read_files(&args.files, &args.observable)?;
+    if series.is_empty() {
+        bail!(
+            "no point in {} has the observable {:?}{}",
+            args.files
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            args.observable,
+            if skipped.is_empty() {
+                String::new()
+            } else {
+                format!(" (skipped {})", skipped.join("; "))
+            }
+        );
+    }
+    let groups = group_series(series, &args.group_by, &args.ignore)?;
+    let mut out = Vec::new();
+    for g in &groups {
+        let result =
+            analyse(&g.series, &opts).with_context(|| format!("collapsing {}", g.describe()))?;
+        let mut plots = Vec::new();
+        if !args.no_plots {
+            let base = plot_base(args, g);
+            let raw = plot_raw(
+                &g.series,
+                &args.observable,
+                &result,
+                &title(g),
+                &with_suffix(&base, "raw"),
+            )?;
+            let col = plot_collapse(
+                &g.series,
+                &args.observable,
+                &result,
+                &title(g),
+                &with_suffix(&base, "collapse"),
+            )?;
+            plots.extend(raw);
+            plots.extend(col);
+        }
+        out.push(GroupReport {
+            group: g.key.clone(),
+            params: g.common_params(),
+            observable: args.observable.clone(),
+            files: args.files.clone(),
+            result,
+            plots,
+            skipped: skipped.clone(),
+        });
+    }
+    Ok(out)
+}
+
+/// `sweep collapse`: [`execute`], then print the table or the JSON on stdout.
+pub fn run(args: &CollapseArgs) -> anyhow::Result<()> {
+    let reports = execute(args)?;
+    if args.json {
+        println!("{}", render_json(&reports)?);
+    } else {
+        print!("{}", render_text(&reports));
+    }
+    Ok(())
+}
+
+/// JSON text: one object, or an array with several groups.
+pub fn render_json(reports: &[GroupReport]) -> anyhow::Result<String> {
+    Ok(if reports.len() == 1 {
+        serde_json::to_string_pretty(&reports[0])?
+    } else {
+        serde_json::to_string_pretty(reports)?
+    })
+}
+
+/// `value ± error` with the error to two significant digits.
+pub fn fmt_err(v: f64, e: f64) -> String {
+    if !v.is_finite() {
+        return "n/a".into();
+    }
+    if !(e.is_finite() && e > 0.0) {
+        return format!("{v:.4}");
+    }
+    let d = (1 - e.log10().floor() as i64).clamp(0, 10) as usize;
+    format!("{v:.d$} ± {e:.d$}")
+}
+
+fn fmt_x(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    if (1e-3..1e4).contains(&v.abs()) {
+        format!("{v:.3}")
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
+/// The short human-readable table.
+pub fn render_text(reports: &[GroupReport]) -> String {
+    let mut s = String::new();
+    for r in reports {
+        let c = &r.result;
+        let group = if r.group.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " [{}]",
+                r.group
+                    .iter()
+                    .map(|(k, v)| format!("{k}={v}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        };
+        let _ = writeln!(
+            s,
+            "collapse of {}{group}: L = {} ({} seeds)",
+            r.observable,
+            c.sizes
+                .iter()
+                .map(|l| format!("{l}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            c.n_seeds
+                .iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        let boot = match c.bootstrap.as_str() {
+            "none" => "no bootstrap".to_string(),
+            k => format!(
+                "bootstrap, {} resamples ({k}){}",
+                c.n_bootstrap,
+                if c.n_bootstrap_failed > 0 {
+                    format!(", {} failed", c.n_bootstrap_failed)
+                } else {
+                    String::new()
+                }
+            ),
+        };
+        let rows: Vec<(String, String, String)> = vec![
+            (
+                "theta".into(),
+                if c.fixed_theta {
+                    format!("{} (fixed)", c.theta)
+                } else {
+                    fmt_err(c.theta, c.theta_err)
+                },
+                boot.clone(),
+            ),
+            (
+                "z".into(),
+                if c.fixed_z {
+                    format!("{} (fixed)", c.z)
+                } else {
+                    fmt_err(c.z, c.z_err)
+                },
+                String::new(),
+            ),
+            (
+                "quality S".into(),
+                format!("{:.3}", c.quality),
+                format!(
+                    "1 = within errors; {} pairs, x in [{}, {}]",
+                    c.n_pairs,
+                    fmt_x(c.x_window.0),
+                    fmt_x(c.x_window.1)
+                ),
+            ),
+            (
+                "theta, direct fit".into(),
+                fmt_err(c.theta_direct, c.theta_direct_err),
+                format!(
+                    "T ~ t^-theta, x in [{}, {}]",
+                    fmt_x(c.direct_x_range.0),
+                    fmt_x(c.direct_x_range.1)
+                ),
+            ),
+            (
+                "eta, late time".into(),
+                fmt_err(c.eta, c.eta_err),
+                format!(
+                    "f ~ x^-eta, x in [{}, {}]",
+                    fmt_x(c.late_x_range.0),
+                    fmt_x(c.late_x_range.1)
+                ),
+            ),
+            (
+                "window sensitivity".into(),
+                format!(
+                    "Δθ {:.3}, Δz {:.3}",
+                    c.theta_window_spread, c.z_window_spread
+                ),
+                format!(
+                    "max change over: {}",
+                    c.window_variants
+                        .iter()
+                        .map(|v| v.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ),
+        ];
+        for (a, b, n) in rows {
+            let _ = writeln!(s, "  {a:<20} {b:<22} {n}");
+        }
+        for p in r
+            .plots
+            .iter()
+            .filter(|p| p.extension().is_some_and(|e| e == "png"))
+        {
+            let _ = writeln!(s, "  plot                 {}", p.display());
+        }
+        if !r.skipped.is_empty() {
+            let _ = writeln!(s, "  skipped              {}", r.skipped.join("; "));
+        }
+    }
+    s
+}
+
+fn title(g: &Group) -> String {
+    let p = g.common_params();
+    let mut parts: Vec<String> = Vec::new();
+    for k in ["scene", "dim", "phi", "r0", "r", "beta", "delta"] {
+        if let Some(v) = p.get(k) {
+            let name = match k {
+                "phi" => "φ",
+                "beta" => "β",
+                "delta" => "δ",
+                other => other,
+            };
+            parts.push(if k == "scene" {
+                v.clone()
+            } else {
+                format!("{name} = {v}")
+            });
+        }
+    }
+    for (k, v) in &g.key {
+        if !["scene", "dim", "phi", "r0", "r", "beta", "delta"].contains(&k.as_str()) {
+            parts.push(format!("{k} = {v}"));
+        }
+    }
+    parts.join(", ")
+}
+
+fn plot_base(args: &CollapseArgs, g: &Group) -> PathBuf {
+    let first = &args.files[0];
+    let dir = args
+        .plot_dir
+        .clone()
+        .unwrap_or_else(|| first.parent().map(Path::to_path_buf).unwrap_or_default());
+    let stem = first
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_else(|| "collapse".into());
+    let mut name = format!("{stem}_{}", args.observable);
+    for (k, v) in &g.key {
+        name.push('_');
+        name.push_str(&format!("{k}={v}"));
+    }
+    let name: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._=-".contains(c) {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    dir.join(name)
+}
+
+fn with_suffix(base: &Path, suffix: &str) -> PathBuf {
+    let mut s = base.as_os_str().to_os_string();
+    s.push(format!("_{suffix}"));
+    PathBuf::from(s)
+}
+
+/// Parenthesis notation for the legend: 0.998(12).
+fn short_err(v: f64, e: f64) -> String {
+    if !(e.is_finite() && e > 0.0) {
+        return format!("{v:.3}");
+    }
+    let d = (1 - e.log10().floor() as i64).clamp(0, 8) as usize;
+    let digits = (e * 10f64.powi(d as i32)).round() as i64;
+    format!("{v:.d$}({digits})")
+}
+
+/// Raw curves of every size with the direct power-law fit.
+pub fn plot_raw(
+    series: &[SizeSeries],
+    observable: &str,
+    r: &CollapseResult,
+    title: &str,
+    base: &Path,
+) -> Result<[PathBuf; 2], super::FssError> {
+    let mut f = Figure::new(title)
+        .x_label("t")
+        .y_label(format!("{observable}(t)"))
+        .log_x()
+        .log_y();
+    for s in series {
+        f = f.curve(
+            Curve::new(format!("L = {}", s.l), s.time.clone(), s.mean.clone())
+                .err(s.stderr.clone()),
+        );
+    }
+    if r.theta_direct.is_finite() {
+        f = f.power_law(
+            format!(
+                "∝ t⁻ᶿ, θ = {} (direct fit)",
+                short_err(r.theta_direct, r.theta_direct_err)
+            ),
+            r.direct_prefactor,
+            -r.theta_direct,
+            r.direct_t_range,
+        );
+    }
+    Ok(f.save(base)?)
+}
+
+/// Collapsed curves y = L^{z theta} T versus x = t / L^z, with the fitted
+/// power laws of both regimes.
+pub fn plot_collapse(
+    series: &[SizeSeries],
+    observable: &str,
+    r: &CollapseResult,
+    title: &str,
+    base: &Path,
+) -> Result<[PathBuf; 2], super::FssError> {
+    let (theta, z) = (r.theta, r.z);
+    let mut f = Figure::new(title)
+        .x_label(format!("t / Lᶻ,   z = {}", short_err(z, r.z_err)))
+        .y_label(format!(
+            "Lᶻᶿ {observable},   θ = {}",
+            short_err(theta, r.theta_err)
+        ))
+        .log_x()
+        .log_y();
+    for s in series {
+        let lz = s.l.powf(z);
+        let ly = s.l.powf(z * theta);
+        let x = s.time.iter().map(|t| t / lz).collect();
+        let y = s.mean.iter().map(|v| v * ly).collect();
+        let e = s.stderr.iter().map(|v| v * ly).collect();
+        f = f.curve(Curve::new(format!("L = {}", s.l), x, y).err(e));
+    }
+    if r.direct_prefactor.is_finite() {
+        f = f.power_law(
+            format!("∝ x⁻ᶿ, θ = {} (collapse)", short_err(theta, r.theta_err)),
+            r.direct_prefactor,
+            -theta,
+            r.direct_x_range,
+        );
+    }
+    if r.eta.is_finite() {
+        f = f.power_law(
+            format!("∝ x^−η, η = {} (x ≫ 1)", short_err(r.eta, r.eta_err)),
+            r.late_prefactor,
+            -r.eta,
+            r.late_x_range,
+        );
+    }
+    Ok(f.save(base)?)
+}

@@ -1,0 +1,353 @@
+//! The in-memory input of a collapse: one [`SizeSeries`] per system size,
+//! and [`group_series`], which sorts series into groups that differ only in
+//! the system size (refusing mixed groups with a message that names the
+//! differing parameters).
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use super::FssError;
+
+/// Parameters that legitimately differ between the sizes of one series:
+/// L itself and the particle number N it implies, plus the number of seeds
+/// and bookkeeping of the point (ids, hashes).
+pub const SIZE_DEPENDENT_KEYS: [&str; 6] = ["L", "N", "seeds", "n_seeds", "id", "point_id"];
+
+/// The time series of one observable at one system size.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SizeSeries {
+    /// System size L (box side, in particle diameters).
+    pub l: f64,
+    /// Sample times, strictly increasing.
+    pub time: Vec<f64>,
+    /// Ensemble mean at each time.
+    pub mean: Vec<f64>,
+    /// Standard error of the mean at each time.
+    pub stderr: Vec<f64>,
+    /// `realizations[seed][t]`; may be empty when only mean and stderr are
+    /// known (the bootstrap is then parametric).
+    pub realizations: Vec<Vec<f64>>,
+    /// Every parameter of the point, values normalised with [`normalise_value`].
+    pub params: BTreeMap<String, String>,
+    /// Where it came from (`file:/points/<id>`), for messages.
+    pub source: String,
+}
+
+impl SizeSeries {
+    /// A series whose mean and standard error are computed from its realizations.
+    pub fn from_realizations(
+        l: f64,
+        time: Vec<f64>,
+        realizations: Vec<Vec<f64>>,
+        params: BTreeMap<String, String>,
+        source: impl Into<String>,
+    ) -> Result<Self, FssError> {
+        let source = source.into();
+        if let Some((i, r)) = realizations
+            .iter()
+            .enumerate()
+            .find(|(_, r)| r.len() != time.len())
+        {
+            return Err(FssError::BadSeries {
+                source_name: source,
+                message: format!(
+                    "realization {i} has {} values but time has {}",
+                    r.len(),
+                    time.len()
+                ),
+            });
+        }
+        let (mean, stderr) = mean_stderr(&realizations, time.len());
+        Ok(SizeSeries {
+            l,
+            time,
+            mean,
+            stderr,
+            realizations,
+            params,
+            source,
+        })
+    }
+
+    /// Number of realizations (seeds).
+    pub fn n_seeds(&self) -> usize {
+        self.realizations.len()
+    }
+
+    /// Check lengths, ordering and the value of L.
+    pub fn validate(&self) -> Result<(), FssError> {
+        let bad = |message: String| FssError::BadSeries {
+            source_name: self.source.clone(),
+            message,
+        };
+        if !(self.l.is_finite() && self.l > 0.0) {
+            return Err(bad(format!("system size L = {} must be positive", self.l)));
+        }
+        let n = self.time.len();
+        if self.mean.len() != n || self.stderr.len() != n {
+            return Err(bad(format!(
+                "time has {n} values, mean {}, stderr {}",
+                self.mean.len(),
+                self.stderr.len()
+            )));
+        }
+        if let Some(r) = self.realizations.iter().find(|r| r.len() != n) {
+            return Err(bad(format!(
+                "a realization has {} values, time has {n}",
+                r.len()
+            )));
+        }
+        if self
+            .time
+            .windows(2)
+            .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        {
+            return Err(bad("time must be strictly increasing".into()));
+        }
+        Ok(())
+    }
+
+    /// The same series with the realizations `idx` (a bootstrap resample):
+    /// mean and stderr recomputed.
+    pub fn resampled(&self, idx: &[usize]) -> SizeSeries {
+        let realizations: Vec<Vec<f64>> =
+            idx.iter().map(|&i| self.realizations[i].clone()).collect();
+        let (mean, stderr) = mean_stderr(&realizations, self.time.len());
+        SizeSeries {
+            l: self.l,
+            time: self.time.clone(),
+            mean,
+            stderr,
+            realizations,
+            params: self.params.clone(),
+            source: self.source.clone(),
+        }
+    }
+}
+
+/// Point-by-point mean and standard error of the mean (sample standard
+/// deviation with n - 1, divided by sqrt(n); zero for a single realization).
+pub fn mean_stderr(realizations: &[Vec<f64>], n_t: usize) -> (Vec<f64>, Vec<f64>) {
+    let n = realizations.len() as f64;
+    let mut mean = vec![0.0; n_t];
+    let mut stderr = vec![0.0; n_t];
+    if realizations.is_empty() {
+        return (vec![f64::NAN; n_t], vec![f64::NAN; n_t]);
+    }
+    for t in 0..n_t {
+        let m = realizations.iter().map(|r| r[t]).sum::<f64>() / n;
+        mean[t] = m;
+        if realizations.len() > 1 {
+            let var = realizations.iter().map(|r| (r[t] - m).powi(2)).sum::<f64>() / (n - 1.0);
+            stderr[t] = (var / n).sqrt();
+        }
+    }
+    (mean, stderr)
+}
+
+/// Normalise a parameter value so that `0.9`, `0.90` and `9e-1` compare
+/// equal: numbers are printed in Rust's shortest round-trip form (`16.0`
+/// becomes `16`), everything else is kept as is.
+pub fn normalise_value(v: &str) -> String {
+    let t = v.trim();
+    match t.parse::<f64>() {
+        Ok(x) if x.is_finite() => format!("{x}"),
+        _ => t.to_string(),
+    }
+}
+
+/// One series of system sizes: every parameter equal except the size.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Group {
+    /// Values of the `--group-by` keys that define the group (empty without grouping).
+    pub key: BTreeMap<String, String>,
+    /// The sizes, sorted by increasing L.
+    pub series: Vec<SizeSeries>,
+}
+
+impl Group {
+    /// `r0=0.9, phi=0.1`, or `all points` without grouping keys.
+    pub fn describe(&self) -> String {
+        if self.key.is_empty() {
+            "all points".into()
+        } else {
+            self.key
+                .iter()
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    }
+    /// Parameters shared by every size (L and N excluded).
+    pub fn common_params(&self) -> BTreeMap<String, String> {
+        let mut out = self.series[0].params.clone();
+        out.retain(|k, v| {
+            !SIZE_DEPENDENT_KEYS.contains(&k.as_str())
+                && self.series.iter().all(|s| s.params.get(k) == Some(v))
+        });
+        out
+    }
+}
+
+/// Split `series` into groups by the values of `group_by`, and check that
+/// within each group all parameters except the size-dependent ones (and
+/// `ignore`) agree and every L appears once. A group needs two sizes.
+pub fn group_series(
+    series: Vec<SizeSeries>,
+    group_by: &[String],
+    ignore: &[String],
+) -> Result<Vec<Group>, FssError> {
+    for s in &series {
+        s.validate()?;
+    }
+    let mut groups: BTreeMap<Vec<String>, Vec<SizeSeries>> = BTreeMap::new();
+    for s in series {
+        let key: Vec<String> = group_by
+            .iter()
+            .map(|k| {
+                s.params
+                    .get(k)
+                    .cloned()
+                    .unwrap_or_else(|| "<absent>".into())
+            })
+            .collect();
+        groups.entry(key).or_default().push(s);
+    }
+    let mut out = Vec::new();
+    for (key, mut members) in groups {
+        members.sort_by(|a, b| a.l.total_cmp(&b.l));
+        let key: BTreeMap<String, String> = group_by.iter().cloned().zip(key).collect();
+        let label = if key.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " in group {}",
+                key.iter()
+                    .map(|(k, v)| format!("{k}={v}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        };
+        // Parameters that differ.
+        let keys: BTreeSet<&String> = members.iter().flat_map(|s| s.params.keys()).collect();
+        let mut differing = Vec::new();
+        for k in keys {
+            if SIZE_DEPENDENT_KEYS.contains(&k.as_str())
+                || group_by.contains(k)
+                || ignore.contains(k)
+            {
+                continue;
+            }
+            let values: BTreeSet<&str> = members
+                .iter()
+                .map(|s| s.params.get(k).map(String::as_str).unwrap_or("<absent>"))
+                .collect();
+            if values.len() > 1 {
+                differing.push(format!(
+                    "{k} ({})",
+                    values.into_iter().collect::<Vec<_>>().join(", ")
+                ));
+            }
+        }
+        if !differing.is_empty() {
+            let keys: Vec<&str> = differing
+                .iter()
+                .map(|d| d.split(' ').next().unwrap_or(""))
+                .collect();
+            let mut suggested: Vec<String> = group_by.to_vec();
+            suggested.extend(keys.iter().map(|k| k.to_string()));
+            return Err(FssError::MixedGroup(format!(
+                "the points{label} differ in parameters other than the system size L: {}; a collapse needs one series of sizes with everything else equal: pass --group-by {} to collapse each series separately (or select the files of one series)",
+                differing.join(", "),
+                suggested.join(",")
+            )));
+        }
+        for w in members.windows(2) {
+            if w[0].l == w[1].l {
+                return Err(FssError::DuplicateSize(format!(
+                    "L = {} appears twice{label} ({} and {}); merge them or select one",
+                    w[0].l, w[0].source, w[1].source
+                )));
+            }
+        }
+        if members.len() < 2 {
+            return Err(FssError::TooFewSizes {
+                n: members.len(),
+                context: format!(
+                    "{label} (L = {})",
+                    members.first().map(|s| s.l).unwrap_or(f64::NAN)
+                ),
+            });
+        }
+        out.push(Group {
+            key,
+            series: members,
+        });
+    }
+    if out.is_empty() {
+        return Err(FssError::TooFewSizes {
+            n: 0,
+            context: " (no points were read)".into(),
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn s(l: f64, params: &[(&str, &str)]) -> SizeSeries {
+        let mut p: BTreeMap<String, String> = params
+            .iter()
+            .map(|(k, v)| (k.to_string(), normalise_value(v)))
+            .collect();
+        p.insert("L".into(), normalise_value(&l.to_string()));
+        SizeSeries::from_realizations(
+            l,
+            vec![1.0, 2.0],
+            vec![vec![1.0, 0.5], vec![1.2, 0.6]],
+            p,
+            format!("L{l}"),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn mean_and_stderr() {
+        let x = s(8.0, &[]);
+        assert!((x.mean[0] - 1.1).abs() < 1e-12);
+        assert!((x.stderr[0] - 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn normalises_numbers() {
+        assert_eq!(normalise_value("0.90"), normalise_value("9e-1"));
+        assert_eq!(normalise_value("16.0"), "16");
+        assert_eq!(normalise_value("smooth"), "smooth");
+    }
+
+    #[test]
+    fn mixed_groups_refused_and_split() {
+        let v = vec![
+            s(8.0, &[("r0", "0.9"), ("N", "10")]),
+            s(16.0, &[("r0", "0.9"), ("N", "40")]),
+            s(8.0, &[("r0", "0.8"), ("N", "10")]),
+            s(16.0, &[("r0", "0.8"), ("N", "40")]),
+        ];
+        let err = group_series(v.clone(), &[], &[]).unwrap_err().to_string();
+        assert!(err.contains("r0 (0.8, 0.9)"), "{err}");
+        assert!(err.contains("--group-by r0"), "{err}");
+        let g = group_series(v, &["r0".into()], &[]).unwrap();
+        assert_eq!(g.len(), 2);
+        assert_eq!(g[0].describe(), "r0=0.8");
+        assert_eq!(g[1].series.len(), 2);
+    }
+
+    #[test]
+    fn duplicates_and_single_sizes_refused() {
+        let err = group_series(vec![s(8.0, &[]), s(8.0, &[])], &[], &[]).unwrap_err();
+        assert!(matches!(err, FssError::DuplicateSize(_)));
+        let err = group_series(vec![s(8.0, &[])], &[], &[]).unwrap_err();
+        assert!(matches!(err, FssError::TooFewSizes { .. }));
+    }
+}

@@ -1,0 +1,416 @@
+//! Fits: the (theta, z) that minimise the collapse quality S (a grid over
+//! the allowed range, then Nelder-Mead from the best grid point; fully
+//! deterministic), the direct power-law fit of T(t) in the scaling regime
+//! x << 1, and the late-time exponent eta of f(x) ~ x^-eta for x >> 1.
+//! Both power laws are weighted least squares of straight lines in log-log.
+
+use super::quality::{quality, LogCurve, XWindow};
+use super::FssError;
+
+/// What to minimise over, and where.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CollapseOptions {
+    /// Use only samples with t_min <= t <= t_max.
+    pub t_min: Option<f64>,
+    pub t_max: Option<f64>,
+    /// Window of x = t / L^z in which S is measured.
+    pub window: XWindow,
+    /// Hold theta (or z) at this value and fit the other exponent only.
+    pub fix_theta: Option<f64>,
+    pub fix_z: Option<f64>,
+    /// Search range of theta for the initial grid (default -3 to 5, so
+    /// growing observables, theta < 0, work too).
+    pub theta_range: (f64, f64),
+    /// Search range of z for the initial grid (default 0.1 to 6).
+    pub z_range: (f64, f64),
+}
+
+impl Default for CollapseOptions {
+    fn default() -> Self {
+        CollapseOptions {
+            t_min: None,
+            t_max: None,
+            window: XWindow::default(),
+            fix_theta: None,
+            fix_z: None,
+            theta_range: (-3.0, 5.0),
+            z_range: (0.1, 6.0),
+        }
+    }
+}
+
+/// The minimum of S.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Optimum {
+    pub theta: f64,
+    pub z: f64,
+    /// S at the optimum.
+    pub quality: f64,
+    pub n_pairs: usize,
+}
+
+/// Curves in log variables restricted to the time window of `opts`.
+pub fn log_curves(series: &[super::SizeSeries], opts: &CollapseOptions) -> Vec<LogCurve> {
+    series
+        .iter()
+        .map(|s| LogCurve::new(s, opts.t_min, opts.t_max))
+        .collect()
+}
+
+fn objective(curves: &[LogCurve], opts: &CollapseOptions, p: &[f64]) -> f64 {
+    let (theta, z) = unpack(opts, p);
+    if z.is_nan() || z <= 0.0 {
+        return f64::INFINITY;
+    }
+    quality(curves, theta, z, opts.window).s
+}
+
+fn unpack(opts: &CollapseOptions, p: &[f64]) -> (f64, f64) {
+    match (opts.fix_theta, opts.fix_z) {
+        (Some(t), Some(z)) => (t, z),
+        (Some(t), None) => (t, p[0]),
+        (None, Some(z)) => (p[0], z),
+        (None, None) => (p[0], p[1]),
+    }
+}
+
+fn finish(curves: &[LogCurve], opts: &CollapseOptions, p: &[f64]) -> Result<Optimum, FssError> {
+    let (theta, z) = unpack(opts, p);
+    let q = quality(curves, theta, z, opts.window);
+    if !q.s.is_finite() {
+        return Err(FssError::NoOverlap(format!(
+            "at theta = {theta:.4}, z = {z:.4} the curves of different L do not overlap in the x window (need at least {} points per curve overlapping another curve); widen --x-min/--x-max or --t-min/--t-max",
+            super::quality::MIN_POINTS_PER_CURVE
+        )));
+    }
+    Ok(Optimum {
+        theta,
+        z,
+        quality: q.s,
+        n_pairs: q.n_pairs,
+    })
+}
+
+/// Global minimisation of S: grid, then Nelder-Mead.
+pub fn minimise(curves: &[LogCurve], opts: &CollapseOptions) -> Result<Optimum, FssError> {
+    let (t0, t1) = opts.theta_range;
+    let (z0, z1) = (
+        opts.z_range.0.max(1e-3),
+        opts.z_range.1.max(opts.z_range.0 * 1.01),
+    );
+    let theta_at = |i: usize, n: usize| t0 + (t1 - t0) * i as f64 / (n - 1) as f64;
+    let z_at = |j: usize, n: usize| z0 * (z1 / z0).powf(j as f64 / (n - 1) as f64);
+    let mut best: Option<(f64, Vec<f64>, Vec<f64>)> = None;
+    let mut consider = |f: f64, p: Vec<f64>, step: Vec<f64>| {
+        if f.is_finite() && best.as_ref().map_or(true, |b| f < b.0) {
+            best = Some((f, p, step));
+        }
+    };
+    match (opts.fix_theta, opts.fix_z) {
+        (Some(_), Some(_)) => return finish(curves, opts, &[]),
+        (None, None) => {
+            let (nt, nz) = (81, 61);
+            for i in 0..nt {
+                for j in 0..nz {
+                    let p = vec![theta_at(i, nt), z_at(j, nz)];
+                    let f = objective(curves, opts, &p);
+                    let step = vec![
+                        (t1 - t0) / (nt - 1) as f64,
+                        p[1] * ((z1 / z0).powf(1.0 / (nz - 1) as f64) - 1.0),
+                    ];
+                    consider(f, p, step);
+                }
+            }
+        }
+        (Some(_), None) => {
+            let n = 401;
+            for j in 0..n {
+                let p = vec![z_at(j, n)];
+                let f = objective(curves, opts, &p);
+                let step = vec![p[0] * ((z1 / z0).powf(1.0 / (n - 1) as f64) - 1.0)];
+                consider(f, p, step);
+            }
+        }
+        (None, Some(_)) => {
+            let n = 401;
+            for i in 0..n {
+                let p = vec![theta_at(i, n)];
+                let f = objective(curves, opts, &p);
+                consider(f, p, vec![(t1 - t0) / (n - 1) as f64]);
+            }
+        }
+    }
+    let (_, p, step) = best.ok_or_else(|| {
+        FssError::NoOverlap(format!(
+            "for no theta in [{t0}, {t1}] and z in [{z0}, {z1}] do the curves of different L overlap in the x window; widen --x-min/--x-max or --t-min/--t-max"
+        ))
+    })?;
+    let p = nelder_mead(|q| objective(curves, opts, q), &p, &step, 1e-10, 2000);
+    finish(curves, opts, &p)
+}
+
+/// Local minimisation of S from a known starting point (used for
+/// bootstrap replicates and window variants, which are close to the
+/// full-sample optimum).
+pub fn refine(
+    curves: &[LogCurve],
+    opts: &CollapseOptions,
+    start: &Optimum,
+) -> Result<Optimum, FssError> {
+    let (p, step) = match (opts.fix_theta, opts.fix_z) {
+        (Some(_), Some(_)) => (vec![], vec![]),
+        (Some(_), None) => (vec![start.z], vec![0.05 * start.z]),
+        (None, Some(_)) => (vec![start.theta], vec![0.05]),
+        (None, None) => (vec![start.theta, start.z], vec![0.05, 0.05 * start.z]),
+    };
+    if p.is_empty() {
+        return finish(curves, opts, &p);
+    }
+    if !objective(curves, opts, &p).is_finite() {
+        return minimise(curves, opts);
+    }
+    let p = nelder_mead(|q| objective(curves, opts, q), &p, &step, 1e-10, 2000);
+    finish(curves, opts, &p)
+}
+
+/// Nelder-Mead simplex minimisation (standard coefficients 1, 2, 1/2, 1/2)
+/// from `x0` with initial simplex offsets `step`; stops when the spread of
+/// function values and of vertices is below `tol` or after `max_iter`.
+pub fn nelder_mead<F: Fn(&[f64]) -> f64>(
+    f: F,
+    x0: &[f64],
+    step: &[f64],
+    tol: f64,
+    max_iter: usize,
+) -> Vec<f64> {
+    let n = x0.len();
+    if n == 0 {
+        return vec![];
+    }
+    let mut simplex: Vec<(Vec<f64>, f64)> = Vec::with_capacity(n + 1);
+    simplex.push((x0.to_vec(), f(x0)));
+    for i in 0..n {
+        let mut x = x0.to_vec();
+        x[i] += if step[i] != 0.0 { step[i] } else { 1e-3 };
+        let fx = f(&x);
+        simplex.push((x, fx));
+    }
+    let cmp = |a: &(Vec<f64>, f64), b: &(Vec<f64>, f64)| a.1.total_cmp(&b.1);
+    for _ in 0..max_iter {
+        simplex.sort_by(cmp);
+        let fbest = simplex[0].1;
+        let fworst = simplex[n].1;
+        let size = simplex[1..]
+            .iter()
+            .flat_map(|(x, _)| x.iter().zip(&simplex[0].0).map(|(a, b)| (a - b).abs()))
+            .fold(0.0, f64::max);
+        if fworst.is_finite() && (fworst - fbest).abs() <= tol * (1.0 + fbest.abs()) && size <= 1e-8
+        {
+            break;
+        }
+        let centroid: Vec<f64> = (0..n)
+            .map(|k| simplex[..n].iter().map(|(x, _)| x[k]).sum::<f64>() / n as f64)
+            .collect();
+        let along = |t: f64| -> Vec<f64> {
+            (0..n)
+                .map(|k| centroid[k] + t * (simplex[n].0[k] - centroid[k]))
+                .collect()
+        };
+        let xr = along(-1.0);
+        let fr = f(&xr);
+        if fr < simplex[0].1 {
+            let xe = along(-2.0);
+            let fe = f(&xe);
+            simplex[n] = if fe < fr { (xe, fe) } else { (xr, fr) };
+        } else if fr < simplex[n - 1].1 {
+            simplex[n] = (xr, fr);
+        } else {
+            let (xc, fc) = if fr < simplex[n].1 {
+                let x = along(-0.5);
+                let fx = f(&x);
+                (x, fx)
+            } else {
+                let x = along(0.5);
+                let fx = f(&x);
+                (x, fx)
+            };
+            if fc < simplex[n].1.min(fr) {
+                simplex[n] = (xc, fc);
+            } else {
+                let best = simplex[0].0.clone();
+                for v in simplex.iter_mut().skip(1) {
+                    for k in 0..n {
+                        v.0[k] = best[k] + 0.5 * (v.0[k] - best[k]);
+                    }
+                    v.1 = f(&v.0);
+                }
+            }
+        }
+    }
+    simplex.sort_by(cmp);
+    simplex.swap_remove(0).0
+}
+
+/// A weighted least-squares straight line y = intercept + slope x.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LineFit {
+    pub slope: f64,
+    pub intercept: f64,
+    /// Formal error of the slope, scaled by sqrt(chi2/dof) when that exceeds 1.
+    pub slope_err: f64,
+    pub chi2_dof: f64,
+    pub n: usize,
+}
+
+/// Fit a line to (x, y, sigma) points; None with fewer than 3 points or no
+/// spread in x.
+pub fn weighted_line(pts: &[(f64, f64, f64)]) -> Option<LineFit> {
+    if pts.len() < 3 {
+        return None;
+    }
+    let (mut sw, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(x, y, s) in pts {
+        let w = 1.0 / (s * s);
+        sw += w;
+        sx += w * x;
+        sy += w * y;
+        sxx += w * x * x;
+        sxy += w * x * y;
+    }
+    let d = sw * sxx - sx * sx;
+    if d.is_nan() || d <= 0.0 {
+        return None;
+    }
+    let slope = (sw * sxy - sx * sy) / d;
+    let intercept = (sxx * sy - sx * sxy) / d;
+    let chi2: f64 = pts
+        .iter()
+        .map(|&(x, y, s)| ((y - intercept - slope * x) / s).powi(2))
+        .sum();
+    let chi2_dof = chi2 / (pts.len() - 2) as f64;
+    let slope_err = (sw / d).sqrt() * chi2_dof.max(1.0).sqrt();
+    Some(LineFit {
+        slope,
+        intercept,
+        slope_err,
+        chi2_dof,
+        n: pts.len(),
+    })
+}
+
+/// A fitted power law y = prefactor * x^(-exponent) and the x range it used.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PowerFit {
+    pub exponent: f64,
+    /// Formal weighted-least-squares error (scaled by sqrt(chi2/dof) if > 1);
+    /// it ignores correlations between times, so prefer the bootstrap error.
+    pub exponent_fit_err: f64,
+    pub prefactor: f64,
+    /// The x range actually used (smallest and largest x of the points).
+    pub x_range: (f64, f64),
+    pub n_points: usize,
+}
+
+fn power_fit(pts: &[(f64, f64, f64)]) -> Option<PowerFit> {
+    let f = weighted_line(pts)?;
+    let lo = pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+    let hi = pts.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
+    Some(PowerFit {
+        exponent: -f.slope,
+        exponent_fit_err: f.slope_err,
+        prefactor: f.intercept.exp(),
+        x_range: (lo.exp(), hi.exp()),
+        n_points: f.n,
+    })
+}
+
+/// Direct fit T(t) = A t^-theta over the samples of every size with
+/// x = t / L^z in [x_lo, x_hi] (the regime x << 1, where T does not depend
+/// on L). The returned `x_range` is in t; the prefactor A is the same in
+/// the collapsed variables (y = A x^-theta).
+pub fn direct_power_law(curves: &[LogCurve], z: f64, x_lo: f64, x_hi: f64) -> Option<PowerFit> {
+    let (a, b) = (x_lo.ln(), x_hi.ln());
+    let mut pts = Vec::new();
+    for c in curves {
+        for i in 0..c.ln_t.len() {
+            let u = c.ln_t[i] - z * c.ln_l;
+            if u >= a && u <= b {
+                pts.push((c.ln_t[i], c.ln_y[i], c.sigma[i]));
+            }
+        }
+    }
+    power_fit(&pts)
+}
+
+/// Late-time fit of the collapsed curves y = B x^-eta over x in [x_lo, x_hi].
+pub fn late_power_law(
+    curves: &[LogCurve],
+    theta: f64,
+    z: f64,
+    x_lo: f64,
+    x_hi: f64,
+) -> Option<PowerFit> {
+    let (a, b) = (x_lo.ln(), x_hi.ln());
+    let mut pts = Vec::new();
+    for c in curves {
+        for i in 0..c.ln_t.len() {
+            let u = c.ln_t[i] - z * c.ln_l;
+            if u >= a && u <= b {
+                pts.push((u, c.ln_y[i] + z * theta * c.ln_l, c.sigma[i]));
+            }
+        }
+    }
+    power_fit(&pts)
+}
+
+/// Range of x = t / L^z covered by the data of all sizes (union), clipped
+/// to the window.
+pub fn data_x_range(curves: &[LogCurve], z: f64, w: XWindow) -> Option<(f64, f64)> {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for c in curves {
+        if let (Some(a), Some(b)) = (c.ln_t.first(), c.ln_t.last()) {
+            lo = lo.min(a - z * c.ln_l);
+            hi = hi.max(b - z * c.ln_l);
+        }
+    }
+    if let Some(x) = w.x_min.filter(|v| *v > 0.0) {
+        lo = lo.max(x.ln());
+    }
+    if let Some(x) = w.x_max.filter(|v| *v > 0.0) {
+        hi = hi.min(x.ln());
+    }
+    (hi > lo).then(|| (lo.exp(), hi.exp()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nelder_mead_finds_a_quadratic_minimum() {
+        let f = |p: &[f64]| (p[0] - 1.5).powi(2) + 10.0 * (p[1] + 0.5).powi(2);
+        let p = nelder_mead(f, &[0.0, 0.0], &[0.3, 0.3], 1e-14, 5000);
+        assert!(
+            (p[0] - 1.5).abs() < 1e-5 && (p[1] + 0.5).abs() < 1e-5,
+            "{p:?}"
+        );
+        let p = nelder_mead(
+            |p: &[f64]| (p[0] - 2.0).powi(2),
+            &[0.0],
+            &[0.1],
+            1e-14,
+            5000,
+        );
+        assert!((p[0] - 2.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn weighted_line_exact() {
+        let pts: Vec<_> = (0..10)
+            .map(|i| (i as f64, 2.0 - 0.5 * i as f64, 0.1))
+            .collect();
+        let f = weighted_line(&pts).unwrap();
+        assert!((f.slope + 0.5).abs() < 1e-12 && (f.intercept - 2.0).abs() < 1e-12);
+    }
+}
