@@ -114,6 +114,8 @@ pub struct CollapseResult {
     pub z_window_spread: f64,
     pub sizes: Vec<f64>,
     pub n_seeds: Vec<usize>,
+    /// Things to check before trusting the numbers.
+    pub warnings: Vec<String>,
 }
 
 fn std_dev(v: &[f64]) -> f64 {
@@ -236,12 +238,20 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
     } else {
         "realizations"
     };
+    // Replicates keep the point selection of the full-sample fit.
+    let boot_opts = AnalysisOptions {
+        collapse: CollapseOptions {
+            window_z: Some(opt.window_z),
+            ..*c
+        },
+        ..*opts
+    };
     let reps: Vec<Option<Estimates>> = (0..opts.n_bootstrap)
         .into_par_iter()
         .map(|r| {
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(opts.seed.wrapping_add(r as u64));
             let sample = resample(series, &mut rng, parametric);
-            point_estimates(&sample, opts, Some(&opt), &windows).ok()
+            point_estimates(&sample, &boot_opts, Some(&opt), &windows).ok()
         })
         .collect();
     let ok: Vec<_> = reps.iter().flatten().collect();
@@ -279,7 +289,7 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
                 series.to_vec()
             };
             let cv = log_curves(&subset, &o);
-            if let Ok(v) = refine(&cv, &o, &opt) {
+            if let Ok(v) = minimise(&cv, &o) {
                 variants.push(WindowVariant {
                     name,
                     x_min: lo,
@@ -300,8 +310,37 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
     let theta_window_spread = spread(&|v| v.theta, opt.theta);
     let z_window_spread = spread(&|v| v.z, opt.z);
 
+    let mut warnings = Vec::new();
+    if c.fix_z.is_none() && (opt.z < c.z_range.0 * 1.02 || opt.z > c.z_range.1 / 1.02) {
+        warnings.push(format!(
+            "z = {:.4} is at the edge of the search range [{}, {}]: the x window may not contain the crossover (where S depends on z), or the range is too narrow",
+            opt.z, c.z_range.0, c.z_range.1
+        ));
+    }
+    if c.fix_theta.is_none()
+        && (opt.theta < c.theta_range.0 + 0.02 || opt.theta > c.theta_range.1 - 0.02)
+    {
+        warnings.push(format!(
+            "theta = {:.4} is at the edge of the search range [{}, {}]",
+            opt.theta, c.theta_range.0, c.theta_range.1
+        ));
+    }
+    if opt.quality > 3.0 {
+        warnings.push(format!(
+            "quality S = {:.2} is well above 1: the curves do not collapse within their errors (corrections to scaling? try a narrower x window or drop the smallest L)",
+            opt.quality
+        ));
+    }
+    if ok.len() < opts.n_bootstrap {
+        warnings.push(format!(
+            "{} of {} bootstrap replicates failed to collapse",
+            opts.n_bootstrap - ok.len(),
+            opts.n_bootstrap
+        ));
+    }
     let nan = f64::NAN;
     Ok(CollapseResult {
+        warnings,
         theta: opt.theta,
         theta_err: err(c.fix_theta.is_some(), &thetas),
         z: opt.z,

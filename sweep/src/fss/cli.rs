@@ -60,6 +60,12 @@ pub struct CollapseArgs {
     /// Lower end in x of the late-time fit f ~ x^-eta (default: highest quarter of the x range).
     #[arg(long)]
     pub late_x_min: Option<f64>,
+    /// Search range of theta, `LO,HI`.
+    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [-3.0, 5.0])]
+    pub theta_range: Vec<f64>,
+    /// Search range of z, `LO,HI`.
+    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.1, 6.0])]
+    pub z_range: Vec<f64>,
     /// Print JSON on stdout instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -93,6 +99,8 @@ impl CollapseArgs {
             ignore: vec![],
             pl_x_max: None,
             late_x_min: None,
+            theta_range: vec![-3.0, 5.0],
+            z_range: vec![0.1, 6.0],
             json: false,
             plot_dir: None,
             no_plots: false,
@@ -137,6 +145,17 @@ impl CollapseArgs {
                 bail!("--x-min = {a} must be below --x-max = {b}");
             }
         }
+        let range = |name: &str, v: &[f64]| -> anyhow::Result<(f64, f64)> {
+            match v {
+                [a, b] if a.is_finite() && b.is_finite() && a < b => Ok((*a, *b)),
+                _ => bail!("--{name} needs two increasing numbers LO,HI, got {v:?}"),
+            }
+        };
+        let theta_range = range("theta-range", &self.theta_range)?;
+        let z_range = range("z-range", &self.z_range)?;
+        if z_range.0 <= 0.0 {
+            bail!("--z-range must be positive, got {z_range:?}");
+        }
         Ok(AnalysisOptions {
             collapse: CollapseOptions {
                 t_min: self.t_min,
@@ -147,7 +166,9 @@ impl CollapseArgs {
                 },
                 fix_theta: self.fix_theta,
                 fix_z: self.fix_z,
-                ..CollapseOptions::default()
+                theta_range,
+                z_range,
+                window_z: None,
             },
             pl_x_max: self.pl_x_max,
             late_x_min: self.late_x_min,
@@ -392,6 +413,9 @@ pub fn render_text(reports: &[GroupReport]) -> String {
             .filter(|p| p.extension().is_some_and(|e| e == "png"))
         {
             let _ = writeln!(s, "  plot                 {}", p.display());
+        }
+        for w in &c.warnings {
+            let _ = writeln!(s, "  warning              {w}");
         }
         if !r.skipped.is_empty() {
             let _ = writeln!(s, "  skipped              {}", r.skipped.join("; "));

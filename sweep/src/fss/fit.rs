@@ -4,7 +4,7 @@
 //! x << 1, and the late-time exponent eta of f(x) ~ x^-eta for x >> 1.
 //! Both power laws are weighted least squares of straight lines in log-log.
 
-use super::quality::{quality, LogCurve, XWindow};
+use super::quality::{quality_selected, LogCurve, XWindow};
 use super::FssError;
 
 /// What to minimise over, and where.
@@ -18,11 +18,16 @@ pub struct CollapseOptions {
     /// Hold theta (or z) at this value and fit the other exponent only.
     pub fix_theta: Option<f64>,
     pub fix_z: Option<f64>,
-    /// Search range of theta for the initial grid (default -3 to 5, so
-    /// growing observables, theta < 0, work too).
+    /// Search range of theta (default -3 to 5, so growing observables,
+    /// theta < 0, work too). The minimiser stays inside.
     pub theta_range: (f64, f64),
-    /// Search range of z for the initial grid (default 0.1 to 6).
+    /// Search range of z (default 0.1 to 6). The minimiser stays inside;
+    /// an optimum on the edge is reported as a warning.
     pub z_range: (f64, f64),
+    /// The z at which the x window selects the points compared. None: find
+    /// it self-consistently (the selection at the fitted z is the one the
+    /// fit used); the bootstrap then holds it fixed.
+    pub window_z: Option<f64>,
 }
 
 impl Default for CollapseOptions {
@@ -35,6 +40,7 @@ impl Default for CollapseOptions {
             fix_z: None,
             theta_range: (-3.0, 5.0),
             z_range: (0.1, 6.0),
+            window_z: None,
         }
     }
 }
@@ -47,6 +53,9 @@ pub struct Optimum {
     /// S at the optimum.
     pub quality: f64,
     pub n_pairs: usize,
+    /// The z at which the x window selected the points (equal to `z` for a
+    /// converged self-consistent window; irrelevant without a window).
+    pub window_z: f64,
 }
 
 /// Curves in log variables restricted to the time window of `opts`.
@@ -62,7 +71,14 @@ fn objective(curves: &[LogCurve], opts: &CollapseOptions, p: &[f64]) -> f64 {
     if z.is_nan() || z <= 0.0 {
         return f64::INFINITY;
     }
-    quality(curves, theta, z, opts.window).s
+    // The search is bounded by the ranges (a fixed exponent may lie outside).
+    let out_z = opts.fix_z.is_none() && (z < opts.z_range.0 || z > opts.z_range.1);
+    let out_t =
+        opts.fix_theta.is_none() && (theta < opts.theta_range.0 || theta > opts.theta_range.1);
+    if out_z || out_t {
+        return f64::INFINITY;
+    }
+    quality_selected(curves, theta, z, opts.window, opts.window_z.unwrap_or(z)).s
 }
 
 fn unpack(opts: &CollapseOptions, p: &[f64]) -> (f64, f64) {
@@ -76,7 +92,8 @@ fn unpack(opts: &CollapseOptions, p: &[f64]) -> (f64, f64) {
 
 fn finish(curves: &[LogCurve], opts: &CollapseOptions, p: &[f64]) -> Result<Optimum, FssError> {
     let (theta, z) = unpack(opts, p);
-    let q = quality(curves, theta, z, opts.window);
+    let window_z = opts.window_z.unwrap_or(z);
+    let q = quality_selected(curves, theta, z, opts.window, window_z);
     if !q.s.is_finite() {
         return Err(FssError::NoOverlap(format!(
             "at theta = {theta:.4}, z = {z:.4} the curves of different L do not overlap in the x window (need at least {} points per curve overlapping another curve); widen --x-min/--x-max or --t-min/--t-max",
@@ -88,11 +105,50 @@ fn finish(curves: &[LogCurve], opts: &CollapseOptions, p: &[f64]) -> Result<Opti
         z,
         quality: q.s,
         n_pairs: q.n_pairs,
+        window_z,
     })
 }
 
-/// Global minimisation of S: grid, then Nelder-Mead.
+/// Global minimisation of S: grid, then Nelder-Mead. With an x window and
+/// no `window_z`, the window is made self-consistent: first a fit over all
+/// the data gives z_0; the points with t / L^{z_k} in the window are
+/// selected and S is minimised over them, giving z_{k+1}; repeat until z
+/// stops changing (at most [`MAX_WINDOW_ITERATIONS`] times).
 pub fn minimise(curves: &[LogCurve], opts: &CollapseOptions) -> Result<Optimum, FssError> {
+    if !opts.window.is_bounded() || opts.window_z.is_some() {
+        return minimise_at(curves, opts);
+    }
+    let mut z_sel = match opts.fix_z {
+        Some(z) => z,
+        None => {
+            let all = CollapseOptions {
+                window: XWindow::default(),
+                ..*opts
+            };
+            minimise_at(curves, &all)?.z
+        }
+    };
+    let mut best = None;
+    for _ in 0..MAX_WINDOW_ITERATIONS {
+        let o = CollapseOptions {
+            window_z: Some(z_sel),
+            ..*opts
+        };
+        let opt = minimise_at(curves, &o)?;
+        let done = (opt.z - z_sel).abs() <= 1e-6 * z_sel.abs().max(1.0);
+        z_sel = opt.z;
+        best = Some(opt);
+        if done {
+            break;
+        }
+    }
+    best.ok_or_else(|| FssError::NoOverlap("window iteration did not run".into()))
+}
+
+/// Iterations of the self-consistent window (see [`minimise`]).
+pub const MAX_WINDOW_ITERATIONS: usize = 12;
+
+fn minimise_at(curves: &[LogCurve], opts: &CollapseOptions) -> Result<Optimum, FssError> {
     let (t0, t1) = opts.theta_range;
     let (z0, z1) = (
         opts.z_range.0.max(1e-3),
@@ -167,7 +223,7 @@ pub fn refine(
         return finish(curves, opts, &p);
     }
     if !objective(curves, opts, &p).is_finite() {
-        return minimise(curves, opts);
+        return minimise_at(curves, opts);
     }
     let p = nelder_mead(|q| objective(curves, opts, q), &p, &step, 1e-10, 2000);
     finish(curves, opts, &p)

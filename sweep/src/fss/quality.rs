@@ -13,6 +13,11 @@
 //!
 //!   S = (1 / N_pairs) sum_{p, i, q != p} (v_{p,i} - v_q(u_i))^2 / (sigma_{p,i}^2 + sigma_q(u_i)^2)
 //!
+//! (Each term carries a weight that tapers linearly to zero across the
+//! first and last sample interval of curve q and across one sample spacing
+//! at the window edges, and S is the weighted mean: comparisons then enter
+//! and leave continuously as z changes, so S has no jumps.)
+//!
 //! This is the pairwise variant of the Houdayer-Hartmann measure (and the
 //! error-weighted form of Bhattacharjee and Seno's): S is about 1 when the
 //! curves agree within their errors and grows quadratically with the
@@ -89,6 +94,43 @@ impl LogCurve {
             self.sigma[k - 1] + w * (self.sigma[k] - self.sigma[k - 1]),
         ))
     }
+
+    /// Like [`LogCurve::interpolate`], with a weight that falls linearly to
+    /// zero across the first and the last interval of the curve, so that
+    /// comparisons enter and leave the measure continuously as the curves
+    /// slide past each other (otherwise S jumps whenever a point crosses
+    /// the end of another curve, which makes the minimum ragged).
+    #[inline]
+    pub fn interpolate_tapered(&self, lt: f64) -> Option<(f64, f64, f64)> {
+        let n = self.ln_t.len();
+        if n < 2 || lt < self.ln_t[0] || lt > self.ln_t[n - 1] {
+            return None;
+        }
+        let k = self.ln_t.partition_point(|&a| a <= lt).clamp(1, n - 1);
+        let (a, b) = (self.ln_t[k - 1], self.ln_t[k]);
+        let w = if b > a { (lt - a) / (b - a) } else { 0.0 };
+        let mut weight: f64 = 1.0;
+        if k == 1 {
+            weight = weight.min(w);
+        }
+        if k == n - 1 {
+            weight = weight.min(1.0 - w);
+        }
+        Some((
+            self.ln_y[k - 1] + w * (self.ln_y[k] - self.ln_y[k - 1]),
+            self.sigma[k - 1] + w * (self.sigma[k] - self.sigma[k - 1]),
+            weight,
+        ))
+    }
+
+    /// Mean spacing of ln t.
+    pub fn spacing(&self) -> f64 {
+        let n = self.ln_t.len();
+        if n < 2 {
+            return 1.0;
+        }
+        (self.ln_t[n - 1] - self.ln_t[0]) / (n - 1) as f64
+    }
 }
 
 /// Window of the scaling variable x = t / L^z used by the measure.
@@ -99,6 +141,10 @@ pub struct XWindow {
 }
 
 impl XWindow {
+    /// True when at least one end is set.
+    pub fn is_bounded(&self) -> bool {
+        self.x_min.is_some() || self.x_max.is_some()
+    }
     fn bounds(&self) -> (f64, f64) {
         (
             self.x_min
@@ -121,29 +167,56 @@ pub struct Quality {
 
 /// S(theta, z) for `curves` in the window `w`; see the module documentation.
 pub fn quality(curves: &[LogCurve], theta: f64, z: f64, w: XWindow) -> Quality {
+    quality_selected(curves, theta, z, w, z)
+}
+
+/// S(theta, z) where the points compared are those with t / L^{z_sel} in
+/// the window `w` (anchored at `z_sel`, not at the z being tested). With a
+/// window that moves with z, a small z maps any x window onto the early,
+/// L-independent regime, where every z "collapses"; holding the selection
+/// fixed (and choosing `z_sel` self-consistently, see
+/// [`crate::fss::fit::minimise`]) avoids that degenerate minimum.
+pub fn quality_selected(
+    curves: &[LogCurve],
+    theta: f64,
+    z: f64,
+    w: XWindow,
+    z_sel: f64,
+) -> Quality {
     let (u_lo, u_hi) = w.bounds();
     let mut sum = 0.0;
+    let mut weights = 0.0;
     let mut n_pairs = 0usize;
     let mut starved = false;
     for (p, cp) in curves.iter().enumerate() {
         let shift_u = z * cp.ln_l;
+        let shift_sel = z_sel * cp.ln_l;
         let shift_v = z * theta * cp.ln_l;
+        // Window edges are tapered over one sample spacing, like the curve ends.
+        let taper = cp.spacing();
         let mut used = 0usize;
         for i in 0..cp.ln_t.len() {
             let u = cp.ln_t[i] - shift_u;
-            if u < u_lo || u > u_hi {
+            let us = cp.ln_t[i] - shift_sel;
+            if us < u_lo || us > u_hi {
                 continue;
             }
+            let w_win = ((us - u_lo) / taper).min((u_hi - us) / taper).min(1.0);
             let v = cp.ln_y[i] + shift_v;
             let mut any = false;
             for (q, cq) in curves.iter().enumerate() {
                 if q == p {
                     continue;
                 }
-                if let Some((lv, sq)) = cq.interpolate(u + z * cq.ln_l) {
+                if let Some((lv, sq, wq)) = cq.interpolate_tapered(u + z * cq.ln_l) {
+                    let wt = wq * w_win;
+                    if wt <= 0.0 {
+                        continue;
+                    }
                     let vq = lv + z * theta * cq.ln_l;
                     let var = cp.sigma[i] * cp.sigma[i] + sq * sq;
-                    sum += (v - vq) * (v - vq) / var;
+                    sum += wt * (v - vq) * (v - vq) / var;
+                    weights += wt;
                     n_pairs += 1;
                     any = true;
                 }
@@ -156,14 +229,14 @@ pub fn quality(curves: &[LogCurve], theta: f64, z: f64, w: XWindow) -> Quality {
             starved = true;
         }
     }
-    if starved || n_pairs == 0 {
+    if starved || weights <= 0.0 {
         return Quality {
             s: f64::INFINITY,
             n_pairs,
         };
     }
     Quality {
-        s: sum / n_pairs as f64,
+        s: sum / weights,
         n_pairs,
     }
 }
