@@ -43,7 +43,7 @@ pub struct CollapseArgs {
     #[arg(long)]
     pub x_max: Option<f64>,
     /// Hold theta at this value and fit z only.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub fix_theta: Option<f64>,
     /// Hold z at this value and fit theta only.
     #[arg(long)]
@@ -61,10 +61,10 @@ pub struct CollapseArgs {
     #[arg(long)]
     pub late_x_min: Option<f64>,
     /// Search range of theta, `LO,HI`.
-    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [-3.0, 5.0])]
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, default_values_t = [-3.0, 5.0])]
     pub theta_range: Vec<f64>,
     /// Search range of z, `LO,HI`.
-    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.1, 6.0])]
+    #[arg(long, value_delimiter = ',', default_values_t = [0.1, 6.0])]
     pub z_range: Vec<f64>,
     /// Print JSON on stdout instead of a table.
     #[arg(long)]

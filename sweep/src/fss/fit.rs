@@ -128,13 +128,17 @@ pub fn minimise(curves: &[LogCurve], opts: &CollapseOptions) -> Result<Optimum, 
             minimise_at(curves, &all)?.z
         }
     };
-    let mut best = None;
+    let mut best: Option<Optimum> = None;
     for _ in 0..MAX_WINDOW_ITERATIONS {
         let o = CollapseOptions {
             window_z: Some(z_sel),
             ..*opts
         };
-        let opt = minimise_at(curves, &o)?;
+        // A global search for the first selection, local ones after.
+        let opt = match &best {
+            None => minimise_at(curves, &o)?,
+            Some(prev) => refine(curves, &o, prev)?,
+        };
         let done = (opt.z - z_sel).abs() <= 1e-6 * z_sel.abs().max(1.0);
         z_sel = opt.z;
         best = Some(opt);

@@ -1,0 +1,176 @@
+//! The `collapse` command end to end on ensemble files: plots written,
+//! JSON with the required keys, mixed parameter groups refused with a
+//! message naming the parameters, `--group-by` splitting them.
+
+use std::path::PathBuf;
+
+use sweep::fss::cli::{execute, render_json, render_text, CollapseArgs};
+use sweep::fss::reader::write_file;
+use sweep::fss::synthetic::{generate, SyntheticSpec};
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("fss_cli_{}_{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn ensemble(path: &std::path::Path, theta: f64, z: f64, r0: &str, seed: u64) {
+    let mut spec = SyntheticSpec::new(theta, z);
+    spec.seed = seed;
+    spec.n_seeds = 16;
+    spec.params.insert("scene".into(), "free_cooling".into());
+    spec.params.insert("r0".into(), r0.into());
+    spec.params.insert("phi".into(), "0.1".into());
+    let points: Vec<_> = generate(&spec)
+        .into_iter()
+        .map(|s| (format!("r0={r0},L={}", s.l), s))
+        .collect();
+    write_file(path, "T", &points).unwrap();
+}
+
+#[test]
+fn collapse_writes_plots_and_json() {
+    let dir = tmp("one");
+    let file = dir.join("cooling.h5");
+    ensemble(&file, 1.0, 1.5, "0.9", 3);
+    let mut args = CollapseArgs::new(vec![file.clone()]);
+    args.n_bootstrap = 40;
+    args.json = true;
+    let reports = execute(&args).unwrap();
+    assert_eq!(reports.len(), 1);
+    let r = &reports[0];
+    assert_eq!(r.plots.len(), 4);
+    for p in &r.plots {
+        let meta = std::fs::metadata(p).unwrap();
+        assert!(meta.len() > 1000, "{p:?} is too small");
+        assert_eq!(
+            p.parent().unwrap(),
+            dir.as_path(),
+            "plots go next to the input"
+        );
+    }
+    assert!(r
+        .plots
+        .iter()
+        .any(|p| p.to_string_lossy().ends_with("cooling_T_collapse.png")));
+    assert!(r
+        .plots
+        .iter()
+        .any(|p| p.to_string_lossy().ends_with("cooling_T_raw.svg")));
+    let json: serde_json::Value = serde_json::from_str(&render_json(&reports).unwrap()).unwrap();
+    for key in ["theta", "theta_err", "z", "z_err", "quality", "n_bootstrap"] {
+        assert!(json[key].is_number(), "{key} missing in {json}");
+    }
+    assert_eq!(json["n_bootstrap"], 40);
+    assert_eq!(json["params"]["r0"], "0.9");
+    assert!((json["theta"].as_f64().unwrap() - 1.0).abs() < 0.05);
+    let text = render_text(&reports);
+    assert!(
+        text.contains("theta") && text.contains("±") && text.contains("quality S"),
+        "{text}"
+    );
+}
+
+#[test]
+fn plot_dir_is_honoured() {
+    let dir = tmp("pd");
+    let file = dir.join("e.h5");
+    ensemble(&file, 0.9, 1.5, "0.9", 4);
+    let mut args = CollapseArgs::new(vec![file]);
+    args.n_bootstrap = 0;
+    args.plot_dir = Some(dir.join("figs"));
+    let r = execute(&args).unwrap();
+    assert!(r[0]
+        .plots
+        .iter()
+        .all(|p| p.starts_with(dir.join("figs")) && p.exists()));
+}
+
+#[test]
+fn mixed_groups_are_refused_and_group_by_splits_them() {
+    let dir = tmp("mixed");
+    let a = dir.join("a.h5");
+    let b = dir.join("b.h5");
+    ensemble(&a, 1.0, 1.5, "0.9", 5);
+    ensemble(&b, 0.8, 1.5, "0.8", 6);
+    let mut args = CollapseArgs::new(vec![a, b]);
+    args.n_bootstrap = 20;
+    args.no_plots = true;
+    let e = format!("{:#}", execute(&args).unwrap_err());
+    assert!(e.contains("r0 (0.8, 0.9)"), "{e}");
+    assert!(e.contains("--group-by r0"), "{e}");
+
+    args.group_by = vec!["r0".into()];
+    let reports = execute(&args).unwrap();
+    assert_eq!(reports.len(), 2);
+    assert_eq!(reports[0].group["r0"], "0.8");
+    assert!(
+        (reports[0].result.theta - 0.8).abs() < 0.05,
+        "{:?}",
+        reports[0].result
+    );
+    assert!(
+        (reports[1].result.theta - 1.0).abs() < 0.05,
+        "{:?}",
+        reports[1].result
+    );
+    let json: serde_json::Value = serde_json::from_str(&render_json(&reports).unwrap()).unwrap();
+    assert_eq!(json.as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn bad_arguments_are_refused_before_reading() {
+    let mut args = CollapseArgs::new(vec![PathBuf::from("/nonexistent.h5")]);
+    args.x_min = Some(10.0);
+    args.x_max = Some(1.0);
+    let e = execute(&args).unwrap_err().to_string();
+    assert!(e.contains("--x-min"), "{e}");
+    args.x_max = None;
+    let e = execute(&args).unwrap_err().to_string();
+    assert!(e.contains("/nonexistent.h5"), "{e}");
+}
+
+#[test]
+fn clap_parses_the_documented_flags() {
+    use clap::Parser;
+    #[derive(clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: CollapseArgs,
+    }
+    let cli = Cli::try_parse_from([
+        "collapse",
+        "a.h5",
+        "b.h5",
+        "--observable",
+        "K",
+        "--t-min",
+        "1",
+        "--x-max",
+        "30",
+        "--fix-theta",
+        "1",
+        "--group-by",
+        "r0,phi",
+        "--json",
+        "--n-bootstrap",
+        "50",
+        "--seed",
+        "9",
+        "--z-range",
+        "0.5,3",
+    ])
+    .unwrap();
+    let a = cli.args;
+    assert_eq!(a.files.len(), 2);
+    assert_eq!(a.observable, "K");
+    assert_eq!(a.group_by, ["r0", "phi"]);
+    assert_eq!(a.fix_theta, Some(1.0));
+    assert_eq!(a.z_range, [0.5, 3.0]);
+    assert!(a.json);
+    let o = a.options().unwrap();
+    assert_eq!(o.n_bootstrap, 50);
+    assert_eq!(o.collapse.z_range, (0.5, 3.0));
+    let d = Cli::try_parse_from(["collapse", "a.h5"]).unwrap().args;
+    assert_eq!(d, CollapseArgs::new(vec!["a.h5".into()]));
+}
