@@ -40,4 +40,38 @@ fn main() {
         .save(format!("{dir}/demo_lin"))
         .expect("save");
     println!("{paths:?}");
+    stress(&dir);
+}
+
+/// Figures that exercise the layout: every corner covered (legend goes
+/// outside), eight curves, a lin-log axis with a sampled power law.
+fn stress(dir: &str) {
+    let x: Vec<f64> = (0..40).map(|k| 10f64.powf(k as f64 / 13.0)).collect();
+    let mut f = Figure::new("Every corner covered: legend outside")
+        .x_label("x")
+        .y_label("y")
+        .log_x()
+        .log_y();
+    for i in 0..8 {
+        let e = -2.0 + i as f64 * 0.6;
+        let y: Vec<f64> = x.iter().map(|x| x.powf(e)).collect();
+        f = f.curve(
+            Curve::new(format!("exponent {e:.1}"), x.clone(), y.clone())
+                .err(y.iter().map(|y| 0.2 * y).collect()),
+        );
+    }
+    println!("{:?}", f.save(format!("{dir}/stress_outside")).unwrap());
+    let t: Vec<f64> = (1..30).map(|k| k as f64 * 10.0).collect();
+    let y: Vec<f64> = t.iter().map(|t| 5.0 * t.powf(-0.5)).collect();
+    let f = Figure::new("")
+        .x_label("time t")
+        .y_label("R(t)")
+        .log_y()
+        .curve(
+            Curve::new("measured", t.clone(), y.clone())
+                .err(vec![0.05; t.len()])
+                .markers_only(),
+        )
+        .power_law("5 t^−0.5", 5.0, -0.5, (10.0, 290.0));
+    println!("{:?}", f.save(format!("{dir}/stress_linlog")).unwrap());
 }

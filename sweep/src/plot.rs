@@ -566,32 +566,41 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<Tick> {
         }
         return out;
     }
-    // Less than two decades visible: label 1, 2, 5 (or every digit).
-    let labelled_set: Vec<u32> = {
-        let count = |set: &[u32]| {
-            ((k0 - 1)..=(k1 + 1))
-                .flat_map(|k| set.iter().map(move |&m| k as f64 + (m as f64).log10()))
-                .filter(|&q| inside(q))
-                .count()
-        };
-        if count(&[1, 2, 5]) >= 3 {
-            vec![1, 2, 5]
-        } else {
-            (1..10).collect()
-        }
+    // Less than two decades visible: label 1-2-5, else 1-2-3-5, else every
+    // digit, in plain numbers (a lone "10⁰" among "0.3 0.5" reads badly).
+    let count = |set: &[u32]| {
+        ((k0 - 2)..=(k1 + 1))
+            .flat_map(|k| set.iter().map(move |&m| k as f64 + (m as f64).log10()))
+            .filter(|&q| inside(q))
+            .count()
     };
+    let labelled_set: Vec<u32> = [vec![1, 2, 5], vec![1, 2, 3, 5], (1..10).collect()]
+        .into_iter()
+        .find(|set| count(set) >= 3)
+        .unwrap_or_else(|| (1..10).collect());
     for k in (k0 - 2)..=(k1 + 1) {
         for m in 1..10u32 {
             let q = k as f64 + (m as f64).log10();
             if inside(q) {
                 out.push(Tick {
                     pos: q,
-                    label: labelled_set.contains(&m).then(|| log_label(m, k)),
+                    label: labelled_set.contains(&m).then(|| plain_log_label(m, k)),
                 });
             }
         }
     }
     out
+}
+
+/// `m * 10^k` as a plain number when that is short, else `m×10ᵏ`.
+fn plain_log_label(m: u32, k: i64) -> String {
+    if (-3..=4).contains(&k) {
+        trim_number(m as f64 * 10f64.powi(k as i32), (-k).max(0) as usize)
+    } else if m == 1 {
+        format!("10{}", superscript(k))
+    } else {
+        format!("{m}×10{}", superscript(k))
+    }
 }
 
 fn lin_ticks(lo: f64, hi: f64) -> Vec<Tick> {
