@@ -1306,6 +1306,36 @@ mod tests {
     }
 
     #[test]
+    fn save_writes_svg_and_a_png_at_twice_the_size() {
+        let dir = std::env::temp_dir().join(format!("plot_test_{}", std::process::id()));
+        let x: Vec<f64> = (1..50).map(|k| k as f64).collect();
+        let y: Vec<f64> = x.iter().map(|x| x.powf(-1.5)).collect();
+        let [svg, png] = Figure::new("Test")
+            .x_label("t")
+            .y_label("T")
+            .log_x()
+            .log_y()
+            .curve(
+                Curve::new("L = 8", x.clone(), y.clone()).err(y.iter().map(|v| 0.1 * v).collect()),
+            )
+            .power_law("t⁻¹·⁵", 1.0, -1.5, (1.0, 49.0))
+            .save(dir.join("sub").join("fig"))
+            .unwrap();
+        assert_eq!(svg.extension().unwrap(), "svg");
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(
+            text.contains("L = 8") && text.contains("10⁰"),
+            "labels missing from the SVG"
+        );
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+        let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+        assert_eq!((w, h), (1600, 1200));
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
     fn dashes_cover_half_the_length() {
         let d = dashes(&[(0.0, 0.0), (100.0, 0.0)], 10.0, 10.0);
         assert_eq!(d.len(), 5);
