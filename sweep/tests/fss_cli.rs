@@ -39,7 +39,11 @@ fn collapse_writes_plots_and_json() {
     let reports = execute(&args).unwrap();
     assert_eq!(reports.len(), 1);
     let r = &reports[0];
-    assert_eq!(r.plots.len(), 4);
+    assert_eq!(
+        r.plots.len(),
+        6,
+        "raw, collapse and quality profile, SVG and PNG each"
+    );
     for p in &r.plots {
         let meta = std::fs::metadata(p).unwrap();
         assert!(meta.len() > 1000, "{p:?} is too small");
@@ -57,6 +61,10 @@ fn collapse_writes_plots_and_json() {
         .plots
         .iter()
         .any(|p| p.to_string_lossy().ends_with("cooling_T_raw.svg")));
+    assert!(r
+        .plots
+        .iter()
+        .any(|p| p.to_string_lossy().ends_with("cooling_T_quality.png")));
     let json: serde_json::Value = serde_json::from_str(&render_json(&reports).unwrap()).unwrap();
     for key in ["theta", "theta_err", "z", "z_err", "quality", "n_bootstrap"] {
         assert!(json[key].is_number(), "{key} missing in {json}");

@@ -92,6 +92,9 @@ pub struct CollapseResult {
     pub fixed_z: bool,
     /// The x window over which S was measured (where the curves overlap).
     pub x_window: (f64, f64),
+    /// The z at which the x window selected the points (see
+    /// [`crate::fss::fit::minimise`]); equals `z` once converged.
+    pub window_z: f64,
     pub t_window: (Option<f64>, Option<f64>),
     /// Direct power-law fit T = A t^-theta_direct in the regime x << 1.
     pub theta_direct: f64,
@@ -363,6 +366,7 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
         fixed_theta: c.fix_theta.is_some(),
         fixed_z: c.fix_z.is_some(),
         x_window: (wa, wb),
+        window_z: opt.window_z,
         t_window: (c.t_min, c.t_max),
         theta_direct: direct.map_or(nan, |p| p.exponent),
         theta_direct_err: std_dev(&directs),

@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use super::bootstrap::{analyse, AnalysisOptions, CollapseResult};
 use super::data::{group_series, Group, SizeSeries};
-use super::fit::CollapseOptions;
+use super::fit::{log_curves, profile_z, CollapseOptions, Optimum};
 use super::quality::XWindow;
 use super::reader::read_files;
 use crate::plot::{Curve, Figure};
@@ -240,6 +240,16 @@ pub fn execute(args: &CollapseArgs) -> anyhow::Result<Vec<GroupReport>> {
             )?;
             plots.extend(raw);
             plots.extend(col);
+            if !result.fixed_z {
+                let base = with_suffix(&base, "quality");
+                plots.extend(plot_quality_profile(
+                    &g.series,
+                    &opts,
+                    &result,
+                    &title(g),
+                    &base,
+                )?);
+            }
         }
         out.push(GroupReport {
             group: g.key.clone(),
@@ -569,5 +579,60 @@ pub fn plot_collapse(
             r.late_x_range,
         );
     }
+    Ok(f.save(base)?)
+}
+
+/// The quality S along z (theta re-minimised at each z) around the optimum,
+/// on a log scale, with the optimum marked: a sharp, unique minimum is what
+/// a trustworthy collapse looks like.
+pub fn plot_quality_profile(
+    series: &[SizeSeries],
+    opts: &AnalysisOptions,
+    r: &CollapseResult,
+    title: &str,
+    base: &Path,
+) -> Result<[PathBuf; 2], super::FssError> {
+    let c = &opts.collapse;
+    let curves = log_curves(series, c);
+    let opt = Optimum {
+        theta: r.theta,
+        z: r.z,
+        quality: r.quality,
+        n_pairs: r.n_pairs,
+        window_z: r.window_z,
+    };
+    let (lo, hi) = ((r.z / 2.0).max(c.z_range.0), (r.z * 2.0).min(c.z_range.1));
+    let n = 81;
+    // Walk outwards from the optimum so each refinement starts close by.
+    let zs_up: Vec<f64> = (0..=n / 2)
+        .map(|k| r.z * (hi / r.z).powf(k as f64 / (n / 2) as f64))
+        .collect();
+    let zs_down: Vec<f64> = (1..=n / 2)
+        .map(|k| r.z * (lo / r.z).powf(k as f64 / (n / 2) as f64))
+        .collect();
+    let mut prof = profile_z(&curves, c, &opt, &zs_down);
+    prof.reverse();
+    prof.extend(profile_z(&curves, c, &opt, &zs_up));
+    let z: Vec<f64> = prof.iter().map(|p| p.0).collect();
+    let s: Vec<f64> = prof.iter().map(|p| p.2).collect();
+    let s_max = s.iter().cloned().fold(r.quality, f64::max);
+    let label = if c.fix_theta.is_some() {
+        "S(z), θ fixed"
+    } else {
+        "S(z), θ re-fitted at each z"
+    };
+    let f = Figure::new(title)
+        .x_label("z")
+        .y_label("collapse quality S")
+        .log_y()
+        .curve(Curve::new(label, z, s).line_only())
+        .curve(
+            Curve::new(
+                format!("optimum z = {}", short_err(r.z, r.z_err)),
+                vec![r.z, r.z],
+                vec![r.quality, s_max],
+            )
+            .line_only(),
+        );
     Ok(f.save(base)?)
 }

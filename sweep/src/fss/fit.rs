@@ -233,6 +233,33 @@ pub fn refine(
     finish(curves, opts, &p)
 }
 
+/// Profile of the quality along z: for each z in `zs`, S minimised over
+/// theta (theta held if `fix_theta`), with the point selection of `opt`.
+/// Returns (z, theta, S) for the z where the curves overlap. Shows whether
+/// the minimum is sharp and unique.
+pub fn profile_z(
+    curves: &[LogCurve],
+    opts: &CollapseOptions,
+    opt: &Optimum,
+    zs: &[f64],
+) -> Vec<(f64, f64, f64)> {
+    let mut out = Vec::new();
+    let mut start = *opt;
+    for &z in zs {
+        let o = CollapseOptions {
+            fix_z: Some(z),
+            window_z: Some(opt.window_z),
+            z_range: (z.min(opts.z_range.0), z.max(opts.z_range.1)),
+            ..*opts
+        };
+        if let Ok(r) = refine(curves, &o, &start) {
+            out.push((z, r.theta, r.quality));
+            start = r;
+        }
+    }
+    out
+}
+
 /// Nelder-Mead simplex minimisation (standard coefficients 1, 2, 1/2, 1/2)
 /// from `x0` with initial simplex offsets `step`; stops when the spread of
 /// function values and of vertices is below `tol` or after `max_iter`.
