@@ -170,3 +170,14 @@ fn no_overlap_is_a_clear_error() {
     let e = analyse(&series, &o).unwrap_err().to_string();
     assert!(e.contains("overlap") && e.contains("--x-min"), "{e}");
 }
+
+#[test]
+fn a_single_realization_per_size_is_refused_with_a_reason() {
+    let mut spec = SyntheticSpec::new(1.0, 1.5);
+    spec.n_seeds = 1;
+    let e = analyse(&generate(&spec), &opts(0)).unwrap_err().to_string();
+    assert!(
+        e.contains("usable samples") && e.contains("2 realizations"),
+        "{e}"
+    );
+}

@@ -217,6 +217,18 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
     }
     let c = &opts.collapse;
     let curves = log_curves(series, c);
+    for (s, cv) in series.iter().zip(&curves) {
+        if cv.ln_t.len() < 3 {
+            return Err(FssError::BadSeries {
+                source_name: s.source.clone(),
+                message: format!(
+                    "L = {} has {} usable samples (t > 0, mean > 0 and stderr > 0 inside the t window); a collapse weighs points by their standard errors, so it needs at least 2 realizations per size (or stored errors) and 3 samples",
+                    s.l,
+                    cv.ln_t.len()
+                ),
+            });
+        }
+    }
     let opt = minimise(&curves, c)?;
 
     // Power-law windows, fixed from here on.

@@ -37,6 +37,8 @@ pub struct CollapseArgs {
     #[arg(long)]
     pub t_max: Option<f64>,
     /// Lower end of the window of x = t / L^z in which the collapse is measured.
+    /// The points are selected at the fitted z (self-consistently), so that a
+    /// small z cannot map the window onto the early, L-independent regime.
     #[arg(long)]
     pub x_min: Option<f64>,
     /// Upper end of the x window.
