@@ -108,6 +108,14 @@ pub struct Curve {
     pub markers: bool,
 }
 
+impl Default for Curve {
+    /// An empty curve with line and markers, so that
+    /// `Curve { label, x, y, err, ..Default::default() }` works.
+    fn default() -> Self {
+        Curve::new("", Vec::new(), Vec::new())
+    }
+}
+
 impl Curve {
     pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
         Curve {
