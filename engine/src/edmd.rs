@@ -53,6 +53,8 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     origin: f64,
     pub collisions: u64,
     pub events: u64,
+    /// Cell crossings processed (diagnostics).
+    pub crossings: u64,
     /// Collision-burst detector for inelastic collapse.
     burst_start: f64,
     burst_count: u64,
@@ -66,7 +68,17 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     /// Time at which every particle had collided once on average (-1 until then).
     pub first_collision_time: f64,
     progress_pending: u64,
+    /// Events since the last synchronisation (which re-sorts memory by cell).
+    events_since_sync: u64,
+    /// Stop when a colliding particle is farther than `.1` from `.0` (an
+    /// explosion front reaching the periodic boundary).
+    pub front_limit: Option<(Vector<D>, f64)>,
+    /// Set when `front_limit` stopped the run.
+    pub front_reached: bool,
 }
+
+/// Events per particle between two re-sorts of particle memory by cell.
+const RESORT_EVENTS_PER_PARTICLE: u64 = 40;
 
 impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// Builds the calendar for particles at time 0. `time_scale` is a typical
@@ -92,11 +104,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             c_count: vec![0; n],
             x_time: vec![f64::INFINITY; n],
             x_code: vec![0; n],
-            queue: EventQueue::new(n),
+            queue: EventQueue::new(n, 0.0, 1.0),
             now: 0.0,
             origin: 0.0,
             collisions: 0,
             events: 0,
+            crossings: 0,
             burst_start: 0.0,
             burst_count: 0,
             burst_eps: 1e-9 * time_scale.max(1e-300),
@@ -107,6 +120,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             rate_window_collisions: 0,
             first_collision_time: -1.0,
             progress_pending: 0,
+            events_since_sync: 0,
+            front_limit: None,
+            front_reached: false,
         };
         s.rate_check = s.law.allows_collapse();
         s.sort_by_cell();
@@ -193,9 +209,39 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
     }
 
+    /// Predicts every particle's event afresh into a new calendar whose
+    /// bucket width is matched to the present event rate.
     fn predict_all(&mut self) {
-        for i in 0..self.p.len() {
-            self.predict_full(i);
+        let n = self.p.len();
+        self.queue = EventQueue::new(n, self.now, 1.0);
+        for i in 0..n {
+            if self.p.kin[i].vel == [0.0; D] {
+                // At rest: it can only be hit, and whoever moves will find it.
+                self.c_time[i] = f64::INFINITY;
+                self.c_partner[i] = NO_PARTNER;
+                self.x_time[i] = f64::INFINITY;
+            } else {
+                self.predict_full(i);
+            }
+        }
+        let (mut sum, mut count) = (0.0, 0usize);
+        for i in 0..n {
+            let t = self.c_time[i].min(self.x_time[i]);
+            if t.is_finite() {
+                sum += t - self.now;
+                count += 1;
+            }
+        }
+        // About two events per bucket: a particle's next event is typically
+        // `mean` ahead, so the system as a whole has one every mean / count.
+        let width = if count > 0 {
+            2.0 * (sum / count as f64) / count as f64
+        } else {
+            1.0
+        };
+        self.queue = EventQueue::new(n, self.now, width.max(1e-300));
+        for i in 0..n {
+            self.schedule(i);
         }
     }
 
@@ -367,6 +413,17 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         if self.first_collision_time < 0.0 && 2 * self.collisions >= self.p.len() as u64 {
             self.first_collision_time = self.time();
         }
+        if !self.p.active.is_empty() {
+            self.p.active[i] = true;
+            self.p.active[j] = true;
+        }
+        if let Some((c, radius)) = self.front_limit {
+            for k in [i, j] {
+                if norm2(&self.bx.min_image(&self.p.kin[k].pos, &c)) > radius * radius {
+                    self.front_reached = true;
+                }
+            }
+        }
         self.check_burst(i, j)?;
         if self.rate_check
             && self.collisions - self.rate_window_collisions
@@ -422,14 +479,14 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
 
     /// Processes events up to and including time `t` (absolute), leaving the
     /// clock at `t`. Stops early (returning Ok(false)) once `max_collisions`
-    /// collisions have happened.
+    /// collisions have happened or when `front_limit` is crossed.
     pub fn run_until(
         &mut self,
         t: f64,
         max_collisions: u64,
         progress: &dyn Progress,
     ) -> Result<bool, EngineError> {
-        let t_rel = t - self.origin;
+        let mut t_rel = t - self.origin;
         while let Some((te, i)) = self.queue.top() {
             if te > t_rel {
                 break;
@@ -437,13 +494,26 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             if self.collisions >= max_collisions {
                 return Ok(false);
             }
+            if self.events_since_sync > RESORT_EVENTS_PER_PARTICLE * self.p.len() as u64 {
+                // Keeps neighbours close in memory as particles diffuse; a
+                // deterministic function of the event count.
+                self.now = te;
+                self.synchronise(progress);
+                t_rel = t - self.origin;
+                continue;
+            }
             self.now = te;
             self.events += 1;
+            self.events_since_sync += 1;
             if self.x_time[i] <= self.c_time[i] {
+                self.crossings += 1;
                 self.cross(i);
             } else if self.candidate_valid(i) {
                 let j = self.c_partner[i] as usize;
                 self.collide(i, j)?;
+                if self.front_reached {
+                    return Ok(false);
+                }
                 if self.progress_pending >= 8192 {
                     progress.collisions(self.progress_pending);
                     self.progress_pending = 0;
@@ -474,9 +544,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             self.p.kin[i].time = 0.0;
         }
         self.origin += now;
+        self.events_since_sync = 0;
         self.burst_start -= now;
         self.now = 0.0;
-        self.queue = EventQueue::new(self.p.len());
         self.sort_by_cell();
         self.rebuild_cells();
         self.predict_all();

@@ -14,12 +14,16 @@
 //! * [`cost`]: kinetic-theory cost estimates for `sweep check` and scheduling.
 //! * [`progress`]: progress bar or log lines on stderr.
 //! * [`provenance`]: tool version, git commit, host, times.
+//! * [`fss`]: finite-size scaling collapse and fits (colleague's module).
+//! * [`plot`]: log-log figures (colleague's module).
 
 pub mod bench;
 pub mod cost;
 pub mod export;
+pub mod fss;
 pub mod manifest;
 pub mod plan;
+pub mod plot;
 pub mod progress;
 pub mod provenance;
 pub mod run;

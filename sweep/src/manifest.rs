@@ -35,8 +35,16 @@
 //! * rough particles (`beta` given): `q` = 1/2 (2D, disk) or 2/5 (3D, sphere),
 //!   `K0` = 1.
 //! * `clusters`, `velocity_distribution` = false; `max_collisions` = no limit.
+//!
+//! ## Defaults (explosion)
+//! * `dim` = 2, `phi` = 0.2, `v0` = 1, `delta` = 1e-4, `sigma` = "inf",
+//!   `samples` = 60, `t_first` = t_max / 1000. `L`, `r` and `t_max` are required.
+//! * `lambda`, `kappa`, `n_check` (ambient and hopping variants) are known keys
+//!   but refused until the engine implements those variants.
 
-use engine::spec::{Extras, FreeCoolingSpec, GasSpec, LawSpec, Restitution, SampleGrid, SceneSpec};
+use engine::spec::{
+    ExplosionSpec, Extras, FreeCoolingSpec, GasSpec, LawSpec, Restitution, SampleGrid, SceneSpec,
+};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -75,7 +83,7 @@ impl Scene {
 
     /// Whether the engine can run this scene yet.
     pub fn implemented(self) -> bool {
-        matches!(self, Scene::FreeCooling)
+        matches!(self, Scene::FreeCooling | Scene::Explosion)
     }
 }
 
@@ -286,7 +294,7 @@ pub const STRUCTURAL: &[&str] = &["name", "scene", "seeds", "points", "descripti
 pub fn describe_keys() -> String {
     let mut s = String::from(
         "structural keys (every scene):\n  name         string: the sweep's name, output file <name>.h5\n  \
-         scene        one of: free_cooling (planned: aggregation, explosion, viscoelastic_explosion)\n  \
+         scene        one of: free_cooling, explosion (planned: aggregation, viscoelastic_explosion)\n  \
          seeds        count n (seeds 0..n) or list of distinct non-negative integers\n  \
          points       list of objects, each overriding the top-level keys, expanded as its own grid\n  \
          description  free text\n\nscene parameters (a value, or a list: the grid is the cartesian product; \
@@ -796,6 +804,7 @@ impl RawManifest {
             for assignment in cartesian(&axes) {
                 let built = match self.scene {
                     Scene::FreeCooling => build_free_cooling(&assignment, &src.location),
+                    Scene::Explosion => build_explosion(&assignment, &src.location),
                     other => unreachable!("scene {other} refused in phase 1"),
                 };
                 match built {
@@ -1221,9 +1230,143 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
     Ok((spec, params, warnings))
 }
 
+/// Explosion: keys -> `ExplosionSpec` with defaults, then engine validation.
+fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built, Vec<Problem>> {
+    let loc = if location == "manifest" {
+        String::new()
+    } else {
+        format!("{location}: ")
+    };
+    let get = |n: &str| a.iter().find(|(k, _)| k.name == n).map(|(_, v)| v.clone());
+    let f = |n: &str| match get(n) {
+        Some(Scalar::F(x)) => Some(x),
+        _ => None,
+    };
+    let u = |n: &str| match get(n) {
+        Some(Scalar::U(x)) => Some(x),
+        _ => None,
+    };
+    let mut problems = vec![];
+    for n in ["L", "r", "t_max"] {
+        if get(n).is_none() {
+            problems.push(Problem::Missing {
+                field: n.into(),
+                location: loc.clone(),
+                allowed: "required for explosions".into(),
+            });
+        }
+    }
+    for n in ["lambda", "kappa", "n_check"] {
+        if let Some(v) = get(n) {
+            problems.push(Problem::Value {
+                field: n.into(),
+                value: v.to_string(),
+                allowed: format!(
+                    "`{n}` belongs to the ambient/hopping explosion variants, which the engine does not implement yet"
+                ),
+                location: loc.clone(),
+                points: 1,
+            });
+        }
+    }
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let dim = u("dim").unwrap_or(2) as usize;
+    let gas = GasSpec {
+        dim,
+        side: f("L").unwrap_or(f64::NAN),
+        phi: f("phi").unwrap_or(0.2),
+    };
+    let v0 = f("v0").unwrap_or(1.0);
+    let restitution = Restitution {
+        r0: f("r").unwrap_or(f64::NAN),
+        delta: f("delta").unwrap_or(1e-4),
+        sigma: f("sigma").unwrap_or(f64::INFINITY),
+    };
+    let t_max = f("t_max").unwrap_or(f64::NAN);
+    let t_first = f("t_first").unwrap_or(t_max / 1000.0);
+    let samples = u("samples")
+        .map(|s| s.min(usize::MAX as u64) as usize)
+        .unwrap_or(60);
+    let spec = SceneSpec::Explosion(ExplosionSpec {
+        gas,
+        v0,
+        restitution,
+        grid: SampleGrid {
+            t_max,
+            t_first,
+            samples,
+        },
+        max_collisions: u("max_collisions"),
+    });
+    let t_first_defaulted = get("t_first").is_none();
+    for e in spec.validate() {
+        if t_first_defaulted && e.field == "t_first" {
+            continue;
+        }
+        problems.push(Problem::Value {
+            field: e.field,
+            value: e.value,
+            allowed: e.allowed,
+            location: loc.clone(),
+            points: 1,
+        });
+    }
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let mut params: Vec<(&'static str, Scalar)> =
+        vec![("scene", Scalar::S(Scene::Explosion.name().into()))];
+    params.push(("dim", Scalar::U(dim as u64)));
+    params.push(("L", Scalar::F(gas.side)));
+    params.push(("phi", Scalar::F(gas.phi)));
+    params.push(("r", Scalar::F(restitution.r0)));
+    params.push(("delta", Scalar::F(restitution.delta)));
+    params.push(("sigma", Scalar::F(restitution.sigma)));
+    params.push(("v0", Scalar::F(v0)));
+    params.push(("t_max", Scalar::F(t_max)));
+    params.push(("t_first", Scalar::F(t_first)));
+    params.push(("samples", Scalar::U(samples as u64)));
+    if let Some(m) = u("max_collisions") {
+        params.push(("max_collisions", Scalar::U(m)));
+    }
+    Ok((spec, params, vec![]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn explosion_defaults_and_variants_refused() {
+        let m = Manifest::from_json(
+            r#"{"name": "e", "scene": "explosion", "L": 30, "r": 0.5, "t_max": 10, "seeds": 2}"#,
+        )
+        .unwrap();
+        let SceneSpec::Explosion(ex) = m.points[0].spec else {
+            panic!()
+        };
+        assert_eq!(
+            (ex.gas.dim, ex.gas.phi, ex.v0, ex.restitution.delta),
+            (2, 0.2, 1.0, 1e-4)
+        );
+        let p = problems(
+            r#"{"name": "e", "scene": "explosion", "L": 30, "r": 0.5, "t_max": 10, "kappa": 0.3, "seeds": 2}"#,
+        );
+        assert!(
+            p.iter().any(|m| m.contains("does not implement yet")),
+            "{p:?}"
+        );
+        let p = problems(
+            r#"{"name": "e", "scene": "explosion", "L": 30, "r": 0.5, "beta": 0.3, "t_max": 10, "seeds": 2}"#,
+        );
+        assert!(
+            p.iter()
+                .any(|m| m.contains("`beta` is not a parameter of scene explosion")),
+            "{p:?}"
+        );
+    }
 
     fn problems(text: &str) -> Vec<String> {
         match Manifest::from_json(text) {
@@ -1358,7 +1501,7 @@ mod tests {
     #[test]
     fn planned_scene_refused_clearly() {
         let p = problems(
-            r#"{"name": "t", "scene": "explosion", "dim": 2, "L": 10, "phi": 0.2, "v0": 1, "t_max": 1, "seeds": 1}"#,
+            r#"{"name": "t", "scene": "aggregation", "dim": 2, "L": 10, "phi": 0.2, "rotation": true, "t_max": 1, "seeds": 1}"#,
         );
         assert!(
             p.iter().any(|m| m.contains("planned but not implemented")),

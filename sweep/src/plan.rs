@@ -126,6 +126,7 @@ impl Plan {
             where_from.insert(id.clone(), ps.location.clone());
             let n_particles = match &ps.spec {
                 SceneSpec::FreeCooling(fc) => fc.gas.n_particles(),
+                SceneSpec::Explosion(ex) => ex.gas.n_particles(),
                 _ => 0,
             };
             let mut seeds = ps.seeds.clone();

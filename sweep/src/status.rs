@@ -11,7 +11,7 @@
 
 use crate::manifest::Manifest;
 use crate::plan::Plan;
-use crate::store::{mean_stderr, SweepDir};
+use crate::store::{mean_stderr_count, SweepDir};
 use serde::Serialize;
 use std::collections::BTreeSet;
 
@@ -108,7 +108,7 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
         let label = p.label(if varying.is_empty() { &all } else { &varying });
         let mut errors = vec![];
         let mut needed: Option<u64> = None;
-        if let Some(first) = recs.first() {
+        if let Some(first) = recs.iter().max_by_key(|r| r.time.len()) {
             let idx = shown_indices(first.time.len());
             for (name, _) in &first.series {
                 let rows: Vec<&[f64]> = recs
@@ -120,19 +120,22 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
                             .map(|(_, v)| v.as_slice())
                     })
                     .collect();
-                let (mean, se) = mean_stderr(&rows);
+                let (mean, se, count) = mean_stderr_count(&rows);
                 let rel: Vec<(f64, Option<f64>)> = idx
                     .iter()
                     .map(|&i| {
-                        let e = (rows.len() >= 2 && mean[i] != 0.0 && mean[i].is_finite())
-                            .then(|| se[i] / mean[i].abs());
+                        let e = (i < mean.len()
+                            && count[i] >= 2
+                            && mean[i] != 0.0
+                            && mean[i].is_finite())
+                        .then(|| se[i] / mean[i].abs());
                         (first.time[i], e)
                     })
                     .collect();
                 if let Some(t) = target {
                     for (_, e) in &rel {
                         if let Some(e) = e {
-                            let n = ((rows.len() as f64) * (e / t).powi(2)).ceil().max(2.0) as u64;
+                            let n = ((recs.len() as f64) * (e / t).powi(2)).ceil().max(2.0) as u64;
                             needed = Some(needed.map_or(n, |m| m.max(n)));
                         }
                     }

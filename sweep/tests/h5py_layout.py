@@ -73,13 +73,19 @@ for pid in ids:
     t = g["time"][...]
     if t.dtype != np.float64 or t.ndim != 1 or t[0] != 0.0 or not np.all(np.diff(t) > 0):
         fail(f"{pid}/time is not an increasing f64 grid from 0")
+    reached = g["n_reached"][...]
+    if reached.shape != t.shape or reached.max() != n or reached.min() < 1:
+        fail(f"{pid}/n_reached is not a count per time in 1..={n}")
     for d in ["seeds", "engine_seeds", "collisions", "events", "initial_collision_time", "wall_seconds"]:
         if g[d].shape != (n,):
             fail(f"{pid}/{d} has shape {g[d].shape}, expected ({n},)")
     if list(g["seeds"][...]) != sorted(g["seeds"][...]):
         fail(f"{pid}/seeds not ascending")
-    if "T" not in g:
-        fail(f"{pid}/T missing")
+    scene = text(g.attrs["scene"])
+    expected = {"free_cooling": ["T", "collisions_per_particle"], "explosion": ["R", "Na", "E", "Pr"]}[scene]
+    for obs in expected:
+        if obs not in g:
+            fail(f"{pid}/{obs} missing for scene {scene}")
     if "K" in g and "beta" not in g.attrs:
         fail(f"{pid}: K stored for smooth particles")
     for obs in g:
@@ -93,14 +99,19 @@ for pid in ids:
             fail(f"{pid}/{obs}/realizations shape {real.shape}, expected {(n, len(t))}")
         mean = o["mean"][...]
         se = o["stderr"][...]
-        if not np.allclose(mean, real.mean(axis=0), rtol=1e-12, atol=0):
+        # Realizations that stopped early are NaN after their end (n_reached counts the rest).
+        present = ~np.isnan(real)
+        if not np.array_equal(present.sum(axis=0), reached):
+            fail(f"{pid}/{obs}/realizations: NaN padding disagrees with n_reached")
+        if not np.allclose(mean, np.nanmean(real, axis=0), rtol=1e-12, atol=0):
             fail(f"{pid}/{obs}/mean is not the mean of the realizations")
-        want = real.std(axis=0, ddof=1) / np.sqrt(n) if n > 1 else np.zeros(len(t))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            want = np.where(reached > 1, np.nanstd(real, axis=0, ddof=1) / np.sqrt(reached), 0.0)
         if not np.allclose(se, want, rtol=1e-9, atol=1e-300):
             fail(f"{pid}/{obs}/stderr is not sd/sqrt(n)")
         if np.isnan(se).any():
             fail(f"{pid}/{obs}/stderr has NaN")
-    if abs(g["T"]["mean"][0] - 1.0) > 1e-12:
+    if scene == "free_cooling" and abs(g["T"]["mean"][0] - 1.0) > 1e-12:
         fail(f"{pid}: T(0) = {g['T']['mean'][0]}, expected 1")
 
 print(f"h5py layout check: OK ({len(ids)} points)")

@@ -393,6 +393,45 @@ fn h5py_reads_the_documented_layout() {
         String::from_utf8_lossy(&o.stderr)
     );
     assert!(String::from_utf8_lossy(&o.stdout).contains("OK (4 points)"));
+
+    // An explosion sweep, where some realizations stop early (front at the
+    // boundary): NaN padding, n_reached, scene-specific observables.
+    let m = write_manifest(tmp.path(), "ex.json", EXPLOSION);
+    let out = tmp.path().join("ex");
+    run_ok(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
+    let o = std::process::Command::new("python3")
+        .arg(&script)
+        .arg(out.join("ex.h5"))
+        .args(["4", "4"])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let e = read_ensemble(&out.join("ex.h5")).unwrap();
+    assert!(
+        e.points.iter().any(|p| p
+            .n_reached
+            .iter()
+            .any(|&n| (n as usize) < p.n_realizations())),
+        "no early stop exercised"
+    );
+}
+
+/// Explosions; at L = 40-60 several realizations reach the boundary before t_max.
+const EXPLOSION: &str = r#"{"name": "ex", "scene": "explosion", "L": [40, 60], "r": [1.0, 0.5], "t_max": 100, "samples": 30, "seeds": 4}"#;
+
+#[test]
+fn explosion_sweeps_are_deterministic() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = write_manifest(tmp.path(), "ex.json", EXPLOSION);
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    run_ok(&["run", s(&m), "--out", s(&a), "--jobs", "1"]);
+    run_ok(&["run", s(&m), "--out", s(&b), "--jobs", "2"]);
+    assert_eq!(data(&a.join("ex.h5")), data(&b.join("ex.h5")));
 }
 
 /// One point collapses (r = 0.1, delta = 0: the engine stops it with an

@@ -5,7 +5,9 @@
 //! so readers never see a half-written ensemble. [`read_ensemble`] is the
 //! reader other modules (status, export, plots, finite-size scaling) use.
 
-use super::{mean_stderr, names, prov, root, JobRecord, LAYOUT, POINTS, PROVENANCE};
+use super::{
+    mean_stderr, mean_stderr_count, names, prov, root, JobRecord, LAYOUT, POINTS, PROVENANCE,
+};
 use crate::manifest::Scalar;
 use crate::plan::Plan;
 use crate::provenance;
@@ -191,9 +193,25 @@ fn write_file(
         let stops: Vec<String> = stops.iter().map(|(k, n)| format!("{k}: {n}")).collect();
         attr_str(&g, names::STOP, &stops.join(", "))?;
 
-        let Some(first) = recs.first() else { continue };
+        // The longest realization defines the time axis; every other one
+        // must be a prefix of it.
+        let Some(first) = recs.iter().max_by_key(|r| r.time.len()) else {
+            continue;
+        };
         let n_t = first.time.len();
+        if let Some(bad) = recs
+            .iter()
+            .find(|r| r.time[..] != first.time[..r.time.len()])
+        {
+            return Err(h5::Error::from(format!(
+                "point {}: realization seed {} has a different time grid",
+                p.id, bad.seed
+            )));
+        }
         ds_f64(&g, names::TIME, &[n_t], &first.time)?;
+        let lens: Vec<&[f64]> = recs.iter().map(|r| r.time.as_slice()).collect();
+        let (_, _, reached) = mean_stderr_count(&lens);
+        ds_u64(&g, names::N_REACHED, &reached)?;
         ds_u64(
             &g,
             names::SEEDS,
@@ -218,6 +236,11 @@ fn write_file(
         ds_f64(&g, names::INITIAL_COLLISION_TIME, &[recs.len()], &ict)?;
         let wall: Vec<f64> = recs.iter().map(|r| r.wall_seconds).collect();
         ds_f64(&g, names::WALL_SECONDS, &[recs.len()], &wall)?;
+        let pad = |v: &[f64], len: usize| {
+            let mut x = v.to_vec();
+            x.resize(len, f64::NAN);
+            x
+        };
 
         for (name, _) in &first.series {
             let rows: Vec<&[f64]> = recs
@@ -230,7 +253,11 @@ fn write_file(
                         .unwrap_or(&[])
                 })
                 .collect();
-            if rows.iter().any(|r| r.len() != n_t) {
+            if rows
+                .iter()
+                .zip(recs.iter())
+                .any(|(r, rec)| r.len() != rec.time.len())
+            {
                 return Err(h5::Error::from(format!(
                     "point {}: observable {name} missing or of the wrong length in some realizations",
                     p.id
@@ -241,7 +268,7 @@ fn write_file(
             let (mean, se) = mean_stderr(&rows);
             ds_f64(&og, names::MEAN, &[n_t], &mean)?;
             ds_f64(&og, names::STDERR, &[n_t], &se)?;
-            let flat: Vec<f64> = rows.concat();
+            let flat: Vec<f64> = rows.iter().flat_map(|r| pad(r, n_t)).collect();
             ds_f64(&og, names::REALIZATIONS, &[recs.len(), n_t], &flat)?;
         }
         for (name, edges, _) in &first.histograms {
@@ -256,7 +283,11 @@ fn write_file(
                         .unwrap_or_default()
                 })
                 .collect();
-            if rows.iter().any(|r| r.len() != n_t * n_b) {
+            if rows
+                .iter()
+                .zip(recs.iter())
+                .any(|(r, rec)| r.len() != rec.time.len() * n_b)
+            {
                 return Err(h5::Error::from(format!(
                     "point {}: histogram {name} inconsistent between realizations",
                     p.id
@@ -316,6 +347,8 @@ pub struct PointData {
     pub events: Vec<u64>,
     pub initial_collision_time: Vec<f64>,
     pub wall_seconds: Vec<f64>,
+    /// Realizations that reached each sample time (all of them unless some stopped early).
+    pub n_reached: Vec<u64>,
     pub observables: Vec<Observable>,
     pub histograms: Vec<HistogramData>,
     pub notes: String,
@@ -427,6 +460,7 @@ fn read_file(path: &Path) -> h5::Result<Ensemble> {
             events: vec![],
             initial_collision_time: vec![],
             wall_seconds: vec![],
+            n_reached: vec![],
             observables: vec![],
             histograms: vec![],
             notes,
@@ -439,6 +473,10 @@ fn read_file(path: &Path) -> h5::Result<Ensemble> {
             pd.events = g.dataset(names::EVENTS)?.read_raw()?;
             pd.initial_collision_time = g.dataset(names::INITIAL_COLLISION_TIME)?.read_raw()?;
             pd.wall_seconds = g.dataset(names::WALL_SECONDS)?.read_raw()?;
+            pd.n_reached = match g.dataset(names::N_REACHED) {
+                Ok(d) => d.read_raw()?,
+                Err(_) => vec![pd.seeds.len() as u64; pd.time.len()],
+            };
         }
         let n_t = pd.time.len();
         for m in g.member_names()? {

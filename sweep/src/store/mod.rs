@@ -32,6 +32,10 @@
 //!     collisions, events          u64 [n_r]
 //!     initial_collision_time      f64 [n_r]
 //!     wall_seconds                f64 [n_r]   (volatile: differs between runs)
+//!     n_reached                   u64 [n_t]   realizations that reached each time (a
+//!                                 realization may stop early, e.g. an explosion whose
+//!                                 front reached the boundary: its rows are NaN after
+//!                                 its end and mean/stderr use the realizations present)
 //!     <obs>/mean, <obs>/stderr    f64 [n_t]   (attribute kind = "series")
 //!     <obs>/realizations          f64 [n_r, n_t]
 //!     <hist>/edges                f64 [n_b + 1] (attribute kind = "histogram")
@@ -89,6 +93,7 @@ pub mod names {
     pub const N_REALIZATIONS: &str = "n_realizations";
     pub const N_PARTICLES: &str = "N";
     pub const INDEX: &str = "index";
+    pub const N_REACHED: &str = "n_reached";
     pub const NOTES: &str = "notes";
     pub const STOP: &str = "stop_reasons";
 }
@@ -119,32 +124,41 @@ pub mod prov {
     pub const CPU_SECONDS: &str = "cpu_seconds";
 }
 
-/// Mean and standard error of `rows` (each one realization), column by
-/// column, summing in row order (deterministic). With one row stderr is 0.
+/// Mean, standard error and count of `rows` (each one realization), column
+/// by column, summing in row order (deterministic). Rows may be shorter than
+/// others (a realization that stopped early, e.g. an explosion front that
+/// reached the boundary): column j uses the rows that reach it. With one
+/// contributing row stderr is 0, never NaN.
 pub fn mean_stderr(rows: &[&[f64]]) -> (Vec<f64>, Vec<f64>) {
-    let n = rows.len();
-    let m = rows.first().map_or(0, |r| r.len());
+    let (m, s, _) = mean_stderr_count(rows);
+    (m, s)
+}
+
+/// [`mean_stderr`] plus the number of rows contributing to each column.
+pub fn mean_stderr_count(rows: &[&[f64]]) -> (Vec<f64>, Vec<f64>, Vec<u64>) {
+    let m = rows.iter().map(|r| r.len()).max().unwrap_or(0);
     let mut mean = vec![0.0; m];
     let mut se = vec![0.0; m];
-    if n == 0 {
-        return (mean, se);
-    }
+    let mut count = vec![0u64; m];
     for j in 0..m {
         let mut s = 0.0;
-        for r in rows {
+        let mut n = 0usize;
+        for r in rows.iter().filter(|r| r.len() > j) {
             s += r[j];
+            n += 1;
         }
         let mu = s / n as f64;
         mean[j] = mu;
+        count[j] = n as u64;
         if n > 1 {
             let mut ss = 0.0;
-            for r in rows {
+            for r in rows.iter().filter(|r| r.len() > j) {
                 ss += (r[j] - mu) * (r[j] - mu);
             }
             se[j] = (ss / (n - 1) as f64).sqrt() / (n as f64).sqrt();
         }
     }
-    (mean, se)
+    (mean, se, count)
 }
 
 #[cfg(test)]
@@ -162,5 +176,11 @@ mod tests {
         assert_eq!(s[1], 0.0);
         let (_, s1) = mean_stderr(&[&a]);
         assert_eq!(s1, vec![0.0, 0.0]);
+        // A shorter realization contributes only where it exists.
+        let c = [5.0];
+        let (m, s, n) = mean_stderr_count(&[&a, &b, &c]);
+        assert_eq!(m, vec![3.0, 10.0]);
+        assert_eq!(n, vec![3, 2]);
+        assert!((s[0] - (4.0f64 / 3.0).sqrt()).abs() < 1e-15);
     }
 }
