@@ -560,7 +560,7 @@ pub fn suggest(unknown: &str) -> Option<String> {
         } else {
             levenshtein(&lower, &k.to_lowercase())
         };
-        if best.map_or(true, |(bd, _)| d < bd) {
+        if best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, k));
         }
     }

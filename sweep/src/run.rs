@@ -217,7 +217,7 @@ pub fn run(
         .copied()
         .filter(|&k| {
             opts.shard
-                .map_or(true, |s| shard_of(k, s.count) == s.index - 1)
+                .is_none_or(|s| shard_of(k, s.count) == s.index - 1)
         })
         .collect();
     // Longest first: fewer idle workers at the end. Ties keep plan order.
