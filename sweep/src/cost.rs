@@ -20,6 +20,26 @@ pub fn expected_collisions(spec: &SceneSpec) -> f64 {
     }
 }
 
+/// Scheduling weight of a job: for free cooling the collision count of the
+/// same gas without dissipation (N omega_E t_max / 2), an upper bound that
+/// ranks big and long jobs first whatever their restitution; otherwise the
+/// expected collisions.
+pub fn scheduling_weight(spec: &SceneSpec) -> f64 {
+    match spec {
+        SceneSpec::FreeCooling(fc) => {
+            let w = fc.gas.n_particles() as f64
+                * crate::manifest::enskog_collision_frequency(&fc.gas)
+                * fc.grid.t_max
+                / 2.0;
+            match fc.max_collisions {
+                Some(m) => w.min(m as f64),
+                None => w,
+            }
+        }
+        other => expected_collisions(other),
+    }
+}
+
 /// Human-readable duration: `45 s`, `12 min`, `3.2 h`, `5.1 days`.
 pub fn human_seconds(s: f64) -> String {
     if !s.is_finite() {

@@ -389,4 +389,8 @@ fn print_check(plan: &Plan, rate: Option<f64>, json: bool) {
         sweep::cost::human_seconds(cpu / cores as f64),
         cores
     );
+    println!(
+        "  (kinetic theory without clustering: clustered gases collide far more; measured 50x more at \
+         L = 200, r = 0.6, t = 1e4 in 2D. `sweep status DIR` extrapolates from finished jobs.)"
+    );
 }

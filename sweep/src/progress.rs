@@ -24,12 +24,66 @@ impl engine::Progress for JobProgress<'_> {
     }
 }
 
+/// Time left: per point, the measured mean time of its finished jobs, or
+/// (before any finished) its expected cost scaled by the seconds per unit
+/// cost measured so far on other points; summed over the jobs left and
+/// divided by the workers.
+#[derive(Clone, Debug)]
+pub struct EtaModel {
+    cost: Vec<f64>,
+    left: Vec<usize>,
+    seconds: Vec<f64>,
+    finished: Vec<usize>,
+    workers: usize,
+}
+
+impl EtaModel {
+    /// `cost[p]` expected cost of one job of point p (any unit), `left[p]` jobs to run.
+    pub fn new(cost: Vec<f64>, left: Vec<usize>, workers: usize) -> Self {
+        let n = cost.len();
+        Self {
+            cost,
+            left,
+            seconds: vec![0.0; n],
+            finished: vec![0; n],
+            workers: workers.max(1),
+        }
+    }
+
+    pub fn done(&mut self, point: usize, seconds: f64) {
+        self.left[point] = self.left[point].saturating_sub(1);
+        self.seconds[point] += seconds;
+        self.finished[point] += 1;
+    }
+
+    pub fn seconds_left(&self) -> Option<f64> {
+        let (mut sec, mut cost) = (0.0, 0.0);
+        for p in 0..self.cost.len() {
+            sec += self.seconds[p];
+            cost += self.finished[p] as f64 * self.cost[p];
+        }
+        if sec <= 0.0 {
+            return None;
+        }
+        let per_cost = if cost > 0.0 { sec / cost } else { 0.0 };
+        let mut left = 0.0;
+        for p in 0..self.cost.len() {
+            let per_job = if self.finished[p] > 0 {
+                self.seconds[p] / self.finished[p] as f64
+            } else {
+                self.cost[p] * per_cost
+            };
+            left += per_job * self.left[p] as f64;
+        }
+        Some(left / self.workers as f64)
+    }
+}
+
 pub struct Reporter {
     bar: Option<ProgressBar>,
     total: usize,
     done: usize,
-    total_cost: f64,
-    done_cost: f64,
+    eta: EtaModel,
     start: Instant,
     last_line: Instant,
     last_rate: (Instant, u64),
@@ -40,8 +94,8 @@ pub struct Reporter {
 
 impl Reporter {
     /// `total` jobs to run; `plain` forces log lines even on a terminal.
-    /// `total_cost` is the sum of the jobs' expected costs (any unit), used for the ETA.
-    pub fn new(total: usize, total_cost: f64, plain: bool) -> Self {
+    /// `total` jobs; `eta` models their cost.
+    pub fn new(total: usize, eta: EtaModel, plain: bool) -> Self {
         let bar = (!plain && std::io::stderr().is_terminal()).then(|| {
             let b = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
             b.set_style(
@@ -55,8 +109,7 @@ impl Reporter {
             bar,
             total,
             done: 0,
-            total_cost,
-            done_cost: 0.0,
+            eta,
             start: now,
             last_line: now,
             last_rate: (now, 0),
@@ -78,15 +131,9 @@ impl Reporter {
     }
 
     fn eta(&self) -> String {
-        let el = self.start.elapsed().as_secs_f64();
-        if self.done_cost > 0.0 && self.done < self.total {
-            let left = (self.total_cost - self.done_cost).max(0.0);
-            format!(
-                ", ETA {}",
-                crate::cost::human_seconds(el / self.done_cost * left)
-            )
-        } else {
-            String::new()
+        match self.eta.seconds_left() {
+            Some(t) if self.done < self.total => format!(", ETA {}", crate::cost::human_seconds(t)),
+            _ => String::new(),
         }
     }
 
@@ -123,10 +170,10 @@ impl Reporter {
         }
     }
 
-    /// One job finished; `cost` is its expected cost (same unit as `total_cost`).
-    pub fn job_done(&mut self, c: &Counters, cost: f64) {
+    /// One job of `point` finished after `seconds` in the engine.
+    pub fn job_done(&mut self, c: &Counters, point: usize, seconds: f64) {
         self.done += 1;
-        self.done_cost += cost;
+        self.eta.done(point, seconds);
         self.update_rate(c);
         if let Some(b) = &self.bar {
             b.set_position(self.done as u64);

@@ -19,14 +19,19 @@ pub fn tool_description() -> String {
     format!("sweep {TOOL_VERSION} ({short}{dirty})")
 }
 
-/// The host name (from /proc, falling back to $HOSTNAME, then "unknown").
+/// The host name (from /proc, falling back to $HOSTNAME, then "unknown"),
+/// read once per process.
 pub fn host() -> String {
-    std::fs::read_to_string("/proc/sys/kernel/hostname")
-        .ok()
-        .map(|s| s.trim().to_string())
-        .filter(|s| !s.is_empty())
-        .or_else(|| std::env::var("HOSTNAME").ok())
-        .unwrap_or_else(|| "unknown".into())
+    static HOST: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    HOST.get_or_init(|| {
+        std::fs::read_to_string("/proc/sys/kernel/hostname")
+            .ok()
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .or_else(|| std::env::var("HOSTNAME").ok())
+            .unwrap_or_else(|| "unknown".into())
+    })
+    .clone()
 }
 
 /// Seconds since the Unix epoch.

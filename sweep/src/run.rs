@@ -14,9 +14,9 @@
 //! `k % n == i - 1` that are not finished, and never assembles (the Slurm
 //! pattern: an array of shards, then one `sweep assemble`).
 
-use crate::cost::expected_collisions;
+use crate::cost::{expected_collisions, scheduling_weight};
 use crate::plan::{shard_of, Job, Plan};
-use crate::progress::{Counters, JobProgress, Reporter};
+use crate::progress::{Counters, EtaModel, JobProgress, Reporter};
 use crate::provenance;
 use crate::store::dir::{DirError, SweepDir};
 use crate::store::{write_ensemble, JobRecord};
@@ -220,16 +220,28 @@ pub fn run(
                 .is_none_or(|s| shard_of(k, s.count) == s.index - 1)
         })
         .collect();
-    // Longest first: fewer idle workers at the end. Ties keep plan order.
+    // Longest first, so fewer workers idle at the end: by the cost the point
+    // would have without cooling (kinetic-theory estimates of cooling gases
+    // miss clustering, which can raise the real count 50-fold), then by the
+    // expected collisions. Ties keep plan order (the sort is stable).
     let cost: Vec<f64> = plan
         .points
         .iter()
         .map(|p| expected_collisions(&p.spec))
         .collect();
+    let weight: Vec<f64> = plan
+        .points
+        .iter()
+        .map(|p| scheduling_weight(&p.spec))
+        .collect();
     todo.sort_by(|&a, &b| {
-        cost[plan.jobs[b].point]
-            .partial_cmp(&cost[plan.jobs[a].point])
-            .unwrap_or(std::cmp::Ordering::Equal)
+        let (pa, pb) = (plan.jobs[a].point, plan.jobs[b].point);
+        let by = |v: &[f64]| {
+            v[pb]
+                .partial_cmp(&v[pa])
+                .unwrap_or(std::cmp::Ordering::Equal)
+        };
+        by(&weight).then(by(&cost))
     });
 
     let mut summary = RunSummary {
@@ -247,10 +259,13 @@ pub fn run(
             .map_err(|e| RunError::Pool(workers, e.to_string()))?;
         let (tx, rx) = mpsc::channel::<Msg>();
         let next = AtomicUsize::new(0);
-        let total_cost: f64 = todo.iter().map(|&k| cost[plan.jobs[k].point]).sum();
-        let mut reporter = Reporter::new(todo.len(), total_cost, opts.plain_progress);
+        let mut left = vec![0; plan.points.len()];
+        for &k in &todo {
+            left[plan.jobs[k].point] += 1;
+        }
+        let eta = EtaModel::new(cost.clone(), left, workers);
+        let mut reporter = Reporter::new(todo.len(), eta, opts.plain_progress);
         let counters_ref = &counters;
-        let cost = &cost;
         let (ran, failed, cpu, save_err) = std::thread::scope(|scope| {
             let writer = scope.spawn(move || {
                 let mut ran = 0;
@@ -284,7 +299,7 @@ pub fn run(
                                     failed.push((j.id.clone(), msg));
                                 }
                             }
-                            reporter.job_done(counters_ref, cost[j.point]);
+                            reporter.job_done(counters_ref, j.point, seconds);
                         }
                         Err(mpsc::RecvTimeoutError::Timeout) => reporter.tick(counters_ref),
                         Err(mpsc::RecvTimeoutError::Disconnected) => break,

@@ -31,6 +31,8 @@ pub struct PointStatus {
     pub planned: usize,
     pub failed: usize,
     pub cpu_seconds: f64,
+    /// Measured: mean CPU seconds per finished realization x realizations left.
+    pub cpu_seconds_left: Option<f64>,
     pub collisions: u64,
     pub errors: Vec<ObsError>,
     /// Seeds needed in total for the target error (if asked and defined).
@@ -45,6 +47,11 @@ pub struct StatusReport {
     pub planned: usize,
     pub failed: usize,
     pub cpu_seconds: f64,
+    /// Estimated CPU seconds for the unfinished realizations of points with
+    /// at least one finished realization (others unknown).
+    pub cpu_seconds_left: f64,
+    /// Points with unfinished realizations but none finished (no measured cost yet).
+    pub points_without_estimate: usize,
     pub ensemble_exists: bool,
     pub target_error: Option<f64>,
     pub points: Vec<PointStatus>,
@@ -153,6 +160,10 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
             planned: jobs.len(),
             failed: jobs.iter().filter(|k| scan.failed.contains_key(k)).count(),
             cpu_seconds: recs.iter().map(|r| r.wall_seconds).sum(),
+            cpu_seconds_left: (!recs.is_empty()).then(|| {
+                recs.iter().map(|r| r.wall_seconds).sum::<f64>() / recs.len() as f64
+                    * (jobs.len() - recs.len()) as f64
+            }),
             collisions: recs.iter().map(|r| r.collisions).sum(),
             errors,
             seeds_needed: needed,
@@ -165,6 +176,11 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
         planned: plan.jobs.len(),
         failed: scan.failed.len(),
         cpu_seconds: points.iter().map(|p| p.cpu_seconds).sum(),
+        cpu_seconds_left: points.iter().filter_map(|p| p.cpu_seconds_left).sum(),
+        points_without_estimate: points
+            .iter()
+            .filter(|p| p.cpu_seconds_left.is_none())
+            .count(),
         ensemble_exists: dir.ensemble(&plan.name).exists(),
         target_error: target,
         points,
@@ -183,10 +199,9 @@ fn fmt_err(e: Option<f64>) -> String {
 pub fn render(r: &StatusReport) -> String {
     use std::fmt::Write;
     let mut s = String::new();
-    let _ =
-        writeln!(
+    let _ = writeln!(
         s,
-        "sweep `{}` in {}: {}/{} realizations done, {} left, {} failed; CPU {}; ensemble file {}",
+        "sweep `{}` in {}: {}/{} realizations done, {} left, {} failed; CPU {} spent{}; ensemble file {}",
         r.name,
         r.dir,
         r.finished,
@@ -194,6 +209,19 @@ pub fn render(r: &StatusReport) -> String {
         r.planned - r.finished,
         r.failed,
         crate::cost::human_seconds(r.cpu_seconds),
+        if r.finished < r.planned {
+            format!(
+                ", about {} CPU left{}",
+                crate::cost::human_seconds(r.cpu_seconds_left),
+                if r.points_without_estimate > 0 {
+                    format!(" (+ {} points not started, cost unknown)", r.points_without_estimate)
+                } else {
+                    String::new()
+                }
+            )
+        } else {
+            String::new()
+        },
         if r.ensemble_exists { "written" } else { "not yet written" }
     );
     for p in &r.points {
