@@ -27,7 +27,9 @@
 
 pub mod error;
 pub mod geometry;
+pub mod observe;
 pub mod output;
+pub mod soft;
 pub mod spec;
 
 pub use error::{EngineError, ParamError};
@@ -36,7 +38,11 @@ pub use spec::SceneSpec;
 
 /// Runs one realization of `spec` with the random stream seeded by `seed`
 /// (Xoshiro256++). The same (spec, seed) gives bitwise-identical output.
-pub fn run(spec: &SceneSpec, seed: u64, progress: &dyn Progress) -> Result<Realization, EngineError> {
+pub fn run(
+    spec: &SceneSpec,
+    seed: u64,
+    progress: &dyn Progress,
+) -> Result<Realization, EngineError> {
     let errs = spec.validate();
     if !errs.is_empty() {
         return Err(EngineError::InvalidParameters(errs));
@@ -46,4 +52,5 @@ pub fn run(spec: &SceneSpec, seed: u64, progress: &dyn Progress) -> Result<Reali
 }
 
 /// Name of the random number generator, recorded in every output file.
-pub const RNG_ALGORITHM: &str = "Xoshiro256++ (rand_xoshiro), seeded with seed_from_u64 (SplitMix64)";
+pub const RNG_ALGORITHM: &str =
+    "Xoshiro256++ (rand_xoshiro), seeded with seed_from_u64 (SplitMix64)";

@@ -1,0 +1,634 @@
+//! The `viscoelastic_explosion` scene: unit-radius particles at rest at
+//! volume fraction phi, hit at the box centre by an isotropic impulse
+//! (physics.md section 5), interacting by the viscoelastic force of section 6
+//! and integrated with a fixed step.
+//!
+//! ## Cost: resting particles are free
+//! A particle is *moving* once it is an impulse particle or has felt a
+//! nonzero force; the set only grows. Forces are evaluated for the moving
+//! particles and their neighbour-list neighbours (the *evaluation set*), and
+//! only those are integrated. This is exact, not an approximation: a particle
+//! outside the set is at its initial position with zero velocity and so are
+//! all its neighbours, so (the initial state being free of overlaps) its force
+//! is exactly zero. When a force evaluation sets a particle moving, its
+//! neighbours join the set before the next stage. Pairs of two non-moving
+//! particles are skipped for the same reason.
+//!
+//! ## Determinism
+//! Each particle sums its own forces over its neighbours in ascending index
+//! order; the pair force is exactly antisymmetric (see [`super::force`]).
+//! The parallel evaluation (rayon, above [`RunOptions::parallel_min`]
+//! particles) writes one result per particle and all bookkeeping happens
+//! serially afterwards, so the output is bitwise identical for any number of
+//! threads.
+//!
+//! ## Blow-up detection
+//! After every step: non-finite positions or velocities, or an overlap beyond
+//! [`OVERLAP_LIMIT`] (0.2 radii, twice what validation lets a v0 impact
+//! reach), stop the run with [`EngineError::Unstable`]. Every
+//! [`ENERGY_CHECK_INTERVAL`] steps the mechanical energy (kinetic plus
+//! elastic, `(2/5) rho xi^{5/2}` per contact) is compared with its running
+//! minimum: the continuous dynamics never increases it for A > 0 (see
+//! [`super::force`]), so growth by more than [`DISSIPATIVE_GROWTH_TOLERANCE`]
+//! of the initial energy, far above the integration error at an accepted
+//! step, is a blow-up. For A = 0 the energy must stay within
+//! [`ELASTIC_DRIFT_TOLERANCE`] of its initial value.
+
+use super::force::{Viscoelastic, CONTACT, RADIUS};
+use super::headon::{converged_restitution, head_on};
+#[cfg(test)]
+use super::integrate::Integrator;
+use super::integrate::{Dynamics, Stepper};
+use super::neighbours::NeighbourList;
+use super::spec::{ViscoelasticSpec, OVERLAP_LIMIT};
+use crate::error::EngineError;
+use crate::geometry::vector::{norm2, Vector};
+use crate::geometry::{CellGrid, PeriodicBox};
+use crate::observe::explosion;
+use crate::output::{Progress, Realization, Series, StopReason};
+use rand_core::{RngCore, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rayon::prelude::*;
+
+/// Steps between checks of the mechanical energy.
+pub const ENERGY_CHECK_INTERVAL: u64 = 50;
+/// A > 0: allowed growth of the mechanical energy above its running minimum,
+/// as a fraction of the initial energy. The largest spurious growth measured
+/// at an accepted step is far below (see `tests/viscoelastic_explosion.rs`);
+/// a blow-up grows exponentially and passes it within a few steps.
+pub const DISSIPATIVE_GROWTH_TOLERANCE: f64 = 1e-3;
+/// A = 0: allowed relative drift of the (conserved) mechanical energy.
+pub const ELASTIC_DRIFT_TOLERANCE: f64 = 0.05;
+/// Neighbour-list skin, in radii.
+pub const SKIN: f64 = 0.6 * RADIUS;
+/// Offset of the impulse particles from the box centre along their axis:
+/// neighbouring impulse particles are 1.5 sqrt(2) = 2.12 apart (no overlap).
+pub const IMPULSE_OFFSET: f64 = 1.5 * RADIUS;
+
+/// Tuning that does not change results.
+#[derive(Clone, Copy, Debug)]
+pub struct RunOptions {
+    /// Evaluation sets at least this large are evaluated in parallel with
+    /// rayon (results are identical either way).
+    pub parallel_min: usize,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self { parallel_min: 2048 }
+    }
+}
+
+/// Runs one realization of the viscoelastic explosion.
+///
+/// Series: `R` (radius of disturbance), `Na` (active particles: impulse
+/// particles and all that have ever overlapped another), `E` (kinetic
+/// energy), `Pr` (radial momentum about the impulse point), at `grid.times()`.
+/// `collisions` counts contact onsets seen at step states; `events` counts
+/// integration steps.
+pub fn run(
+    spec: &ViscoelasticSpec,
+    seed: u64,
+    progress: &dyn Progress,
+) -> Result<Realization, EngineError> {
+    run_with(spec, seed, progress, &RunOptions::default())
+}
+
+/// [`run`] with explicit tuning options.
+pub fn run_with(
+    spec: &ViscoelasticSpec,
+    seed: u64,
+    progress: &dyn Progress,
+    options: &RunOptions,
+) -> Result<Realization, EngineError> {
+    let errs = spec.validate();
+    if !errs.is_empty() {
+        return Err(EngineError::InvalidParameters(errs));
+    }
+    match spec.dim {
+        2 => Scene::<2>::new(spec, seed, options)?.run(progress),
+        _ => Scene::<3>::new(spec, seed, options)?.run(progress),
+    }
+}
+
+const MAX_PARTNERS: usize = 12;
+
+/// Contact partners `j > i` of a particle at a step state (ascending).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Partners {
+    n: u8,
+    j: [u32; MAX_PARTNERS],
+}
+
+impl Partners {
+    const EMPTY: Self = Self {
+        n: 0,
+        j: [0; MAX_PARTNERS],
+    };
+    fn slice(&self) -> &[u32] {
+        &self.j[..self.n as usize]
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Eval<const D: usize> {
+    force: Vector<D>,
+    overlap: f64,
+    partners: Partners,
+}
+
+/// The particle system as the integrators see it.
+struct Soft<const D: usize> {
+    bx: PeriodicBox<D>,
+    law: Viscoelastic,
+    nl: NeighbourList,
+    /// Impulse particle or has felt a force (monotone).
+    moving: Vec<bool>,
+    moving_list: Vec<u32>,
+    /// Ever overlapped (or impulse).
+    active: Vec<bool>,
+    in_eval: Vec<bool>,
+    eval: Vec<u32>,
+    scratch: Vec<Eval<D>>,
+    partners: Vec<Partners>,
+    /// The next evaluation is at a step state: count contact onsets.
+    record: bool,
+    onsets: u64,
+    /// Largest overlap of the evaluations since the last reset.
+    max_overlap: f64,
+    parallel_min: usize,
+}
+
+impl<const D: usize> Soft<D> {
+    fn force_on(&self, i: usize, x: &[Vector<D>], v: &[Vector<D>]) -> Eval<D> {
+        let mut out = Eval {
+            force: [0.0; D],
+            overlap: 0.0,
+            partners: Partners::EMPTY,
+        };
+        let mi = self.moving[i];
+        for &j in self.nl.of(i) {
+            let ju = j as usize;
+            if !mi && !self.moving[ju] {
+                continue; // both at their initial, overlap-free positions
+            }
+            let d = self.bx.min_image(&x[i], &x[ju]);
+            let mut w = [0.0; D];
+            for k in 0..D {
+                w[k] = v[i][k] - v[ju][k];
+            }
+            if let Some(p) = self.law.pair(&d, &w) {
+                for k in 0..D {
+                    out.force[k] += p.force[k];
+                }
+                out.overlap = out.overlap.max(p.overlap);
+                if ju > i && (out.partners.n as usize) < MAX_PARTNERS {
+                    out.partners.j[out.partners.n as usize] = j;
+                    out.partners.n += 1;
+                }
+            }
+        }
+        out
+    }
+
+    /// Recomputes the evaluation set from the moving particles.
+    fn rebuild_eval(&mut self) {
+        for &i in &self.eval {
+            self.in_eval[i as usize] = false;
+        }
+        self.eval.clear();
+        for k in 0..self.moving_list.len() {
+            let i = self.moving_list[k] as usize;
+            self.join(i);
+            for n in self.nl.offsets[i]..self.nl.offsets[i + 1] {
+                let j = self.nl.indices[n] as usize;
+                self.join(j);
+            }
+        }
+    }
+
+    #[inline]
+    fn join(&mut self, i: usize) {
+        if !self.in_eval[i] {
+            self.in_eval[i] = true;
+            self.eval.push(i as u32);
+        }
+    }
+
+    fn set_moving(&mut self, i: usize) {
+        if !self.moving[i] {
+            self.moving[i] = true;
+            self.moving_list.push(i as u32);
+            self.join(i);
+            for n in self.nl.offsets[i]..self.nl.offsets[i + 1] {
+                let j = self.nl.indices[n] as usize;
+                self.join(j);
+            }
+        }
+    }
+
+    /// Kinetic plus elastic energy.
+    fn mechanical_energy(&self, x: &[Vector<D>], v: &[Vector<D>]) -> f64 {
+        let mut e = 0.0;
+        for &i in &self.moving_list {
+            let i = i as usize;
+            e += 0.5 * norm2(&v[i]);
+            for &j in self.nl.of(i) {
+                let ju = j as usize;
+                if self.moving[ju] && ju < i {
+                    continue;
+                }
+                let r2 = norm2(&self.bx.min_image(&x[i], &x[ju]));
+                if r2 < CONTACT * CONTACT {
+                    e += self.law.potential(CONTACT - r2.sqrt());
+                }
+            }
+        }
+        e
+    }
+}
+
+impl<const D: usize> Dynamics<D> for Soft<D> {
+    fn active(&self) -> &[u32] {
+        &self.eval
+    }
+
+    fn accelerations(&mut self, x: &[Vector<D>], v: &[Vector<D>], acc: &mut [Vector<D>]) {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        {
+            let this = &*self;
+            if this.eval.len() >= this.parallel_min {
+                this.eval
+                    .par_iter()
+                    .map(|&i| this.force_on(i as usize, x, v))
+                    .collect_into_vec(&mut scratch);
+            } else {
+                scratch.clear();
+                scratch.extend(this.eval.iter().map(|&i| this.force_on(i as usize, x, v)));
+            }
+        }
+        let record = std::mem::replace(&mut self.record, false);
+        let mut newly = Vec::new();
+        for (k, r) in scratch.iter().enumerate() {
+            let i = self.eval[k] as usize;
+            acc[i] = r.force; // unit mass
+            if r.overlap > 0.0 {
+                self.active[i] = true;
+                self.max_overlap = self.max_overlap.max(r.overlap);
+            }
+            if !self.moving[i] && r.force.iter().any(|&f| f != 0.0) {
+                newly.push(i);
+            }
+            if record {
+                let old = self.partners[i];
+                let (mut a, b) = (0, old.slice());
+                for &j in r.partners.slice() {
+                    while a < b.len() && b[a] < j {
+                        a += 1;
+                    }
+                    if a >= b.len() || b[a] != j {
+                        self.onsets += 1;
+                    }
+                }
+                self.partners[i] = r.partners;
+            }
+        }
+        self.scratch = scratch;
+        let before = self.eval.len();
+        for i in newly {
+            self.set_moving(i);
+        }
+        for k in before..self.eval.len() {
+            acc[self.eval[k] as usize] = [0.0; D];
+        }
+    }
+}
+
+struct Scene<const D: usize> {
+    spec: ViscoelasticSpec,
+    soft: Soft<D>,
+    stepper: Stepper<D>,
+    centre: Vector<D>,
+    notes: Vec<String>,
+}
+
+fn uniform(rng: &mut Xoshiro256PlusPlus) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+impl<const D: usize> Scene<D> {
+    fn new(spec: &ViscoelasticSpec, seed: u64, options: &RunOptions) -> Result<Self, EngineError> {
+        let l = spec.side;
+        let bx = PeriodicBox::<D>::new(l);
+        let n = spec.n_particles();
+        let centre = [0.5 * l; D];
+        let mut x: Vec<Vector<D>> = Vec::with_capacity(n);
+        let mut v: Vec<Vector<D>> = Vec::with_capacity(n);
+        for k in 0..D {
+            for s in [1.0, -1.0] {
+                let mut p = centre;
+                p[k] += s * IMPULSE_OFFSET;
+                let mut u = [0.0; D];
+                u[k] = s * spec.v0;
+                x.push(p);
+                v.push(u);
+            }
+        }
+        let n_imp = x.len();
+        // Random sequential insertion with a cell grid (cells >= one diameter).
+        let grid = CellGrid::<D>::new(l, CONTACT);
+        let mut cells: Vec<Vec<u32>> = vec![Vec::new(); grid.count];
+        for (i, p) in x.iter().enumerate() {
+            cells[grid.cell_of(p)].push(i as u32);
+        }
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let max_attempts = 1000 * n as u64 + 100_000;
+        let mut attempts = 0u64;
+        while x.len() < n {
+            attempts += 1;
+            if attempts > max_attempts {
+                return Err(EngineError::PackingFailed {
+                    n,
+                    phi: spec.phi,
+                    attempts,
+                    remedy: "lower phi".into(),
+                });
+            }
+            let mut p = [0.0; D];
+            for c in p.iter_mut() {
+                *c = uniform(&mut rng) * l;
+            }
+            let p = bx.wrap(&p);
+            let mut free = true;
+            grid.for_each_neighbour(grid.cell_of(&p), |c| {
+                if free {
+                    free = cells[c]
+                        .iter()
+                        .all(|&j| norm2(&bx.min_image(&p, &x[j as usize])) >= CONTACT * CONTACT);
+                }
+            });
+            if free {
+                cells[grid.cell_of(&p)].push(x.len() as u32);
+                x.push(p);
+                v.push([0.0; D]);
+            }
+        }
+        let nl = NeighbourList::build(&bx, &x, CONTACT, SKIN);
+        let mut soft = Soft {
+            bx,
+            law: Viscoelastic {
+                rho: spec.rho,
+                a_visc: spec.a_visc,
+            },
+            nl,
+            moving: vec![false; n],
+            moving_list: Vec::new(),
+            active: vec![false; n],
+            in_eval: vec![false; n],
+            eval: Vec::new(),
+            scratch: Vec::new(),
+            partners: vec![Partners::EMPTY; n],
+            record: false,
+            onsets: 0,
+            max_overlap: 0.0,
+            parallel_min: options.parallel_min.max(1),
+        };
+        for i in 0..n_imp {
+            soft.active[i] = true;
+            soft.set_moving(i);
+        }
+        let stepper = Stepper::new(spec.integrator, x, v);
+        let mut notes = vec![format!(
+            "viscoelastic explosion: N = {n} unit-radius particles ({n_imp} impulse), realised phi = {:.6}",
+            n as f64 * super::spec::particle_volume(D) / bx.volume()
+        )];
+        let tc = spec.contact_time();
+        let mut note = format!(
+            "h = {} resolves the fastest expected contact (v0 = {}, t_c = {tc:.4e}) with {:.1} steps ({})",
+            spec.h,
+            spec.v0,
+            tc / spec.h,
+            spec.integrator
+        );
+        if let (Ok(hr), Ok(rf)) = (
+            head_on(spec.rho, spec.a_visc, spec.v0, spec.h, spec.integrator),
+            converged_restitution(spec.rho, spec.a_visc, spec.v0),
+        ) {
+            note.push_str(&format!(
+                "; a head-on collision at v0 gives r = {:.6} (converged {:.6})",
+                hr.restitution, rf.restitution
+            ));
+        }
+        notes.push(note);
+        Ok(Self {
+            spec: *spec,
+            soft,
+            stepper,
+            centre,
+            notes,
+        })
+    }
+
+    fn unstable(&self, t: f64, what: String) -> EngineError {
+        EngineError::Unstable {
+            time: t,
+            what,
+            remedy: format!(
+                "reduce h (now {}; e.g. to {:.1e}) or use the rk4 integrator",
+                self.spec.h,
+                0.5 * self.spec.h.min(self.spec.max_step())
+            ),
+        }
+    }
+
+    fn run(mut self, progress: &dyn Progress) -> Result<Realization, EngineError> {
+        let spec = self.spec;
+        let times = spec.grid.times();
+        let h = spec.h;
+        let n = self.stepper.x.len();
+        let mut series: [Vec<f64>; 4] = Default::default();
+        let v_bound = (2.0 * spec.n_impulse() as f64).sqrt() * spec.v0; // from E <= E(0)
+        let e0 = self
+            .soft
+            .mechanical_energy(&self.stepper.x, &self.stepper.v);
+        let mut e_min = e0;
+        let mut steps: u64 = 0;
+        let mut t_base = 0.0;
+        let mut k: u64 = 0;
+        let mut t = 0.0;
+        let mut boundary_noted = false;
+        let mut first_coll_time = None;
+        let (mut prev_onsets, mut prev_t) = (0u64, 0.0);
+        for &ts in &times {
+            while t < ts {
+                let next = t_base + (k + 1) as f64 * h;
+                let dt = if next >= ts { ts - t } else { h };
+                if self.soft.nl.needs_rebuild(
+                    &self.soft.bx,
+                    &self.stepper.x,
+                    &self.soft.moving_list,
+                    v_bound * h,
+                ) {
+                    self.soft.nl.rebuild(&self.soft.bx, &self.stepper.x);
+                    self.soft.rebuild_eval();
+                }
+                self.soft.record = true;
+                self.soft.max_overlap = 0.0;
+                self.stepper.step(&mut self.soft, dt);
+                steps += 1;
+                if next >= ts {
+                    t = ts;
+                    t_base = ts;
+                    k = 0;
+                } else {
+                    k += 1;
+                    t = next;
+                }
+                if self.soft.max_overlap > OVERLAP_LIMIT {
+                    return Err(self.unstable(
+                        t,
+                        format!(
+                            "an overlap of {:.3} radii exceeds the limit {OVERLAP_LIMIT} (a v0 impact overlaps by \
+                             {:.3}): particles are passing through each other",
+                            self.soft.max_overlap,
+                            super::headon::max_overlap(spec.rho, spec.v0)
+                        ),
+                    ));
+                }
+                for &i in &self.soft.eval {
+                    let i = i as usize;
+                    let ok = self.stepper.x[i]
+                        .iter()
+                        .chain(self.stepper.v[i].iter())
+                        .all(|c| c.is_finite());
+                    if !ok {
+                        return Err(self.unstable(
+                            t,
+                            format!("particle {i} has a non-finite position or velocity"),
+                        ));
+                    }
+                }
+                if steps % ENERGY_CHECK_INTERVAL == 0 {
+                    let e = self
+                        .soft
+                        .mechanical_energy(&self.stepper.x, &self.stepper.v);
+                    if !e.is_finite() {
+                        return Err(self.unstable(t, "the energy is not finite".into()));
+                    }
+                    if spec.a_visc > 0.0 {
+                        if e > e_min + DISSIPATIVE_GROWTH_TOLERANCE * e0 {
+                            return Err(self.unstable(
+                                t,
+                                format!(
+                                    "the mechanical energy grew from {e_min:.6e} to {e:.6e} in a dissipative \
+                                     system (A = {} > 0)",
+                                    spec.a_visc
+                                ),
+                            ));
+                        }
+                        e_min = e_min.min(e);
+                    } else if (e - e0).abs() > ELASTIC_DRIFT_TOLERANCE * e0 {
+                        return Err(self.unstable(
+                            t,
+                            format!("the energy of an elastic system (A = 0) drifted from {e0:.6e} to {e:.6e}"),
+                        ));
+                    }
+                }
+                if steps % 1000 == 0 {
+                    progress.collisions(self.soft.onsets);
+                    if progress.cancelled() {
+                        return Err(EngineError::Cancelled { time: t });
+                    }
+                }
+            }
+            let o = explosion::observe(
+                &self.soft.bx,
+                &self.centre,
+                &self.stepper.x,
+                &self.stepper.v,
+                &self.soft.active,
+            );
+            series[0].push(o.radius);
+            series[1].push(o.n_active as f64);
+            series[2].push(o.kinetic_energy);
+            series[3].push(o.radial_momentum);
+            if !boundary_noted && o.max_distance > 0.5 * spec.side - 2.0 * CONTACT {
+                boundary_noted = true;
+                self.notes.push(format!(
+                    "the disturbance reached within two diameters of the periodic boundary at t = {ts:.4e} \
+                     (distance {:.2} from the impulse point, L/2 = {}): later samples feel periodic images",
+                    o.max_distance,
+                    0.5 * spec.side
+                ));
+            }
+            if first_coll_time.is_none() && self.soft.onsets > prev_onsets && ts > prev_t {
+                let c = (self.soft.onsets - prev_onsets) as f64;
+                first_coll_time = Some(o.n_active as f64 * (ts - prev_t) / (2.0 * c));
+            }
+            prev_onsets = self.soft.onsets;
+            prev_t = ts;
+        }
+        progress.collisions(self.soft.onsets);
+        let names = ["R", "Na", "E", "Pr"];
+        Ok(Realization {
+            time: times,
+            series: names
+                .iter()
+                .zip(series)
+                .map(|(name, values)| Series {
+                    name: name.to_string(),
+                    values,
+                })
+                .collect(),
+            histograms: vec![],
+            n_particles: n,
+            collisions: self.soft.onsets,
+            events: steps,
+            initial_collision_time: first_coll_time.unwrap_or(0.0),
+            stop: StopReason::Completed,
+            notes: self.notes,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::Silent;
+    use crate::spec::SampleGrid;
+
+    /// Bypasses validation to check the runtime detection on steps the
+    /// stiffness check would refuse.
+    fn unchecked(spec: &ViscoelasticSpec) -> Result<Realization, EngineError> {
+        Scene::<2>::new(spec, 3, &RunOptions::default())?.run(&Silent)
+    }
+
+    #[test]
+    fn runtime_blow_up_is_caught_and_named() {
+        let grid = SampleGrid {
+            t_max: 20.0,
+            t_first: 0.1,
+            samples: 5,
+        };
+        for (integrator, h) in [
+            (Integrator::Rk4, 0.05),
+            (Integrator::VelocityVerlet, 0.05),
+            (Integrator::Rk4, 0.2),
+            (Integrator::VelocityVerlet, 0.2),
+        ] {
+            let spec = ViscoelasticSpec {
+                h,
+                integrator,
+                ..ViscoelasticSpec::new(2, 30.0, grid)
+            };
+            assert!(!spec.validate().is_empty());
+            match unchecked(&spec) {
+                Err(EngineError::Unstable { what, remedy, .. }) => {
+                    assert!(remedy.contains("reduce h"), "{remedy}");
+                    eprintln!("{integrator} h = {h}: {what}");
+                }
+                other => panic!("{integrator} h = {h}: expected Unstable, got {other:?}"),
+            }
+        }
+    }
+}
