@@ -54,8 +54,11 @@ pub fn dissipation_parameter(rho: f64, a_visc: f64, u: f64) -> f64 {
 
 /// Restitution from the Schwager-Poeschel series truncated after the second
 /// order, `r = 1 - C1 a u^{1/5} + C2 (a u^{1/5})^2`. Only meaningful while
-/// `a u^{1/5} << 1`; the truncation error is of the next order, measured as
-/// `|r - r_SP| ~ 0.33 (a u^{1/5})^3` (see `tests/viscoelastic_schwager_poschel.rs`).
+/// `x = a u^{1/5} << 1`. Against the converged reference the truncation error
+/// is measured as `r - r_SP = (0.16 .. 0.20) x^{5/2}` for `2e-3 < x < 3e-2`
+/// (a next term in `x^{5/2}`), plus `~5e-6 x` from the six-digit C1 at
+/// smaller x (see `tests/viscoelastic_schwager_poschel.rs`). At the literature
+/// defaults (rho = 1e4, A = 0.028, u = 1) x = 2.2 and the series is useless.
 pub fn schwager_poschel_restitution(rho: f64, a_visc: f64, u: f64) -> f64 {
     let x = dissipation_parameter(rho, a_visc, u);
     1.0 - SP_C1 * x + SP_C2 * x * x
@@ -81,6 +84,8 @@ pub struct HeadOnResult {
 struct Pair {
     law: Viscoelastic,
     active: [u32; 2],
+    /// Largest overlap seen in any force evaluation (stage states included).
+    max_overlap: f64,
 }
 
 impl Dynamics<1> for Pair {
@@ -92,6 +97,7 @@ impl Dynamics<1> for Pair {
         let w = [v[0][0] - v[1][0]];
         match self.law.pair(&d, &w) {
             Some(p) => {
+                self.max_overlap = self.max_overlap.max(p.overlap);
                 acc[0] = p.force; // unit mass
                 acc[1] = [-p.force[0]];
             }
@@ -106,8 +112,9 @@ impl Dynamics<1> for Pair {
 /// Runs a head-on collision at impact speed `u` with step `h`.
 ///
 /// Errors with [`EngineError::Unstable`] if the step is so large that the
-/// particles pass through each other (overlap beyond twice the elastic maximum)
-/// or the state becomes non-finite.
+/// particles pass through each other (overlap beyond twice the elastic maximum,
+/// stage states included), leave with more than twice the impact speed, or
+/// the state becomes non-finite.
 pub fn head_on(
     rho: f64,
     a_visc: f64,
@@ -136,6 +143,7 @@ pub fn head_on(
     let mut pair = Pair {
         law,
         active: [0, 1],
+        max_overlap: 0.0,
     };
     let mut st = Stepper::<1>::new(integrator, vec![[-1.0], [1.0]], vec![[0.5 * u], [-0.5 * u]]);
     let tc = contact_time(rho, u);
@@ -159,13 +167,13 @@ pub fn head_on(
             });
         }
         xi_max = xi_max.max(CONTACT - d);
-        if CONTACT - d > xi_limit {
+        if pair.max_overlap > xi_limit {
             return Err(EngineError::Unstable {
                 time: steps as f64 * h,
                 what: format!(
                     "overlap {:.3e} exceeds twice the elastic maximum {:.3e}: h = {h:e} does not resolve the \
                      contact (duration {tc:.3e})",
-                    CONTACT - d,
+                    pair.max_overlap,
                     xi_limit / 2.0
                 ),
                 remedy: format!("reduce h below {:.3e} (contact time / 20)", tc / 20.0),
@@ -181,6 +189,17 @@ pub fn head_on(
             };
             let r = w / u;
             let e_after = 0.5 * (st.v[0][0] * st.v[0][0] + st.v[1][0] * st.v[1][0]);
+            if r > 2.0 {
+                return Err(EngineError::Unstable {
+                    time: t,
+                    what: format!(
+                        "the pair left with {r:.3e} times the impact speed (energy x {:.3e}): h = {h:e} does not \
+                         resolve the contact (duration {tc:.3e})",
+                        e_after / e_before
+                    ),
+                    remedy: format!("reduce h below {:.3e} (contact time / 20)", tc / 20.0),
+                });
+            }
             return Ok(HeadOnResult {
                 restitution: r,
                 energy_error: (a_visc == 0.0).then(|| (e_after - e_before).abs() / e_before),

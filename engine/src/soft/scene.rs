@@ -101,6 +101,28 @@ pub fn run_with(
     progress: &dyn Progress,
     options: &RunOptions,
 ) -> Result<Realization, EngineError> {
+    run_with_state(spec, seed, progress, options).map(|(r, _)| r)
+}
+
+/// The particles at the end of a run (for snapshots: moving vs resting).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FinalState {
+    /// Positions wrapped into the box, `dim` components each.
+    pub positions: Vec<Vec<f64>>,
+    pub velocities: Vec<Vec<f64>>,
+    /// Active (impulse or has overlapped another particle).
+    pub active: Vec<bool>,
+    /// The impulse point (box centre).
+    pub centre: Vec<f64>,
+}
+
+/// [`run_with`], also returning the final state.
+pub fn run_with_state(
+    spec: &ViscoelasticSpec,
+    seed: u64,
+    progress: &dyn Progress,
+    options: &RunOptions,
+) -> Result<(Realization, FinalState), EngineError> {
     let errs = spec.validate();
     if !errs.is_empty() {
         return Err(EngineError::InvalidParameters(errs));
@@ -441,7 +463,7 @@ impl<const D: usize> Scene<D> {
         }
     }
 
-    fn run(mut self, progress: &dyn Progress) -> Result<Realization, EngineError> {
+    fn run(mut self, progress: &dyn Progress) -> Result<(Realization, FinalState), EngineError> {
         let spec = self.spec;
         let times = spec.grid.times();
         let h = spec.h;
@@ -570,7 +592,18 @@ impl<const D: usize> Scene<D> {
         }
         progress.collisions(self.soft.onsets);
         let names = ["R", "Na", "E", "Pr"];
-        Ok(Realization {
+        let state = FinalState {
+            positions: self
+                .stepper
+                .x
+                .iter()
+                .map(|p| self.soft.bx.wrap(p).to_vec())
+                .collect(),
+            velocities: self.stepper.v.iter().map(|p| p.to_vec()).collect(),
+            active: self.soft.active.clone(),
+            centre: self.centre.to_vec(),
+        };
+        let out = Realization {
             time: times,
             series: names
                 .iter()
@@ -587,7 +620,8 @@ impl<const D: usize> Scene<D> {
             initial_collision_time: first_coll_time.unwrap_or(0.0),
             stop: StopReason::Completed,
             notes: self.notes,
-        })
+        };
+        Ok((out, state))
     }
 }
 
@@ -600,7 +634,9 @@ mod tests {
     /// Bypasses validation to check the runtime detection on steps the
     /// stiffness check would refuse.
     fn unchecked(spec: &ViscoelasticSpec) -> Result<Realization, EngineError> {
-        Scene::<2>::new(spec, 3, &RunOptions::default())?.run(&Silent)
+        Scene::<2>::new(spec, 3, &RunOptions::default())?
+            .run(&Silent)
+            .map(|(r, _)| r)
     }
 
     #[test]
