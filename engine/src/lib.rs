@@ -38,11 +38,7 @@ pub use spec::SceneSpec;
 
 /// Runs one realization of `spec` with the random stream seeded by `seed`
 /// (Xoshiro256++). The same (spec, seed) gives bitwise-identical output.
-pub fn run(
-    spec: &SceneSpec,
-    seed: u64,
-    progress: &dyn Progress,
-) -> Result<Realization, EngineError> {
+pub fn run(spec: &SceneSpec, seed: u64, progress: &dyn Progress) -> Result<Realization, EngineError> {
     let errs = spec.validate();
     if !errs.is_empty() {
         return Err(EngineError::InvalidParameters(errs));
@@ -52,5 +48,4 @@ pub fn run(
 }
 
 /// Name of the random number generator, recorded in every output file.
-pub const RNG_ALGORITHM: &str =
-    "Xoshiro256++ (rand_xoshiro), seeded with seed_from_u64 (SplitMix64)";
+pub const RNG_ALGORITHM: &str = "Xoshiro256++ (rand_xoshiro), seeded with seed_from_u64 (SplitMix64)";

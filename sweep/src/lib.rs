@@ -2,3 +2,4 @@
 //!
 //! Expands JSON manifests into jobs, runs them in parallel, and writes
 //! ensemble-averaged observables to HDF5.
+pub mod accuracy;
