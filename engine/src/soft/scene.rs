@@ -53,11 +53,15 @@ use rayon::prelude::*;
 /// Steps between checks of the mechanical energy.
 pub const ENERGY_CHECK_INTERVAL: u64 = 50;
 /// A > 0: allowed growth of the mechanical energy above its running minimum,
-/// as a fraction of the initial energy. The largest spurious growth measured
-/// at an accepted step is far below (see `tests/viscoelastic_explosion.rs`);
-/// a blow-up grows exponentially and passes it within a few steps.
+/// as a fraction of the initial energy. Measured at accepted steps (L = 40,
+/// defaults, t = 100, ~200 contacts, h = 0.005 and 0.0061 = t_c / 10, both
+/// schemes): no growth at all between checks. A blow-up grows exponentially
+/// and passes this threshold within a few steps.
 pub const DISSIPATIVE_GROWTH_TOLERANCE: f64 = 1e-3;
 /// A = 0: allowed relative drift of the (conserved) mechanical energy.
+/// Measured drift in the same runs with A = 0: 3.5e-4 (RK4) and 7.9e-4
+/// (Verlet) at h = 0.005, 9.4e-4 and 1.5e-3 at t_c / 10; the drift
+/// accumulates over collisions, hence the wide margin.
 pub const ELASTIC_DRIFT_TOLERANCE: f64 = 0.05;
 /// Neighbour-list skin, in radii.
 pub const SKIN: f64 = 0.6 * RADIUS;
@@ -222,8 +226,8 @@ impl<const D: usize> Soft<D> {
         for k in 0..self.moving_list.len() {
             let i = self.moving_list[k] as usize;
             self.join(i);
-            for n in self.nl.offsets[i]..self.nl.offsets[i + 1] {
-                let j = self.nl.indices[n] as usize;
+            for n in 0..self.nl.of(i).len() {
+                let j = self.nl.of(i)[n] as usize;
                 self.join(j);
             }
         }
@@ -242,8 +246,8 @@ impl<const D: usize> Soft<D> {
             self.moving[i] = true;
             self.moving_list.push(i as u32);
             self.join(i);
-            for n in self.nl.offsets[i]..self.nl.offsets[i + 1] {
-                let j = self.nl.indices[n] as usize;
+            for n in 0..self.nl.of(i).len() {
+                let j = self.nl.of(i)[n] as usize;
                 self.join(j);
             }
         }
@@ -491,8 +495,10 @@ impl<const D: usize> Scene<D> {
                     &self.soft.moving_list,
                     v_bound * h,
                 ) {
-                    self.soft.nl.rebuild(&self.soft.bx, &self.stepper.x);
-                    self.soft.rebuild_eval();
+                    let soft = &mut self.soft;
+                    soft.nl
+                        .update(&soft.bx, &self.stepper.x, &soft.moving, &soft.moving_list);
+                    soft.rebuild_eval();
                 }
                 self.soft.record = true;
                 self.soft.max_overlap = 0.0;
