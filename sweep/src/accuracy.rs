@@ -280,7 +280,8 @@ mod tests {
         assert!(damped[0].energy_error.is_none() && damped[0].sp_parameter > 1.0);
     }
 
-    /// The README work-precision table (ignored: timing-sensitive).
+    /// The README work-precision table (ignored: timing-sensitive), and with
+    /// `VISCO_OUT=dir` the diagram `dir/work_precision.svg`.
     /// `cargo test --release -p sweep work_precision -- --ignored --nocapture`
     #[test]
     #[ignore]
@@ -288,6 +289,7 @@ mod tests {
         let tc = contact_time(1e4, 1.0);
         let n = [10.0, 20.0, 40.0, 80.0, 160.0, 320.0, 640.0];
         let hs: Vec<String> = n.iter().map(|n| format!("{:e}", tc / n)).collect();
+        let mut curves: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
         for a_visc in ["0.028", "0"] {
             let line = format!("--rho 1e4 --A {a_visc} --u 1 --h {}", hs.join(","));
             let args = AccuracyArgs {
@@ -314,12 +316,16 @@ mod tests {
                 );
             }
             for scheme in ["rk4", "verlet"] {
-                let sel: Vec<&Row> = rows
-                    .iter()
-                    .filter(|r| r.integrator == scheme && r.steps_per_contact > 30.0)
-                    .collect();
-                let lx: Vec<f64> = sel.iter().map(|r| r.h.ln()).collect();
-                let ly: Vec<f64> = sel.iter().map(|r| r.r_error.unwrap().ln()).collect();
+                let sel: Vec<&Row> = rows.iter().filter(|r| r.integrator == scheme).collect();
+                curves.push((
+                    format!("{scheme}, A = {a_visc}"),
+                    sel.iter()
+                        .map(|r| (r.wall_time, r.r_error.unwrap().max(1e-16)))
+                        .collect(),
+                ));
+                let fit: Vec<&&Row> = sel.iter().filter(|r| r.steps_per_contact > 30.0).collect();
+                let lx: Vec<f64> = fit.iter().map(|r| r.h.ln()).collect();
+                let ly: Vec<f64> = fit.iter().map(|r| r.r_error.unwrap().ln()).collect();
                 let k = lx.len() as f64;
                 let (mx, my) = (lx.iter().sum::<f64>() / k, ly.iter().sum::<f64>() / k);
                 let p = lx
@@ -333,5 +339,74 @@ mod tests {
                 );
             }
         }
+        if let Ok(dir) = std::env::var("VISCO_OUT") {
+            std::fs::write(format!("{dir}/work_precision.svg"), svg(&curves)).unwrap();
+        }
+    }
+
+    /// A log-log work-precision diagram: error of r against wall time.
+    fn svg(curves: &[(String, Vec<(f64, f64)>)]) -> String {
+        let all: Vec<(f64, f64)> = curves.iter().flat_map(|c| c.1.iter().copied()).collect();
+        let lx = |v: f64| v.log10();
+        let (x0, x1) = (
+            all.iter().map(|p| lx(p.0)).fold(f64::MAX, f64::min).floor(),
+            all.iter().map(|p| lx(p.0)).fold(f64::MIN, f64::max).ceil(),
+        );
+        let (y0, y1) = (
+            all.iter().map(|p| lx(p.1)).fold(f64::MAX, f64::min).floor(),
+            all.iter().map(|p| lx(p.1)).fold(f64::MIN, f64::max).ceil(),
+        );
+        let px = |v: f64| 70.0 + (lx(v) - x0) / (x1 - x0) * 480.0;
+        let py = |v: f64| 340.0 - (lx(v) - y0) / (y1 - y0) * 300.0;
+        let mut s = String::from(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="760" height="390" font-family="sans-serif" font-size="12"><rect width="760" height="390" fill="white"/><rect x="70" y="40" width="480" height="300" fill="none" stroke="black"/>"#,
+        );
+        s.push_str(r#"<text x="310" y="24" text-anchor="middle">Head-on collision, rho = 1e4, u = 1: error of r against wall time (10 to 640 steps per contact)</text>"#);
+        for d in (x0 as i32)..=(x1 as i32) {
+            s.push_str(&format!(
+                r#"<text x="{:.1}" y="356" text-anchor="middle">1e{d}</text>"#,
+                70.0 + (d as f64 - x0) / (x1 - x0) * 480.0
+            ));
+        }
+        for d in (y0 as i32)..=(y1 as i32) {
+            if d % 2 == 0 {
+                s.push_str(&format!(
+                    r#"<text x="64" y="{:.1}" text-anchor="end">1e{d}</text>"#,
+                    340.0 - (d as f64 - y0) / (y1 - y0) * 300.0 + 4.0
+                ));
+            }
+        }
+        s.push_str(
+            r#"<text x="310" y="380" text-anchor="middle">wall time per collision [s]</text>"#,
+        );
+        let colours = ["crimson", "steelblue", "darkorange", "seagreen"];
+        let dash = ["", "", "5,3", "5,3"];
+        for (k, (name, pts)) in curves.iter().enumerate() {
+            let path: Vec<String> = pts
+                .iter()
+                .map(|p| format!("{:.1},{:.1}", px(p.0), py(p.1)))
+                .collect();
+            s.push_str(&format!(
+                r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="1.5" stroke-dasharray="{}"/>"#,
+                path.join(" "),
+                colours[k % 4],
+                dash[k % 4]
+            ));
+            for p in pts {
+                s.push_str(&format!(
+                    r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{}"/>"#,
+                    px(p.0),
+                    py(p.1),
+                    colours[k % 4]
+                ));
+            }
+            s.push_str(&format!(
+                r#"<text x="565" y="{}" fill="{}">{name}</text>"#,
+                60 + 18 * k,
+                colours[k % 4]
+            ));
+        }
+        s.push_str("</svg>");
+        s
     }
 }

@@ -24,7 +24,9 @@ use serde::{Deserialize, Serialize};
 /// gives `xi_max = (5 m_eff u^2 / (4 rho))^{2/5}`, and
 /// `t_c = 2 (xi_max / u) int_0^1 dx / sqrt(1 - x^{5/2})` with the integral
 /// `(2/5) B(2/5, 1/2) = 1.471638`. (The often quoted 2.87 belongs to the
-/// Hertz law written with the effective modulus, `F = (4/3) E* sqrt(R) xi^{3/2}`.)
+/// Hertz law written with the effective modulus, `F = (4/3) E* sqrt(R) xi^{3/2}`,
+/// `t_c = 2.87 (m_eff^2 / (R E*^2 u))^{1/5}`; with `rho = (4/3) E* sqrt(R)` that
+/// is `2.87 (16/9)^{1/5} = 3.22` times `(m_eff^2 / (rho^2 u))^{1/5}`, as here.)
 /// For m_eff = 1/2: `t_c = 2.43884 rho^{-2/5} u^{-1/5}`, e.g. 0.0613 at
 /// rho = 1e4, u = 1.
 pub const CONTACT_TIME_CONSTANT: f64 = 3.218_065_459_719_043_5;
