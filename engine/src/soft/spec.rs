@@ -229,18 +229,25 @@ impl ViscoelasticSpec {
             let safe = self.max_step();
             if self.h > safe {
                 let gamma = self.damping_rate();
+                let damping = if gamma > 0.0 {
+                    format!(
+                        " and h times the largest damping rate {gamma:.4e} is {:.3} (at most \
+                         {MAX_STEP_TIMES_DAMPING_RATE} for an explicit scheme)",
+                        self.h * gamma
+                    )
+                } else {
+                    String::new()
+                };
                 errs.push(ParamError::new(
                     "h",
                     self.h,
                     format!(
                         "h <= {safe:.3e} (a safe step): h resolves the fastest expected contact (impact speed \
                          v0 = {}, rho = {:e}, contact time t_c = {tc:.4e}) with {:.3} steps (at least \
-                         {MIN_STEPS_PER_CONTACT} needed) and h times the largest damping rate {gamma:.4e} is {:.3} \
-                         (at most {MAX_STEP_TIMES_DAMPING_RATE} for an explicit scheme); use h = {:.1e} or smaller",
+                         {MIN_STEPS_PER_CONTACT} needed){damping}; use h = {:.1e} or smaller",
                         self.v0,
                         self.rho,
                         tc / self.h,
-                        self.h * gamma,
                         round_down(safe)
                     ),
                 ));
