@@ -15,6 +15,22 @@
 //!
 //! Units: mass 1, radius 1 (contact at centre distance 2), time as implied by
 //! the stiffness rho.
+//!
+//! ```
+//! use engine::soft::{head_on, run, Integrator, ViscoelasticSpec};
+//! use engine::spec::SampleGrid;
+//! // A small 2D explosion with the literature parameters (rho = 1e4, A = 0.028, h = 0.005).
+//! let spec = ViscoelasticSpec::new(2, 30.0, SampleGrid { t_max: 20.0, t_first: 0.5, samples: 5 });
+//! let out = run(&spec, 1, &engine::output::Silent).unwrap();
+//! assert_eq!(out.series("Na").unwrap()[0], 4.0);
+//! assert!(out.series("E").unwrap()[5] < 2.0); // dissipation
+//! // A step that cannot resolve a contact is refused before running.
+//! let stiff = ViscoelasticSpec { rho: 1e8, h: 0.05, ..spec };
+//! assert!(run(&stiff, 1, &engine::output::Silent).unwrap_err().to_string().contains("contact time"));
+//! // The head-on collision behind `sweep accuracy`.
+//! let r = head_on(1e4, 0.028, 1.0, 0.005, Integrator::Rk4).unwrap().restitution;
+//! assert!((r - 0.1905).abs() < 2e-3);
+//! ```
 
 pub mod force;
 pub mod headon;
