@@ -123,3 +123,15 @@ fn same_seed_same_bits_for_any_thread_count() {
     }
     assert_eq!(serial.0, a);
 }
+
+#[test]
+fn three_d_is_identical_for_one_and_two_threads() {
+    let spec = ViscoelasticSpec {
+        integrator: Integrator::VelocityVerlet,
+        ..small(3, 14.0, 10.0)
+    };
+    let one = run_threads(&spec, 9, 1, usize::MAX);
+    let two = run_threads(&spec, 9, 2, 1);
+    assert!(one.0.collisions > 0);
+    assert_eq!(one, two);
+}
