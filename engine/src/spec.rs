@@ -323,6 +323,8 @@ impl ExplosionSpec {
 pub enum SceneSpec {
     FreeCooling(FreeCoolingSpec),
     Explosion(ExplosionSpec),
+    /// Force-based MD of viscoelastic particles (physics.md section 6).
+    ViscoelasticExplosion(crate::soft::ViscoelasticSpec),
 }
 
 impl SceneSpec {
@@ -330,6 +332,7 @@ impl SceneSpec {
         match self {
             SceneSpec::FreeCooling(s) => s.validate(),
             SceneSpec::Explosion(s) => s.validate(),
+            SceneSpec::ViscoelasticExplosion(s) => s.validate(),
         }
     }
 }
@@ -364,6 +367,8 @@ impl SceneSpec {
                 let reach = (s.v0 * s.grid.t_max).min(n);
                 n.min(reach.powi(s.gas.dim as i32)) * 10.0
             }
+            // Not collisions but force steps: steps times particles, the unit of cost here.
+            SceneSpec::ViscoelasticExplosion(s) => (s.grid.t_max / s.h) * s.n_particles() as f64,
         }
     }
 }

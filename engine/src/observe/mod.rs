@@ -2,3 +2,4 @@
 //! sampled (the scenes own the schedule).
 
 pub mod energy;
+pub mod explosion;

@@ -9,10 +9,11 @@
 
 use crate::edmd::Edmd;
 use crate::error::EngineError;
-use crate::geometry::vector::{dot, norm2, Vector};
+use crate::geometry::vector::Vector;
 use crate::geometry::PeriodicBox;
 use crate::init::random_positions_around;
 use crate::laws::Smooth;
+use crate::observe::explosion::observe;
 use crate::output::{Progress, Realization, Series, StopReason};
 use crate::particles::Particles;
 use crate::random::Stream;
@@ -33,60 +34,6 @@ pub fn run(
 /// Distance of an impulse particle from the centre: adjacent impulse
 /// particles are a sqrt(2) = 1.06 apart, so none overlap.
 const IMPULSE_OFFSET: f64 = 0.75;
-
-/// Explosion observables of a state at one time (pure function).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FrontState {
-    pub radius: f64,
-    pub active: usize,
-    pub energy: f64,
-    pub radial_momentum: f64,
-}
-
-pub fn front_state<const D: usize>(
-    bx: &PeriodicBox<D>,
-    centre: &Vector<D>,
-    pos: &[Vector<D>],
-    vel: &[Vector<D>],
-    active: &[bool],
-) -> FrontState {
-    let mut cm = [0.0; D];
-    let mut na = 0usize;
-    let mut pr = 0.0;
-    for k in 0..pos.len() {
-        if active[k] {
-            let d = bx.min_image(&pos[k], centre);
-            for a in 0..D {
-                cm[a] += d[a];
-            }
-            na += 1;
-            let l = norm2(&d).sqrt();
-            if l > 0.0 {
-                pr += dot(&vel[k], &d) / l;
-            }
-        }
-    }
-    for c in cm.iter_mut() {
-        *c /= na.max(1) as f64;
-    }
-    let mut r = 0.0;
-    for k in 0..pos.len() {
-        if active[k] {
-            let d = bx.min_image(&pos[k], centre);
-            let mut s = 0.0;
-            for a in 0..D {
-                s += (d[a] - cm[a]).powi(2);
-            }
-            r += s.sqrt();
-        }
-    }
-    FrontState {
-        radius: r / na.max(1) as f64,
-        active: na,
-        energy: 0.5 * vel.iter().map(norm2).sum::<f64>(),
-        radial_momentum: pr,
-    }
-}
 
 fn run_d<const D: usize>(
     spec: &ExplosionSpec,
@@ -156,12 +103,12 @@ fn run_d<const D: usize>(
         }
         let pos = sim.positions_now();
         let vel: Vec<Vector<D>> = sim.p.velocities().copied().collect();
-        let f = front_state(&bx, &centre, &pos, &vel, &sim.p.active);
+        let f = observe(&bx, &centre, &pos, &vel, &sim.p.active);
         rr.push(f.radius);
-        na.push(f.active as f64);
-        en.push(f.energy);
+        na.push(f.n_active as f64);
+        en.push(f.kinetic_energy);
         pr.push(f.radial_momentum);
-        cpa.push(2.0 * sim.collisions as f64 / f.active.max(1) as f64);
+        cpa.push(2.0 * sim.collisions as f64 / f.n_active.max(1) as f64);
         reached += 1;
     }
     if stop == StopReason::FrontReachedBoundary {

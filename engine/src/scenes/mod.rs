@@ -19,5 +19,6 @@ pub fn run(
     match spec {
         SceneSpec::FreeCooling(s) => free_cooling::run(s, seed, progress),
         SceneSpec::Explosion(s) => explosion::run(s, seed, progress),
+        SceneSpec::ViscoelasticExplosion(s) => crate::soft::run(s, seed, progress),
     }
 }
