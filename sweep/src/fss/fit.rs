@@ -162,7 +162,7 @@ fn minimise_at(curves: &[LogCurve], opts: &CollapseOptions) -> Result<Optimum, F
     let z_at = |j: usize, n: usize| z0 * (z1 / z0).powf(j as f64 / (n - 1) as f64);
     let mut best: Option<(f64, Vec<f64>, Vec<f64>)> = None;
     let mut consider = |f: f64, p: Vec<f64>, step: Vec<f64>| {
-        if f.is_finite() && best.as_ref().map_or(true, |b| f < b.0) {
+        if f.is_finite() && best.as_ref().is_none_or(|b| f < b.0) {
             best = Some((f, p, step));
         }
     };

@@ -67,8 +67,8 @@ impl LogCurve {
                 && y.is_finite()
                 && e > 0.0
                 && e.is_finite()
-                && t_min.map_or(true, |a| t >= a)
-                && t_max.map_or(true, |b| t <= b);
+                && t_min.is_none_or(|a| t >= a)
+                && t_max.is_none_or(|b| t <= b);
             if ok {
                 c.ln_t.push(t.ln());
                 c.ln_y.push(y.ln());
