@@ -15,9 +15,10 @@ use crate::events::predict::{exit_time, pair_time};
 use crate::events::{EventQueue, NO_PARTNER};
 use crate::geometry::vector::{norm2, scale, sub, Vector};
 use crate::geometry::{CellGrid, PeriodicBox};
-use crate::laws::CollisionLaw;
+use crate::laws::{CollisionLaw, Smooth};
 use crate::output::Progress;
 use crate::particles::Particles;
+use crate::spec::Restitution;
 
 const NIL: u32 = u32::MAX;
 /// Collisions within one "burst" window after which the run is declared collapsed.
@@ -75,6 +76,9 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     pub front_limit: Option<(Vector<D>, f64)>,
     /// Set when `front_limit` stopped the run.
     pub front_reached: bool,
+    /// With activity tracking: collisions between two inactive particles are
+    /// elastic whatever the law (the ambient gas of an explosion).
+    pub ambient_elastic: bool,
 }
 
 /// Events per particle between two re-sorts of particle memory by cell.
@@ -123,6 +127,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             events_since_sync: 0,
             front_limit: None,
             front_reached: false,
+            ambient_elastic: true,
         };
         s.rate_check = s.law.allows_collapse();
         s.sort_by_cell();
@@ -404,8 +409,15 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.p.advance(j, self.now);
         let dr = self.bx.min_image(&self.p.kin[i].pos, &self.p.kin[j].pos);
         let e = scale(1.0 / norm2(&dr).sqrt(), &dr);
+        let tracked = !self.p.active.is_empty();
+        let ambient_pair = tracked && !self.p.active[i] && !self.p.active[j];
         let (vi, vj, wi, wj) = self.p.pair_mut(i, j);
-        self.law.collide(vi, vj, wi, wj, &e);
+        if ambient_pair && self.ambient_elastic {
+            // Two ambient (type E) particles of an explosion: elastic.
+            Smooth::new(Restitution::constant(1.0)).collide(vi, vj, wi, wj, &e);
+        } else {
+            self.law.collide(vi, vj, wi, wj, &e);
+        }
         self.counter[i] = self.counter[i].wrapping_add(1);
         self.counter[j] = self.counter[j].wrapping_add(1);
         self.collisions += 1;
@@ -413,11 +425,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         if self.first_collision_time < 0.0 && 2 * self.collisions >= self.p.len() as u64 {
             self.first_collision_time = self.time();
         }
-        if !self.p.active.is_empty() {
+        if tracked && !ambient_pair {
+            // A collision involving an active (type I) particle activates both.
             self.p.active[i] = true;
             self.p.active[j] = true;
         }
-        if let Some((c, radius)) = self.front_limit {
+        if let (Some((c, radius)), false) = (self.front_limit, ambient_pair) {
             for k in [i, j] {
                 if norm2(&self.bx.min_image(&self.p.kin[k].pos, &c)) > radius * radius {
                     self.front_reached = true;

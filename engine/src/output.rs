@@ -23,6 +23,17 @@ pub struct Histogram {
     pub values: Vec<Vec<f64>>,
 }
 
+/// Positions of every particle at one time with its activity flag (for
+/// pictures of an explosion: moving versus resting particles).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    pub time: f64,
+    pub dim: usize,
+    /// `dim` coordinates per particle, wrapped into the box.
+    pub positions: Vec<f64>,
+    pub active: Vec<bool>,
+}
+
 /// Why the run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum StopReason {
@@ -42,6 +53,8 @@ pub struct Realization {
     pub time: Vec<f64>,
     pub series: Vec<Series>,
     pub histograms: Vec<Histogram>,
+    /// Configurations at a few sample times, when the scene was asked for them.
+    pub snapshots: Vec<Snapshot>,
     /// Number of particles at t = 0.
     pub n_particles: usize,
     /// Total binary collisions.

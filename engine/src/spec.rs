@@ -285,7 +285,15 @@ pub struct ExplosionSpec {
     pub v0: f64,
     /// Normal restitution model (the literature uses delta = 1e-4 v0).
     pub restitution: Restitution,
+    /// Ambient temperature variant: the other particles (type E) start with
+    /// Gaussian velocities of total variance (lambda v0)^2; E-E collisions
+    /// are elastic, a collision with an impulse-born (type I) particle is
+    /// inelastic and turns the E particle into I. 0 <= lambda; 0 = at rest.
+    pub lambda: f64,
     pub grid: SampleGrid,
+    /// Number of configuration snapshots (positions and activity) to keep,
+    /// at log-spaced sample times; 0 keeps none.
+    pub snapshots: usize,
     pub max_collisions: Option<u64>,
 }
 
@@ -310,6 +318,20 @@ impl ExplosionSpec {
         }
         if !(self.v0.is_finite() && self.v0 > 0.0) {
             errs.push(ParamError::new("v0", self.v0, "v0 > 0 (finite)"));
+        }
+        if !(self.lambda.is_finite() && self.lambda >= 0.0) {
+            errs.push(ParamError::new(
+                "lambda",
+                self.lambda,
+                "lambda >= 0 (finite; 0 = gas at rest)",
+            ));
+        }
+        if self.snapshots > 64 {
+            errs.push(ParamError::new(
+                "snapshots",
+                self.snapshots,
+                "0 <= snapshots <= 64",
+            ));
         }
         self.restitution.validate(&mut errs);
         self.grid.validate(&mut errs);

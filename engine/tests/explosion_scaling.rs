@@ -19,6 +19,8 @@ fn explosion(side: f64, r: f64, t_max: f64) -> SceneSpec {
             phi: 0.2,
         },
         v0: 1.0,
+        lambda: 0.0,
+        snapshots: 0,
         restitution: Restitution {
             r0: r,
             delta: 1e-4,

@@ -6,15 +6,18 @@
 //! distance of the active particles from their centre of mass), Na, E,
 //! Pr (radial momentum about the impulse point) and collisions per active
 //! particle. The run stops cleanly if the front reaches the boundary.
+//!
+//! Ambient-temperature variant (lambda > 0): the other particles move
+//! (type E); E-E collisions are elastic and "active" means type I.
 
 use crate::edmd::Edmd;
 use crate::error::EngineError;
 use crate::geometry::vector::Vector;
 use crate::geometry::PeriodicBox;
-use crate::init::random_positions_around;
+use crate::init::{random_positions_around, thermal_velocities};
 use crate::laws::Smooth;
 use crate::observe::explosion::observe;
-use crate::output::{Progress, Realization, Series, StopReason};
+use crate::output::{Progress, Realization, Series, Snapshot, StopReason};
 use crate::particles::Particles;
 use crate::random::Stream;
 use crate::spec::ExplosionSpec;
@@ -59,7 +62,17 @@ fn run_d<const D: usize>(
     }
     let n_impulse = fixed.len();
     let pos = random_positions_around(&mut rng, &bx, fixed, n)?;
-    vel.resize(n, [0.0; D]);
+    if spec.lambda > 0.0 {
+        // Ambient gas: <|v|^2> = (lambda v0)^2 exactly, zero mean momentum.
+        let ambient = thermal_velocities::<D>(
+            &mut rng,
+            n - n_impulse,
+            (spec.lambda * spec.v0).powi(2) / D as f64,
+        );
+        vel.extend(ambient);
+    } else {
+        vel.resize(n, [0.0; D]);
+    }
     let mut p = Particles::new(pos, vel, vec![]);
     p.active = (0..n).map(|k| k < n_impulse).collect();
     // Mean free time of a particle moving at v0 through the resting gas.
@@ -87,7 +100,11 @@ fn run_d<const D: usize>(
     let max_coll = spec.max_collisions.unwrap_or(u64::MAX);
     let mut stop = StopReason::Completed;
     let mut reached = 0;
-    for &t in &times {
+    let snapshot_at: Vec<usize> = (1..=spec.snapshots)
+        .map(|m| (m * (times.len() - 1)).div_ceil(spec.snapshots))
+        .collect();
+    let mut snapshots = vec![];
+    for (k, &t) in times.iter().enumerate() {
         if stop == StopReason::Completed && !sim.run_until(t, max_coll, progress)? {
             stop = if sim.front_reached {
                 StopReason::FrontReachedBoundary
@@ -104,6 +121,14 @@ fn run_d<const D: usize>(
         let pos = sim.positions_now();
         let vel: Vec<Vector<D>> = sim.p.velocities().copied().collect();
         let f = observe(&bx, &centre, &pos, &vel, &sim.p.active);
+        if snapshot_at.contains(&k) {
+            snapshots.push(Snapshot {
+                time: t,
+                dim: D,
+                positions: pos.iter().flatten().copied().collect(),
+                active: sim.p.active.clone(),
+            });
+        }
         rr.push(f.radius);
         na.push(f.n_active as f64);
         en.push(f.kinetic_energy);
@@ -144,6 +169,7 @@ fn run_d<const D: usize>(
         time: times[..reached].to_vec(),
         series,
         histograms: vec![],
+        snapshots,
         n_particles: n,
         collisions: sim.collisions,
         events: sim.events,

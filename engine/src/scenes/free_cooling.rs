@@ -135,6 +135,7 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
         time: times,
         series,
         histograms: vec![],
+        snapshots: vec![],
         n_particles: n,
         collisions: sim.collisions,
         events: sim.events,

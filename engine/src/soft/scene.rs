@@ -620,6 +620,7 @@ impl<const D: usize> Scene<D> {
                 })
                 .collect(),
             histograms: vec![],
+            snapshots: vec![],
             n_particles: n,
             collisions: self.soft.onsets,
             events: steps,
