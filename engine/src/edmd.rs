@@ -79,6 +79,13 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     /// With activity tracking: collisions between two inactive particles are
     /// elastic whatever the law (the ambient gas of an explosion).
     pub ambient_elastic: bool,
+    /// Every `.0` collisions, `run_until` returns early (Ok(false) with
+    /// `hook_due` set) so a scene can act on the state (hopping).
+    pub hook_every: Option<u64>,
+    pub hook_due: bool,
+    /// Indices of active particles (with activity tracking), in the current
+    /// memory order; may hold removed particles, which users skip.
+    pub active_list: Vec<u32>,
 }
 
 /// Events per particle between two re-sorts of particle memory by cell.
@@ -128,10 +135,14 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             front_limit: None,
             front_reached: false,
             ambient_elastic: true,
+            hook_every: None,
+            hook_due: false,
+            active_list: vec![],
         };
         s.rate_check = s.law.allows_collapse();
         s.sort_by_cell();
         s.rebuild_cells();
+        s.rebuild_active_list();
         s.predict_all();
         s
     }
@@ -170,6 +181,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         for c in 0..self.grid.count {
             count[c + 1] += count[c];
         }
+        // (Removed particles keep their place in cell order; they are never linked.)
         let mut order = vec![0u32; n];
         for (i, &c) in cells.iter().enumerate() {
             order[count[c as usize] as usize] = i as u32;
@@ -185,7 +197,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             self.p.kin[i].pos = w;
             let c = self.grid.cell_of(&w);
             self.cell[i] = c as u32;
-            self.link(i, c);
+            if !self.p.is_removed(i) {
+                self.link(i, c);
+            }
         }
     }
 
@@ -220,7 +234,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let n = self.p.len();
         self.queue = EventQueue::new(n, self.now, 1.0);
         for i in 0..n {
-            if self.p.kin[i].vel == [0.0; D] {
+            if self.p.kin[i].vel == [0.0; D] || self.p.is_removed(i) {
                 // At rest: it can only be hit, and whoever moves will find it.
                 self.c_time[i] = f64::INFINITY;
                 self.c_partner[i] = NO_PARTNER;
@@ -427,8 +441,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
         if tracked && !ambient_pair {
             // A collision involving an active (type I) particle activates both.
-            self.p.active[i] = true;
-            self.p.active[j] = true;
+            for k in [i, j] {
+                if !self.p.active[k] {
+                    self.p.active[k] = true;
+                    self.active_list.push(k as u32);
+                }
+            }
         }
         if let (Some((c, radius)), false) = (self.front_limit, ambient_pair) {
             for k in [i, j] {
@@ -468,6 +486,45 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.rate_window_start = self.time();
         self.rate_window_collisions = self.collisions;
         Ok(())
+    }
+
+    /// Takes particle `i` out of the system: it stops, leaves its cell and
+    /// the calendar, and every prediction involving it becomes stale.
+    pub fn remove(&mut self, i: usize) {
+        if self.p.removed.is_empty() {
+            self.p.removed = vec![false; self.p.len()];
+        }
+        if self.p.removed[i] {
+            return;
+        }
+        self.p.advance(i, self.now);
+        self.p.removed[i] = true;
+        self.p.kin[i].vel = [0.0; D];
+        if !self.p.active.is_empty() {
+            self.p.active[i] = false;
+        }
+        self.unlink(i);
+        self.counter[i] = self.counter[i].wrapping_add(1);
+        self.c_time[i] = f64::INFINITY;
+        self.c_partner[i] = NO_PARTNER;
+        self.x_time[i] = f64::INFINITY;
+        self.queue.set(i, f64::INFINITY);
+    }
+
+    /// The other particles in the cells around `i`'s (its own cell excluded),
+    /// as the hopping rule counts neighbours.
+    pub fn surrounding(&self, i: usize, out: &mut Vec<usize>) {
+        out.clear();
+        let own = self.cell[i] as usize;
+        self.grid.for_each_neighbour(own, |c| {
+            if c != own {
+                let mut j = self.head[c];
+                while j != NIL {
+                    out.push(j as usize);
+                    j = self.next[j as usize];
+                }
+            }
+        });
     }
 
     fn check_burst(&mut self, i: usize, j: usize) -> Result<(), EngineError> {
@@ -527,6 +584,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 if self.front_reached {
                     return Ok(false);
                 }
+                if let Some(k) = self.hook_every {
+                    if self.collisions % k == 0 {
+                        self.hook_due = true;
+                        return Ok(false);
+                    }
+                }
                 if self.progress_pending >= 8192 {
                     progress.collisions(self.progress_pending);
                     self.progress_pending = 0;
@@ -562,7 +625,15 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.now = 0.0;
         self.sort_by_cell();
         self.rebuild_cells();
+        self.rebuild_active_list();
         self.predict_all();
+    }
+
+    fn rebuild_active_list(&mut self) {
+        self.active_list = (0..self.p.active.len())
+            .filter(|&k| self.p.active[k])
+            .map(|k| k as u32)
+            .collect();
     }
 
     /// Positions of all particles at the current time, wrapped into the box.

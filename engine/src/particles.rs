@@ -40,6 +40,9 @@ pub struct Particles<const D: usize> {
     /// Whether each particle has collided at least once (explosions); empty
     /// when a scene does not track activity.
     pub active: Vec<bool>,
+    /// Particles taken out of the system (hopping out of the plane); empty
+    /// when a scene never removes any.
+    pub removed: Vec<bool>,
 }
 
 impl<const D: usize> Particles<D> {
@@ -58,6 +61,7 @@ impl<const D: usize> Particles<D> {
             kin,
             spin,
             active: vec![],
+            removed: vec![],
         }
     }
 
@@ -81,6 +85,12 @@ impl<const D: usize> Particles<D> {
         let k = &mut self.kin[i];
         k.pos = k.position_at(t);
         k.time = t;
+    }
+
+    /// Whether particle `i` has been taken out of the system.
+    #[inline(always)]
+    pub fn is_removed(&self, i: usize) -> bool {
+        !self.removed.is_empty() && self.removed[i]
     }
 
     pub fn velocities(&self) -> impl Iterator<Item = &Vector<D>> {
@@ -122,6 +132,9 @@ impl<const D: usize> Particles<D> {
         self.kin = order.iter().map(|&i| self.kin[i as usize]).collect();
         if !self.active.is_empty() {
             self.active = order.iter().map(|&i| self.active[i as usize]).collect();
+        }
+        if !self.removed.is_empty() {
+            self.removed = order.iter().map(|&i| self.removed[i as usize]).collect();
         }
         if !self.spin.is_empty() {
             let s = spin_components(D);

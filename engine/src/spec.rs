@@ -290,6 +290,13 @@ pub struct ExplosionSpec {
     /// are elastic, a collision with an impulse-born (type I) particle is
     /// inelastic and turns the E particle into I. 0 <= lambda; 0 = at rest.
     pub lambda: f64,
+    /// Hopping variant (2D): every `n_check` collisions, each moving particle
+    /// with at least 8 neighbours in the 8 surrounding squares whose velocity
+    /// relative to the local centre of mass satisfies
+    /// (v - v_cm) . v_cm/|v_cm| > kappa |v_cm| leaves the plane. None = off.
+    pub kappa: Option<f64>,
+    /// Collisions between two hopping checks, >= 1 (default 100).
+    pub n_check: u64,
     pub grid: SampleGrid,
     /// Number of configuration snapshots (positions and activity) to keep,
     /// at log-spaced sample times; 0 keeps none.
@@ -324,6 +331,29 @@ impl ExplosionSpec {
                 "lambda",
                 self.lambda,
                 "lambda >= 0 (finite; 0 = gas at rest)",
+            ));
+        }
+        if let Some(k) = self.kappa {
+            if !k.is_finite() {
+                errs.push(ParamError::new(
+                    "kappa",
+                    k,
+                    "a finite number (hopping threshold)",
+                ));
+            }
+            if self.gas.dim != 2 {
+                errs.push(ParamError::new(
+                    "kappa",
+                    k,
+                    "hopping is defined for dim = 2 only",
+                ));
+            }
+        }
+        if self.n_check == 0 {
+            errs.push(ParamError::new(
+                "n_check",
+                self.n_check,
+                "n_check >= 1 (collisions between hopping checks)",
             ));
         }
         if self.snapshots > 64 {

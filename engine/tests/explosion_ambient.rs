@@ -22,6 +22,8 @@ fn spec(r: f64, lambda: f64, t_max: f64, snapshots: usize) -> SceneSpec {
             sigma: f64::INFINITY,
         },
         lambda,
+        kappa: None,
+        n_check: 100,
         grid: SampleGrid {
             t_max,
             t_first: 0.5,

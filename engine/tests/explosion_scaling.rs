@@ -20,6 +20,8 @@ fn explosion(side: f64, r: f64, t_max: f64) -> SceneSpec {
         },
         v0: 1.0,
         lambda: 0.0,
+        kappa: None,
+        n_check: 100,
         snapshots: 0,
         restitution: Restitution {
             r0: r,

@@ -12,7 +12,7 @@
 
 use crate::edmd::Edmd;
 use crate::error::EngineError;
-use crate::geometry::vector::Vector;
+use crate::geometry::vector::{norm2, Vector};
 use crate::geometry::PeriodicBox;
 use crate::init::{random_positions_around, thermal_velocities};
 use crate::laws::Smooth;
@@ -104,8 +104,21 @@ fn run_d<const D: usize>(
         .map(|m| (m * (times.len() - 1)).div_ceil(spec.snapshots))
         .collect();
     let mut snapshots = vec![];
+    if spec.kappa.is_some() {
+        sim.hook_every = Some(spec.n_check);
+    }
+    let mut hopped = 0usize;
+    let mut hopped_series = vec![];
+    let mut neighbours = vec![];
     for (k, &t) in times.iter().enumerate() {
-        if stop == StopReason::Completed && !sim.run_until(t, max_coll, progress)? {
+        while stop == StopReason::Completed && !sim.run_until(t, max_coll, progress)? {
+            if sim.hook_due {
+                sim.hook_due = false;
+                if let Some(kappa) = spec.kappa {
+                    hopped += hop(&mut sim, kappa, &mut neighbours);
+                }
+                continue;
+            }
             stop = if sim.front_reached {
                 StopReason::FrontReachedBoundary
             } else {
@@ -134,6 +147,7 @@ fn run_d<const D: usize>(
         en.push(f.kinetic_energy);
         pr.push(f.radial_momentum);
         cpa.push(2.0 * sim.collisions as f64 / f.n_active.max(1) as f64);
+        hopped_series.push(hopped as f64);
         reached += 1;
     }
     if stop == StopReason::FrontReachedBoundary {
@@ -143,7 +157,7 @@ fn run_d<const D: usize>(
             times.len()
         ));
     }
-    let series = vec![
+    let mut series = vec![
         Series {
             name: "R".into(),
             values: rr,
@@ -165,6 +179,12 @@ fn run_d<const D: usize>(
             values: cpa,
         },
     ];
+    if spec.kappa.is_some() {
+        series.push(Series {
+            name: "hopped".into(),
+            values: hopped_series,
+        });
+    }
     Ok(Realization {
         time: times[..reached].to_vec(),
         series,
@@ -177,4 +197,46 @@ fn run_d<const D: usize>(
         stop,
         notes,
     })
+}
+
+/// The hopping rule (physics.md section 5), applied to every moving
+/// particle at once on the current state; returns how many left the plane.
+fn hop<const D: usize>(
+    sim: &mut Edmd<D, Smooth>,
+    kappa: f64,
+    neighbours: &mut Vec<usize>,
+) -> usize {
+    let mut leaving = vec![];
+    for &i in &sim.active_list {
+        let i = i as usize;
+        if sim.p.is_removed(i) || !sim.p.active[i] {
+            continue;
+        }
+        sim.surrounding(i, neighbours);
+        if neighbours.len() < 8 {
+            continue;
+        }
+        let mut vcm = sim.p.kin[i].vel;
+        for &j in neighbours.iter() {
+            for a in 0..D {
+                vcm[a] += sim.p.kin[j].vel[a];
+            }
+        }
+        for c in vcm.iter_mut() {
+            *c /= (neighbours.len() + 1) as f64;
+        }
+        let speed = norm2(&vcm).sqrt();
+        if speed == 0.0 {
+            continue;
+        }
+        let vi = sim.p.kin[i].vel;
+        let rel: f64 = (0..D).map(|a| (vi[a] - vcm[a]) * vcm[a]).sum::<f64>() / speed;
+        if rel > kappa * speed {
+            leaving.push(i);
+        }
+    }
+    for &i in &leaving {
+        sim.remove(i);
+    }
+    leaving.len()
 }
