@@ -86,6 +86,13 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     /// Indices of active particles (with activity tracking), in the current
     /// memory order; may hold removed particles, which users skip.
     pub active_list: Vec<u32>,
+    /// Particles not removed (aggregation counts down to 1).
+    pub alive: usize,
+    /// An aggregate reached half the box: the run stops.
+    pub aggregate_spans: bool,
+    max_radius: f64,
+    /// Reduced moment of inertia for merges with rotation.
+    pub sticky_q: f64,
 }
 
 /// Events per particle between two re-sorts of particle memory by cell.
@@ -97,8 +104,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// no progress of time).
     pub fn new(bx: PeriodicBox<D>, p: Particles<D>, law: L, time_scale: f64) -> Self {
         let n = p.len();
-        let sigma = 1.0;
-        let grid = CellGrid::new(bx.side, sigma);
+        let sigma: f64 = 1.0;
+        let max_diameter = p.radius.iter().fold(sigma, |m, r| m.max(2.0 * r));
+        let grid = CellGrid::new(bx.side, max_diameter);
         let mut s = Self {
             bx,
             grid,
@@ -138,6 +146,10 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             hook_every: None,
             hook_due: false,
             active_list: vec![],
+            alive: n,
+            aggregate_spans: false,
+            max_radius: 0.5 * max_diameter,
+            sticky_q: 0.4,
         };
         s.rate_check = s.law.allows_collapse();
         s.sort_by_cell();
@@ -288,7 +300,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                     dr[k] = ri[k] - (kj.pos[k] + dt * kj.vel[k] + shift[k]);
                 }
                 let dv = sub(&vi, &kj.vel);
-                let t = pair_time(&dr, &dv, self.sigma);
+                let t = pair_time(&dr, &dv, self.contact(i, ju));
                 if self.now + t < best.0 {
                     *best = (self.now + t, j);
                 }
@@ -302,9 +314,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     fn scan_all(&self, i: usize, ri: &Vector<D>, best: &mut (f64, u32)) {
         let vi = self.p.kin[i].vel;
         for (ju, kj) in self.p.kin.iter().enumerate() {
-            if ju != i {
+            if ju != i && !self.p.is_removed(ju) {
                 let dr = self.bx.min_image(ri, &kj.position_at(self.now));
-                let t = pair_time(&dr, &sub(&vi, &kj.vel), self.sigma);
+                let t = pair_time(&dr, &sub(&vi, &kj.vel), self.contact(i, ju));
                 if self.now + t < best.0 {
                     *best = (self.now + t, ju as u32);
                 }
@@ -419,6 +431,11 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     }
 
     fn collide(&mut self, i: usize, j: usize) -> Result<(), EngineError> {
+        if L::STICKY {
+            let q = self.sticky_q;
+            self.merge(i, j, q);
+            return Ok(());
+        }
         self.p.advance(i, self.now);
         self.p.advance(j, self.now);
         let dr = self.bx.min_image(&self.p.kin[i].pos, &self.p.kin[j].pos);
@@ -527,6 +544,95 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         });
     }
 
+    /// Contact distance of a pair: the sum of the radii.
+    #[inline(always)]
+    fn contact(&self, i: usize, j: usize) -> f64 {
+        if self.p.radius.is_empty() {
+            self.sigma
+        } else {
+            self.p.radius[i] + self.p.radius[j]
+        }
+    }
+
+    /// Ballistic aggregation: `j` merges into `i`, then the aggregate
+    /// swallows every particle it overlaps (chain aggregation) before time
+    /// moves on. Grows the cell grid when the aggregate outgrows a cell.
+    fn merge(&mut self, i: usize, j: usize, q: f64) {
+        use crate::laws::sticky::{merge, Body};
+        let s = crate::particles::spin_components(D);
+        let mut partner = Some(j);
+        while let Some(j) = partner.take() {
+            self.p.advance(i, self.now);
+            self.p.advance(j, self.now);
+            let dr = self.bx.min_image(&self.p.kin[i].pos, &self.p.kin[j].pos);
+            let pi = self.p.kin[i].pos;
+            let body = |k: usize, pos: Vector<D>| Body::<D> {
+                pos,
+                vel: self.p.kin[k].vel,
+                mass: self.p.mass_of(k),
+                radius: self.p.radius_of(k),
+                spin: self.p.spin_of(k).to_vec(),
+            };
+            let a = body(i, pi);
+            let b = body(j, sub(&pi, &dr));
+            let c = merge(&a, &b, q);
+            self.remove(j);
+            self.p.kin[i].pos = self.bx.wrap(&c.pos);
+            self.p.kin[i].vel = c.vel;
+            self.p.mass[i] = c.mass;
+            self.p.radius[i] = c.radius;
+            for k in 0..c.spin.len() {
+                self.p.spin[i * s + k] = c.spin[k];
+            }
+            self.counter[i] = self.counter[i].wrapping_add(1);
+            self.collisions += 1;
+            self.progress_pending += 1;
+            self.alive -= 1;
+            if 2.0 * c.radius >= 0.5 * self.bx.side {
+                self.aggregate_spans = true;
+            }
+            self.max_radius = self.max_radius.max(c.radius);
+            if 2.0 * self.max_radius > self.grid.width && self.grid.per_axis > 1 {
+                self.regrid();
+            } else {
+                self.unlink(i);
+                let c = self.grid.cell_of(&self.p.kin[i].pos);
+                self.cell[i] = c as u32;
+                self.link(i, c);
+            }
+            // Chain aggregation: the first particle the aggregate overlaps.
+            let ri = self.p.kin[i].pos;
+            let mut found = None;
+            self.grid.for_each_neighbour(self.cell[i] as usize, |c| {
+                let mut k = self.head[c];
+                while k != NIL && found.is_none() {
+                    let ku = k as usize;
+                    if ku != i {
+                        let d = self.bx.min_image(&ri, &self.p.position_at(ku, self.now));
+                        let reach = self.contact(i, ku);
+                        if norm2(&d) < reach * reach {
+                            found = Some(ku);
+                        }
+                    }
+                    k = self.next[ku];
+                }
+            });
+            partner = found;
+        }
+        self.predict_full(i);
+    }
+
+    /// A coarser cell grid after an aggregate outgrew the cells: every
+    /// particle is brought to now and every event predicted afresh.
+    fn regrid(&mut self) {
+        for i in 0..self.p.len() {
+            self.p.advance(i, self.now);
+        }
+        self.grid = CellGrid::new(self.bx.side, 3.0 * self.max_radius);
+        self.rebuild_cells();
+        self.predict_all();
+    }
+
     fn check_burst(&mut self, i: usize, j: usize) -> Result<(), EngineError> {
         let eps = self.burst_eps.max(1e-13 * self.time().abs());
         if self.now - self.burst_start > eps {
@@ -581,7 +687,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             } else if self.candidate_valid(i) {
                 let j = self.c_partner[i] as usize;
                 self.collide(i, j)?;
-                if self.front_reached {
+                if self.front_reached || self.aggregate_spans || self.alive <= 1 {
                     return Ok(false);
                 }
                 if let Some(k) = self.hook_every {
@@ -643,11 +749,14 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             .collect()
     }
 
-    /// Smallest centre distance over all neighbouring pairs divided by the
-    /// diameter (validation: must never fall below 1 - round-off).
+    /// Smallest centre distance over all neighbouring pairs divided by their
+    /// contact distance (validation: must never fall below 1 - round-off).
     pub fn min_distance(&self) -> f64 {
         let mut best = f64::INFINITY;
         for i in 0..self.p.len() {
+            if self.p.is_removed(i) {
+                continue;
+            }
             let ri = self.p.position_at(i, self.now);
             self.grid.for_each_neighbour(self.cell[i] as usize, |c| {
                 let mut j = self.head[c];
@@ -656,13 +765,13 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                     if ju != i {
                         let rj = self.p.position_at(ju, self.now);
                         let d = norm2(&self.bx.min_image(&ri, &rj)).sqrt();
-                        best = best.min(d);
+                        best = best.min(d / self.contact(i, ju));
                     }
                     j = self.next[ju];
                 }
             });
         }
-        best / self.sigma
+        best
     }
 
     /// Heap bytes per particle held by the dynamics (particles, cells, calendar).

@@ -44,6 +44,10 @@ pub enum StopReason {
     /// An explosion front reached the periodic boundary; the series end at
     /// the last sample before that (they are shorter than the time grid).
     FrontReachedBoundary,
+    /// Aggregation left a single particle; the series end at the last sample before.
+    SingleParticle,
+    /// An aggregate grew to half the box; the series end at the last sample before.
+    AggregateSpansBox,
 }
 
 /// The result of one realization.

@@ -40,9 +40,13 @@ pub struct Particles<const D: usize> {
     /// Whether each particle has collided at least once (explosions); empty
     /// when a scene does not track activity.
     pub active: Vec<bool>,
-    /// Particles taken out of the system (hopping out of the plane); empty
-    /// when a scene never removes any.
+    /// Particles taken out of the system (hopping out of the plane, merged
+    /// into an aggregate); empty when a scene never removes any.
     pub removed: Vec<bool>,
+    /// Radii (ballistic aggregation); empty = all 1/2.
+    pub radius: Vec<f64>,
+    /// Masses (ballistic aggregation); empty = all 1.
+    pub mass: Vec<f64>,
 }
 
 impl<const D: usize> Particles<D> {
@@ -62,6 +66,8 @@ impl<const D: usize> Particles<D> {
             spin,
             active: vec![],
             removed: vec![],
+            radius: vec![],
+            mass: vec![],
         }
     }
 
@@ -91,6 +97,24 @@ impl<const D: usize> Particles<D> {
     #[inline(always)]
     pub fn is_removed(&self, i: usize) -> bool {
         !self.removed.is_empty() && self.removed[i]
+    }
+
+    #[inline(always)]
+    pub fn radius_of(&self, i: usize) -> f64 {
+        if self.radius.is_empty() {
+            0.5
+        } else {
+            self.radius[i]
+        }
+    }
+
+    #[inline(always)]
+    pub fn mass_of(&self, i: usize) -> f64 {
+        if self.mass.is_empty() {
+            1.0
+        } else {
+            self.mass[i]
+        }
     }
 
     pub fn velocities(&self) -> impl Iterator<Item = &Vector<D>> {
@@ -136,6 +160,12 @@ impl<const D: usize> Particles<D> {
         if !self.removed.is_empty() {
             self.removed = order.iter().map(|&i| self.removed[i as usize]).collect();
         }
+        if !self.radius.is_empty() {
+            self.radius = order.iter().map(|&i| self.radius[i as usize]).collect();
+        }
+        if !self.mass.is_empty() {
+            self.mass = order.iter().map(|&i| self.mass[i as usize]).collect();
+        }
         if !self.spin.is_empty() {
             let s = spin_components(D);
             let old = std::mem::take(&mut self.spin);
@@ -151,7 +181,9 @@ impl<const D: usize> Particles<D> {
         let n = self.len().max(1);
         (self.kin.capacity() * std::mem::size_of::<Kinematics<D>>()
             + self.spin.capacity() * 8
-            + self.active.capacity())
+            + self.active.capacity()
+            + self.removed.capacity()
+            + 8 * (self.radius.capacity() + self.mass.capacity()))
             / n
     }
 }

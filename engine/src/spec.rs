@@ -369,11 +369,61 @@ impl ExplosionSpec {
     }
 }
 
+/// Ballistic aggregation (physics.md section 4): colliding particles merge.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AggregationSpec {
+    pub gas: GasSpec,
+    /// Track angular momentum of aggregates (K(t) is then produced).
+    pub rotation: bool,
+    /// Reduced moment of inertia, I = q m a^2, 0 < q <= 2/3 (default 1/2 in 2D, 2/5 in 3D).
+    pub q: f64,
+    /// Initial rotational temperature with rotation (None: 0, no initial spin).
+    pub k0: Option<f64>,
+    pub grid: SampleGrid,
+    pub max_collisions: Option<u64>,
+    /// Cluster statistics here are the aggregates themselves; the velocity
+    /// distribution is optional as for free cooling.
+    pub extras: Extras,
+}
+
+impl AggregationSpec {
+    pub fn validate(&self) -> Vec<ParamError> {
+        let mut errs = vec![];
+        self.gas.validate(&mut errs);
+        let limit = crate::init::insertion_limit(self.gas.dim);
+        if errs.is_empty() && self.gas.phi > limit {
+            errs.push(ParamError::new(
+                "phi",
+                self.gas.phi,
+                format!(
+                    "0 < phi <= {limit} for aggregation in {}D (random insertion)",
+                    self.gas.dim
+                ),
+            ));
+        }
+        if !(self.q.is_finite() && self.q > 0.0 && self.q <= 2.0 / 3.0) {
+            errs.push(ParamError::new(
+                "q",
+                self.q,
+                "0 < q <= 2/3 (1/2 homogeneous disk, 2/5 sphere)",
+            ));
+        }
+        if let Some(k) = self.k0 {
+            if !(k.is_finite() && k >= 0.0) {
+                errs.push(ParamError::new("K0", k, "K0 >= 0 (finite)"));
+            }
+        }
+        self.grid.validate(&mut errs);
+        errs
+    }
+}
+
 /// Every scene the engine runs.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub enum SceneSpec {
     FreeCooling(FreeCoolingSpec),
+    Aggregation(AggregationSpec),
     Explosion(ExplosionSpec),
     /// Force-based MD of viscoelastic particles (physics.md section 6).
     ViscoelasticExplosion(crate::soft::ViscoelasticSpec),
@@ -383,6 +433,7 @@ impl SceneSpec {
     pub fn validate(&self) -> Vec<ParamError> {
         match self {
             SceneSpec::FreeCooling(s) => s.validate(),
+            SceneSpec::Aggregation(s) => s.validate(),
             SceneSpec::Explosion(s) => s.validate(),
             SceneSpec::ViscoelasticExplosion(s) => s.validate(),
         }
@@ -411,6 +462,8 @@ impl SceneSpec {
                 };
                 0.5 * g.n_particles() as f64 * per_particle
             }
+            // At most N - 1 merges; the event count is dominated by crossings.
+            SceneSpec::Aggregation(s) => s.gas.n_particles() as f64,
             // Inelastic front: N_a ~ t^{D/(D+1)}, a few collisions per active
             // particle per unit time at most; elastic grows faster. A crude
             // upper estimate: every particle reached collides ~ v0 t_max times.

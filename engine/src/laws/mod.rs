@@ -4,9 +4,11 @@
 
 pub mod rough;
 pub mod smooth;
+pub mod sticky;
 
 pub use rough::Rough;
 pub use smooth::Smooth;
+pub use sticky::Sticky;
 
 use crate::geometry::vector::Vector;
 
@@ -15,6 +17,9 @@ use crate::geometry::vector::Vector;
 pub trait CollisionLaw<const D: usize>: Sync + Send {
     /// Whether particles carry angular velocity (allocated only if true).
     const NEEDS_SPIN: bool;
+    /// Whether colliding particles merge (ballistic aggregation) instead of
+    /// bouncing; `collide` is then never called and the event loop merges.
+    const STICKY: bool = false;
 
     /// Applies the collision of particles i and j at contact. `e` is the unit
     /// vector from j to i; the pair is approaching: `(v_i - v_j) . e < 0`.

@@ -3,6 +3,7 @@
 //! a concrete collision law lives here, so the event loop is monomorphised
 //! for each law and dimension.
 
+pub mod aggregation;
 pub mod explosion;
 pub mod free_cooling;
 pub mod start;
@@ -18,6 +19,7 @@ pub fn run(
 ) -> Result<Realization, EngineError> {
     match spec {
         SceneSpec::FreeCooling(s) => free_cooling::run(s, seed, progress),
+        SceneSpec::Aggregation(s) => aggregation::run(s, seed, progress),
         SceneSpec::Explosion(s) => explosion::run(s, seed, progress),
         SceneSpec::ViscoelasticExplosion(s) => crate::soft::run(s, seed, progress),
     }
