@@ -15,9 +15,10 @@ use crate::events::predict::{exit_time, pair_time};
 use crate::events::{EventQueue, NO_PARTNER};
 use crate::geometry::vector::{norm2, scale, sub, Vector};
 use crate::geometry::{CellGrid, PeriodicBox};
-use crate::laws::CollisionLaw;
+use crate::laws::{CollisionLaw, Smooth};
 use crate::output::Progress;
 use crate::particles::Particles;
+use crate::spec::Restitution;
 
 const NIL: u32 = u32::MAX;
 /// Collisions within one "burst" window after which the run is declared collapsed.
@@ -75,6 +76,23 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     pub front_limit: Option<(Vector<D>, f64)>,
     /// Set when `front_limit` stopped the run.
     pub front_reached: bool,
+    /// With activity tracking: collisions between two inactive particles are
+    /// elastic whatever the law (the ambient gas of an explosion).
+    pub ambient_elastic: bool,
+    /// Every `.0` collisions, `run_until` returns early (Ok(false) with
+    /// `hook_due` set) so a scene can act on the state (hopping).
+    pub hook_every: Option<u64>,
+    pub hook_due: bool,
+    /// Indices of active particles (with activity tracking), in the current
+    /// memory order; may hold removed particles, which users skip.
+    pub active_list: Vec<u32>,
+    /// Particles not removed (aggregation counts down to 1).
+    pub alive: usize,
+    /// An aggregate reached half the box: the run stops.
+    pub aggregate_spans: bool,
+    max_radius: f64,
+    /// Reduced moment of inertia for merges with rotation.
+    pub sticky_q: f64,
 }
 
 /// Events per particle between two re-sorts of particle memory by cell.
@@ -86,8 +104,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// no progress of time).
     pub fn new(bx: PeriodicBox<D>, p: Particles<D>, law: L, time_scale: f64) -> Self {
         let n = p.len();
-        let sigma = 1.0;
-        let grid = CellGrid::new(bx.side, sigma);
+        let sigma: f64 = 1.0;
+        let max_diameter = p.radius.iter().fold(sigma, |m, r| m.max(2.0 * r));
+        let grid = CellGrid::new(bx.side, max_diameter);
         let mut s = Self {
             bx,
             grid,
@@ -123,10 +142,19 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             events_since_sync: 0,
             front_limit: None,
             front_reached: false,
+            ambient_elastic: true,
+            hook_every: None,
+            hook_due: false,
+            active_list: vec![],
+            alive: n,
+            aggregate_spans: false,
+            max_radius: 0.5 * max_diameter,
+            sticky_q: 0.4,
         };
         s.rate_check = s.law.allows_collapse();
         s.sort_by_cell();
         s.rebuild_cells();
+        s.rebuild_active_list();
         s.predict_all();
         s
     }
@@ -165,6 +193,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         for c in 0..self.grid.count {
             count[c + 1] += count[c];
         }
+        // (Removed particles keep their place in cell order; they are never linked.)
         let mut order = vec![0u32; n];
         for (i, &c) in cells.iter().enumerate() {
             order[count[c as usize] as usize] = i as u32;
@@ -180,7 +209,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             self.p.kin[i].pos = w;
             let c = self.grid.cell_of(&w);
             self.cell[i] = c as u32;
-            self.link(i, c);
+            if !self.p.is_removed(i) {
+                self.link(i, c);
+            }
         }
     }
 
@@ -215,7 +246,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let n = self.p.len();
         self.queue = EventQueue::new(n, self.now, 1.0);
         for i in 0..n {
-            if self.p.kin[i].vel == [0.0; D] {
+            if self.p.kin[i].vel == [0.0; D] || self.p.is_removed(i) {
                 // At rest: it can only be hit, and whoever moves will find it.
                 self.c_time[i] = f64::INFINITY;
                 self.c_partner[i] = NO_PARTNER;
@@ -269,7 +300,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                     dr[k] = ri[k] - (kj.pos[k] + dt * kj.vel[k] + shift[k]);
                 }
                 let dv = sub(&vi, &kj.vel);
-                let t = pair_time(&dr, &dv, self.sigma);
+                let t = pair_time(&dr, &dv, self.contact(i, ju));
                 if self.now + t < best.0 {
                     *best = (self.now + t, j);
                 }
@@ -283,9 +314,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     fn scan_all(&self, i: usize, ri: &Vector<D>, best: &mut (f64, u32)) {
         let vi = self.p.kin[i].vel;
         for (ju, kj) in self.p.kin.iter().enumerate() {
-            if ju != i {
+            if ju != i && !self.p.is_removed(ju) {
                 let dr = self.bx.min_image(ri, &kj.position_at(self.now));
-                let t = pair_time(&dr, &sub(&vi, &kj.vel), self.sigma);
+                let t = pair_time(&dr, &sub(&vi, &kj.vel), self.contact(i, ju));
                 if self.now + t < best.0 {
                     *best = (self.now + t, ju as u32);
                 }
@@ -400,12 +431,24 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     }
 
     fn collide(&mut self, i: usize, j: usize) -> Result<(), EngineError> {
+        if L::STICKY {
+            let q = self.sticky_q;
+            self.merge(i, j, q);
+            return Ok(());
+        }
         self.p.advance(i, self.now);
         self.p.advance(j, self.now);
         let dr = self.bx.min_image(&self.p.kin[i].pos, &self.p.kin[j].pos);
         let e = scale(1.0 / norm2(&dr).sqrt(), &dr);
+        let tracked = !self.p.active.is_empty();
+        let ambient_pair = tracked && !self.p.active[i] && !self.p.active[j];
         let (vi, vj, wi, wj) = self.p.pair_mut(i, j);
-        self.law.collide(vi, vj, wi, wj, &e);
+        if ambient_pair && self.ambient_elastic {
+            // Two ambient (type E) particles of an explosion: elastic.
+            Smooth::new(Restitution::constant(1.0)).collide(vi, vj, wi, wj, &e);
+        } else {
+            self.law.collide(vi, vj, wi, wj, &e);
+        }
         self.counter[i] = self.counter[i].wrapping_add(1);
         self.counter[j] = self.counter[j].wrapping_add(1);
         self.collisions += 1;
@@ -413,11 +456,16 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         if self.first_collision_time < 0.0 && 2 * self.collisions >= self.p.len() as u64 {
             self.first_collision_time = self.time();
         }
-        if !self.p.active.is_empty() {
-            self.p.active[i] = true;
-            self.p.active[j] = true;
+        if tracked && !ambient_pair {
+            // A collision involving an active (type I) particle activates both.
+            for k in [i, j] {
+                if !self.p.active[k] {
+                    self.p.active[k] = true;
+                    self.active_list.push(k as u32);
+                }
+            }
         }
-        if let Some((c, radius)) = self.front_limit {
+        if let (Some((c, radius)), false) = (self.front_limit, ambient_pair) {
             for k in [i, j] {
                 if norm2(&self.bx.min_image(&self.p.kin[k].pos, &c)) > radius * radius {
                     self.front_reached = true;
@@ -455,6 +503,134 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.rate_window_start = self.time();
         self.rate_window_collisions = self.collisions;
         Ok(())
+    }
+
+    /// Takes particle `i` out of the system: it stops, leaves its cell and
+    /// the calendar, and every prediction involving it becomes stale.
+    pub fn remove(&mut self, i: usize) {
+        if self.p.removed.is_empty() {
+            self.p.removed = vec![false; self.p.len()];
+        }
+        if self.p.removed[i] {
+            return;
+        }
+        self.p.advance(i, self.now);
+        self.p.removed[i] = true;
+        self.p.kin[i].vel = [0.0; D];
+        if !self.p.active.is_empty() {
+            self.p.active[i] = false;
+        }
+        self.unlink(i);
+        self.counter[i] = self.counter[i].wrapping_add(1);
+        self.c_time[i] = f64::INFINITY;
+        self.c_partner[i] = NO_PARTNER;
+        self.x_time[i] = f64::INFINITY;
+        self.queue.set(i, f64::INFINITY);
+    }
+
+    /// The other particles in the cells around `i`'s (its own cell excluded),
+    /// as the hopping rule counts neighbours.
+    pub fn surrounding(&self, i: usize, out: &mut Vec<usize>) {
+        out.clear();
+        let own = self.cell[i] as usize;
+        self.grid.for_each_neighbour(own, |c| {
+            if c != own {
+                let mut j = self.head[c];
+                while j != NIL {
+                    out.push(j as usize);
+                    j = self.next[j as usize];
+                }
+            }
+        });
+    }
+
+    /// Contact distance of a pair: the sum of the radii.
+    #[inline(always)]
+    fn contact(&self, i: usize, j: usize) -> f64 {
+        if self.p.radius.is_empty() {
+            self.sigma
+        } else {
+            self.p.radius[i] + self.p.radius[j]
+        }
+    }
+
+    /// Ballistic aggregation: `j` merges into `i`, then the aggregate
+    /// swallows every particle it overlaps (chain aggregation) before time
+    /// moves on. Grows the cell grid when the aggregate outgrows a cell.
+    fn merge(&mut self, i: usize, j: usize, q: f64) {
+        use crate::laws::sticky::{merge, Body};
+        let s = crate::particles::spin_components(D);
+        let mut partner = Some(j);
+        while let Some(j) = partner.take() {
+            self.p.advance(i, self.now);
+            self.p.advance(j, self.now);
+            let dr = self.bx.min_image(&self.p.kin[i].pos, &self.p.kin[j].pos);
+            let pi = self.p.kin[i].pos;
+            let body = |k: usize, pos: Vector<D>| Body::<D> {
+                pos,
+                vel: self.p.kin[k].vel,
+                mass: self.p.mass_of(k),
+                radius: self.p.radius_of(k),
+                spin: self.p.spin_of(k).to_vec(),
+            };
+            let a = body(i, pi);
+            let b = body(j, sub(&pi, &dr));
+            let c = merge(&a, &b, q);
+            self.remove(j);
+            self.p.kin[i].pos = self.bx.wrap(&c.pos);
+            self.p.kin[i].vel = c.vel;
+            self.p.mass[i] = c.mass;
+            self.p.radius[i] = c.radius;
+            for k in 0..c.spin.len() {
+                self.p.spin[i * s + k] = c.spin[k];
+            }
+            self.counter[i] = self.counter[i].wrapping_add(1);
+            self.collisions += 1;
+            self.progress_pending += 1;
+            self.alive -= 1;
+            if 2.0 * c.radius >= 0.5 * self.bx.side {
+                self.aggregate_spans = true;
+            }
+            self.max_radius = self.max_radius.max(c.radius);
+            if 2.0 * self.max_radius > self.grid.width && self.grid.per_axis > 1 {
+                self.regrid();
+            } else {
+                self.unlink(i);
+                let c = self.grid.cell_of(&self.p.kin[i].pos);
+                self.cell[i] = c as u32;
+                self.link(i, c);
+            }
+            // Chain aggregation: the first particle the aggregate overlaps.
+            let ri = self.p.kin[i].pos;
+            let mut found = None;
+            self.grid.for_each_neighbour(self.cell[i] as usize, |c| {
+                let mut k = self.head[c];
+                while k != NIL && found.is_none() {
+                    let ku = k as usize;
+                    if ku != i {
+                        let d = self.bx.min_image(&ri, &self.p.position_at(ku, self.now));
+                        let reach = self.contact(i, ku);
+                        if norm2(&d) < reach * reach {
+                            found = Some(ku);
+                        }
+                    }
+                    k = self.next[ku];
+                }
+            });
+            partner = found;
+        }
+        self.predict_full(i);
+    }
+
+    /// A coarser cell grid after an aggregate outgrew the cells: every
+    /// particle is brought to now and every event predicted afresh.
+    fn regrid(&mut self) {
+        for i in 0..self.p.len() {
+            self.p.advance(i, self.now);
+        }
+        self.grid = CellGrid::new(self.bx.side, 3.0 * self.max_radius);
+        self.rebuild_cells();
+        self.predict_all();
     }
 
     fn check_burst(&mut self, i: usize, j: usize) -> Result<(), EngineError> {
@@ -511,8 +687,14 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             } else if self.candidate_valid(i) {
                 let j = self.c_partner[i] as usize;
                 self.collide(i, j)?;
-                if self.front_reached {
+                if self.front_reached || self.aggregate_spans || self.alive <= 1 {
                     return Ok(false);
+                }
+                if let Some(k) = self.hook_every {
+                    if self.collisions % k == 0 {
+                        self.hook_due = true;
+                        return Ok(false);
+                    }
                 }
                 if self.progress_pending >= 8192 {
                     progress.collisions(self.progress_pending);
@@ -549,7 +731,15 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.now = 0.0;
         self.sort_by_cell();
         self.rebuild_cells();
+        self.rebuild_active_list();
         self.predict_all();
+    }
+
+    fn rebuild_active_list(&mut self) {
+        self.active_list = (0..self.p.active.len())
+            .filter(|&k| self.p.active[k])
+            .map(|k| k as u32)
+            .collect();
     }
 
     /// Positions of all particles at the current time, wrapped into the box.
@@ -559,11 +749,14 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             .collect()
     }
 
-    /// Smallest centre distance over all neighbouring pairs divided by the
-    /// diameter (validation: must never fall below 1 - round-off).
+    /// Smallest centre distance over all neighbouring pairs divided by their
+    /// contact distance (validation: must never fall below 1 - round-off).
     pub fn min_distance(&self) -> f64 {
         let mut best = f64::INFINITY;
         for i in 0..self.p.len() {
+            if self.p.is_removed(i) {
+                continue;
+            }
             let ri = self.p.position_at(i, self.now);
             self.grid.for_each_neighbour(self.cell[i] as usize, |c| {
                 let mut j = self.head[c];
@@ -572,13 +765,13 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                     if ju != i {
                         let rj = self.p.position_at(ju, self.now);
                         let d = norm2(&self.bx.min_image(&ri, &rj)).sqrt();
-                        best = best.min(d);
+                        best = best.min(d / self.contact(i, ju));
                     }
                     j = self.next[ju];
                 }
             });
         }
-        best / self.sigma
+        best
     }
 
     /// Heap bytes per particle held by the dynamics (particles, cells, calendar).

@@ -17,6 +17,7 @@
 //! * [`scenes`]: free cooling (and more), each a named scene with typed parameters.
 //! * [`theory`]: kinetic-theory predictions (Enskog, Haff, Sonine).
 //! * [`bench`]: collisions-per-second measurement.
+//! * [`soft`]: force-based MD of viscoelastic particles (no event queue).
 //!
 //! ```
 //! use engine::spec::*;
@@ -46,6 +47,7 @@ pub mod output;
 pub mod particles;
 pub mod random;
 pub mod scenes;
+pub mod soft;
 pub mod spec;
 pub mod theory;
 

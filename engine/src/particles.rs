@@ -40,6 +40,13 @@ pub struct Particles<const D: usize> {
     /// Whether each particle has collided at least once (explosions); empty
     /// when a scene does not track activity.
     pub active: Vec<bool>,
+    /// Particles taken out of the system (hopping out of the plane, merged
+    /// into an aggregate); empty when a scene never removes any.
+    pub removed: Vec<bool>,
+    /// Radii (ballistic aggregation); empty = all 1/2.
+    pub radius: Vec<f64>,
+    /// Masses (ballistic aggregation); empty = all 1.
+    pub mass: Vec<f64>,
 }
 
 impl<const D: usize> Particles<D> {
@@ -58,6 +65,9 @@ impl<const D: usize> Particles<D> {
             kin,
             spin,
             active: vec![],
+            removed: vec![],
+            radius: vec![],
+            mass: vec![],
         }
     }
 
@@ -81,6 +91,30 @@ impl<const D: usize> Particles<D> {
         let k = &mut self.kin[i];
         k.pos = k.position_at(t);
         k.time = t;
+    }
+
+    /// Whether particle `i` has been taken out of the system.
+    #[inline(always)]
+    pub fn is_removed(&self, i: usize) -> bool {
+        !self.removed.is_empty() && self.removed[i]
+    }
+
+    #[inline(always)]
+    pub fn radius_of(&self, i: usize) -> f64 {
+        if self.radius.is_empty() {
+            0.5
+        } else {
+            self.radius[i]
+        }
+    }
+
+    #[inline(always)]
+    pub fn mass_of(&self, i: usize) -> f64 {
+        if self.mass.is_empty() {
+            1.0
+        } else {
+            self.mass[i]
+        }
     }
 
     pub fn velocities(&self) -> impl Iterator<Item = &Vector<D>> {
@@ -123,6 +157,15 @@ impl<const D: usize> Particles<D> {
         if !self.active.is_empty() {
             self.active = order.iter().map(|&i| self.active[i as usize]).collect();
         }
+        if !self.removed.is_empty() {
+            self.removed = order.iter().map(|&i| self.removed[i as usize]).collect();
+        }
+        if !self.radius.is_empty() {
+            self.radius = order.iter().map(|&i| self.radius[i as usize]).collect();
+        }
+        if !self.mass.is_empty() {
+            self.mass = order.iter().map(|&i| self.mass[i as usize]).collect();
+        }
         if !self.spin.is_empty() {
             let s = spin_components(D);
             let old = std::mem::take(&mut self.spin);
@@ -138,7 +181,9 @@ impl<const D: usize> Particles<D> {
         let n = self.len().max(1);
         (self.kin.capacity() * std::mem::size_of::<Kinematics<D>>()
             + self.spin.capacity() * 8
-            + self.active.capacity())
+            + self.active.capacity()
+            + self.removed.capacity()
+            + 8 * (self.radius.capacity() + self.mass.capacity()))
             / n
     }
 }

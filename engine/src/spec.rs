@@ -285,7 +285,22 @@ pub struct ExplosionSpec {
     pub v0: f64,
     /// Normal restitution model (the literature uses delta = 1e-4 v0).
     pub restitution: Restitution,
+    /// Ambient temperature variant: the other particles (type E) start with
+    /// Gaussian velocities of total variance (lambda v0)^2; E-E collisions
+    /// are elastic, a collision with an impulse-born (type I) particle is
+    /// inelastic and turns the E particle into I. 0 <= lambda; 0 = at rest.
+    pub lambda: f64,
+    /// Hopping variant (2D): every `n_check` collisions, each moving particle
+    /// with at least 8 neighbours in the 8 surrounding squares whose velocity
+    /// relative to the local centre of mass satisfies
+    /// (v - v_cm) . v_cm/|v_cm| > kappa |v_cm| leaves the plane. None = off.
+    pub kappa: Option<f64>,
+    /// Collisions between two hopping checks, >= 1 (default 100).
+    pub n_check: u64,
     pub grid: SampleGrid,
+    /// Number of configuration snapshots (positions and activity) to keep,
+    /// at log-spaced sample times; 0 keeps none.
+    pub snapshots: usize,
     pub max_collisions: Option<u64>,
 }
 
@@ -311,7 +326,93 @@ impl ExplosionSpec {
         if !(self.v0.is_finite() && self.v0 > 0.0) {
             errs.push(ParamError::new("v0", self.v0, "v0 > 0 (finite)"));
         }
+        if !(self.lambda.is_finite() && self.lambda >= 0.0) {
+            errs.push(ParamError::new(
+                "lambda",
+                self.lambda,
+                "lambda >= 0 (finite; 0 = gas at rest)",
+            ));
+        }
+        if let Some(k) = self.kappa {
+            if !k.is_finite() {
+                errs.push(ParamError::new(
+                    "kappa",
+                    k,
+                    "a finite number (hopping threshold)",
+                ));
+            }
+            if self.gas.dim != 2 {
+                errs.push(ParamError::new(
+                    "kappa",
+                    k,
+                    "hopping is defined for dim = 2 only",
+                ));
+            }
+        }
+        if self.n_check == 0 {
+            errs.push(ParamError::new(
+                "n_check",
+                self.n_check,
+                "n_check >= 1 (collisions between hopping checks)",
+            ));
+        }
+        if self.snapshots > 64 {
+            errs.push(ParamError::new(
+                "snapshots",
+                self.snapshots,
+                "0 <= snapshots <= 64",
+            ));
+        }
         self.restitution.validate(&mut errs);
+        self.grid.validate(&mut errs);
+        errs
+    }
+}
+
+/// Ballistic aggregation (physics.md section 4): colliding particles merge.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AggregationSpec {
+    pub gas: GasSpec,
+    /// Track angular momentum of aggregates (K(t) is then produced).
+    pub rotation: bool,
+    /// Reduced moment of inertia, I = q m a^2, 0 < q <= 2/3 (default 1/2 in 2D, 2/5 in 3D).
+    pub q: f64,
+    /// Initial rotational temperature with rotation (None: 0, no initial spin).
+    pub k0: Option<f64>,
+    pub grid: SampleGrid,
+    pub max_collisions: Option<u64>,
+    /// Cluster statistics here are the aggregates themselves; the velocity
+    /// distribution is optional as for free cooling.
+    pub extras: Extras,
+}
+
+impl AggregationSpec {
+    pub fn validate(&self) -> Vec<ParamError> {
+        let mut errs = vec![];
+        self.gas.validate(&mut errs);
+        let limit = crate::init::insertion_limit(self.gas.dim);
+        if errs.is_empty() && self.gas.phi > limit {
+            errs.push(ParamError::new(
+                "phi",
+                self.gas.phi,
+                format!(
+                    "0 < phi <= {limit} for aggregation in {}D (random insertion)",
+                    self.gas.dim
+                ),
+            ));
+        }
+        if !(self.q.is_finite() && self.q > 0.0 && self.q <= 2.0 / 3.0) {
+            errs.push(ParamError::new(
+                "q",
+                self.q,
+                "0 < q <= 2/3 (1/2 homogeneous disk, 2/5 sphere)",
+            ));
+        }
+        if let Some(k) = self.k0 {
+            if !(k.is_finite() && k >= 0.0) {
+                errs.push(ParamError::new("K0", k, "K0 >= 0 (finite)"));
+            }
+        }
         self.grid.validate(&mut errs);
         errs
     }
@@ -322,14 +423,19 @@ impl ExplosionSpec {
 #[non_exhaustive]
 pub enum SceneSpec {
     FreeCooling(FreeCoolingSpec),
+    Aggregation(AggregationSpec),
     Explosion(ExplosionSpec),
+    /// Force-based MD of viscoelastic particles (physics.md section 6).
+    ViscoelasticExplosion(crate::soft::ViscoelasticSpec),
 }
 
 impl SceneSpec {
     pub fn validate(&self) -> Vec<ParamError> {
         match self {
             SceneSpec::FreeCooling(s) => s.validate(),
+            SceneSpec::Aggregation(s) => s.validate(),
             SceneSpec::Explosion(s) => s.validate(),
+            SceneSpec::ViscoelasticExplosion(s) => s.validate(),
         }
     }
 }
@@ -356,6 +462,8 @@ impl SceneSpec {
                 };
                 0.5 * g.n_particles() as f64 * per_particle
             }
+            // At most N - 1 merges; the event count is dominated by crossings.
+            SceneSpec::Aggregation(s) => s.gas.n_particles() as f64,
             // Inelastic front: N_a ~ t^{D/(D+1)}, a few collisions per active
             // particle per unit time at most; elastic grows faster. A crude
             // upper estimate: every particle reached collides ~ v0 t_max times.
@@ -364,6 +472,8 @@ impl SceneSpec {
                 let reach = (s.v0 * s.grid.t_max).min(n);
                 n.min(reach.powi(s.gas.dim as i32)) * 10.0
             }
+            // Not collisions but force steps: steps times particles, the unit of cost here.
+            SceneSpec::ViscoelasticExplosion(s) => (s.grid.t_max / s.h) * s.n_particles() as f64,
         }
     }
 }

@@ -16,7 +16,9 @@
 //! * [`provenance`]: tool version, git commit, host, times.
 //! * [`fss`]: finite-size scaling collapse and fits (colleague's module).
 //! * [`plot`]: log-log figures (colleague's module).
+//! * [`accuracy`]: accuracy checks (colleague's module).
 
+pub mod accuracy;
 pub mod bench;
 pub mod cost;
 pub mod export;

@@ -42,8 +42,10 @@
 //! * `lambda`, `kappa`, `n_check` (ambient and hopping variants) are known keys
 //!   but refused until the engine implements those variants.
 
+use engine::soft::{Integrator, ViscoelasticSpec};
 use engine::spec::{
-    ExplosionSpec, Extras, FreeCoolingSpec, GasSpec, LawSpec, Restitution, SampleGrid, SceneSpec,
+    AggregationSpec, ExplosionSpec, Extras, FreeCoolingSpec, GasSpec, LawSpec, Restitution,
+    SampleGrid, SceneSpec,
 };
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -83,7 +85,7 @@ impl Scene {
 
     /// Whether the engine can run this scene yet.
     pub fn implemented(self) -> bool {
-        matches!(self, Scene::FreeCooling | Scene::Explosion)
+        true
     }
 }
 
@@ -151,7 +153,7 @@ pub const KEYS: &[Key] = &[
         name: "L",
         kind: Kind::Float,
         scenes: &[FC, AG, EX, VE],
-        doc: "box side, particle diameters",
+        doc: "box side in particle diameters (viscoelastic_explosion: in radii)",
     },
     Key {
         name: "phi",
@@ -192,8 +194,8 @@ pub const KEYS: &[Key] = &[
     Key {
         name: "K0",
         kind: Kind::Float,
-        scenes: &[FC],
-        doc: "initial rotational temperature (rough only), >= 0; default 1",
+        scenes: &[FC, AG],
+        doc: "initial rotational temperature, >= 0; free cooling (rough only): default 1; aggregation (rotation only): default 0",
     },
     Key {
         name: "rotation",
@@ -276,13 +278,13 @@ pub const KEYS: &[Key] = &[
     Key {
         name: "clusters",
         kind: Kind::Bool,
-        scenes: &[FC],
+        scenes: &[FC, AG],
         doc: "record cluster statistics; default false",
     },
     Key {
         name: "velocity_distribution",
         kind: Kind::Bool,
-        scenes: &[FC],
+        scenes: &[FC, AG],
         doc: "record P(v) and the kurtosis; default false",
     },
 ];
@@ -294,7 +296,7 @@ pub const STRUCTURAL: &[&str] = &["name", "scene", "seeds", "points", "descripti
 pub fn describe_keys() -> String {
     let mut s = String::from(
         "structural keys (every scene):\n  name         string: the sweep's name, output file <name>.h5\n  \
-         scene        one of: free_cooling, explosion (planned: aggregation, viscoelastic_explosion)\n  \
+         scene        one of: free_cooling, aggregation, explosion, viscoelastic_explosion\n  \
          seeds        count n (seeds 0..n) or list of distinct non-negative integers\n  \
          points       list of objects, each overriding the top-level keys, expanded as its own grid\n  \
          description  free text\n\nscene parameters (a value, or a list: the grid is the cartesian product; \
@@ -805,7 +807,8 @@ impl RawManifest {
                 let built = match self.scene {
                     Scene::FreeCooling => build_free_cooling(&assignment, &src.location),
                     Scene::Explosion => build_explosion(&assignment, &src.location),
-                    other => unreachable!("scene {other} refused in phase 1"),
+                    Scene::Aggregation => build_aggregation(&assignment, &src.location),
+                    Scene::ViscoelasticExplosion => build_viscoelastic(&assignment, &src.location),
                 };
                 match built {
                     Ok((spec, params, warn)) => {
@@ -1230,108 +1233,270 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
     Ok((spec, params, warnings))
 }
 
-/// Explosion: keys -> `ExplosionSpec` with defaults, then engine validation.
-fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built, Vec<Problem>> {
-    let loc = if location == "manifest" {
-        String::new()
-    } else {
-        format!("{location}: ")
-    };
-    let get = |n: &str| a.iter().find(|(k, _)| k.name == n).map(|(_, v)| v.clone());
-    let f = |n: &str| match get(n) {
-        Some(Scalar::F(x)) => Some(x),
-        _ => None,
-    };
-    let u = |n: &str| match get(n) {
-        Some(Scalar::U(x)) => Some(x),
-        _ => None,
-    };
-    let mut problems = vec![];
-    for n in ["L", "r", "t_max"] {
-        if get(n).is_none() {
-            problems.push(Problem::Missing {
-                field: n.into(),
-                location: loc.clone(),
-                allowed: "required for explosions".into(),
-            });
+/// Typed access to one grid point's keys, for the `build_*` functions.
+struct Args<'a> {
+    a: &'a [(&'static Key, Scalar)],
+    loc: String,
+    problems: Vec<Problem>,
+    params: Vec<(&'static str, Scalar)>,
+}
+
+impl<'a> Args<'a> {
+    fn new(a: &'a [(&'static Key, Scalar)], location: &str, scene: Scene) -> Self {
+        let loc = if location == "manifest" {
+            String::new()
+        } else {
+            format!("{location}: ")
+        };
+        Self {
+            a,
+            loc,
+            problems: vec![],
+            params: vec![("scene", Scalar::S(scene.name().into()))],
         }
     }
-    for n in ["lambda", "kappa", "n_check"] {
-        if let Some(v) = get(n) {
-            problems.push(Problem::Value {
-                field: n.into(),
-                value: v.to_string(),
-                allowed: format!(
-                    "`{n}` belongs to the ambient/hopping explosion variants, which the engine does not implement yet"
-                ),
-                location: loc.clone(),
+    fn get(&self, n: &str) -> Option<Scalar> {
+        self.a
+            .iter()
+            .find(|(k, _)| k.name == n)
+            .map(|(_, v)| v.clone())
+    }
+    fn given(&self, n: &str) -> bool {
+        self.get(n).is_some()
+    }
+    fn f(&self, n: &str) -> Option<f64> {
+        match self.get(n) {
+            Some(Scalar::F(x)) => Some(x),
+            _ => None,
+        }
+    }
+    fn u(&self, n: &str) -> Option<u64> {
+        match self.get(n) {
+            Some(Scalar::U(x)) => Some(x),
+            _ => None,
+        }
+    }
+    fn b(&self, n: &str) -> Option<bool> {
+        match self.get(n) {
+            Some(Scalar::B(x)) => Some(x),
+            _ => None,
+        }
+    }
+    fn require(&mut self, keys: &[&str], scene: Scene) {
+        for n in keys {
+            if !self.given(n) {
+                self.problems.push(Problem::Missing {
+                    field: (*n).into(),
+                    location: self.loc.clone(),
+                    allowed: format!("required for {scene}"),
+                });
+            }
+        }
+    }
+    /// Engine validation; a defaulted t_first is only wrong because t_max is.
+    fn validate(&mut self, spec: &SceneSpec) {
+        let t_first_defaulted = !self.given("t_first");
+        for e in spec.validate() {
+            if t_first_defaulted && e.field == "t_first" {
+                continue;
+            }
+            self.problems.push(Problem::Value {
+                field: e.field,
+                value: e.value,
+                allowed: e.allowed,
+                location: self.loc.clone(),
                 points: 1,
             });
         }
     }
-    if !problems.is_empty() {
-        return Err(problems);
+    fn grid(&self) -> SampleGrid {
+        let t_max = self.f("t_max").unwrap_or(f64::NAN);
+        SampleGrid {
+            t_max,
+            t_first: self.f("t_first").unwrap_or(t_max / 1000.0),
+            samples: self
+                .u("samples")
+                .map(|s| s.min(usize::MAX as u64) as usize)
+                .unwrap_or(60),
+        }
     }
-    let dim = u("dim").unwrap_or(2) as usize;
+    fn push(&mut self, n: &'static str, v: Scalar) {
+        self.params.push((n, v));
+    }
+    fn push_grid(&mut self, g: &SampleGrid) {
+        self.push("t_max", Scalar::F(g.t_max));
+        self.push("t_first", Scalar::F(g.t_first));
+        self.push("samples", Scalar::U(g.samples as u64));
+    }
+}
+
+/// Explosion: keys -> `ExplosionSpec` with defaults, then engine validation.
+fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built, Vec<Problem>> {
+    let mut x = Args::new(a, location, Scene::Explosion);
+    x.require(&["L", "r", "t_max"], Scene::Explosion);
+    if !x.problems.is_empty() {
+        return Err(x.problems);
+    }
+    let dim = x.u("dim").unwrap_or(2) as usize;
     let gas = GasSpec {
         dim,
-        side: f("L").unwrap_or(f64::NAN),
-        phi: f("phi").unwrap_or(0.2),
+        side: x.f("L").unwrap_or(f64::NAN),
+        phi: x.f("phi").unwrap_or(0.2),
     };
-    let v0 = f("v0").unwrap_or(1.0);
     let restitution = Restitution {
-        r0: f("r").unwrap_or(f64::NAN),
-        delta: f("delta").unwrap_or(1e-4),
-        sigma: f("sigma").unwrap_or(f64::INFINITY),
+        r0: x.f("r").unwrap_or(f64::NAN),
+        delta: x.f("delta").unwrap_or(1e-4),
+        sigma: x.f("sigma").unwrap_or(f64::INFINITY),
     };
-    let t_max = f("t_max").unwrap_or(f64::NAN);
-    let t_first = f("t_first").unwrap_or(t_max / 1000.0);
-    let samples = u("samples")
-        .map(|s| s.min(usize::MAX as u64) as usize)
-        .unwrap_or(60);
-    let spec = SceneSpec::Explosion(ExplosionSpec {
+    let grid = x.grid();
+    let ex = ExplosionSpec {
         gas,
-        v0,
+        v0: x.f("v0").unwrap_or(1.0),
         restitution,
-        grid: SampleGrid {
-            t_max,
-            t_first,
-            samples,
+        lambda: x.f("lambda").unwrap_or(0.0),
+        kappa: x.f("kappa"),
+        n_check: x.u("n_check").unwrap_or(100),
+        grid,
+        snapshots: 0,
+        max_collisions: x.u("max_collisions"),
+    };
+    let spec = SceneSpec::Explosion(ex);
+    x.validate(&spec);
+    if !x.problems.is_empty() {
+        return Err(x.problems);
+    }
+    x.push("dim", Scalar::U(dim as u64));
+    x.push("L", Scalar::F(gas.side));
+    x.push("phi", Scalar::F(gas.phi));
+    x.push("r", Scalar::F(restitution.r0));
+    x.push("delta", Scalar::F(restitution.delta));
+    x.push("sigma", Scalar::F(restitution.sigma));
+    x.push("v0", Scalar::F(ex.v0));
+    x.push("lambda", Scalar::F(ex.lambda));
+    if let Some(k) = ex.kappa {
+        x.push("kappa", Scalar::F(k));
+        x.push("n_check", Scalar::U(ex.n_check));
+    }
+    x.push_grid(&grid);
+    if let Some(m) = ex.max_collisions {
+        x.push("max_collisions", Scalar::U(m));
+    }
+    Ok((spec, x.params, vec![]))
+}
+
+/// Ballistic aggregation: keys -> `AggregationSpec` with defaults.
+fn build_aggregation(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built, Vec<Problem>> {
+    let mut x = Args::new(a, location, Scene::Aggregation);
+    x.require(&["dim", "L", "phi", "t_max"], Scene::Aggregation);
+    if !x.problems.is_empty() {
+        return Err(x.problems);
+    }
+    let dim = x.u("dim").unwrap_or(0) as usize;
+    let gas = GasSpec {
+        dim,
+        side: x.f("L").unwrap_or(f64::NAN),
+        phi: x.f("phi").unwrap_or(f64::NAN),
+    };
+    let rotation = x.b("rotation").unwrap_or(false);
+    let q = x.f("q").unwrap_or(if dim == 2 { 0.5 } else { 0.4 });
+    let grid = x.grid();
+    let ag = AggregationSpec {
+        gas,
+        rotation,
+        q,
+        k0: x.f("K0"),
+        grid,
+        max_collisions: x.u("max_collisions"),
+        extras: Extras {
+            clusters: x.b("clusters").unwrap_or(false),
+            velocity_distribution: x.b("velocity_distribution").unwrap_or(false),
         },
-        max_collisions: u("max_collisions"),
-    });
-    let t_first_defaulted = get("t_first").is_none();
-    for e in spec.validate() {
-        if t_first_defaulted && e.field == "t_first" {
-            continue;
-        }
-        problems.push(Problem::Value {
-            field: e.field,
-            value: e.value,
-            allowed: e.allowed,
-            location: loc.clone(),
+    };
+    let spec = SceneSpec::Aggregation(ag);
+    x.validate(&spec);
+    if !rotation && (x.given("K0")) {
+        x.problems.push(Problem::Value {
+            field: "K0".into(),
+            value: x.get("K0").map(|v| v.to_string()).unwrap_or_default(),
+            allowed: "`K0` only with \"rotation\": true".into(),
+            location: x.loc.clone(),
             points: 1,
         });
     }
-    if !problems.is_empty() {
-        return Err(problems);
+    if !x.problems.is_empty() {
+        return Err(x.problems);
     }
-    let mut params: Vec<(&'static str, Scalar)> =
-        vec![("scene", Scalar::S(Scene::Explosion.name().into()))];
-    params.push(("dim", Scalar::U(dim as u64)));
-    params.push(("L", Scalar::F(gas.side)));
-    params.push(("phi", Scalar::F(gas.phi)));
-    params.push(("r", Scalar::F(restitution.r0)));
-    params.push(("delta", Scalar::F(restitution.delta)));
-    params.push(("sigma", Scalar::F(restitution.sigma)));
-    params.push(("v0", Scalar::F(v0)));
-    params.push(("t_max", Scalar::F(t_max)));
-    params.push(("t_first", Scalar::F(t_first)));
-    params.push(("samples", Scalar::U(samples as u64)));
-    if let Some(m) = u("max_collisions") {
-        params.push(("max_collisions", Scalar::U(m)));
+    x.push("dim", Scalar::U(dim as u64));
+    x.push("L", Scalar::F(gas.side));
+    x.push("phi", Scalar::F(gas.phi));
+    x.push("rotation", Scalar::B(rotation));
+    x.push("q", Scalar::F(q));
+    if let Some(k) = ag.k0 {
+        x.push("K0", Scalar::F(k));
     }
-    Ok((spec, params, vec![]))
+    x.push_grid(&grid);
+    if let Some(m) = ag.max_collisions {
+        x.push("max_collisions", Scalar::U(m));
+    }
+    x.push("clusters", Scalar::B(ag.extras.clusters));
+    x.push(
+        "velocity_distribution",
+        Scalar::B(ag.extras.velocity_distribution),
+    );
+    Ok((spec, x.params, vec![]))
+}
+
+/// Viscoelastic explosion (force-based MD): keys -> `ViscoelasticSpec` with
+/// the literature defaults. Lengths here are in particle radii.
+fn build_viscoelastic(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built, Vec<Problem>> {
+    let mut x = Args::new(a, location, Scene::ViscoelasticExplosion);
+    x.require(&["L", "t_max"], Scene::ViscoelasticExplosion);
+    if !x.problems.is_empty() {
+        return Err(x.problems);
+    }
+    let dim = x.u("dim").unwrap_or(2) as usize;
+    let mut ve = ViscoelasticSpec::new(dim, x.f("L").unwrap_or(f64::NAN), x.grid());
+    if let Some(v) = x.f("phi") {
+        ve.phi = v;
+    }
+    if let Some(v) = x.f("v0") {
+        ve.v0 = v;
+    }
+    if let Some(v) = x.f("rho") {
+        ve.rho = v;
+    }
+    if let Some(v) = x.f("A") {
+        ve.a_visc = v;
+    }
+    if let Some(v) = x.f("h") {
+        ve.h = v;
+    }
+    if let Some(Scalar::S(s)) = x.get("integrator") {
+        ve.integrator = if s == "verlet" {
+            Integrator::VelocityVerlet
+        } else {
+            Integrator::Rk4
+        };
+    }
+    let spec = SceneSpec::ViscoelasticExplosion(ve);
+    x.validate(&spec);
+    if !x.problems.is_empty() {
+        return Err(x.problems);
+    }
+    x.push("dim", Scalar::U(dim as u64));
+    x.push("L", Scalar::F(ve.side));
+    x.push("phi", Scalar::F(ve.phi));
+    x.push("v0", Scalar::F(ve.v0));
+    x.push("rho", Scalar::F(ve.rho));
+    x.push("A", Scalar::F(ve.a_visc));
+    x.push("h", Scalar::F(ve.h));
+    let integ = match ve.integrator {
+        Integrator::VelocityVerlet => "verlet",
+        _ => "rk4",
+    };
+    x.push("integrator", Scalar::S(integ.into()));
+    x.push_grid(&ve.grid);
+    Ok((spec, x.params, vec![]))
 }
 
 #[cfg(test)]
@@ -1339,7 +1504,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn explosion_defaults_and_variants_refused() {
+    fn explosion_defaults_and_variants() {
         let m = Manifest::from_json(
             r#"{"name": "e", "scene": "explosion", "L": 30, "r": 0.5, "t_max": 10, "seeds": 2}"#,
         )
@@ -1351,19 +1516,60 @@ mod tests {
             (ex.gas.dim, ex.gas.phi, ex.v0, ex.restitution.delta),
             (2, 0.2, 1.0, 1e-4)
         );
-        let p = problems(
+        assert_eq!((ex.lambda, ex.kappa), (0.0, None));
+        let m = Manifest::from_json(
             r#"{"name": "e", "scene": "explosion", "L": 30, "r": 0.5, "t_max": 10, "kappa": 0.3, "seeds": 2}"#,
-        );
-        assert!(
-            p.iter().any(|m| m.contains("does not implement yet")),
-            "{p:?}"
-        );
+        )
+        .unwrap();
+        assert!(m.points[0]
+            .params
+            .iter()
+            .any(|(k, v)| *k == "n_check" && *v == Scalar::U(100)));
         let p = problems(
             r#"{"name": "e", "scene": "explosion", "L": 30, "r": 0.5, "beta": 0.3, "t_max": 10, "seeds": 2}"#,
         );
         assert!(
             p.iter()
                 .any(|m| m.contains("`beta` is not a parameter of scene explosion")),
+            "{p:?}"
+        );
+    }
+
+    #[test]
+    fn aggregation_and_viscoelastic_defaults() {
+        let m = Manifest::from_json(
+            r#"{"name": "a", "scene": "aggregation", "dim": 3, "L": 10, "phi": 0.1, "rotation": true, "t_max": 10, "seeds": 1}"#,
+        )
+        .unwrap();
+        let SceneSpec::Aggregation(ag) = m.points[0].spec else {
+            panic!()
+        };
+        assert_eq!((ag.q, ag.rotation, ag.k0), (0.4, true, None));
+        let p = problems(
+            r#"{"name": "a", "scene": "aggregation", "dim": 2, "L": 10, "phi": 0.1, "K0": 1, "t_max": 10, "seeds": 1}"#,
+        );
+        assert!(
+            p.iter().any(|m| m.contains("only with \"rotation\": true")),
+            "{p:?}"
+        );
+        let m = Manifest::from_json(
+            r#"{"name": "v", "scene": "viscoelastic_explosion", "L": 40, "t_max": 5, "integrator": "verlet", "seeds": 1}"#,
+        )
+        .unwrap();
+        let SceneSpec::ViscoelasticExplosion(ve) = m.points[0].spec else {
+            panic!()
+        };
+        assert_eq!((ve.rho, ve.a_visc, ve.h, ve.phi), (1e4, 0.028, 0.005, 0.2));
+        assert!(matches!(
+            ve.integrator,
+            engine::soft::Integrator::VelocityVerlet
+        ));
+        let p = problems(
+            r#"{"name": "v", "scene": "viscoelastic_explosion", "L": 40, "t_max": 5, "r": 0.5, "seeds": 1}"#,
+        );
+        assert!(
+            p.iter()
+                .any(|m| m.contains("`r` is not a parameter of scene viscoelastic_explosion")),
             "{p:?}"
         );
     }
@@ -1496,16 +1702,5 @@ mod tests {
             r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": 10, "phi": 0.1, "r": 0.9, "q": 0.5, "t_max": 1, "seeds": 1}"#,
         );
         assert!(p.iter().any(|m| m.contains("give `beta` too")), "{p:?}");
-    }
-
-    #[test]
-    fn planned_scene_refused_clearly() {
-        let p = problems(
-            r#"{"name": "t", "scene": "aggregation", "dim": 2, "L": 10, "phi": 0.2, "rotation": true, "t_max": 1, "seeds": 1}"#,
-        );
-        assert!(
-            p.iter().any(|m| m.contains("planned but not implemented")),
-            "{p:?}"
-        );
     }
 }

@@ -127,6 +127,8 @@ impl Plan {
             let n_particles = match &ps.spec {
                 SceneSpec::FreeCooling(fc) => fc.gas.n_particles(),
                 SceneSpec::Explosion(ex) => ex.gas.n_particles(),
+                SceneSpec::Aggregation(ag) => ag.gas.n_particles(),
+                SceneSpec::ViscoelasticExplosion(ve) => ve.n_particles(),
                 _ => 0,
             };
             let mut seeds = ps.seeds.clone();

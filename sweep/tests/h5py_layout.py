@@ -8,6 +8,7 @@ Exits non-zero with a message on the first violation; prints OK otherwise.
 import hashlib
 import json
 import sys
+import warnings
 
 import h5py
 import numpy as np
@@ -58,7 +59,15 @@ if len(sys.argv) > 2 and len(ids) != int(sys.argv[2]):
 
 for pid in ids:
     g = points[pid]
-    for a in ["scene", "dim", "L", "phi", "N", "r", "delta", "sigma", "t_max", "params_json", "n_realizations"]:
+    scene = text(g.attrs["scene"])
+    common = ["scene", "dim", "L", "phi", "N", "t_max", "t_first", "samples", "params_json", "n_realizations"]
+    per_scene = {
+        "free_cooling": ["r", "delta", "sigma"],
+        "explosion": ["r", "delta", "sigma", "v0", "lambda"],
+        "aggregation": ["rotation", "q"],
+        "viscoelastic_explosion": ["v0", "rho", "A", "h", "integrator"],
+    }[scene]
+    for a in common + per_scene:
         if a not in g.attrs:
             fail(f"/points/{pid} attribute {a} missing (have {sorted(g.attrs)})")
     pj = text(g.attrs["params_json"])
@@ -81,19 +90,30 @@ for pid in ids:
             fail(f"{pid}/{d} has shape {g[d].shape}, expected ({n},)")
     if list(g["seeds"][...]) != sorted(g["seeds"][...]):
         fail(f"{pid}/seeds not ascending")
-    scene = text(g.attrs["scene"])
-    expected = {"free_cooling": ["T", "collisions_per_particle"], "explosion": ["R", "Na", "E", "Pr"]}[scene]
+    expected = {
+        "free_cooling": ["T", "collisions_per_particle"],
+        "explosion": ["R", "Na", "E", "Pr"],
+        "aggregation": ["T", "S"],
+        "viscoelastic_explosion": ["R", "Na", "E", "Pr"],
+    }[scene]
+    if "K" in g and scene == "aggregation" and not g.attrs["rotation"]:
+        fail(f"{pid}: K stored for aggregation without rotation")
     for obs in expected:
         if obs not in g:
             fail(f"{pid}/{obs} missing for scene {scene}")
-    if "K" in g and "beta" not in g.attrs:
+    if "K" in g and scene == "free_cooling" and "beta" not in g.attrs:
         fail(f"{pid}: K stored for smooth particles")
     for obs in g:
         if not isinstance(g[obs], h5py.Group):
             continue
         o = g[obs]
-        if text(o.attrs.get("kind", "")) != "series":
+        if text(o.attrs.get("kind", "")) == "histogram":
+            nb = o["edges"].shape[0] - 1
+            if o["mean"].shape != (len(t), nb) or o["realizations"].shape != (n, len(t), nb):
+                fail(f"{pid}/{obs}: histogram shapes {o['mean'].shape}, {o['realizations'].shape}")
             continue
+        if text(o.attrs.get("kind", "")) != "series":
+            fail(f"{pid}/{obs} has no kind attribute")
         real = o["realizations"][...]
         if real.shape != (n, len(t)):
             fail(f"{pid}/{obs}/realizations shape {real.shape}, expected {(n, len(t))}")
@@ -105,7 +125,8 @@ for pid in ids:
             fail(f"{pid}/{obs}/realizations: NaN padding disagrees with n_reached")
         if not np.allclose(mean, np.nanmean(real, axis=0), rtol=1e-12, atol=0):
             fail(f"{pid}/{obs}/mean is not the mean of the realizations")
-        with np.errstate(invalid="ignore", divide="ignore"):
+        with np.errstate(invalid="ignore", divide="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
             want = np.where(reached > 1, np.nanstd(real, axis=0, ddof=1) / np.sqrt(reached), 0.0)
         if not np.allclose(se, want, rtol=1e-9, atol=1e-300):
             fail(f"{pid}/{obs}/stderr is not sd/sqrt(n)")

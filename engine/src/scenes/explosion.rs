@@ -6,14 +6,18 @@
 //! distance of the active particles from their centre of mass), Na, E,
 //! Pr (radial momentum about the impulse point) and collisions per active
 //! particle. The run stops cleanly if the front reaches the boundary.
+//!
+//! Ambient-temperature variant (lambda > 0): the other particles move
+//! (type E); E-E collisions are elastic and "active" means type I.
 
 use crate::edmd::Edmd;
 use crate::error::EngineError;
-use crate::geometry::vector::{dot, norm2, Vector};
+use crate::geometry::vector::{norm2, Vector};
 use crate::geometry::PeriodicBox;
-use crate::init::random_positions_around;
+use crate::init::{random_positions_around, thermal_velocities};
 use crate::laws::Smooth;
-use crate::output::{Progress, Realization, Series, StopReason};
+use crate::observe::explosion::observe;
+use crate::output::{Progress, Realization, Series, Snapshot, StopReason};
 use crate::particles::Particles;
 use crate::random::Stream;
 use crate::spec::ExplosionSpec;
@@ -33,60 +37,6 @@ pub fn run(
 /// Distance of an impulse particle from the centre: adjacent impulse
 /// particles are a sqrt(2) = 1.06 apart, so none overlap.
 const IMPULSE_OFFSET: f64 = 0.75;
-
-/// Explosion observables of a state at one time (pure function).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FrontState {
-    pub radius: f64,
-    pub active: usize,
-    pub energy: f64,
-    pub radial_momentum: f64,
-}
-
-pub fn front_state<const D: usize>(
-    bx: &PeriodicBox<D>,
-    centre: &Vector<D>,
-    pos: &[Vector<D>],
-    vel: &[Vector<D>],
-    active: &[bool],
-) -> FrontState {
-    let mut cm = [0.0; D];
-    let mut na = 0usize;
-    let mut pr = 0.0;
-    for k in 0..pos.len() {
-        if active[k] {
-            let d = bx.min_image(&pos[k], centre);
-            for a in 0..D {
-                cm[a] += d[a];
-            }
-            na += 1;
-            let l = norm2(&d).sqrt();
-            if l > 0.0 {
-                pr += dot(&vel[k], &d) / l;
-            }
-        }
-    }
-    for c in cm.iter_mut() {
-        *c /= na.max(1) as f64;
-    }
-    let mut r = 0.0;
-    for k in 0..pos.len() {
-        if active[k] {
-            let d = bx.min_image(&pos[k], centre);
-            let mut s = 0.0;
-            for a in 0..D {
-                s += (d[a] - cm[a]).powi(2);
-            }
-            r += s.sqrt();
-        }
-    }
-    FrontState {
-        radius: r / na.max(1) as f64,
-        active: na,
-        energy: 0.5 * vel.iter().map(norm2).sum::<f64>(),
-        radial_momentum: pr,
-    }
-}
 
 fn run_d<const D: usize>(
     spec: &ExplosionSpec,
@@ -112,7 +62,17 @@ fn run_d<const D: usize>(
     }
     let n_impulse = fixed.len();
     let pos = random_positions_around(&mut rng, &bx, fixed, n)?;
-    vel.resize(n, [0.0; D]);
+    if spec.lambda > 0.0 {
+        // Ambient gas: <|v|^2> = (lambda v0)^2 exactly, zero mean momentum.
+        let ambient = thermal_velocities::<D>(
+            &mut rng,
+            n - n_impulse,
+            (spec.lambda * spec.v0).powi(2) / D as f64,
+        );
+        vel.extend(ambient);
+    } else {
+        vel.resize(n, [0.0; D]);
+    }
     let mut p = Particles::new(pos, vel, vec![]);
     p.active = (0..n).map(|k| k < n_impulse).collect();
     // Mean free time of a particle moving at v0 through the resting gas.
@@ -140,8 +100,25 @@ fn run_d<const D: usize>(
     let max_coll = spec.max_collisions.unwrap_or(u64::MAX);
     let mut stop = StopReason::Completed;
     let mut reached = 0;
-    for &t in &times {
-        if stop == StopReason::Completed && !sim.run_until(t, max_coll, progress)? {
+    let snapshot_at: Vec<usize> = (1..=spec.snapshots)
+        .map(|m| (m * (times.len() - 1)).div_ceil(spec.snapshots))
+        .collect();
+    let mut snapshots = vec![];
+    if spec.kappa.is_some() {
+        sim.hook_every = Some(spec.n_check);
+    }
+    let mut hopped = 0usize;
+    let mut hopped_series = vec![];
+    let mut neighbours = vec![];
+    for (k, &t) in times.iter().enumerate() {
+        while stop == StopReason::Completed && !sim.run_until(t, max_coll, progress)? {
+            if sim.hook_due {
+                sim.hook_due = false;
+                if let Some(kappa) = spec.kappa {
+                    hopped += hop(&mut sim, kappa, &mut neighbours);
+                }
+                continue;
+            }
             stop = if sim.front_reached {
                 StopReason::FrontReachedBoundary
             } else {
@@ -156,12 +133,21 @@ fn run_d<const D: usize>(
         }
         let pos = sim.positions_now();
         let vel: Vec<Vector<D>> = sim.p.velocities().copied().collect();
-        let f = front_state(&bx, &centre, &pos, &vel, &sim.p.active);
+        let f = observe(&bx, &centre, &pos, &vel, &sim.p.active);
+        if snapshot_at.contains(&k) {
+            snapshots.push(Snapshot {
+                time: t,
+                dim: D,
+                positions: pos.iter().flatten().copied().collect(),
+                active: sim.p.active.clone(),
+            });
+        }
         rr.push(f.radius);
-        na.push(f.active as f64);
-        en.push(f.energy);
+        na.push(f.n_active as f64);
+        en.push(f.kinetic_energy);
         pr.push(f.radial_momentum);
-        cpa.push(2.0 * sim.collisions as f64 / f.active.max(1) as f64);
+        cpa.push(2.0 * sim.collisions as f64 / f.n_active.max(1) as f64);
+        hopped_series.push(hopped as f64);
         reached += 1;
     }
     if stop == StopReason::FrontReachedBoundary {
@@ -171,7 +157,7 @@ fn run_d<const D: usize>(
             times.len()
         ));
     }
-    let series = vec![
+    let mut series = vec![
         Series {
             name: "R".into(),
             values: rr,
@@ -193,10 +179,17 @@ fn run_d<const D: usize>(
             values: cpa,
         },
     ];
+    if spec.kappa.is_some() {
+        series.push(Series {
+            name: "hopped".into(),
+            values: hopped_series,
+        });
+    }
     Ok(Realization {
         time: times[..reached].to_vec(),
         series,
         histograms: vec![],
+        snapshots,
         n_particles: n,
         collisions: sim.collisions,
         events: sim.events,
@@ -204,4 +197,46 @@ fn run_d<const D: usize>(
         stop,
         notes,
     })
+}
+
+/// The hopping rule (physics.md section 5), applied to every moving
+/// particle at once on the current state; returns how many left the plane.
+fn hop<const D: usize>(
+    sim: &mut Edmd<D, Smooth>,
+    kappa: f64,
+    neighbours: &mut Vec<usize>,
+) -> usize {
+    let mut leaving = vec![];
+    for &i in &sim.active_list {
+        let i = i as usize;
+        if sim.p.is_removed(i) || !sim.p.active[i] {
+            continue;
+        }
+        sim.surrounding(i, neighbours);
+        if neighbours.len() < 8 {
+            continue;
+        }
+        let mut vcm = sim.p.kin[i].vel;
+        for &j in neighbours.iter() {
+            for a in 0..D {
+                vcm[a] += sim.p.kin[j].vel[a];
+            }
+        }
+        for c in vcm.iter_mut() {
+            *c /= (neighbours.len() + 1) as f64;
+        }
+        let speed = norm2(&vcm).sqrt();
+        if speed == 0.0 {
+            continue;
+        }
+        let vi = sim.p.kin[i].vel;
+        let rel: f64 = (0..D).map(|a| (vi[a] - vcm[a]) * vcm[a]).sum::<f64>() / speed;
+        if rel > kappa * speed {
+            leaving.push(i);
+        }
+    }
+    for &i in &leaving {
+        sim.remove(i);
+    }
+    leaving.len()
 }
