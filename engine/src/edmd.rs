@@ -152,8 +152,8 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             sticky_q: 0.4,
         };
         s.rate_check = s.law.allows_collapse();
-        s.sort_by_cell();
-        s.rebuild_cells();
+        s.sort_by_cell(false);
+        s.rebuild_cells(false);
         s.rebuild_active_list();
         s.predict_all();
         s
@@ -175,18 +175,24 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// Reorders particles by cell (a counting sort), so that neighbours are
     /// close in memory: scanning a neighbourhood then touches few cache
     /// lines. Only valid when no events are scheduled (before `predict_all`).
-    fn sort_by_cell(&mut self) {
+    /// With `keep_cells`, particles keep the cell the event loop has them in
+    /// (a particle about to cross sits on a boundary, where recomputing from
+    /// its position could disagree with its scheduled crossing).
+    fn sort_by_cell(&mut self, keep_cells: bool) {
         let n = self.p.len();
         if self.grid.per_axis == 1 || n < 2 {
             return;
         }
         let mut count = vec![0u32; self.grid.count + 1];
-        let cells: Vec<u32> = self
-            .p
-            .kin
-            .iter()
-            .map(|k| self.grid.cell_of(&self.bx.wrap(&k.pos)) as u32)
-            .collect();
+        let cells: Vec<u32> = if keep_cells {
+            self.cell.clone()
+        } else {
+            self.p
+                .kin
+                .iter()
+                .map(|k| self.grid.cell_of(&self.bx.wrap(&k.pos)) as u32)
+                .collect()
+        };
         for &c in &cells {
             count[c as usize + 1] += 1;
         }
@@ -200,14 +206,38 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             count[c as usize] += 1;
         }
         self.p.permute(&order);
+        let mut inverse = vec![0u32; n];
+        for (k, &i) in order.iter().enumerate() {
+            inverse[i as usize] = k as u32;
+        }
+        let by = |v: &[u32]| order.iter().map(|&i| v[i as usize]).collect::<Vec<u32>>();
+        self.counter = by(&self.counter);
+        self.c_count = by(&self.c_count);
+        self.c_partner = order
+            .iter()
+            .map(|&i| match self.c_partner[i as usize] {
+                NO_PARTNER => NO_PARTNER,
+                j => inverse[j as usize],
+            })
+            .collect();
+        self.c_time = order.iter().map(|&i| self.c_time[i as usize]).collect();
+        self.x_time = order.iter().map(|&i| self.x_time[i as usize]).collect();
+        self.x_code = order.iter().map(|&i| self.x_code[i as usize]).collect();
+        self.cell = order.iter().map(|&i| cells[i as usize]).collect();
     }
 
-    fn rebuild_cells(&mut self) {
+    /// Links every particle into its cell: recomputed from (wrapped)
+    /// positions, or with `keep_cells` the cells the event loop has them in.
+    fn rebuild_cells(&mut self, keep_cells: bool) {
         self.head = vec![NIL; self.grid.count];
         for i in 0..self.p.len() {
-            let w = self.bx.wrap(&self.p.kin[i].pos);
-            self.p.kin[i].pos = w;
-            let c = self.grid.cell_of(&w);
+            let c = if keep_cells && self.grid.per_axis > 1 {
+                self.cell[i] as usize
+            } else {
+                let w = self.bx.wrap(&self.p.kin[i].pos);
+                self.p.kin[i].pos = w;
+                self.grid.cell_of(&w)
+            };
             self.cell[i] = c as u32;
             if !self.p.is_removed(i) {
                 self.link(i, c);
@@ -255,6 +285,13 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 self.predict_full(i);
             }
         }
+        self.rebuild_queue();
+    }
+
+    /// A new calendar holding every particle's current event, with the
+    /// bucket width matched to the present event rate.
+    fn rebuild_queue(&mut self) {
+        let n = self.p.len();
         let (mut sum, mut count) = (0.0, 0usize);
         for i in 0..n {
             let t = self.c_time[i].min(self.x_time[i]);
@@ -629,7 +666,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             self.p.advance(i, self.now);
         }
         self.grid = CellGrid::new(self.bx.side, 3.0 * self.max_radius);
-        self.rebuild_cells();
+        self.rebuild_cells(false);
         self.predict_all();
     }
 
@@ -712,9 +749,10 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     }
 
     /// Brings every particle to the current time, moves the time origin to
-    /// now and predicts every event afresh. Done at sample times: it keeps
-    /// time values small (round-off) and makes the state at a sample a pure
-    /// function of positions and velocities (exact checkpoints).
+    /// now (event times shift with it) and re-sorts memory by cell. Done at
+    /// sample times and every few events per particle: it keeps time values
+    /// small (round-off) and neighbours close in memory. No event is
+    /// predicted again, so it costs O(N), not O(N x neighbours).
     pub fn synchronise(&mut self, progress: &dyn Progress) {
         if self.progress_pending > 0 {
             progress.collisions(self.progress_pending);
@@ -725,14 +763,18 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             self.p.advance(i, now);
             self.p.kin[i].time = 0.0;
         }
+        for i in 0..self.p.len() {
+            self.c_time[i] -= now;
+            self.x_time[i] -= now;
+        }
         self.origin += now;
         self.events_since_sync = 0;
         self.burst_start -= now;
         self.now = 0.0;
-        self.sort_by_cell();
-        self.rebuild_cells();
+        self.sort_by_cell(true);
+        self.rebuild_cells(true);
         self.rebuild_active_list();
-        self.predict_all();
+        self.rebuild_queue();
     }
 
     fn rebuild_active_list(&mut self) {
