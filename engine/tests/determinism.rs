@@ -26,3 +26,31 @@ fn same_seed_same_bits() {
         assert_ne!(bits(&a), bits(&c));
     }
 }
+
+#[test]
+fn extras_are_produced_only_when_asked_and_are_finite() {
+    let spec = smooth(2, 40.0, 0.3, 0.5, 1e-4, 50.0, 8);
+    let plain = engine::run(&spec, 1, &engine::output::Silent).unwrap();
+    assert!(plain.series("kurtosis").is_none() && plain.histograms.is_empty());
+    let engine::SceneSpec::FreeCooling(mut fc) = spec else {
+        unreachable!()
+    };
+    fc.extras.clusters = true;
+    fc.extras.velocity_distribution = true;
+    let spec = engine::SceneSpec::FreeCooling(fc);
+    let out = engine::run(&spec, 1, &engine::output::Silent).unwrap();
+    // The extras do not perturb the dynamics.
+    assert_eq!(
+        bits(&plain)[..],
+        bits(&out)[..plain.series.iter().map(|s| s.values.len()).sum::<usize>()]
+    );
+    let k = out.series("kurtosis").unwrap();
+    assert!(k[0].abs() < 0.2, "initial Gaussian kurtosis {}", k[0]);
+    let m = out.series("cluster_M_max").unwrap();
+    assert!(m.iter().all(|x| *x >= 1.0 && x.is_finite()));
+    assert_eq!(out.histograms.len(), 2);
+    for h in &out.histograms {
+        assert_eq!(h.values.len(), out.time.len());
+        assert!(h.values.iter().flatten().all(|x| x.is_finite()));
+    }
+}

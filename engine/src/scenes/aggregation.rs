@@ -71,6 +71,12 @@ fn run_d<const D: usize>(
     let max_coll = spec.max_collisions.unwrap_or(u64::MAX);
     let mut stop = StopReason::Completed;
     let mut reached = 0;
+    // The clusters of an aggregating gas are the aggregates themselves.
+    let want = crate::spec::Extras {
+        clusters: false,
+        velocity_distribution: spec.extras.velocity_distribution,
+    };
+    let mut extras = super::extras::ExtrasRecorder::new(want, n);
     for &t in &times {
         if stop == StopReason::Completed && !sim.run_until(t, max_coll, progress)? {
             stop = if sim.alive <= 1 {
@@ -116,6 +122,10 @@ fn run_d<const D: usize>(
         let (e, d) = log_binned(&masses, MASS_BINS_PER_DECADE, n, n);
         edges = e;
         hist_values.push(d);
+        if want.velocity_distribution {
+            let vel: Vec<_> = alive.iter().map(|&k| sim.p.kin[k].vel).collect();
+            extras.record::<D>(spec.gas.side, &[], &vel);
+        }
         reached += 1;
     }
     let mut notes = vec![];
@@ -149,14 +159,20 @@ fn run_d<const D: usize>(
         name: "mean_mass".into(),
         values: mmean,
     });
-    Ok(Realization {
-        time: times[..reached].to_vec(),
-        series,
-        histograms: vec![Histogram {
+    let (extra_series, mut histograms) = extras.finish();
+    series.extend(extra_series);
+    histograms.insert(
+        0,
+        Histogram {
             name: "mass_distribution".into(),
             edges,
             values: hist_values,
-        }],
+        },
+    );
+    Ok(Realization {
+        time: times[..reached].to_vec(),
+        series,
+        histograms,
         snapshots: vec![],
         n_particles: n,
         collisions: sim.collisions,

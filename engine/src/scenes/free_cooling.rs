@@ -92,6 +92,7 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
     let mut cpp = Vec::with_capacity(times.len());
     let max_coll = spec.max_collisions.unwrap_or(u64::MAX);
     let mut stop = StopReason::Completed;
+    let mut extras = super::extras::ExtrasRecorder::new(spec.extras, n);
     for &t in &times {
         if stop == StopReason::Completed && !sim.run_until(t, max_coll, progress)? {
             stop = StopReason::CollisionLimit;
@@ -104,7 +105,17 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
             rot.push(rotational_temperature(&sim.p.spin, D, q, n));
         }
         cpp.push(2.0 * sim.collisions as f64 / n as f64);
+        if spec.extras.clusters || spec.extras.velocity_distribution {
+            let pos = if extras.needs_positions() {
+                sim.positions_now()
+            } else {
+                vec![]
+            };
+            let vel: Vec<_> = sim.p.velocities().copied().collect();
+            extras.record(spec.gas.side, &pos, &vel);
+        }
     }
+    let (extra_series, histograms) = extras.finish();
     let mut series = vec![Series {
         name: "T".into(),
         values: temp.clone(),
@@ -124,6 +135,7 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
         name: "collisions_per_particle".into(),
         values: cpp,
     });
+    series.extend(extra_series);
     let tau0 = if sim.first_collision_time > 0.0 {
         sim.first_collision_time
     } else if sim.collisions > 0 {
@@ -134,7 +146,7 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
     Ok(Realization {
         time: times,
         series,
-        histograms: vec![],
+        histograms,
         snapshots: vec![],
         n_particles: n,
         collisions: sim.collisions,

@@ -5,6 +5,7 @@
 
 pub mod aggregation;
 pub mod explosion;
+pub mod extras;
 pub mod free_cooling;
 pub mod start;
 
