@@ -22,6 +22,7 @@ pub mod accuracy;
 pub mod bench;
 pub mod cost;
 pub mod export;
+pub mod figures;
 pub mod fss;
 pub mod manifest;
 pub mod plan;

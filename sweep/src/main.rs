@@ -112,6 +112,12 @@ enum Command {
         #[command(flatten)]
         out: OutArg,
     },
+    /// Draw one observable of every point (log-log, error bands) as SVG and PNG.
+    Plot(sweep::figures::PlotArgs),
+    /// Finite-size-scaling collapse of T(t, L): theta and z with bootstrap errors, and plots.
+    Collapse(sweep::fss::cli::CollapseArgs),
+    /// Viscoelastic head-on collisions: restitution and its error against step and wall time.
+    Accuracy(sweep::accuracy::AccuracyArgs),
 }
 
 /// Reads and validates a manifest: both phases, then the plan. Warnings go to stderr.
@@ -287,6 +293,9 @@ fn real_main() -> Result<()> {
             }
         }
         Command::Keys => print!("{}", sweep::manifest::describe_keys()),
+        Command::Plot(a) => sweep::figures::run(&a)?,
+        Command::Collapse(a) => sweep::fss::cli::run(&a)?,
+        Command::Accuracy(a) => sweep::accuracy::run(&a)?,
         Command::Assemble { manifest, out } => {
             let (text, plan) = load(&manifest)?;
             let dir = out_dir(&out, &plan);
