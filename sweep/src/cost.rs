@@ -1,0 +1,80 @@
+//! Cost estimates for `sweep check` and for scheduling big jobs first.
+//!
+//! The collision count comes from the engine's kinetic-theory estimate
+//! (`SceneSpec::expected_collisions`: the Enskog rate integrated along Haff's
+//! law), capped by `max_collisions`. With a cut-off `delta` the true count is
+//! higher at late times (cooling stops once the thermal speed reaches delta)
+//! and clustering makes it lower; it is an order-of-magnitude estimate.
+
+use engine::spec::SceneSpec;
+
+/// Expected total number of binary collisions of one realization.
+pub fn expected_collisions(spec: &SceneSpec) -> f64 {
+    let e = spec.expected_collisions();
+    match spec {
+        SceneSpec::FreeCooling(fc) => match fc.max_collisions {
+            Some(m) => e.min(m as f64),
+            None => e,
+        },
+        _ => e,
+    }
+}
+
+/// Human-readable duration: `45 s`, `12 min`, `3.2 h`, `5.1 days`.
+pub fn human_seconds(s: f64) -> String {
+    if !s.is_finite() {
+        "unknown".into()
+    } else if s < 90.0 {
+        format!("{s:.0} s")
+    } else if s < 5400.0 {
+        format!("{:.0} min", s / 60.0)
+    } else if s < 2.0 * 86400.0 {
+        format!("{:.1} h", s / 3600.0)
+    } else {
+        format!("{:.1} days", s / 86400.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use engine::spec::*;
+
+    fn spec(r0: f64, delta: f64, t_max: f64) -> SceneSpec {
+        SceneSpec::FreeCooling(FreeCoolingSpec {
+            gas: GasSpec {
+                dim: 2,
+                side: 100.0,
+                phi: 0.1,
+            },
+            law: LawSpec::Smooth(Restitution {
+                r0,
+                delta,
+                sigma: f64::INFINITY,
+            }),
+            k0: None,
+            grid: SampleGrid {
+                t_max,
+                t_first: 0.01,
+                samples: 10,
+            },
+            max_collisions: None,
+            extras: Extras::default(),
+        })
+    }
+
+    #[test]
+    fn elastic_is_linear_in_time_and_capped() {
+        let e1 = expected_collisions(&spec(1.0, 0.0, 10.0));
+        let e2 = expected_collisions(&spec(1.0, 0.0, 20.0));
+        assert!((e2 / e1 - 2.0).abs() < 1e-9);
+        assert!(expected_collisions(&spec(0.5, 0.0, 20.0)) < e2);
+        let SceneSpec::FreeCooling(mut fc) = spec(1.0, 0.0, 20.0) else {
+            unreachable!()
+        };
+        fc.max_collisions = Some(10);
+        assert_eq!(expected_collisions(&SceneSpec::FreeCooling(fc)), 10.0);
+        assert_eq!(human_seconds(30.0), "30 s");
+        assert_eq!(human_seconds(7200.0), "2.0 h");
+    }
+}
