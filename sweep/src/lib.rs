@@ -14,6 +14,7 @@
 //! * [`cost`]: kinetic-theory cost estimates for `sweep check` and scheduling.
 //! * [`progress`]: progress bar or log lines on stderr.
 //! * [`provenance`]: tool version, git commit, host, times.
+//! * [`slurm`]: `sweep slurm`: job arrays of shards, follow-up assembly, the cluster view.
 //! * [`fss`]: finite-size scaling collapse and fits (colleague's module).
 //! * [`plot`]: log-log figures (colleague's module).
 
@@ -27,5 +28,6 @@ pub mod plot;
 pub mod progress;
 pub mod provenance;
 pub mod run;
+pub mod slurm;
 pub mod status;
 pub mod store;
