@@ -29,6 +29,11 @@
 //! earlier submissions that are still pending or running (per `squeue`) are
 //! left out of a new submission, so two tasks never compute the same job.
 //!
+//! **Throttle.** `--array-limit K` becomes `%K` on every array job; when
+//! the tasks are split over several array jobs (`--max-array-size`), array
+//! job `c` is submitted with `--dependency=afterany:<array job c-1>`, so the
+//! limit holds for the whole submission.
+//!
 //! **Assembly.** `afterany` rather than `afterok`: after a failed or
 //! cancelled task the assembly job still runs (and, with jobs missing, says
 //! so in its log) instead of pending forever with `DependencyNeverSatisfied`.
@@ -792,7 +797,15 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
         );
         let mut ids = vec![];
         for (c, a) in sub.arrays.iter().enumerate() {
-            eprintln!("  A{c}=$(sbatch --parsable {})", a.script);
+            if c > 0 && args.array_limit.is_some() {
+                eprintln!(
+                    "  A{c}=$(sbatch --parsable --dependency=afterany:$A{} {})",
+                    c - 1,
+                    a.script
+                );
+            } else {
+                eprintln!("  A{c}=$(sbatch --parsable {})", a.script);
+            }
             ids.push(format!("$A{c}"));
         }
         eprintln!(
@@ -810,19 +823,27 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
     // A still-pending assembly of an earlier submission is superseded by this
     // one's (which waits for every active array); a running one must finish
     // before our tasks take the directory's shard locks.
-    let array_dep: Vec<String> = if running_assembly.is_empty() {
-        vec![]
-    } else {
-        vec![format!(
-            "--dependency=afterany:{}",
-            running_assembly.join(":")
-        )]
-    };
+    // With a throttle and a split array, array job c waits for array job
+    // c - 1, so at most K tasks of the submission run at any time.
+    let chain = args.array_limit.is_some();
     sub.submitted = true;
     let mut result = Ok(());
+    let mut previous: Option<String> = None;
     for a in &mut sub.arrays {
-        match sbatch(Path::new(&a.script), &array_dep) {
-            Ok(id) => a.job_id = Some(id),
+        let mut after = running_assembly.clone();
+        if chain {
+            after.extend(previous.clone());
+        }
+        let dep: Vec<String> = if after.is_empty() {
+            vec![]
+        } else {
+            vec![format!("--dependency=afterany:{}", after.join(":"))]
+        };
+        match sbatch(Path::new(&a.script), &dep) {
+            Ok(id) => {
+                previous = Some(id.clone());
+                a.job_id = Some(id)
+            }
             Err(e) => {
                 result = Err(e);
                 break;

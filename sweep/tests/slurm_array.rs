@@ -227,6 +227,45 @@ fn slurm_arrays_end_to_end() {
     );
     assert_eq!(job_files(&out), before);
 
+    // --- 1b. split arrays (--max-array-size) with a throttle ----------------
+    let out3 = tmp.path().join("split");
+    let o3 = out3.to_str().unwrap();
+    slurm(&[
+        m,
+        "--out",
+        o3,
+        "--submit",
+        "--pack",
+        "1",
+        "--max-array-size",
+        "4",
+        "--array-limit",
+        "2",
+    ])
+    .unwrap();
+    let s3 = read_submissions(&out3).unwrap().submissions[0].clone();
+    assert_eq!(
+        s3.arrays
+            .iter()
+            .map(|a| a.shards.clone())
+            .collect::<Vec<_>>(),
+        vec![vec![1, 2, 3, 4], vec![5, 6]]
+    );
+    let (arrays3, asm3) = job_ids(&out3, 0);
+    let show = Command::new("scontrol")
+        .args(["show", "job", &arrays3[0]])
+        .output()
+        .unwrap();
+    let show = String::from_utf8_lossy(&show.stdout).to_string();
+    assert!(show.contains("ArrayTaskThrottle=2"), "{show}");
+    let mut all3 = arrays3.clone();
+    all3.push(asm3);
+    wait_for(&all3, Duration::from_secs(60));
+    assert_same_data(&out3.join("slurm_tiny.h5"), &local.join("slurm_tiny.h5"));
+    notice(&format!(
+        "slurm: split arrays {arrays3:?} (max array size 4, %2): ensemble bitwise equal to the local run"
+    ));
+
     // --- 2. scancel one task mid-run, resubmit the rest ---------------------
     // Four elastic jobs of a few seconds each; two tasks of two jobs run side by side.
     let slow = tmp.path().join("slow.json");
@@ -242,6 +281,10 @@ fn slurm_arrays_end_to_end() {
     assert_eq!(sub1.arrays[0].shards, vec![1, 2]);
     let (arrays1, asm1) = job_ids(&out2, 0);
     let a1 = &arrays1[0];
+    // Submitting again while the tasks are queued or running adds nothing:
+    // their jobs are owned by live tasks.
+    slurm(&[m2, "--out", o2, "--submit", "--pack", "2"]).unwrap();
+    assert_eq!(read_submissions(&out2).unwrap().submissions.len(), 1);
     // Task 1 (shard 2/2) owns two jobs; cancel it once its first one is done.
     let list = sweep::slurm::read_job_list(&out2.join("slurm/tasks/001/2.txt")).unwrap();
     assert_eq!(list.len(), 2);
