@@ -940,8 +940,9 @@ pub fn status_lines(dir: &Path) -> Vec<String> {
     let sweep_dir = SweepDir::new(dir);
     let live = squeue_states();
     let mut lines = vec![];
-    let mut unfinished_total = BTreeSet::new();
-    let mut needs_resubmit = false;
+    // Missing jobs of ended tasks, and jobs owned by live tasks (which will run them).
+    let mut ended_missing: BTreeSet<String> = BTreeSet::new();
+    let mut live_owned: BTreeSet<String> = BTreeSet::new();
     for s in &subs.submissions {
         lines.push(format!(
             "slurm submission {} ({}): {} jobs in {} tasks of at most {} (shards of {}){}",
@@ -992,10 +993,11 @@ pub fn status_lines(dir: &Path) -> Vec<String> {
                     (_, LogState::NoLog) => "no log (not started, or logs removed)".into(),
                 };
                 let active = live_state.as_deref().is_some_and(is_active);
-                if !active && !missing.is_empty() && s.submitted {
-                    needs_resubmit = true;
+                if active {
+                    live_owned.extend(ids.iter().cloned());
+                } else if s.submitted {
+                    ended_missing.extend(missing.iter().map(|s| s.to_string()));
                 }
-                unfinished_total.extend(missing.iter().map(|s| s.to_string()));
                 let mut line = format!(
                     "  task {aid}_{t} shard {shard}/{}: {}/{} jobs finished, {how}",
                     s.shard_count,
@@ -1063,15 +1065,16 @@ pub fn status_lines(dir: &Path) -> Vec<String> {
             lines.push(line);
         }
     }
-    if needs_resubmit {
+    let orphaned = ended_missing.difference(&live_owned).count();
+    if orphaned > 0 {
         let manifest = subs
             .submissions
             .last()
             .map(|s| s.manifest.clone())
             .unwrap_or_default();
         lines.push(format!(
-            "slurm: {} jobs of ended tasks are unfinished; resubmit only those with: sweep slurm {} --out {} --submit",
-            unfinished_total.len(),
+            "slurm: {orphaned} jobs of ended tasks are unfinished and not queued again; \
+             resubmit only those with: sweep slurm {} --out {} --submit",
             manifest,
             dir.display()
         ));
@@ -1176,6 +1179,29 @@ mod tests {
         fs::write(&p, "# header\nabc-1\n\n  abc-2 \n").unwrap();
         assert_eq!(read_job_list(&p).unwrap(), vec!["abc-1", "abc-2"]);
         fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn sbatch_args_take_hyphen_values() {
+        use clap::Parser;
+        #[derive(clap::Parser)]
+        struct Cli {
+            #[command(flatten)]
+            a: SlurmArgs,
+        }
+        let c = Cli::try_parse_from([
+            "x",
+            "m.json",
+            "--sbatch-arg",
+            "--qos=long",
+            "--sbatch-arg=--account=p42",
+            "--pack",
+            "3",
+        ])
+        .unwrap();
+        assert_eq!(c.a.sbatch_args, vec!["--qos=long", "--account=p42"]);
+        assert_eq!(c.a.pack, 3);
+        assert!(!c.a.submit);
     }
 
     #[test]
