@@ -26,7 +26,8 @@ pub struct PlotArgs {
 }
 
 pub fn run(args: &PlotArgs) -> Result<()> {
-    let ens = read_ensemble(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
+    let ens =
+        read_ensemble(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
     if ens.points.is_empty() {
         bail!("{} holds no points", args.file.display());
     }
@@ -37,7 +38,11 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         if key == "t_first" {
             continue;
         }
-        if ens.points.iter().any(|p| p.params.get(key) != ens.points[0].params.get(key)) {
+        if ens
+            .points
+            .iter()
+            .any(|p| p.params.get(key) != ens.points[0].params.get(key))
+        {
             varying.insert(key.clone());
         }
     }
@@ -67,7 +72,16 @@ pub fn run(args: &PlotArgs) -> Result<()> {
             .collect();
         let x = keep.iter().map(|&k| p.time[k]).collect();
         let y = keep.iter().map(|&k| o.mean[k]).collect();
-        let e = keep.iter().map(|&k| if o.stderr[k].is_finite() { o.stderr[k] } else { 0.0 }).collect();
+        let e = keep
+            .iter()
+            .map(|&k| {
+                if o.stderr[k].is_finite() {
+                    o.stderr[k]
+                } else {
+                    0.0
+                }
+            })
+            .collect();
         fig = fig.curve(Curve::new(label, x, y).err(e));
         drawn += 1;
     }
@@ -77,14 +91,25 @@ pub fn run(args: &PlotArgs) -> Result<()> {
             .iter()
             .flat_map(|p| p.observables.iter().map(|o| o.name.as_str()))
             .collect();
-        bail!("no point of {} has observable {obs}; it has: {available:?}", args.file.display());
+        bail!(
+            "no point of {} has observable {obs}; it has: {available:?}",
+            args.file.display()
+        );
     }
     let dir = match &args.plot_dir {
         Some(d) => d.clone(),
-        None => args.file.parent().map(|p| p.to_path_buf()).unwrap_or_default(),
+        None => args
+            .file
+            .parent()
+            .map(|p| p.to_path_buf())
+            .unwrap_or_default(),
     };
     std::fs::create_dir_all(&dir)?;
-    let stem = args.file.file_stem().and_then(|s| s.to_str()).unwrap_or("ensemble");
+    let stem = args
+        .file
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("ensemble");
     let [svg, png] = fig.save(dir.join(format!("{stem}_{obs}")))?;
     println!("{}\n{}", svg.display(), png.display());
     Ok(())
@@ -94,7 +119,9 @@ pub fn run(args: &PlotArgs) -> Result<()> {
 fn short(v: &serde_json::Value) -> String {
     match v.as_f64() {
         Some(x) if x.fract() == 0.0 && x.abs() < 1e15 => format!("{x:.0}"),
-        Some(x) => format!("{}", (x * 1e4).round() / 1e4).trim_end_matches('0').to_string(),
+        Some(x) => format!("{}", (x * 1e4).round() / 1e4)
+            .trim_end_matches('0')
+            .to_string(),
         None => v.to_string().replace('"', ""),
     }
 }

@@ -14,9 +14,11 @@
 //! * [`cost`]: kinetic-theory cost estimates for `sweep check` and scheduling.
 //! * [`progress`]: progress bar or log lines on stderr.
 //! * [`provenance`]: tool version, git commit, host, times.
-//! * [`fss`]: finite-size scaling collapse and fits (colleague's module).
-//! * [`plot`]: log-log figures (colleague's module).
-//! * [`accuracy`]: accuracy checks (colleague's module).
+//! * [`slurm`]: `sweep slurm`: job arrays of shards, follow-up assembly, the cluster view.
+//! * [`fss`]: finite-size scaling collapse and fits.
+//! * [`plot`]: the figure module (log-log curves with error bands, SVG and PNG).
+//! * [`figures`]: `sweep plot`: an observable of every point of an ensemble file.
+//! * [`accuracy`]: `sweep accuracy`: viscoelastic head-on collisions, error against step and wall time.
 
 pub mod accuracy;
 pub mod bench;
@@ -30,5 +32,6 @@ pub mod plot;
 pub mod progress;
 pub mod provenance;
 pub mod run;
+pub mod slurm;
 pub mod status;
 pub mod store;

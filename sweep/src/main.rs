@@ -118,6 +118,8 @@ enum Command {
     Collapse(sweep::fss::cli::CollapseArgs),
     /// Viscoelastic head-on collisions: restitution and its error against step and wall time.
     Accuracy(sweep::accuracy::AccuracyArgs),
+    /// Run on a Slurm cluster: job arrays of the unfinished jobs, then assembly (docs/cluster.md).
+    Slurm(sweep::slurm::SlurmArgs),
 }
 
 /// Reads and validates a manifest: both phases, then the plan. Warnings go to stderr.
@@ -237,12 +239,15 @@ fn real_main() -> Result<()> {
                     bail!("--target-error {t}: give a relative error between 0 and 1, e.g. 0.01");
                 }
             }
-            let r = sweep::status::status(&SweepDir::new(dir), target_error)
+            let r = sweep::status::status(&SweepDir::new(&dir), target_error)
                 .map_err(anyhow::Error::msg)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&r)?);
             } else {
                 print!("{}", sweep::status::render(&r));
+                for line in sweep::slurm::status_lines(&dir) {
+                    println!("{line}");
+                }
             }
         }
         Command::Export {
@@ -296,6 +301,7 @@ fn real_main() -> Result<()> {
         Command::Plot(a) => sweep::figures::run(&a)?,
         Command::Collapse(a) => sweep::fss::cli::run(&a)?,
         Command::Accuracy(a) => sweep::accuracy::run(&a)?,
+        Command::Slurm(a) => sweep::slurm::run(&a)?,
         Command::Assemble { manifest, out } => {
             let (text, plan) = load(&manifest)?;
             let dir = out_dir(&out, &plan);
