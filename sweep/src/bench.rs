@@ -14,6 +14,8 @@ pub struct BenchResult {
     pub phi: f64,
     pub r: f64,
     pub delta: f64,
+    /// Tangential restitution when the particles are rough (None: smooth).
+    pub beta: Option<f64>,
     pub side: f64,
     pub collisions: u64,
     pub events: u64,
@@ -38,14 +40,23 @@ pub fn run(
     phi: f64,
     r: f64,
     delta: f64,
+    beta: Option<f64>,
     collisions: u64,
 ) -> Result<BenchResult, engine::EngineError> {
     let baseline = crate::provenance::rss_bytes().unwrap_or(0);
-    let law = LawSpec::Smooth(Restitution {
+    let restitution = Restitution {
         r0: r,
         delta,
         sigma: f64::INFINITY,
-    });
+    };
+    let law = match beta {
+        Some(beta) => LawSpec::Rough {
+            restitution,
+            beta,
+            q: if dim == 2 { 0.5 } else { 0.4 },
+        },
+        None => LawSpec::Smooth(restitution),
+    };
     let rep = engine::bench::run(dim, n, phi, law, collisions)?;
     let rss = crate::provenance::peak_rss_bytes().unwrap_or(0);
     Ok(BenchResult {
@@ -54,6 +65,7 @@ pub fn run(
         phi,
         r,
         delta,
+        beta,
         side: rep.side,
         collisions: rep.collisions,
         events: rep.events,

@@ -99,6 +99,9 @@ enum Command {
         r: f64,
         #[arg(long, default_value_t = 0.0)]
         delta: f64,
+        /// Tangential restitution: rough particles (q = 1/2 in 2D, 2/5 in 3D).
+        #[arg(long)]
+        beta: Option<f64>,
         #[arg(long, default_value_t = 1_000_000)]
         collisions: u64,
         #[arg(long)]
@@ -270,15 +273,16 @@ fn real_main() -> Result<()> {
             phi,
             r,
             delta,
+            beta,
             collisions,
             json,
         } => {
-            let b = sweep::bench::run(dim, n, phi, r, delta, collisions)?;
+            let b = sweep::bench::run(dim, n, phi, r, delta, beta, collisions)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&b)?);
             } else {
                 println!(
-                    "{}D N = {} phi = {} r = {} delta = {}: {} collisions in {:.3} s = {:.4e} collisions/s; \
+                    "{}D N = {} phi = {} r = {} delta = {}{}: {} collisions in {:.3} s = {:.4e} collisions/s; \
                      set-up {:.3} s; peak RSS {:.1} MB = {:.0} bytes/particle ({:.0} above the process baseline, \
                      state {} bytes/particle)",
                     b.dim,
@@ -286,6 +290,7 @@ fn real_main() -> Result<()> {
                     b.phi,
                     b.r,
                     b.delta,
+                    b.beta.map_or(String::new(), |x| format!(" beta = {x}")),
                     b.collisions,
                     b.seconds,
                     b.collisions_per_second,
