@@ -252,6 +252,12 @@ pub const KEYS: &[Key] = &[
         doc: "integration scheme",
     },
     Key {
+        name: "snapshots",
+        kind: Kind::Count,
+        scenes: &[EX],
+        doc: "configurations (positions, activity) kept per realization at log-spaced sample times; default 0",
+    },
+    Key {
         name: "t_max",
         kind: Kind::Float,
         scenes: &[FC, AG, EX, VE],
@@ -1357,7 +1363,7 @@ fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built
         kappa: x.f("kappa"),
         n_check: x.u("n_check").unwrap_or(100),
         grid,
-        snapshots: 0,
+        snapshots: x.u("snapshots").unwrap_or(0).min(usize::MAX as u64) as usize,
         max_collisions: x.u("max_collisions"),
     };
     let spec = SceneSpec::Explosion(ex);
@@ -1378,6 +1384,9 @@ fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built
         x.push("n_check", Scalar::U(ex.n_check));
     }
     x.push_grid(&grid);
+    if ex.snapshots > 0 {
+        x.push("snapshots", Scalar::U(ex.snapshots as u64));
+    }
     if let Some(m) = ex.max_collisions {
         x.push("max_collisions", Scalar::U(m));
     }

@@ -156,6 +156,18 @@ fn run_job_inner(plan: &Plan, job: &Job, counters: &Counters) -> Result<JobRecor
         initial_collision_time: real.initial_collision_time,
         stop: format!("{:?}", real.stop),
         notes: real.notes,
+        snapshots: real
+            .snapshots
+            .into_iter()
+            .map(|sn| {
+                (
+                    sn.time,
+                    sn.dim as u64,
+                    sn.positions,
+                    sn.active.into_iter().map(u8::from).collect(),
+                )
+            })
+            .collect(),
     };
     rec.check_shapes()
         .map_err(|e| format!("engine output inconsistent: {e}"))?;

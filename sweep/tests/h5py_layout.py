@@ -107,6 +107,16 @@ for pid in ids:
         if not isinstance(g[obs], h5py.Group):
             continue
         o = g[obs]
+        if obs == "snapshots":
+            for rn in o:
+                for k in o[rn]:
+                    snap = o[rn][k]
+                    pos, act = snap["positions"], snap["active"]
+                    if pos.ndim != 2 or pos.shape[1] != int(g.attrs["dim"]) or act.shape != (pos.shape[0],):
+                        fail(f"{pid}/snapshots/{rn}/{k}: shapes {pos.shape}, {act.shape}")
+                    if "time" not in snap.attrs:
+                        fail(f"{pid}/snapshots/{rn}/{k}: no time attribute")
+            continue
         if text(o.attrs.get("kind", "")) == "histogram":
             nb = o["edges"].shape[0] - 1
             if o["mean"].shape != (len(t), nb) or o["realizations"].shape != (n, len(t), nb):

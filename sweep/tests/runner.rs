@@ -427,11 +427,22 @@ const EXPLOSION: &str = r#"{"name": "ex", "scene": "explosion", "L": [40, 60], "
 #[test]
 fn explosion_sweeps_are_deterministic() {
     let tmp = tempfile::tempdir().unwrap();
-    let m = write_manifest(tmp.path(), "ex.json", EXPLOSION);
+    let with_snapshots = EXPLOSION.replace("\"seeds\": 4", "\"snapshots\": 2, \"seeds\": 4");
+    let m = write_manifest(tmp.path(), "ex.json", &with_snapshots);
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     run_ok(&["run", s(&m), "--out", s(&a), "--jobs", "1"]);
     run_ok(&["run", s(&m), "--out", s(&b), "--jobs", "2"]);
     assert_eq!(data(&a.join("ex.h5")), data(&b.join("ex.h5")));
+    let e = read_ensemble(&a.join("ex.h5")).unwrap();
+    let p = &e.points[0];
+    assert!(
+        !p.snapshots.is_empty() && p.snapshots.len() <= 2 * 4,
+        "{} snapshots",
+        p.snapshots.len()
+    );
+    let sn = &p.snapshots[0];
+    assert_eq!(sn.positions.len(), sn.active.len() * 2);
+    assert!(sn.active.iter().any(|&a| a) && sn.active.iter().any(|&a| !a));
 }
 
 /// One point collapses (r = 0.1, delta = 0: the engine stops it with an

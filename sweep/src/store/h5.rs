@@ -307,6 +307,25 @@ fn write_file(
                 &rows.concat(),
             )?;
         }
+        if recs.iter().any(|r| !r.snapshots.is_empty()) {
+            let sg = group(&g, names::SNAPSHOTS)?;
+            for r in recs {
+                let rg = group(&sg, &format!("seed_{}", r.seed))?;
+                attr_u64(&rg, names::SEED, r.seed)?;
+                for (k, (t, dim, pos, active)) in r.snapshots.iter().enumerate() {
+                    let kg = group(&rg, &format!("{k:04}"))?;
+                    attr_f64(&kg, names::SNAPSHOT_TIME, *t)?;
+                    let n = active.len();
+                    ds_f64(&kg, names::POSITIONS, &[n, *dim as usize], pos)?;
+                    let ds = kg
+                        .new_dataset::<u8>()
+                        .obj_track_times(false)
+                        .shape(n)
+                        .create(names::ACTIVE)?;
+                    ds.write_raw(active)?;
+                }
+            }
+        }
     }
     f.close()?;
     Ok(())
@@ -332,6 +351,17 @@ pub struct HistogramData {
     pub realizations: Vec<Vec<Vec<f64>>>,
 }
 
+/// One configuration of one realization (explosion snapshots).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SnapshotData {
+    pub seed: u64,
+    pub time: f64,
+    pub dim: usize,
+    /// `dim` coordinates per particle.
+    pub positions: Vec<f64>,
+    pub active: Vec<bool>,
+}
+
 /// One parameter point read back from an ensemble file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointData {
@@ -351,6 +381,8 @@ pub struct PointData {
     pub n_reached: Vec<u64>,
     pub observables: Vec<Observable>,
     pub histograms: Vec<HistogramData>,
+    /// Configuration snapshots, by seed then time (empty unless asked for).
+    pub snapshots: Vec<SnapshotData>,
     pub notes: String,
 }
 
@@ -463,6 +495,7 @@ fn read_file(path: &Path) -> h5::Result<Ensemble> {
             n_reached: vec![],
             observables: vec![],
             histograms: vec![],
+            snapshots: vec![],
             notes,
         };
         if g.link_exists(names::TIME) {
@@ -479,7 +512,33 @@ fn read_file(path: &Path) -> h5::Result<Ensemble> {
             };
         }
         let n_t = pd.time.len();
+        if let Ok(sg) = g.group(names::SNAPSHOTS) {
+            let mut seeds = vec![];
+            for rn in sg.member_names()? {
+                let rg = sg.group(&rn)?;
+                seeds.push((rg.attr(names::SEED)?.read_scalar::<u64>()?, rg));
+            }
+            seeds.sort_by_key(|(s, _)| *s);
+            for (seed, rg) in seeds {
+                for kn in rg.member_names()? {
+                    let kg = rg.group(&kn)?;
+                    let ds = kg.dataset(names::POSITIONS)?;
+                    let dim = ds.shape().get(1).copied().unwrap_or(0);
+                    let active: Vec<u8> = kg.dataset(names::ACTIVE)?.read_raw()?;
+                    pd.snapshots.push(SnapshotData {
+                        seed,
+                        time: kg.attr(names::SNAPSHOT_TIME)?.read_scalar()?,
+                        dim,
+                        positions: ds.read_raw()?,
+                        active: active.into_iter().map(|a| a != 0).collect(),
+                    });
+                }
+            }
+        }
         for m in g.member_names()? {
+            if m == names::SNAPSHOTS {
+                continue;
+            }
             let Ok(og) = g.group(&m) else { continue };
             let kind = read_str(&og, names::KIND).unwrap_or_default();
             let mean: Vec<f64> = og.dataset(names::MEAN)?.read_raw()?;

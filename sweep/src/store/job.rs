@@ -21,7 +21,7 @@ use std::fs;
 use std::io::Write;
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"GSJOB\0\0\x01";
+const MAGIC: &[u8; 8] = b"GSJOB\0\0\x02";
 
 /// One realization with the metadata needed to verify and assemble it.
 #[derive(Clone, Debug, PartialEq)]
@@ -51,6 +51,8 @@ pub struct JobRecord {
     /// Why the run ended (`Completed`, `CollisionLimit`, ...).
     pub stop: String,
     pub notes: Vec<String>,
+    /// Configurations `(time, dim, positions [n * dim], active [n] as 0/1)`.
+    pub snapshots: Vec<(f64, u64, Vec<f64>, Vec<u8>)>,
 }
 
 #[derive(Default)]
@@ -146,6 +148,14 @@ impl JobRecord {
         for n in &self.notes {
             e.s(n);
         }
+        e.u(self.snapshots.len() as u64);
+        for (t, dim, pos, active) in &self.snapshots {
+            e.f(*t);
+            e.u(*dim);
+            e.fs(pos);
+            e.u(active.len() as u64);
+            e.0.extend_from_slice(active);
+        }
         let digest = Sha256::digest(&e.0);
         e.0.extend_from_slice(&digest);
         e.0
@@ -193,6 +203,17 @@ impl JobRecord {
         let stop = d.s()?;
         let nn = d.len(8)?;
         let notes = (0..nn).map(|_| d.s()).collect::<Result<Vec<_>, _>>()?;
+        let nsnap = d.len(32)?;
+        let mut snapshots = Vec::with_capacity(nsnap);
+        for _ in 0..nsnap {
+            let t = d.f()?;
+            let dim = d.u()?;
+            let pos = d.fs()?;
+            let na = d.len(1)?;
+            let (a, b) = d.0.split_at(na);
+            d.0 = b;
+            snapshots.push((t, dim, pos, a.to_vec()));
+        }
         if !d.0.is_empty() {
             return Err("trailing bytes".into());
         }
@@ -216,6 +237,7 @@ impl JobRecord {
             initial_collision_time,
             stop,
             notes,
+            snapshots,
         })
     }
 
@@ -235,6 +257,15 @@ impl JobRecord {
                 return Err(format!(
                     "histogram {name} does not match {n} times x {} bins",
                     edges.len().saturating_sub(1)
+                ));
+            }
+        }
+        for (t, dim, pos, active) in &self.snapshots {
+            if *dim == 0 || pos.len() != active.len() * *dim as usize {
+                return Err(format!(
+                    "snapshot at t = {t}: {} coordinates for {} particles in {dim}D",
+                    pos.len(),
+                    active.len()
                 ));
             }
         }
@@ -309,6 +340,7 @@ mod tests {
             initial_collision_time: 0.3,
             stop: "Completed".into(),
             notes: vec!["note".into()],
+            snapshots: vec![(0.5, 2, vec![0.0, 1.0, 2.0, 3.0], vec![1, 0])],
         }
     }
 

@@ -41,6 +41,8 @@
 //!     <hist>/edges                f64 [n_b + 1] (attribute kind = "histogram")
 //!     <hist>/mean, <hist>/stderr  f64 [n_t, n_b]
 //!     <hist>/realizations         f64 [n_r, n_t, n_b]
+//!     snapshots/seed_<s>/<kkkk>/  (explosions with `snapshots` > 0) attribute time;
+//!         positions f64 [n, D], active u8 [n] (1 = moving)
 //! ```
 //!
 //! Only the observables a scene produces are stored (e.g. `K` only for rough
@@ -59,7 +61,9 @@ pub mod h5;
 pub mod job;
 
 pub use dir::SweepDir;
-pub use h5::{read_ensemble, write_ensemble, Ensemble, HistogramData, Observable, PointData};
+pub use h5::{
+    read_ensemble, write_ensemble, Ensemble, HistogramData, Observable, PointData, SnapshotData,
+};
 pub use job::JobRecord;
 
 /// Layout identifier written to the root attribute `layout`.
@@ -96,6 +100,11 @@ pub mod names {
     pub const N_REACHED: &str = "n_reached";
     pub const NOTES: &str = "notes";
     pub const STOP: &str = "stop_reasons";
+    pub const SNAPSHOTS: &str = "snapshots";
+    pub const SEED: &str = "seed";
+    pub const SNAPSHOT_TIME: &str = "time";
+    pub const POSITIONS: &str = "positions";
+    pub const ACTIVE: &str = "active";
 }
 
 /// Root attribute names.
