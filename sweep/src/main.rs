@@ -245,6 +245,12 @@ fn real_main() -> Result<()> {
             csv,
             json,
         } => {
+            if !file.is_file() {
+                bail!(
+                    "{}: no such file (give an ensemble file DIR/<name>.h5)",
+                    file.display()
+                );
+            }
             let e = sweep::store::read_ensemble(&file)?;
             let pts = sweep::export::select(&e, point.as_deref()).map_err(anyhow::Error::msg)?;
             if csv || !json {

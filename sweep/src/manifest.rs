@@ -39,8 +39,18 @@
 //! ## Defaults (explosion)
 //! * `dim` = 2, `phi` = 0.2, `v0` = 1, `delta` = 1e-4, `sigma` = "inf",
 //!   `samples` = 60, `t_first` = t_max / 1000. `L`, `r` and `t_max` are required.
-//! * `lambda`, `kappa`, `n_check` (ambient and hopping variants) are known keys
-//!   but refused until the engine implements those variants.
+//! * `lambda` = 0 (gas at rest), `kappa` absent (no hopping), `n_check` = 100
+//!   (recorded only with `kappa`), `snapshots` = 0.
+//!
+//! ## Defaults (aggregation)
+//! * `rotation` = false, `q` = 1/2 (2D) or 2/5 (3D), `K0` absent (no initial
+//!   spin; only with rotation), `samples` = 60, `t_first` = t_max / 1000.
+//!   `dim`, `L`, `phi`, `t_max` are required.
+//!
+//! ## Defaults (viscoelastic explosion; lengths in particle radii)
+//! * `dim` = 2, `phi` = 0.2, `v0` = 1, `rho` = 1e4, `A` = 0.028, `h` = 0.005,
+//!   `integrator` = "rk4", `samples` = 60, `t_first` = t_max / 1000.
+//!   `L`, `t_max` are required.
 
 use engine::soft::{Integrator, ViscoelasticSpec};
 use engine::spec::{

@@ -46,7 +46,8 @@ pub struct RecordPoint {
 /// Errors about the directory, worded for the user.
 #[derive(Debug, thiserror::Error)]
 pub enum DirError {
-    #[error("{path}: {source}")]
+    /// The io::Error is the source: `{:#}` prints it after the path.
+    #[error("{path}")]
     Io {
         path: String,
         source: std::io::Error,
