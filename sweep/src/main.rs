@@ -303,13 +303,19 @@ fn real_main() -> Result<()> {
     Ok(())
 }
 
-/// Collision rate measured on a short run of the plan's largest point
-/// (capped at 2e5 collisions), or None if the engine fails.
+/// Collision rate measured on a short run (at most 2e5 collisions, set-up
+/// included) of one free-cooling point, or None (other scenes, engine error).
 fn measure_rate(plan: &Plan) -> Option<f64> {
-    let p = plan
-        .points
-        .iter()
-        .max_by(|a, b| a.n_particles.cmp(&b.n_particles))?;
+    // The largest free-cooling point that sets up quickly (N <= 2e5), else the smallest.
+    let fc_points = || {
+        plan.points
+            .iter()
+            .filter(|p| matches!(p.spec, engine::SceneSpec::FreeCooling(_)))
+    };
+    let p = fc_points()
+        .filter(|p| p.n_particles <= 200_000)
+        .max_by_key(|p| p.n_particles)
+        .or_else(|| fc_points().min_by_key(|p| p.n_particles))?;
     let engine::SceneSpec::FreeCooling(mut fc) = p.spec else {
         return None;
     };
@@ -390,7 +396,7 @@ fn print_check(plan: &Plan, rate: Option<f64>, json: bool) {
         "estimated cost: {:.2e} collisions at {:.2e} collisions/s ({}) = {} CPU, about {} on {} cores",
         total_coll,
         r,
-        if rate.is_some() { "measured on the largest point" } else { "assumed" },
+        if rate.is_some() { "measured on a short run" } else { "assumed" },
         sweep::cost::human_seconds(cpu),
         sweep::cost::human_seconds(cpu / cores as f64),
         cores
