@@ -218,7 +218,9 @@ pub fn run(
     phase("locked");
     dir.write_record(plan, manifest_text)?;
     phase("record written");
-    let scan = dir.scan(plan, true);
+    // Shards of one array run concurrently: only a full run may sweep away
+    // temporary files, which may belong to another shard's job in flight.
+    let scan = dir.scan(plan, opts.shard.is_none());
     phase("scanned");
     for w in &scan.warnings {
         eprintln!("warning: {w}");
