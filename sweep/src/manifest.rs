@@ -39,8 +39,18 @@
 //! ## Defaults (explosion)
 //! * `dim` = 2, `phi` = 0.2, `v0` = 1, `delta` = 1e-4, `sigma` = "inf",
 //!   `samples` = 60, `t_first` = t_max / 1000. `L`, `r` and `t_max` are required.
-//! * `lambda`, `kappa`, `n_check` (ambient and hopping variants) are known keys
-//!   but refused until the engine implements those variants.
+//! * `lambda` = 0 (gas at rest), `kappa` absent (no hopping), `n_check` = 100
+//!   (recorded only with `kappa`), `snapshots` = 0.
+//!
+//! ## Defaults (aggregation)
+//! * `rotation` = false, `q` = 1/2 (2D) or 2/5 (3D), `K0` absent (no initial
+//!   spin; only with rotation), `samples` = 60, `t_first` = t_max / 1000.
+//!   `dim`, `L`, `phi`, `t_max` are required.
+//!
+//! ## Defaults (viscoelastic explosion; lengths in particle radii)
+//! * `dim` = 2, `phi` = 0.2, `v0` = 1, `rho` = 1e4, `A` = 0.028, `h` = 0.005,
+//!   `integrator` = "rk4", `samples` = 60, `t_first` = t_max / 1000.
+//!   `L`, `t_max` are required.
 
 use engine::soft::{Integrator, ViscoelasticSpec};
 use engine::spec::{
@@ -250,6 +260,12 @@ pub const KEYS: &[Key] = &[
         kind: Kind::Choice(&["rk4", "verlet"]),
         scenes: &[VE],
         doc: "integration scheme",
+    },
+    Key {
+        name: "snapshots",
+        kind: Kind::Count,
+        scenes: &[EX],
+        doc: "configurations (positions, activity) kept per realization at log-spaced sample times; default 0",
     },
     Key {
         name: "t_max",
@@ -1357,7 +1373,7 @@ fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built
         kappa: x.f("kappa"),
         n_check: x.u("n_check").unwrap_or(100),
         grid,
-        snapshots: 0,
+        snapshots: x.u("snapshots").unwrap_or(0).min(usize::MAX as u64) as usize,
         max_collisions: x.u("max_collisions"),
     };
     let spec = SceneSpec::Explosion(ex);
@@ -1378,6 +1394,9 @@ fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built
         x.push("n_check", Scalar::U(ex.n_check));
     }
     x.push_grid(&grid);
+    if ex.snapshots > 0 {
+        x.push("snapshots", Scalar::U(ex.snapshots as u64));
+    }
     if let Some(m) = ex.max_collisions {
         x.push("max_collisions", Scalar::U(m));
     }
