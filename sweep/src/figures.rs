@@ -23,6 +23,9 @@ pub struct PlotArgs {
     /// Linear y axis instead of logarithmic.
     #[arg(long)]
     pub lin_y: bool,
+    /// Also draw the stored snapshots (explosions): moving versus resting particles, PNG only.
+    #[arg(long)]
+    pub snapshots: bool,
 }
 
 pub fn run(args: &PlotArgs) -> Result<()> {
@@ -112,6 +115,42 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         .unwrap_or("ensemble");
     let [svg, png] = fig.save(dir.join(format!("{stem}_{obs}")))?;
     println!("{}\n{}", svg.display(), png.display());
+    if args.snapshots {
+        for (k, p) in ens.points.iter().enumerate() {
+            // The first realization of each point: one picture per stored time.
+            let Some(seed) = p.snapshots.first().map(|s| s.seed) else {
+                continue;
+            };
+            for snap in p.snapshots.iter().filter(|s| s.seed == seed && s.dim == 2) {
+                let side = p.param_f64("L").unwrap_or(1.0);
+                let (mut rx, mut ry, mut mx, mut my) = (vec![], vec![], vec![], vec![]);
+                for (i, a) in snap.active.iter().enumerate() {
+                    let (x, y) = (snap.positions[2 * i], snap.positions[2 * i + 1]);
+                    if *a {
+                        mx.push(x);
+                        my.push(y);
+                    } else {
+                        rx.push(x);
+                        ry.push(y);
+                    }
+                }
+                let fig = Figure::new(format!(
+                    "{}, point {k}, seed {seed}: t = {:.4}",
+                    ens.name, snap.time
+                ))
+                .x_label("x")
+                .y_label("y")
+                .x_range(0.0, side)
+                .y_range(0.0, side)
+                .size(700, 700)
+                .curve(Curve::new(format!("resting ({})", rx.len()), rx, ry).markers_only())
+                .curve(Curve::new(format!("moving ({})", mx.len()), mx, my).markers_only());
+                let path = dir.join(format!("{stem}_snapshot_p{k}_t{:.0}.png", snap.time));
+                fig.save_png(&path)?;
+                println!("{}", path.display());
+            }
+        }
+    }
     Ok(())
 }
 

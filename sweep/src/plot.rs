@@ -269,22 +269,39 @@ impl Figure {
                     message,
                 })?;
         }
-        {
-            let s = self.png_scale;
-            let dims = (
-                (self.size.0 as f64 * s).round() as u32,
-                (self.size.1 as f64 * s).round() as u32,
-            );
-            let root = BitMapBackend::new(&png, dims).into_drawing_area();
-            scene
-                .render(&root, s)
-                .and_then(|_| root.present().map_err(|e| e.to_string()))
-                .map_err(|message| PlotError::Draw {
-                    path: png.clone(),
-                    message,
-                })?;
-        }
+        self.render_png(&scene, &png)?;
         Ok([svg, png])
+    }
+
+    /// Only the PNG (for pictures with very many points, where an SVG would
+    /// be unwieldy). `path` is the file name, extension included.
+    pub fn save_png(&self, path: impl AsRef<Path>) -> Result<PathBuf, PlotError> {
+        let png = path.as_ref().to_path_buf();
+        if let Some(dir) = png.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|source| PlotError::Dir {
+                path: dir.to_path_buf(),
+                source,
+            })?;
+        }
+        let scene = self.prepare()?;
+        self.render_png(&scene, &png)?;
+        Ok(png)
+    }
+
+    fn render_png(&self, scene: &Scene, png: &Path) -> Result<(), PlotError> {
+        let s = self.png_scale;
+        let dims = (
+            (self.size.0 as f64 * s).round() as u32,
+            (self.size.1 as f64 * s).round() as u32,
+        );
+        let root = BitMapBackend::new(png, dims).into_drawing_area();
+        scene
+            .render(&root, s)
+            .and_then(|_| root.present().map_err(|e| e.to_string()))
+            .map_err(|message| PlotError::Draw {
+                path: png.to_path_buf(),
+                message,
+            })
     }
 
     /// The SVG document as a string (nothing written to disk).

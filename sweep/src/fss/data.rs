@@ -10,7 +10,13 @@ use super::FssError;
 /// Parameters that legitimately differ between the sizes of one series:
 /// L itself and the particle number N it implies, plus the number of seeds
 /// and bookkeeping of the point (ids, hashes).
-pub const SIZE_DEPENDENT_KEYS: [&str; 6] = ["L", "N", "seeds", "n_seeds", "id", "point_id"];
+/// Keys that legitimately differ between the sizes of one series: the size
+/// itself and what follows from it, and bookkeeping of the sweep (`index`:
+/// position in the manifest; `t_first`: by default derived from the
+/// realised density, which rounding N makes differ in the last digits).
+pub const SIZE_DEPENDENT_KEYS: [&str; 8] = [
+    "L", "N", "seeds", "n_seeds", "id", "point_id", "index", "t_first",
+];
 
 /// The time series of one observable at one system size.
 #[derive(Clone, Debug, PartialEq)]
