@@ -255,20 +255,10 @@ impl FreeCoolingSpec {
                 if !(beta.is_finite() && (-1.0..=1.0).contains(beta)) {
                     errs.push(ParamError::new("beta", beta, "-1 <= beta <= 1"));
                 }
-                if !(q.is_finite() && *q > 0.0 && *q <= 2.0 / 3.0) {
-                    errs.push(ParamError::new(
-                        "q",
-                        q,
-                        "0 < q <= 2/3 (1/2 homogeneous disk, 2/5 sphere)",
-                    ));
-                }
+                validate_q(*q, &mut errs);
             }
         }
-        if let Some(k) = self.k0 {
-            if !(k.is_finite() && k >= 0.0) {
-                errs.push(ParamError::new("K0", k, "K0 >= 0 (finite)"));
-            }
-        }
+        validate_k0(self.k0, &mut errs);
         self.grid.validate(&mut errs);
         errs
     }
@@ -401,20 +391,30 @@ impl AggregationSpec {
                 ),
             ));
         }
-        if !(self.q.is_finite() && self.q > 0.0 && self.q <= 2.0 / 3.0) {
-            errs.push(ParamError::new(
-                "q",
-                self.q,
-                "0 < q <= 2/3 (1/2 homogeneous disk, 2/5 sphere)",
-            ));
-        }
-        if let Some(k) = self.k0 {
-            if !(k.is_finite() && k >= 0.0) {
-                errs.push(ParamError::new("K0", k, "K0 >= 0 (finite)"));
-            }
-        }
+        validate_q(self.q, &mut errs);
+        validate_k0(self.k0, &mut errs);
         self.grid.validate(&mut errs);
         errs
+    }
+}
+
+/// The reduced moment of inertia of a rough or rotating particle.
+fn validate_q(q: f64, errs: &mut Vec<ParamError>) {
+    if !(q.is_finite() && q > 0.0 && q <= 2.0 / 3.0) {
+        errs.push(ParamError::new(
+            "q",
+            q,
+            "0 < q <= 2/3 (1/2 homogeneous disk, 2/5 sphere)",
+        ));
+    }
+}
+
+/// An optional initial rotational temperature.
+fn validate_k0(k0: Option<f64>, errs: &mut Vec<ParamError>) {
+    if let Some(k) = k0 {
+        if !(k.is_finite() && k >= 0.0) {
+            errs.push(ParamError::new("K0", k, "K0 >= 0 (finite)"));
+        }
     }
 }
 

@@ -5,7 +5,6 @@
 
 pub mod calendar;
 pub mod predict;
-pub mod queue;
 
 pub use calendar::EventQueue;
 
