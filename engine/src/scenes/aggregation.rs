@@ -44,9 +44,12 @@ fn run_d<const D: usize>(
     let pos = random_positions(&mut rng, &bx, n)?;
     let vel = thermal_velocities::<D>(&mut rng, n, 1.0);
     let s = spin_components(D);
+    // Without rotation no spin array exists at all: merges then skip the
+    // angular-momentum bookkeeping.
     let spin = match (spec.rotation, spec.k0) {
         (true, Some(k0)) if k0 > 0.0 => thermal_spins(&mut rng, n, s, spec.q, k0),
-        _ => vec![0.0; n * s],
+        (true, _) => vec![0.0; n * s],
+        (false, _) => vec![],
     };
     let mut p = Particles::new(pos, vel, spin);
     p.radius = vec![0.5; n];
