@@ -502,3 +502,42 @@ fn failed_jobs_are_reported_kept_apart_and_block_assembly() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("2 of 4 jobs are not finished"));
 }
+
+/// Aggregation realizations stop at different samples (an aggregate spans
+/// the box): histograms, like series, are NaN-padded after a realization's
+/// end instead of failing the assembly (found by hand: "length mismatch
+/// when writing" on `mass_distribution/realizations`).
+#[test]
+fn ragged_histograms_of_early_stopping_realizations_are_assembled() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = write_manifest(
+        tmp.path(),
+        "agg.json",
+        r#"{"name": "agg", "scene": "aggregation", "dim": 3, "L": 15, "phi": 0.2,
+            "t_max": 100, "seeds": 2}"#,
+    );
+    let out = tmp.path().join("out");
+    run_ok(&["run", s(&m), "--out", s(&out)]);
+    let e = read_ensemble(&out.join("agg.h5")).unwrap();
+    let p = &e.points[0];
+    let h = p
+        .histograms
+        .iter()
+        .find(|h| h.name == "mass_distribution")
+        .unwrap();
+    assert_eq!(h.realizations.len(), 2);
+    assert!(h.realizations.iter().all(|r| r.len() == p.time.len()));
+    // The shorter realization is NaN after its end, exactly where n_reached drops.
+    let short = p.n_reached.iter().position(|&n| n < 2);
+    assert!(
+        short.is_some(),
+        "both realizations reached every sample: {:?}",
+        p.n_reached
+    );
+    let k = short.unwrap();
+    assert!(h
+        .realizations
+        .iter()
+        .any(|r| r[k].iter().all(|x| x.is_nan())));
+    assert!(h.mean[k].iter().all(|x| x.is_finite()));
+}

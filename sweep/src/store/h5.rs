@@ -300,12 +300,9 @@ fn write_file(
             let (mean, se) = mean_stderr(&refs);
             ds_f64(&hg, names::MEAN, &[n_t, n_b], &mean)?;
             ds_f64(&hg, names::STDERR, &[n_t, n_b], &se)?;
-            ds_f64(
-                &hg,
-                names::REALIZATIONS,
-                &[recs.len(), n_t, n_b],
-                &rows.concat(),
-            )?;
+            // Realizations that stopped early are NaN after their end, as for series.
+            let flat: Vec<f64> = rows.iter().flat_map(|r| pad(r, n_t * n_b)).collect();
+            ds_f64(&hg, names::REALIZATIONS, &[recs.len(), n_t, n_b], &flat)?;
         }
         if recs.iter().any(|r| !r.snapshots.is_empty()) {
             let sg = group(&g, names::SNAPSHOTS)?;
