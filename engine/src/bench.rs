@@ -4,10 +4,8 @@
 use crate::edmd::Edmd;
 use crate::error::EngineError;
 use crate::geometry::PeriodicBox;
-use crate::init::{thermal_spins, thermal_velocities};
 use crate::laws::{CollisionLaw, Rough, Smooth};
 use crate::output::Silent;
-use crate::particles::{spin_components, Particles};
 use crate::random::Stream;
 use crate::spec::{unit_sphere_volume, GasSpec, LawSpec};
 use std::time::Instant;
@@ -93,13 +91,8 @@ fn go<const D: usize, L: CollisionLaw<D>>(
     let mut rng = Stream::new(12345);
     let bx = PeriodicBox::<D>::new(side);
     let mut notes = vec![];
-    let pos = crate::scenes::start::positions::<D>(&mut rng, &bx, n, phi, &mut notes)?;
-    let vel = thermal_velocities::<D>(&mut rng, n, 1.0);
-    let spin = match q {
-        Some(q) => thermal_spins(&mut rng, n, spin_components(D), q, 1.0),
-        None => vec![],
-    };
-    let p = Particles::new(pos, vel, spin);
+    let spin = q.map(|q| (q, 1.0));
+    let p = crate::scenes::start::thermal_gas::<D>(&mut rng, &bx, n, phi, spin, &mut notes)?;
     let mut sim = Edmd::new(bx, p, law, 1e-3);
     let setup_seconds = start.elapsed().as_secs_f64();
     let t0 = Instant::now();

@@ -270,11 +270,10 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
     }
 
-    /// Predicts every particle's event afresh into a new calendar whose
-    /// bucket width is matched to the present event rate.
+    /// Predicts every particle's event afresh, then builds a new calendar
+    /// whose bucket width is matched to the predicted event rate.
     fn predict_all(&mut self) {
         let n = self.p.len();
-        self.queue = EventQueue::new(n, self.now, 1.0);
         for i in 0..n {
             if self.p.kin[i].vel == [0.0; D] || self.p.is_removed(i) {
                 // At rest: it can only be hit, and whoever moves will find it.
@@ -282,7 +281,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 self.c_partner[i] = NO_PARTNER;
                 self.x_time[i] = f64::INFINITY;
             } else {
-                self.predict_full(i);
+                self.predict_events(i);
             }
         }
         self.rebuild_queue();
@@ -396,6 +395,13 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
 
     /// Full prediction of particle `i`: every neighbour cell, and the crossing.
     fn predict_full(&mut self, i: usize) {
+        self.predict_events(i);
+        self.schedule(i);
+    }
+
+    /// The collision candidate and crossing of `i` from a scan of its whole
+    /// neighbourhood, without touching the calendar.
+    fn predict_events(&mut self, i: usize) {
         self.p.advance(i, self.now);
         let ri = self.p.kin[i].pos;
         let mut best = (f64::INFINITY, NO_PARTNER);
@@ -410,7 +416,6 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
         self.set_candidate(i, best);
         self.predict_crossing(i);
-        self.schedule(i);
     }
 
     #[inline(always)]

@@ -114,6 +114,20 @@ pub fn unit_sphere_volume(dim: usize) -> f64 {
 }
 
 impl GasSpec {
+    /// For scenes that start only from random insertion (no lattice start):
+    /// phi at most the insertion limit. Checked only when the gas is
+    /// otherwise valid (`errs` empty), so one problem gets one message.
+    pub fn validate_insertable(&self, scene: &str, why: &str, errs: &mut Vec<ParamError>) {
+        let limit = crate::init::insertion_limit(self.dim);
+        if errs.is_empty() && self.phi > limit {
+            errs.push(ParamError::new(
+                "phi",
+                self.phi,
+                format!("0 < phi <= {limit} for {scene} in {}D ({why})", self.dim),
+            ));
+        }
+    }
+
     /// N = round(phi L^D / v_D).
     pub fn n_particles(&self) -> usize {
         (self.phi * self.side.powi(self.dim as i32) / unit_sphere_volume(self.dim)).round() as usize
@@ -298,19 +312,16 @@ impl ExplosionSpec {
     pub fn validate(&self) -> Vec<ParamError> {
         let mut errs = vec![];
         self.gas.validate(&mut errs);
-        let limit = crate::init::insertion_limit(self.gas.dim);
-        if errs.is_empty() && self.gas.phi > limit {
-            errs.push(ParamError::new(
-                "phi",
-                self.gas.phi,
-                format!("0 < phi <= {limit} for explosions in {}D (random insertion around the impulse)", self.gas.dim),
-            ));
-        }
+        self.gas.validate_insertable(
+            "explosions",
+            "random insertion around the impulse",
+            &mut errs,
+        );
         if errs.is_empty() && self.gas.n_particles() < 2 * self.gas.dim + 1 {
             errs.push(ParamError::new(
                 "L",
                 self.gas.side,
-                "a box holding more particles than the impulse (2D) particles",
+                "a box holding more particles than the impulse particles (4 in 2D, 6 in 3D)",
             ));
         }
         if !(self.v0.is_finite() && self.v0 > 0.0) {
@@ -380,17 +391,8 @@ impl AggregationSpec {
     pub fn validate(&self) -> Vec<ParamError> {
         let mut errs = vec![];
         self.gas.validate(&mut errs);
-        let limit = crate::init::insertion_limit(self.gas.dim);
-        if errs.is_empty() && self.gas.phi > limit {
-            errs.push(ParamError::new(
-                "phi",
-                self.gas.phi,
-                format!(
-                    "0 < phi <= {limit} for aggregation in {}D (random insertion)",
-                    self.gas.dim
-                ),
-            ));
-        }
+        self.gas
+            .validate_insertable("aggregation", "random insertion", &mut errs);
         validate_q(self.q, &mut errs);
         validate_k0(self.k0, &mut errs);
         self.grid.validate(&mut errs);

@@ -105,9 +105,11 @@ impl<const D: usize> CellGrid<D> {
 
     /// Calls `f` with the 3^(D-1) cells that enter the neighbourhood when a
     /// particle moves from `cell` one step along `axis` in direction `dir`
-    /// (+1 or -1): the far slab of the new neighbourhood.
-    #[inline]
-    pub fn for_each_new_neighbour(
+    /// (+1 or -1): the far slab of the new neighbourhood. The event loop uses
+    /// [`Self::for_each_new_neighbour_image`]; this plain version is the
+    /// tests' reference for it.
+    #[cfg(test)]
+    fn for_each_new_neighbour(
         &self,
         new_cell: usize,
         axis: usize,
@@ -210,7 +212,10 @@ impl<const D: usize> CellGrid<D> {
         }
     }
 
-    /// As [`Self::for_each_new_neighbour`], with image shifts.
+    /// Calls `f(cell, shift)` for the 3^(D-1) cells that enter the
+    /// neighbourhood when a particle moves into `new_cell` one step along
+    /// `axis` in direction `dir` (+1 or -1), with the periodic image shift of
+    /// each (as in [`Self::for_each_neighbour_image`]).
     #[inline(always)]
     pub fn for_each_new_neighbour_image(
         &self,

@@ -5,11 +5,9 @@
 use crate::edmd::Edmd;
 use crate::error::EngineError;
 use crate::geometry::PeriodicBox;
-use crate::init::{thermal_spins, thermal_velocities};
 use crate::laws::{CollisionLaw, Rough, Smooth};
 use crate::observe::energy::{rotational_temperature, translational_temperature};
 use crate::output::{Progress, Realization, Series, StopReason};
-use crate::particles::{spin_components, Particles};
 use crate::random::Stream;
 use crate::spec::{FreeCoolingSpec, LawSpec};
 use crate::theory;
@@ -19,9 +17,9 @@ pub fn run(
     seed: u64,
     progress: &dyn Progress,
 ) -> Result<Realization, EngineError> {
+    // dim is 2 or 3 (validated): everything that is not 2D runs in 3D.
     match (spec.gas.dim, spec.law) {
         (2, LawSpec::Smooth(r)) => run_d::<2, _>(spec, Smooth::new(r), None, seed, progress),
-        (3, LawSpec::Smooth(r)) => run_d::<3, _>(spec, Smooth::new(r), None, seed, progress),
         (
             2,
             LawSpec::Rough {
@@ -76,15 +74,11 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
             "delta = 0 with r < 1: inelastic collapse is possible and would stop the run".into(),
         );
     }
-    let pos = super::start::positions::<D>(&mut rng, &bx, n, spec.gas.phi, &mut notes)?;
-    let vel = thermal_velocities::<D>(&mut rng, n, 1.0);
-    let spin = match q {
-        Some(q) if L::NEEDS_SPIN => {
-            thermal_spins(&mut rng, n, spin_components(D), q, spec.k0.unwrap_or(1.0))
-        }
-        _ => vec![],
-    };
-    let particles = Particles::new(pos, vel, spin);
+    let spin = q
+        .filter(|_| L::NEEDS_SPIN)
+        .map(|q| (q, spec.k0.unwrap_or(1.0)));
+    let particles =
+        super::start::thermal_gas::<D>(&mut rng, &bx, n, spec.gas.phi, spin, &mut notes)?;
     let mut sim = Edmd::new(bx, particles, law, mean_free_time(spec));
     let times = spec.grid.times();
     let mut temp = Vec::with_capacity(times.len());

@@ -6,15 +6,37 @@ use crate::edmd::Edmd;
 use crate::error::EngineError;
 use crate::geometry::vector::Vector;
 use crate::geometry::PeriodicBox;
-use crate::init::{insertion_limit, lattice_positions, random_positions, thermal_velocities};
+use crate::init::{
+    insertion_limit, lattice_positions, random_positions, thermal_spins, thermal_velocities,
+};
 use crate::laws::Smooth;
 use crate::output::Silent;
-use crate::particles::Particles;
+use crate::particles::{spin_components, Particles};
 use crate::random::Stream;
 use crate::spec::Restitution;
 
 /// Elastic collisions per particle used to melt a lattice start.
 pub const EQUILIBRATION_COLLISIONS_PER_PARTICLE: u64 = 20;
+
+/// A thermal gas of `n` unit spheres at volume fraction `phi`: positions as
+/// [`positions`], Gaussian velocities at T = 1 and, with `spin = Some((q, K0))`,
+/// Gaussian angular velocities at rotational temperature K0.
+pub fn thermal_gas<const D: usize>(
+    rng: &mut Stream,
+    bx: &PeriodicBox<D>,
+    n: usize,
+    phi: f64,
+    spin: Option<(f64, f64)>,
+    notes: &mut Vec<String>,
+) -> Result<Particles<D>, EngineError> {
+    let pos = positions::<D>(rng, bx, n, phi, notes)?;
+    let vel = thermal_velocities::<D>(rng, n, 1.0);
+    let spin = match spin {
+        Some((q, k0)) => thermal_spins(rng, n, spin_components(D), q, k0),
+        None => vec![],
+    };
+    Ok(Particles::new(pos, vel, spin))
+}
 
 /// Non-overlapping positions for `n` unit spheres at volume fraction `phi`.
 pub fn positions<const D: usize>(
