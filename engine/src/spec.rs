@@ -469,10 +469,22 @@ impl SceneSpec {
             // Inelastic front: N_a ~ t^{D/(D+1)}, a few collisions per active
             // particle per unit time at most; elastic grows faster. A crude
             // upper estimate: every particle reached collides ~ v0 t_max times.
+            // The ambient gas (lambda > 0) adds its elastic Enskog collisions
+            // at temperature (lambda v0)^2 / D; the cold type-I region then
+            // costs more still (README: explosions), which this does not see.
             SceneSpec::Explosion(s) => {
-                let n = s.gas.n_particles() as f64;
+                let g = &s.gas;
+                let n = g.n_particles() as f64;
                 let reach = (s.v0 * s.grid.t_max).min(n);
-                n.min(reach.powi(s.gas.dim as i32)) * 10.0
+                let front = n.min(reach.powi(g.dim as i32)) * 10.0;
+                let t_ambient = (s.lambda * s.v0).powi(2) / g.dim as f64;
+                let omega = crate::theory::collision_frequency(
+                    g.dim,
+                    g.number_density(),
+                    g.realised_phi(),
+                    t_ambient,
+                );
+                front + 0.5 * n * omega * s.grid.t_max
             }
             // Not collisions but force steps: steps times particles, the unit of cost here.
             SceneSpec::ViscoelasticExplosion(s) => (s.grid.t_max / s.h) * s.n_particles() as f64,

@@ -26,6 +26,127 @@ pub struct PlotArgs {
     /// Also draw the stored snapshots (explosions): moving versus resting particles, PNG only.
     #[arg(long)]
     pub snapshots: bool,
+    /// Overlay, for every point, the power law fitted to its mean over the
+    /// window `t_lo:t_hi`, with the exponent of `sweep fit` in the legend.
+    #[arg(long, value_parser = crate::exponents::parse_window)]
+    pub fit: Option<(f64, f64)>,
+    /// Scaled time axis x = t * PARAM^EXP (e.g. `lambda^1.5`), for collapses.
+    #[arg(long, value_name = "PARAM^EXP")]
+    pub scale_x: Option<String>,
+    /// Scaled observable y * t^EXP (e.g. `-0.3333` for R t^(-1/3)).
+    #[arg(long, value_name = "EXP", allow_hyphen_values = true)]
+    pub scale_y_t: Option<f64>,
+}
+
+/// The axis scaling of a collapse plot.
+pub struct Scaling {
+    /// `(parameter, exponent)` multiplying t.
+    x: Option<(String, f64)>,
+    /// Power of t multiplying the observable.
+    y_t: f64,
+}
+
+impl Scaling {
+    /// The factor on t and the power of t on y for point `p`; None (the
+    /// point is left out, with a message) when its parameter cannot scale a
+    /// log axis, e.g. lambda = 0 for `lambda^1.5`.
+    fn factors(&self, p: &crate::store::PointData) -> Option<(f64, f64)> {
+        let sx = match &self.x {
+            None => 1.0,
+            Some((key, e)) => match p.param_f64(key) {
+                Some(v) if v > 0.0 && v.is_finite() => v.powf(*e),
+                other => {
+                    eprintln!(
+                        "sweep plot: point {} left out of the scaled plot: {key} = {} cannot scale a log axis",
+                        p.id,
+                        other.map_or("absent".into(), |v| v.to_string())
+                    );
+                    return None;
+                }
+            },
+        };
+        Some((sx, self.y_t))
+    }
+}
+
+impl PlotArgs {
+    fn scaling(&self) -> Result<Scaling> {
+        let x = match &self.scale_x {
+            None => None,
+            Some(s) => {
+                let (k, e) = s.split_once('^').with_context(|| {
+                    format!("--scale-x {s:?}: expected PARAM^EXP, e.g. lambda^1.5")
+                })?;
+                let e: f64 = e
+                    .trim()
+                    .parse()
+                    .ok()
+                    .filter(|e: &f64| e.is_finite())
+                    .with_context(|| {
+                        format!("--scale-x {s:?}: exponent {e:?} is not a finite number")
+                    })?;
+                Some((k.trim().to_string(), e))
+            }
+        };
+        Ok(Scaling {
+            x,
+            y_t: self.scale_y_t.unwrap_or(0.0),
+        })
+    }
+    fn scaled(&self) -> bool {
+        self.scale_x.is_some() || self.scale_y_t.is_some()
+    }
+    fn x_label(&self, scene: &str) -> String {
+        // Explosions are timed by the impulse speed, gases by their initial thermal speed.
+        let unit = if scene.contains("explosion") {
+            "d / v0"
+        } else {
+            "d / v_th(0)"
+        };
+        match &self.scale_x {
+            None => format!("t (units of {unit})"),
+            Some(s) => format!("t {s} (t in units of {unit})"),
+        }
+    }
+    fn y_label(&self) -> String {
+        match self.scale_y_t {
+            None => self.observable.clone(),
+            Some(e) => format!("{} t^({e})", self.observable),
+        }
+    }
+}
+
+/// One legend label per point, naming the parameters that differ between
+/// points (or N when none does).
+pub fn point_labels(points: &[crate::store::PointData]) -> Vec<String> {
+    let Some(first) = points.first() else {
+        return vec![];
+    };
+    let varying: BTreeSet<&String> = first
+        .params
+        .keys()
+        // t_first is derived from the density by default; it is not a choice worth a label.
+        .filter(|key| *key != "t_first")
+        .filter(|key| {
+            points
+                .iter()
+                .any(|p| p.params.get(*key) != first.params.get(*key))
+        })
+        .collect();
+    points
+        .iter()
+        .map(|p| {
+            if varying.is_empty() {
+                format!("N = {}", p.n_particles)
+            } else {
+                varying
+                    .iter()
+                    .map(|k| format!("{k} = {}", p.params.get(*k).map_or("-".into(), short)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
+        })
+        .collect()
 }
 
 pub fn run(args: &PlotArgs) -> Result<()> {
@@ -34,58 +155,59 @@ pub fn run(args: &PlotArgs) -> Result<()> {
     if ens.points.is_empty() {
         bail!("{} holds no points", args.file.display());
     }
-    // Parameters whose values differ between points label the curves.
-    let mut varying = BTreeSet::new();
-    for key in ens.points[0].params.keys() {
-        // t_first is derived from the density by default; it is not a choice worth a label.
-        if key == "t_first" {
-            continue;
-        }
-        if ens
-            .points
-            .iter()
-            .any(|p| p.params.get(key) != ens.points[0].params.get(key))
-        {
-            varying.insert(key.clone());
-        }
-    }
+    let labels = point_labels(&ens.points);
     let obs = &args.observable;
     let mut fig = Figure::new(format!("{}: {obs}(t)", ens.name))
-        .x_label("t (units of d / v_th(0))")
-        .y_label(obs.clone())
+        .x_label(args.x_label(&ens.scene))
+        .y_label(args.y_label())
         .log_x();
     if !args.lin_y {
         fig = fig.log_y();
     }
     let mut drawn = 0;
-    for p in &ens.points {
+    let scale = args.scaling()?;
+    for (p, label) in ens.points.iter().zip(labels) {
         let Some(o) = p.observable(obs) else { continue };
-        let label = if varying.is_empty() {
-            format!("N = {}", p.n_particles)
-        } else {
-            varying
-                .iter()
-                .map(|k| format!("{k} = {}", short(&p.params[k])))
-                .collect::<Vec<_>>()
-                .join(", ")
+        let Some((sx, sy_exp)) = scale.factors(p) else {
+            continue;
         };
         // t = 0 has no place on a log axis; non-finite entries (not reached) are dropped.
         let keep: Vec<usize> = (0..p.time.len())
             .filter(|&k| p.time[k] > 0.0 && o.mean[k].is_finite())
             .collect();
-        let x = keep.iter().map(|&k| p.time[k]).collect();
-        let y = keep.iter().map(|&k| o.mean[k]).collect();
+        let x = keep.iter().map(|&k| p.time[k] * sx).collect();
+        let y = keep
+            .iter()
+            .map(|&k| o.mean[k] * p.time[k].powf(sy_exp))
+            .collect();
         let e = keep
             .iter()
             .map(|&k| {
                 if o.stderr[k].is_finite() {
-                    o.stderr[k]
+                    o.stderr[k] * p.time[k].powf(sy_exp)
                 } else {
                     0.0
                 }
             })
             .collect();
+        let colour = drawn;
         fig = fig.curve(Curve::new(label, x, y).err(e));
+        if let Some(w) = args.fit {
+            if let Some(f) = crate::exponents::fit_point(p, obs, w) {
+                // The fitted law, drawn in the plot's (possibly scaled) variables:
+                // y t^b = A t^(a+b) and x = s t  =>  y' = A s^-(a+b) x^(a+b).
+                let a = f.exponent_of_mean + sy_exp;
+                fig = fig.power_law(
+                    format!(
+                        "fit {colour}: a = {:.3} +- {:.3} ({} seeds)",
+                        f.exponent, f.exponent_err, f.realizations
+                    ),
+                    f.prefactor_of_mean * sx.powf(-a),
+                    a,
+                    (f.t_range.0 * sx, f.t_range.1 * sx),
+                );
+            }
+        }
         drawn += 1;
     }
     if drawn == 0 {
@@ -113,7 +235,8 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         .file_stem()
         .and_then(|s| s.to_str())
         .unwrap_or("ensemble");
-    let [svg, png] = fig.save(dir.join(format!("{stem}_{obs}")))?;
+    let suffix = if args.scaled() { "_scaled" } else { "" };
+    let [svg, png] = fig.save(dir.join(format!("{stem}_{obs}{suffix}")))?;
     println!("{}\n{}", svg.display(), png.display());
     if args.snapshots {
         for (k, p) in ens.points.iter().enumerate() {

@@ -10,6 +10,7 @@
 //! * [`store`]: every path and HDF5 name: sweep directory, job files, the ensemble file and its reader.
 //! * [`status`]: what is done, error against run time, seeds needed for a target error.
 //! * [`export`]: CSV and JSON views of an ensemble file.
+//! * [`exponents`]: `sweep fit`: power-law exponents over a time window, errors from the seeds.
 //! * [`bench`]: the engine benchmark behind `sweep bench`.
 //! * [`cost`]: kinetic-theory cost estimates for `sweep check` and scheduling.
 //! * [`progress`]: progress bar or log lines on stderr.
@@ -23,6 +24,7 @@
 pub mod accuracy;
 pub mod bench;
 pub mod cost;
+pub mod exponents;
 pub mod export;
 pub mod figures;
 pub mod fss;

@@ -117,6 +117,8 @@ enum Command {
     },
     /// Draw one observable of every point (log-log, error bands) as SVG and PNG.
     Plot(sweep::figures::PlotArgs),
+    /// Power-law exponent of an observable over a time window, per point, errors from the seeds.
+    Fit(sweep::exponents::FitArgs),
     /// Finite-size-scaling collapse of T(t, L): theta and z with bootstrap errors, and plots.
     Collapse(sweep::fss::cli::CollapseArgs),
     /// Viscoelastic head-on collisions: restitution and its error against step and wall time.
@@ -310,6 +312,7 @@ fn real_main() -> Result<()> {
         }
         Command::Keys => print!("{}", sweep::manifest::describe_keys()),
         Command::Plot(a) => sweep::figures::run(&a)?,
+        Command::Fit(a) => sweep::exponents::run(&a)?,
         Command::Collapse(a) => sweep::fss::cli::run(&a)?,
         Command::Accuracy(a) => sweep::accuracy::run(&a)?,
         Command::Slurm(a) => sweep::slurm::run(&a)?,

@@ -4,8 +4,12 @@
 //! moving particles that hit them. A particle is active once it has
 //! collided (the impulse particles from t = 0). Observables: R (mean
 //! distance of the active particles from their centre of mass), Na, E,
-//! Pr (radial momentum about the impulse point) and collisions per active
-//! particle. The run stops cleanly if the front reaches the boundary.
+//! Pr (radial momentum about the impulse point), collisions per active
+//! particle, and collisions per active particle per unit front distance
+//! (the former over R: the front has travelled R; in a power-law regime
+//! R ~ t^a, C ~ t^c this is a/c times the differential rate
+//! (1/N_a) dC/dR, so both have the same exponent). The run stops cleanly if
+//! the front reaches the boundary.
 //!
 //! Ambient-temperature variant (lambda > 0): the other particles move
 //! (type E); E-E collisions are elastic and "active" means type I.
@@ -96,7 +100,8 @@ fn run_d<const D: usize>(
         ));
     }
     let times = spec.grid.times();
-    let (mut rr, mut na, mut en, mut pr, mut cpa) = (vec![], vec![], vec![], vec![], vec![]);
+    let (mut rr, mut na, mut en, mut pr, mut cpa, mut cpd) =
+        (vec![], vec![], vec![], vec![], vec![], vec![]);
     let max_coll = spec.max_collisions.unwrap_or(u64::MAX);
     let mut stop = StopReason::Completed;
     let mut reached = 0;
@@ -146,7 +151,10 @@ fn run_d<const D: usize>(
         na.push(f.n_active as f64);
         en.push(f.kinetic_energy);
         pr.push(f.radial_momentum);
-        cpa.push(2.0 * sim.collisions as f64 / f.n_active.max(1) as f64);
+        let per_active = 2.0 * sim.collisions as f64 / f.n_active.max(1) as f64;
+        cpa.push(per_active);
+        // R >= the impulse offset > 0 whenever a particle is active.
+        cpd.push(per_active / f.radius.max(IMPULSE_OFFSET));
         hopped_series.push(hopped as f64);
         reached += 1;
     }
@@ -177,6 +185,10 @@ fn run_d<const D: usize>(
         Series {
             name: "collisions_per_active".into(),
             values: cpa,
+        },
+        Series {
+            name: "collisions_per_active_per_R".into(),
+            values: cpd,
         },
     ];
     if spec.kappa.is_some() {
