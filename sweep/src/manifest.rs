@@ -1400,7 +1400,19 @@ fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built
     if let Some(m) = ex.max_collisions {
         x.push("max_collisions", Scalar::U(m));
     }
-    Ok((spec, x.params, vec![]))
+    // No particle outruns v0 in a gas at rest, so v0 t_max bounds the front.
+    let limit = 0.5 * gas.side - 1.5;
+    let mut warnings = vec![];
+    if ex.lambda == 0.0 && ex.v0 * grid.t_max > limit {
+        warnings.push(format!(
+            "explosion with L = {}: v0 t_max = {} exceeds the distance to the boundary ({limit}), so the \
+             front may reach it; such a run stops cleanly there and its series end early (raise L or lower t_max \
+             to be sure)",
+            gas.side,
+            ex.v0 * grid.t_max
+        ));
+    }
+    Ok((spec, x.params, warnings))
 }
 
 /// Ballistic aggregation: keys -> `AggregationSpec` with defaults.
