@@ -391,8 +391,6 @@ impl AggregationSpec {
     pub fn validate(&self) -> Vec<ParamError> {
         let mut errs = vec![];
         self.gas.validate(&mut errs);
-        self.gas
-            .validate_insertable("aggregation", "random insertion", &mut errs);
         validate_q(self.q, &mut errs);
         validate_k0(self.k0, &mut errs);
         self.grid.validate(&mut errs);

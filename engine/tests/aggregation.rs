@@ -149,3 +149,19 @@ fn aggregation_stops_cleanly_at_one_particle_or_a_box_spanning_aggregate() {
     assert_eq!(two.n_particles, 2);
     assert_eq!(two.stop, engine::output::StopReason::SingleParticle);
 }
+
+/// Above the random-insertion limit (0.25 in 3D) aggregation starts, like
+/// free cooling, from a lattice melted by elastic collisions, and says so;
+/// the aggregates then grow (S falls) as at any density.
+#[test]
+fn dense_aggregation_starts_from_a_melted_lattice() {
+    let out = engine::run(&spec(3, 12.0, 0.35, 0.5, false), 3, &engine::output::Silent).unwrap();
+    assert!(
+        out.notes.iter().any(|n| n.contains("lattice")),
+        "{:?}",
+        out.notes
+    );
+    let s = out.series("S").unwrap();
+    assert_eq!(s[0], out.n_particles as f64);
+    assert!(*s.last().unwrap() < 0.9 * s[0], "no aggregation: {s:?}");
+}

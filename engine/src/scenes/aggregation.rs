@@ -9,7 +9,7 @@ use crate::edmd::Edmd;
 use crate::error::EngineError;
 use crate::geometry::vector::norm2;
 use crate::geometry::PeriodicBox;
-use crate::init::{random_positions, thermal_spins, thermal_velocities};
+use crate::init::{thermal_spins, thermal_velocities};
 use crate::laws::Sticky;
 use crate::observe::clusters::log_binned;
 use crate::output::{Histogram, Progress, Realization, Series, StopReason};
@@ -41,7 +41,10 @@ fn run_d<const D: usize>(
     let mut rng = Stream::new(seed);
     let n = spec.gas.n_particles();
     let bx = PeriodicBox::<D>::new(spec.gas.side);
-    let pos = random_positions(&mut rng, &bx, n)?;
+    // Dense gases start from a melted lattice (as free cooling does); the
+    // notes say so. Below the insertion limit this is random insertion.
+    let mut notes = vec![];
+    let pos = super::start::positions::<D>(&mut rng, &bx, n, spec.gas.phi, &mut notes)?;
     let vel = thermal_velocities::<D>(&mut rng, n, 1.0);
     let s = spin_components(D);
     // Without rotation no spin array exists at all: merges then skip the
@@ -131,7 +134,6 @@ fn run_d<const D: usize>(
         }
         reached += 1;
     }
-    let mut notes = vec![];
     if reached < times.len() {
         notes.push(format!(
             "stopped at t = {:.4e} ({:?}): series end at sample {reached} of {}",
