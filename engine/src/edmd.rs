@@ -95,6 +95,31 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     pub sticky_q: f64,
 }
 
+/// The cell width for a gas of number density `density`: at least the
+/// largest diameter, wider in dilute gases, where with cells of one diameter
+/// a particle crosses ~mean-free-path cells per collision and crossings
+/// dominate. Measured (user CPU time, elastic gases, this project's
+/// machine): cells of min(F_D x spacing, mean free path / 2), spacing =
+/// density^(-1/D), are 5x faster at n = 0.01 in 2D, 1.7x at phi = 0.05 in 2D,
+/// 2.4x at phi = 0.01 in 3D, and change nothing where the free path is
+/// shorter than a diameter (phi = 0.2), where one diameter stays best.
+pub fn cell_width<const D: usize>(density: f64, max_diameter: f64) -> f64 {
+    if density.is_nan() || density <= 0.0 {
+        return max_diameter;
+    }
+    let phi = density * crate::spec::unit_sphere_volume(D);
+    // Enskog mean free path of unit spheres (physics.md section 8).
+    let g = crate::theory::g2(D, phi.min(0.6));
+    let free_path = if D == 2 {
+        1.0 / (2.0 * std::f64::consts::SQRT_2 * density * g)
+    } else {
+        1.0 / (std::f64::consts::SQRT_2 * std::f64::consts::PI * density * g)
+    };
+    let occupancy_factor = if D == 2 { 1.5 } else { 1.0 };
+    let spacing = density.powf(-1.0 / D as f64);
+    max_diameter.max((occupancy_factor * spacing).min(0.5 * free_path))
+}
+
 /// Events per particle between two re-sorts of particle memory by cell.
 const RESORT_EVENTS_PER_PARTICLE: u64 = 40;
 
@@ -106,7 +131,8 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let n = p.len();
         let sigma: f64 = 1.0;
         let max_diameter = p.radius.iter().fold(sigma, |m, r| m.max(2.0 * r));
-        let grid = CellGrid::new(bx.side, max_diameter);
+        let density = n as f64 / bx.side.powi(D as i32);
+        let grid = CellGrid::new(bx.side, cell_width::<D>(density, max_diameter));
         let mut s = Self {
             bx,
             grid,
@@ -364,7 +390,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     #[inline(always)]
     fn predict_crossing(&mut self, i: usize) {
         if self.grid.per_axis == 1 {
-            self.x_time[i] = f64::INFINITY;
+            self.x_time[i] = self.now + self.rescan_horizon(i);
             return;
         }
         let cc = self.grid.coords(self.cell[i] as usize);
@@ -433,7 +459,29 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         j == NO_PARTNER || self.c_count[i] == self.counter[j as usize]
     }
 
+    /// Without cells (a box under three cell widths) predictions use the
+    /// minimum image, which is right only while no other image can come
+    /// closer: a particle rescans every time it has moved
+    /// d = (L/2 - largest contact) / 2. Proof sketch: if neither particle of
+    /// a pair rescanned after t1 until they touch at tc, each moved less
+    /// than d, so their separation at t1 was below contact + 2d = L/2 and
+    /// the touching image was the minimum image of the last scan.
+    fn rescan_horizon(&self, i: usize) -> f64 {
+        let reach = 0.5 * (0.5 * self.bx.side - 2.0 * self.max_radius.max(0.5));
+        let speed = norm2(&self.p.kin[i].vel).sqrt();
+        if speed > 0.0 && reach > 0.0 {
+            reach / speed
+        } else {
+            f64::INFINITY
+        }
+    }
+
     fn cross(&mut self, i: usize) {
+        if self.grid.per_axis == 1 {
+            // A rescan (see `rescan_horizon`), not a cell change.
+            self.predict_full(i);
+            return;
+        }
         self.p.advance(i, self.now);
         let code = self.x_code[i] as usize;
         let axis = code / 2;

@@ -55,3 +55,33 @@ fn elastic_spheres_conserve_energy_over_a_million_collisions() {
     // phi = 0.2, N = 1000
     check::<3>(13.8, 1000, 1_000_000);
 }
+
+/// Boxes under three cell widths have no cells: predictions use the minimum
+/// image and must be refreshed before another image can come closer, or a
+/// pair passes through each other after its first collision. Checked by
+/// sampling the minimum distance finely over thousands of collisions.
+fn tiny_box<const D: usize>(side: f64, n: usize) {
+    let mut rng = Stream::new(7);
+    let bx = PeriodicBox::<D>::new(side);
+    let pos = random_positions(&mut rng, &bx, n).unwrap();
+    let vel = thermal_velocities::<D>(&mut rng, n, 1.0);
+    let p = Particles::new(pos, vel, vec![]);
+    let mut sim = Edmd::new(bx, p, Smooth::new(Restitution::constant(1.0)), 0.1);
+    let e0 = translational_temperature(sim.p.velocities(), n);
+    let mut min_d = f64::INFINITY;
+    for k in 1..=20_000 {
+        sim.run_until(0.05 * k as f64, u64::MAX, &Silent).unwrap();
+        min_d = min_d.min(sim.min_distance());
+    }
+    let e1 = translational_temperature(sim.p.velocities(), n);
+    assert!(sim.collisions > 1000, "only {} collisions", sim.collisions);
+    assert!(min_d > 1.0 - 1e-9, "overlap: min distance {min_d}");
+    assert!(((e1 - e0) / e0).abs() < 1e-10);
+}
+
+#[test]
+fn tiny_boxes_without_cells_never_miss_a_collision() {
+    tiny_box::<2>(2.8, 2);
+    tiny_box::<2>(4.5, 5);
+    tiny_box::<3>(2.9, 3);
+}
