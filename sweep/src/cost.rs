@@ -45,7 +45,8 @@ pub fn human_seconds(s: f64) -> String {
     if !s.is_finite() {
         "unknown".into()
     } else if s < 90.0 {
-        format!("{s:.0} s")
+        // `+ 0.0` turns -0 (an empty sum of nothing) into 0.
+        format!("{:.0} s", s.max(0.0) + 0.0)
     } else if s < 5400.0 {
         format!("{:.0} min", s / 60.0)
     } else if s < 2.0 * 86400.0 {
@@ -96,5 +97,15 @@ mod tests {
         assert_eq!(expected_collisions(&SceneSpec::FreeCooling(fc)), 10.0);
         assert_eq!(human_seconds(30.0), "30 s");
         assert_eq!(human_seconds(7200.0), "2.0 h");
+    }
+}
+
+#[cfg(test)]
+mod human_tests {
+    #[test]
+    fn no_negative_zero_seconds() {
+        assert_eq!(super::human_seconds(-0.0), "0 s");
+        assert_eq!(super::human_seconds(0.4), "0 s");
+        assert_eq!(super::human_seconds(120.0), "2 min");
     }
 }
