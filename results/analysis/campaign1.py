@@ -264,8 +264,11 @@ def rough_hz():
     print("[rough_hz]", json.dumps(OUT["rough_hz"], indent=1))
 
 
-def aggregation_3d():
-    f = open_study("campaign_aggregation_3d")
+def aggregation(name, dim):
+    """Ballistic aggregation: exponents of T (and K with rotation) against phi.
+    Mean field (Carnevale, Pomeau & Young, PRL 64, 2913 (1990)): the energy
+    per initial particle decays as t^(-2D/(D+2)), 6/5 in 3D, 1 in 2D."""
+    f = open_study(name)
     if f is None:
         return
     rows = []
@@ -274,28 +277,37 @@ def aggregation_3d():
         phi, n_part = attr(g, "phi"), attr(g, "N")
         t = g["time"][:]
         S = g["S/mean"][:]
-        T = g["T/realizations"][:]
         # Window by the state, not the clock: from S = N/10 (past the
         # initial transient) to S = 500 (before the box-size cut-off).
         ok = np.isfinite(S)
         lo = t[ok][np.argmax(S[ok] <= n_part / 10)]
         below = np.where(ok & (S <= 500))[0]
         hi = t[below[0]] if len(below) else t[ok][-1]
-        a, e, nr = slope_per_realization(t, T, lo, hi)
-        s_a, s_e, _ = slope_per_realization(t, g["S/realizations"][:], lo, hi)
-        rows.append({"phi": phi, "N": n_part, "theta": -a, "theta_err": e, "S_exponent": -s_a,
-                     "S_exponent_err": s_e, "window": [float(lo), float(hi)], "seeds": nr})
+        row = {"phi": phi, "N": n_part, "window": [float(lo), float(hi)]}
+        for obs in ("T", "K", "S"):
+            if obs in g:
+                a, e, nr = slope_per_realization(t, g[obs + "/realizations"][:], lo, hi)
+                row[obs + "_exponent"] = [-a, e]
+                row["seeds"] = nr
+        rows.append(row)
         m = np.isfinite(g["T/mean"][:]) & (t > 0)
-        ax[0].loglog(t[m], g["T/mean"][:][m], "-", lw=1, label=f"phi = {phi}")
-    ax[0].set_xlabel("t"), ax[0].set_ylabel("T"), ax[0].legend(fontsize=8)
-    ax[0].set_title("3D ballistic aggregation")
-    ax[1].errorbar([x["phi"] for x in rows], [x["theta"] for x in rows], [x["theta_err"] for x in rows],
-                   fmt="o", capsize=3, label="theta (T ~ t^-theta)")
-    ax[1].axhline(6 / 5, color="k", lw=0.8, ls="--", label="mean field 6/5")
-    ax[1].set_xscale("log"), ax[1].set_xlabel("phi"), ax[1].set_ylabel("theta"), ax[1].legend()
-    save(fig, "campaign1_aggregation_3d.png")
-    OUT["aggregation_3d"] = {"points": rows, "cpu_seconds": cpu_seconds(f)}
-    print("[aggregation_3d]", json.dumps(OUT["aggregation_3d"], indent=1))
+        ax[0].loglog(t[m], g["T/mean"][:][m], "-", lw=1, color=f"C{k}", label=f"phi = {phi}")
+        if "K" in g:
+            ax[0].loglog(t[m], g["K/mean"][:][m], "--", lw=1, color=f"C{k}")
+    ax[0].set_xlabel("t"), ax[0].set_ylabel("T" + (" (solid), K (dashed)" if "K" in g else ""))
+    ax[0].legend(fontsize=8)
+    ax[0].set_title(f"{dim}D ballistic aggregation")
+    for obs, mk in (("T", "o"), ("K", "s")):
+        sel = [x for x in rows if obs + "_exponent" in x]
+        if sel:
+            ax[1].errorbar([x["phi"] for x in sel], [x[obs + "_exponent"][0] for x in sel],
+                           [x[obs + "_exponent"][1] for x in sel], fmt=mk, capsize=3,
+                           label=f"{obs} ~ t^-exponent")
+    ax[1].axhline(2 * dim / (dim + 2), color="k", lw=0.8, ls="--", label=f"mean field 2D/(D+2) = {2 * dim / (dim + 2):.3g}")
+    ax[1].set_xscale("log"), ax[1].set_xlabel("phi"), ax[1].set_ylabel("decay exponent"), ax[1].legend()
+    save(fig, f"campaign1_aggregation_{dim}d.png")
+    OUT[name] = {"points": rows, "cpu_seconds": cpu_seconds(f)}
+    print(f"[{name}]", json.dumps(OUT[name], indent=1))
 
 
 def clusters_velocities():
@@ -323,7 +335,12 @@ def clusters_velocities():
         edges = h["edges"][:]
         centres = np.sqrt(edges[:-1] * edges[1:])
         mean = h["mean"][:]
-        last = max(k for k in range(mean.shape[0]) if np.all(np.isfinite(mean[k])))
+        # Compare states with many clusters left: the gas deep in its
+        # clustered regime (t = 1000), aggregation while S >= 2000.
+        if "S" in g:
+            last = int(np.max(np.where(g["S/mean"][:] >= 2000)[0]))
+        else:
+            last = int(np.argmin(np.abs(t - 1000.0)))
         sel = mean[last] > 0
         ax[1, 0].loglog(centres[sel], mean[last][sel], "o-", ms=3, color=col, label=f"{name}, t = {t[last]:.3g}")
         v = g["velocity_distribution"]
@@ -372,12 +389,12 @@ STUDIES = {
     "haff_2d": haff_2d,
     "sonine": sonine,
     "rough_hz": rough_hz,
-    "aggregation_3d": aggregation_3d,
+    "aggregation_3d": lambda: aggregation("campaign_aggregation_3d", 3),
+    "aggregation_2d": lambda: aggregation("campaign_aggregation_2d", 2),
     "clusters_velocities": clusters_velocities,
     "universality_3d": lambda: exponents("campaign_universality_3d", {"T": (1000, 100000)}),
     "fss_late": lambda: exponents("campaign_fss_3d", {"T": (1000, 100000)}),
     "rough_2d": lambda: exponents("campaign_rough_2d", {"T": (300, 10000), "K": (300, 10000)}),
-    "aggregation_2d": lambda: exponents("campaign_aggregation_2d", {"T": (10, 1000), "K": (10, 1000)}),
 }
 
 if __name__ == "__main__":
