@@ -106,7 +106,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let n = p.len();
         let sigma: f64 = 1.0;
         let max_diameter = p.radius.iter().fold(sigma, |m, r| m.max(2.0 * r));
-        let grid = CellGrid::new(bx.side, max_diameter);
+        let grid = CellGrid::for_particles(bx.side, max_diameter, n);
         let mut s = Self {
             bx,
             grid,
@@ -670,7 +670,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         for i in 0..self.p.len() {
             self.p.advance(i, self.now);
         }
-        self.grid = CellGrid::new(self.bx.side, 3.0 * self.max_radius);
+        self.grid = CellGrid::for_particles(self.bx.side, 3.0 * self.max_radius, self.alive);
         self.rebuild_cells(false);
         self.predict_all();
     }

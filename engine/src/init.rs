@@ -35,58 +35,54 @@ pub fn random_positions_around<const D: usize>(
     fixed: Vec<Vector<D>>,
     n: usize,
 ) -> Result<Vec<Vector<D>>, EngineError> {
-    let grid = CellGrid::<D>::new(bx.side, 1.0);
-    // Flat per-cell slots: a unit cell holds at most cap unit spheres' centres.
-    let cap: usize = if D == 2 { 4 } else { 8 };
-    let mut slots = vec![u32::MAX; grid.count * cap];
-    let mut fill = vec![0u8; grid.count];
+    // Cells at least one diameter wide and at most a few per particle (a
+    // dilute box would otherwise allocate mostly empty cells), each holding
+    // a linked list of the centres placed in it.
+    let grid = CellGrid::<D>::for_particles(bx.side, 1.0, n);
+    const NONE: u32 = u32::MAX;
+    let single = grid.per_axis == 1;
+    let mut head = vec![NONE; if single { 0 } else { grid.count }];
+    let mut next: Vec<u32> = Vec::with_capacity(n);
     let mut pos: Vec<Vector<D>> = Vec::with_capacity(n);
-    for x in fixed {
-        let x = bx.wrap(&x);
-        let c = grid.cell_of(&x);
-        if grid.per_axis > 1 && (fill[c] as usize) < cap {
-            slots[c * cap + fill[c] as usize] = pos.len() as u32;
-            fill[c] += 1;
+    let place = |x: Vector<D>, pos: &mut Vec<Vector<D>>, head: &mut [u32], next: &mut Vec<u32>| {
+        if !single {
+            let c = grid.cell_of(&x);
+            next.push(head[c]);
+            head[c] = pos.len() as u32;
         }
         pos.push(x);
+    };
+    for x in fixed {
+        place(bx.wrap(&x), &mut pos, &mut head, &mut next);
     }
     let max_rejects = 50 * n as u64 + 100_000;
     let mut rejects = 0u64;
-    let single = grid.per_axis == 1;
     while pos.len() < n {
         let mut x = [0.0; D];
         for v in x.iter_mut() {
             *v = rng.uniform() * bx.side;
         }
-        let c = grid.cell_of(&x);
         let ok = if single {
             pos.iter().all(|p| norm2(&bx.min_image(&x, p)) >= 1.0)
         } else {
             let mut ok = true;
-            grid.for_each_neighbour_image(c, bx.side, |nc, sh| {
-                if ok {
-                    for &j in &slots[nc * cap..nc * cap + fill[nc] as usize] {
-                        let p = &pos[j as usize];
-                        let mut d2 = 0.0;
-                        for k in 0..D {
-                            let d = x[k] - p[k] - sh[k];
-                            d2 += d * d;
-                        }
-                        if d2 < 1.0 {
-                            ok = false;
-                            break;
-                        }
+            grid.for_each_neighbour_image(grid.cell_of(&x), bx.side, |nc, sh| {
+                let mut j = head[nc];
+                while ok && j != NONE {
+                    let p = &pos[j as usize];
+                    let mut d2 = 0.0;
+                    for k in 0..D {
+                        let d = x[k] - p[k] - sh[k];
+                        d2 += d * d;
                     }
+                    ok = d2 >= 1.0;
+                    j = next[j as usize];
                 }
             });
-            ok && (fill[c] as usize) < cap
+            ok
         };
         if ok {
-            if !single {
-                slots[c * cap + fill[c] as usize] = pos.len() as u32;
-                fill[c] += 1;
-            }
-            pos.push(x);
+            place(x, &mut pos, &mut head, &mut next);
         } else {
             rejects += 1;
             if rejects > max_rejects {

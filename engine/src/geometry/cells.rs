@@ -16,7 +16,26 @@ pub struct CellGrid<const D: usize> {
     pub count: usize,
 }
 
+/// Most cells per particle a grid for `n` particles gets (see
+/// [`CellGrid::for_particles`]).
+pub const MAX_CELLS_PER_PARTICLE: usize = 8;
+
 impl<const D: usize> CellGrid<D> {
+    /// The finest grid over a box of side `side` whose cells are at least
+    /// `min_width` wide and which has at most [`MAX_CELLS_PER_PARTICLE`]
+    /// cells per particle. In a dilute gas (phi below about 0.1 in 2D, 0.06
+    /// in 3D) cells of one diameter would be mostly empty: every O(cells)
+    /// pass (re-sorting memory, rebuilding the cell lists) would cost far
+    /// more than the particles, and the head array alone could exceed the
+    /// memory of the particles (found with phi = 1e-4, L = 300 in 3D:
+    /// 2.7e7 cells for 5157 particles ran at 100 collisions/s). Coarser
+    /// cells are still correct (cells are at least `min_width` wide).
+    pub fn for_particles(side: f64, min_width: f64, n: usize) -> Self {
+        let cells = (MAX_CELLS_PER_PARTICLE * n.max(1)) as f64;
+        let width = min_width.max(side / cells.powf(1.0 / D as f64));
+        Self::new(side, width)
+    }
+
     /// The finest grid over a box of side `side` whose cells are at least
     /// `min_width` wide.
     pub fn new(side: f64, min_width: f64) -> Self {
@@ -307,6 +326,18 @@ mod tests {
             slab_img.sort();
             assert_eq!(slab, slab_img);
         }
+    }
+
+    #[test]
+    fn dilute_grids_have_a_bounded_number_of_cells() {
+        // Dense: the diameter decides (10^3 cells for 1000 particles).
+        assert_eq!(CellGrid::<3>::for_particles(10.0, 1.0, 1000).per_axis, 10);
+        // phi = 1e-4, L = 300 in 3D: 5157 particles get at most 8 cells each.
+        let g = CellGrid::<3>::for_particles(300.0, 1.0, 5157);
+        assert!(g.count <= 8 * 5157 && g.per_axis >= 3, "{g:?}");
+        assert!(g.width >= 1.0);
+        let g = CellGrid::<2>::for_particles(1000.0, 1.0, 10);
+        assert!(g.count <= 80 && g.width >= 1.0, "{g:?}");
     }
 
     #[test]
