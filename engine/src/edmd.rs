@@ -346,15 +346,31 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     }
 
     /// Earliest collision of `i` with anyone when the grid is one cell
-    /// (tiny boxes): all pairs, minimum image.
+    /// (tiny boxes, L < 3 cell widths): all pairs, and for each pair the
+    /// 3^D periodic images around the minimum image. In a box this small the
+    /// image that collides need not be the nearest one at prediction time
+    /// (found with N = 2 at L = 2.5: only the minimum image was tried, and
+    /// pairs moving apart in it never collided again); the re-prediction
+    /// scheduled by [`Self::predict_crossing`] keeps the images tried valid.
     fn scan_all(&self, i: usize, ri: &Vector<D>, best: &mut (f64, u32)) {
         let vi = self.p.kin[i].vel;
+        let side = self.bx.side;
         for (ju, kj) in self.p.kin.iter().enumerate() {
             if ju != i && !self.p.is_removed(ju) {
-                let dr = self.bx.min_image(ri, &kj.position_at(self.now));
-                let t = pair_time(&dr, &sub(&vi, &kj.vel), self.contact(i, ju));
-                if self.now + t < best.0 {
-                    *best = (self.now + t, ju as u32);
+                let dr0 = self.bx.min_image(ri, &kj.position_at(self.now));
+                let dv = sub(&vi, &kj.vel);
+                let contact = self.contact(i, ju);
+                for m in 0..3usize.pow(D as u32) {
+                    let mut dr = dr0;
+                    let mut rest = m;
+                    for x in dr.iter_mut() {
+                        *x += ((rest % 3) as f64 - 1.0) * side;
+                        rest /= 3;
+                    }
+                    let t = pair_time(&dr, &dv, contact);
+                    if self.now + t < best.0 {
+                        *best = (self.now + t, ju as u32);
+                    }
                 }
             }
         }
@@ -364,7 +380,17 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     #[inline(always)]
     fn predict_crossing(&mut self, i: usize) {
         if self.grid.per_axis == 1 {
-            self.x_time[i] = f64::INFINITY;
+            // One cell: no crossings, but a re-prediction once `i` has moved
+            // a quarter of the distance (1.5 L - contact) per axis that any
+            // image not tried by `scan_all` is away (half of what the pair
+            // may move together), so a prediction never misses an image.
+            let vmax = self.p.kin[i].vel.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let reach = 0.25 * (1.5 * self.bx.side - 2.0 * self.max_radius);
+            self.x_time[i] = if vmax > 0.0 {
+                self.now + reach / vmax
+            } else {
+                f64::INFINITY
+            };
             return;
         }
         let cc = self.grid.coords(self.cell[i] as usize);
@@ -434,6 +460,11 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     }
 
     fn cross(&mut self, i: usize) {
+        if self.grid.per_axis == 1 {
+            // The re-prediction of a one-cell grid (see `predict_crossing`).
+            self.predict_full(i);
+            return;
+        }
         self.p.advance(i, self.now);
         let code = self.x_code[i] as usize;
         let axis = code / 2;
