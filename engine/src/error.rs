@@ -42,10 +42,7 @@ pub enum EngineError {
         last_interval: f64,
     },
 
-    #[error(
-        "could not place {n} particles at phi = {phi} by random insertion after {attempts} attempts; \
-         {remedy}"
-    )]
+    #[error("could not place {n} particles at phi = {phi:.4}: {remedy}")]
     PackingFailed {
         n: usize,
         phi: f64,

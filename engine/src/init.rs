@@ -91,12 +91,72 @@ pub fn random_positions_around<const D: usize>(
                     n,
                     phi,
                     attempts: rejects,
-                    remedy: "lower phi, or let the lattice start handle it".into(),
+                    remedy: format!("random insertion gave up after {rejects} rejected attempts; lower phi or enlarge the box (L)"),
                 });
             }
         }
     }
     Ok(pos)
+}
+
+/// The lattice of a dense start for `n` spheres in a box of side `side`:
+/// in 3D `(mx, my, mz)` face-centred orthorhombic cells of 4 sites, in 2D
+/// `(nx, ny, 1)` sites in ny (even) staggered rows, chosen to maximise the
+/// nearest-neighbour distance, which is returned last. A pure function of
+/// its arguments, so validation can tell before running whether a start fits.
+pub fn lattice_shape(dim: usize, side: f64, n: usize) -> (usize, usize, usize, f64) {
+    let l = side;
+    if dim == 3 {
+        let top = (n as f64 / 4.0).cbrt().ceil() as usize + 2;
+        let mut best = (1usize, 1usize, 1usize, 0.0f64);
+        for mx in 1..=top {
+            for my in 1..=top {
+                // A larger mz only narrows the cells: the fewest that hold n is best.
+                let mz = n.div_ceil(4 * mx * my).max(1);
+                if mz > top {
+                    continue;
+                }
+                let (ax, ay, az) = (l / mx as f64, l / my as f64, l / mz as f64);
+                let d = ax
+                    .min(ay)
+                    .min(az)
+                    .min(0.5 * (ax * ax + ay * ay).sqrt())
+                    .min(0.5 * (ax * ax + az * az).sqrt())
+                    .min(0.5 * (ay * ay + az * az).sqrt());
+                if d > best.3 {
+                    best = (mx, my, mz, d);
+                }
+            }
+        }
+        best
+    } else {
+        let mut best: Option<(usize, usize, f64)> = None;
+        let mut ny = 2;
+        while ny <= 2 * n + 2 {
+            let nx = n.div_ceil(ny).max(1);
+            let ax = l / nx as f64;
+            let ay = l / ny as f64;
+            let d = ax.min((0.25 * ax * ax + ay * ay).sqrt()).min(2.0 * ay);
+            if best.is_none_or(|b| d > b.2) {
+                best = Some((nx, ny, d));
+            }
+            ny += 2;
+        }
+        let (nx, ny, d) = best.unwrap_or((1, 2, 0.0));
+        (nx, ny, 1, d)
+    }
+}
+
+/// Whether the lattice of [`lattice_shape`] holds `n` non-overlapping unit
+/// spheres; `Err(nearest-neighbour distance)` if not.
+pub fn lattice_fits(dim: usize, side: f64, n: usize) -> Result<(), f64> {
+    let (a, b, c, nn) = lattice_shape(dim, side, n);
+    let sites = if dim == 3 { 4 * a * b * c } else { a * b };
+    if nn < 1.0 + 1e-9 || sites < n {
+        Err(nn)
+    } else {
+        Ok(())
+    }
 }
 
 /// `n` sites chosen at random from a lattice filling the box: FCC in 3D,
@@ -108,33 +168,8 @@ pub fn lattice_positions<const D: usize>(
 ) -> Result<Vec<Vector<D>>, EngineError> {
     let l = bx.side;
     let mut sites: Vec<Vector<D>> = Vec::new();
-    let nn;
+    let (mx, my, mz, nn) = lattice_shape(D, l, n);
     if D == 3 {
-        // A face-centred orthorhombic lattice: (mx, my, mz) cells of 4 sites,
-        // chosen to maximise the nearest-neighbour distance.
-        let top = (n as f64 / 4.0).cbrt().ceil() as usize + 2;
-        let mut best = (1usize, 1usize, 1usize, 0.0f64);
-        for mx in 1..=top {
-            for my in 1..=top {
-                for mz in 1..=top {
-                    if 4 * mx * my * mz < n {
-                        continue;
-                    }
-                    let (ax, ay, az) = (l / mx as f64, l / my as f64, l / mz as f64);
-                    let d = ax
-                        .min(ay)
-                        .min(az)
-                        .min(0.5 * (ax * ax + ay * ay).sqrt())
-                        .min(0.5 * (ax * ax + az * az).sqrt())
-                        .min(0.5 * (ay * ay + az * az).sqrt());
-                    if d > best.3 {
-                        best = (mx, my, mz, d);
-                    }
-                }
-            }
-        }
-        let (mx, my, mz, d) = best;
-        nn = d;
         let (ax, ay, az) = (l / mx as f64, l / my as f64, l / mz as f64);
         let basis = [
             [0.0, 0.0, 0.0],
@@ -156,21 +191,7 @@ pub fn lattice_positions<const D: usize>(
             }
         }
     } else {
-        // Staggered rows: ny (even) rows of nx sites, odd rows shifted by half a spacing.
-        let mut best: Option<(usize, usize, f64)> = None;
-        let mut ny = 2;
-        while ny <= 2 * n + 2 {
-            let nx = n.div_ceil(ny).max(1);
-            let ax = l / nx as f64;
-            let ay = l / ny as f64;
-            let d = ax.min((0.25 * ax * ax + ay * ay).sqrt()).min(2.0 * ay);
-            if best.is_none_or(|b| d > b.2) {
-                best = Some((nx, ny, d));
-            }
-            ny += 2;
-        }
-        let (nx, ny, d) = best.unwrap_or((1, 2, 0.0));
-        nn = d;
+        let (nx, ny) = (mx, my);
         let ax = l / nx as f64;
         let ay = l / ny as f64;
         for iy in 0..ny {
@@ -182,14 +203,15 @@ pub fn lattice_positions<const D: usize>(
             }
         }
     }
-    if nn < 1.0 + 1e-9 || sites.len() < n {
+    if lattice_fits(D, l, n).is_err() {
         let phi = n as f64 * crate::spec::unit_sphere_volume(D) / bx.volume();
         return Err(EngineError::PackingFailed {
             n,
             phi,
             attempts: 0,
             remedy: format!(
-                "no lattice start fits either (nearest-neighbour distance {nn:.4} < 1); lower phi"
+                "no lattice start fits this box either (nearest-neighbour distance {nn:.4} < 1); \
+                 lower phi or change L"
             ),
         });
     }

@@ -128,6 +128,31 @@ impl GasSpec {
         }
     }
 
+    /// For scenes that start dense gases from a lattice (above the
+    /// random-insertion limit): the lattice must hold N unit spheres
+    /// without overlap, which depends on L as well as phi (a lattice needs
+    /// whole cells). Checked only when the gas is otherwise valid.
+    pub fn validate_lattice(&self, errs: &mut Vec<ParamError>) {
+        let limit = crate::init::insertion_limit(self.dim);
+        if !errs.is_empty() || self.phi <= limit {
+            return;
+        }
+        if let Err(nn) = crate::init::lattice_fits(self.dim, self.side, self.n_particles()) {
+            errs.push(ParamError::new(
+                "phi",
+                self.phi,
+                format!(
+                    "a start this dense (above the random-insertion limit {limit} in {}D) is built \
+                     from a lattice (FCC in 3D, staggered rows in 2D), and none holds N = {} in a box \
+                     of side L = {} (nearest-neighbour distance {nn:.4} < 1): lower phi or change L",
+                    self.dim,
+                    self.n_particles(),
+                    self.side
+                ),
+            ));
+        }
+    }
+
     /// N = round(phi L^D / v_D).
     pub fn n_particles(&self) -> usize {
         (self.phi * self.side.powi(self.dim as i32) / unit_sphere_volume(self.dim)).round() as usize
@@ -258,6 +283,7 @@ impl FreeCoolingSpec {
     pub fn validate(&self) -> Vec<ParamError> {
         let mut errs = vec![];
         self.gas.validate(&mut errs);
+        self.gas.validate_lattice(&mut errs);
         match &self.law {
             LawSpec::Smooth(r) => r.validate(&mut errs),
             LawSpec::Rough {

@@ -47,7 +47,11 @@ pub fn positions<const D: usize>(
     notes: &mut Vec<String>,
 ) -> Result<Vec<Vector<D>>, EngineError> {
     if phi <= insertion_limit(D) {
-        return random_positions(rng, bx, n);
+        // A small box can defeat random insertion below the limit: the
+        // lattice start is then tried too.
+        if let Ok(pos) = random_positions(rng, bx, n) {
+            return Ok(pos);
+        }
     }
     let pos = lattice_positions(rng, bx, n)?;
     let vel = thermal_velocities::<D>(rng, n, 1.0);
@@ -60,12 +64,17 @@ pub fn positions<const D: usize>(
         t *= 2.0;
     }
     sim.synchronise(&Silent);
+    let why = if phi > insertion_limit(D) {
+        format!(
+            "phi = {phi} is above the random-insertion limit {} in {D}D",
+            insertion_limit(D)
+        )
+    } else {
+        format!("random insertion failed at phi = {phi} in this small box")
+    };
     notes.push(format!(
-        "phi = {phi} is above the random-insertion limit {} in {D}D: started from a lattice \
-         (FCC in 3D, staggered rows in 2D) with random vacancies, melted by {} elastic collisions \
-         per particle",
-        insertion_limit(D),
-        EQUILIBRATION_COLLISIONS_PER_PARTICLE
+        "{why}: started from a lattice (FCC in 3D, staggered rows in 2D) with random vacancies, \
+         melted by {EQUILIBRATION_COLLISIONS_PER_PARTICLE} elastic collisions per particle"
     ));
     Ok(sim.positions_now())
 }

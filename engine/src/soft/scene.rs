@@ -377,7 +377,9 @@ impl<const D: usize> Scene<D> {
                     n,
                     phi: spec.phi,
                     attempts,
-                    remedy: "lower phi".into(),
+                    remedy: format!(
+                        "random insertion gave up after {attempts} attempts; lower phi or enlarge the box (L)"
+                    ),
                 });
             }
             let mut p = [0.0; D];
