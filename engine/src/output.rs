@@ -34,17 +34,22 @@ pub struct Snapshot {
     pub active: Vec<bool>,
 }
 
-/// Why the run ended.
+/// Why the run ended. A realization's series cover the sample times its
+/// state really reached: every time for `Completed` and `SingleParticle`,
+/// a prefix of the grid for the others (no stale or made-up values).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum StopReason {
     /// Reached t_max.
     Completed,
-    /// Hit the manifest's max_collisions before t_max; later samples repeat the last state.
+    /// Hit the manifest's max_collisions before t_max; the series end at the
+    /// last sample before that.
     CollisionLimit,
     /// An explosion front reached the periodic boundary; the series end at
     /// the last sample before that (they are shorter than the time grid).
     FrontReachedBoundary,
-    /// Aggregation left a single particle; the series end at the last sample before.
+    /// Aggregation left a single particle. Nothing can change any more (no
+    /// partner, constant velocity and spin), so the samples after it repeat
+    /// its exact state to t_max: the series are complete.
     SingleParticle,
     /// An aggregate grew to half the box; the series end at the last sample before.
     AggregateSpansBox,

@@ -8,7 +8,6 @@ Exits non-zero with a message on the first violation; prints OK otherwise.
 import hashlib
 import json
 import sys
-import warnings
 
 import h5py
 import numpy as np
@@ -82,9 +81,12 @@ for pid in ids:
     t = g["time"][...]
     if t.dtype != np.float64 or t.ndim != 1 or t[0] != 0.0 or not np.all(np.diff(t) > 0):
         fail(f"{pid}/time is not an increasing f64 grid from 0")
-    reached = g["n_reached"][...]
-    if reached.shape != t.shape or reached.max() != n or reached.min() < 1:
-        fail(f"{pid}/n_reached is not a count per time in 1..={n}")
+    reached = g["samples_reached"][...]
+    if reached.shape != (n,) or reached.min() != len(t):
+        fail(f"{pid}/samples_reached {reached} does not end the time axis ({len(t)} samples)")
+    stops = [text(x) for x in g.attrs["realization_stops"]]
+    if len(stops) != n:
+        fail(f"{pid}/realization_stops has {len(stops)} entries for {n} realizations")
     for d in ["seeds", "engine_seeds", "collisions", "events", "initial_collision_time", "wall_seconds"]:
         if g[d].shape != (n,):
             fail(f"{pid}/{d} has shape {g[d].shape}, expected ({n},)")
@@ -129,19 +131,15 @@ for pid in ids:
             fail(f"{pid}/{obs}/realizations shape {real.shape}, expected {(n, len(t))}")
         mean = o["mean"][...]
         se = o["stderr"][...]
-        # Realizations that stopped early are NaN after their end (n_reached counts the rest).
-        present = ~np.isnan(real)
-        if not np.array_equal(present.sum(axis=0), reached):
-            fail(f"{pid}/{obs}/realizations: NaN padding disagrees with n_reached")
-        if not np.allclose(mean, np.nanmean(real, axis=0), rtol=1e-12, atol=0):
+        # No NaN or inf anywhere: early-ending realizations are cut to the common samples.
+        for what, a in (("realizations", real), ("mean", mean), ("stderr", se)):
+            if not np.all(np.isfinite(a)):
+                fail(f"{pid}/{obs}/{what} holds non-finite values")
+        if not np.allclose(mean, real.mean(axis=0), rtol=1e-12, atol=0):
             fail(f"{pid}/{obs}/mean is not the mean of the realizations")
-        with np.errstate(invalid="ignore", divide="ignore"), warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            want = np.where(reached > 1, np.nanstd(real, axis=0, ddof=1) / np.sqrt(reached), 0.0)
+        want = real.std(axis=0, ddof=1) / np.sqrt(n) if n > 1 else np.zeros(len(t))
         if not np.allclose(se, want, rtol=1e-9, atol=1e-300):
             fail(f"{pid}/{obs}/stderr is not sd/sqrt(n)")
-        if np.isnan(se).any():
-            fail(f"{pid}/{obs}/stderr has NaN")
     if scene == "free_cooling" and abs(g["T"]["mean"][0] - 1.0) > 1e-12:
         fail(f"{pid}: T(0) = {g['T']['mean'][0]}, expected 1")
 

@@ -395,7 +395,8 @@ fn h5py_reads_the_documented_layout() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("OK (4 points)"));
 
     // An explosion sweep, where some realizations stop early (front at the
-    // boundary): NaN padding, n_reached, scene-specific observables.
+    // boundary): truncation to the common samples, samples_reached,
+    // scene-specific observables.
     let m = write_manifest(tmp.path(), "ex.json", EXPLOSION);
     let out = tmp.path().join("ex");
     run_ok(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
@@ -413,10 +414,9 @@ fn h5py_reads_the_documented_layout() {
     );
     let e = read_ensemble(&out.join("ex.h5")).unwrap();
     assert!(
-        e.points.iter().any(|p| p
-            .n_reached
+        e.points
             .iter()
-            .any(|&n| (n as usize) < p.n_realizations())),
+            .any(|p| p.samples_reached.iter().any(|&n| n as usize > p.time.len())),
         "no early stop exercised"
     );
 }
@@ -504,9 +504,10 @@ fn failed_jobs_are_reported_kept_apart_and_block_assembly() {
 }
 
 /// Aggregation realizations stop at different samples (an aggregate spans
-/// the box): histograms, like series, are NaN-padded after a realization's
-/// end instead of failing the assembly (found by hand: "length mismatch
-/// when writing" on `mass_distribution/realizations`).
+/// the box): histograms, like series, cover the samples every realization
+/// reached instead of failing the assembly (found by hand: "length mismatch
+/// when writing" on `mass_distribution/realizations`; they were NaN-padded
+/// until issue 10 replaced padding by truncation).
 #[test]
 fn ragged_histograms_of_early_stopping_realizations_are_assembled() {
     let tmp = tempfile::tempdir().unwrap();
@@ -527,17 +528,23 @@ fn ragged_histograms_of_early_stopping_realizations_are_assembled() {
         .unwrap();
     assert_eq!(h.realizations.len(), 2);
     assert!(h.realizations.iter().all(|r| r.len() == p.time.len()));
-    // The shorter realization is NaN after its end, exactly where n_reached drops.
-    let short = p.n_reached.iter().position(|&n| n < 2);
-    assert!(
-        short.is_some(),
-        "both realizations reached every sample: {:?}",
-        p.n_reached
+    // The longer realization went further than the point's time axis.
+    let reached = &p.samples_reached;
+    assert_ne!(
+        reached[0], reached[1],
+        "both realizations stopped at the same sample"
     );
-    let k = short.unwrap();
+    assert_eq!(p.time.len() as u64, *reached.iter().min().unwrap());
+    assert!(
+        p.stops.iter().any(|s| s == "AggregateSpansBox"),
+        "{:?}",
+        p.stops
+    );
     assert!(h
         .realizations
         .iter()
-        .any(|r| r[k].iter().all(|x| x.is_nan())));
-    assert!(h.mean[k].iter().all(|x| x.is_finite()));
+        .flatten()
+        .flatten()
+        .chain(h.mean.iter().flatten())
+        .all(|x| x.is_finite()));
 }

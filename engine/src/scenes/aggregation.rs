@@ -90,14 +90,12 @@ fn run_d<const D: usize>(
                 StopReason::CollisionLimit
             };
         }
-        if matches!(
-            stop,
-            StopReason::SingleParticle | StopReason::AggregateSpansBox
-        ) {
-            break;
-        }
-        if stop == StopReason::Completed {
-            sim.synchronise(progress);
+        // A single particle never changes again: its samples repeat its
+        // exact state to t_max. Any other stop ends the series.
+        match stop {
+            StopReason::Completed => sim.synchronise(progress),
+            StopReason::SingleParticle => {}
+            _ => break,
         }
         let alive: Vec<usize> = (0..sim.p.len()).filter(|&k| !sim.p.is_removed(k)).collect();
         let t_sum: f64 = alive
@@ -138,6 +136,12 @@ fn run_d<const D: usize>(
             sim.time(),
             stop,
             times.len()
+        ));
+    } else if stop == StopReason::SingleParticle {
+        notes.push(format!(
+            "a single particle was left at t = {:.4e}: later samples repeat its state, which no \
+             longer changes",
+            sim.time()
         ));
     }
     let mut series = vec![Series {

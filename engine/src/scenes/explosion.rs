@@ -125,12 +125,10 @@ fn run_d<const D: usize>(
                 StopReason::CollisionLimit
             };
         }
-        if stop == StopReason::FrontReachedBoundary {
+        if stop != StopReason::Completed {
             break;
         }
-        if stop == StopReason::Completed {
-            sim.synchronise(progress);
-        }
+        sim.synchronise(progress);
         let pos = sim.positions_now();
         let vel: Vec<Vector<D>> = sim.p.velocities().copied().collect();
         let f = observe(&bx, &centre, &pos, &vel, &sim.p.active);
@@ -150,9 +148,14 @@ fn run_d<const D: usize>(
         hopped_series.push(hopped as f64);
         reached += 1;
     }
-    if stop == StopReason::FrontReachedBoundary {
+    if stop != StopReason::Completed {
+        let why = if stop == StopReason::FrontReachedBoundary {
+            "the front reached the boundary".to_string()
+        } else {
+            format!("max_collisions = {max_coll} reached")
+        };
         notes.push(format!(
-            "the front reached the boundary at t = {:.4e}: series end at sample {reached} of {}",
+            "{why} at t = {:.4e}: series end at sample {reached} of {}",
             sim.time(),
             times.len()
         ));

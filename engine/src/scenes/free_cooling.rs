@@ -88,12 +88,18 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
     let mut stop = StopReason::Completed;
     let mut extras = super::extras::ExtrasRecorder::new(spec.extras, n);
     for &t in &times {
-        if stop == StopReason::Completed && !sim.run_until(t, max_coll, progress)? {
+        if !sim.run_until(t, max_coll, progress)? {
+            // The state is no longer that of a sample time: the series end here.
             stop = StopReason::CollisionLimit;
+            notes.push(format!(
+                "max_collisions = {max_coll} reached at t = {:.4e}: series end at sample {} of {}",
+                sim.time(),
+                temp.len(),
+                times.len()
+            ));
+            break;
         }
-        if stop == StopReason::Completed {
-            sim.synchronise(progress);
-        }
+        sim.synchronise(progress);
         temp.push(translational_temperature(sim.p.velocities(), n));
         if let Some(q) = q {
             rot.push(rotational_temperature(&sim.p.spin, D, q, n));
@@ -115,7 +121,12 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
         values: temp.clone(),
     }];
     if q.is_some() {
-        let ratio = rot.iter().zip(&temp).map(|(k, t)| k / t).collect();
+        // T = 0 happens only if every particle stops; K/T is then recorded as 0.
+        let ratio = rot
+            .iter()
+            .zip(&temp)
+            .map(|(k, t)| if *t > 0.0 { k / t } else { 0.0 })
+            .collect();
         series.push(Series {
             name: "K".into(),
             values: rot,
@@ -138,7 +149,7 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
         f64::INFINITY
     };
     Ok(Realization {
-        time: times,
+        time: times[..temp.len()].to_vec(),
         series,
         histograms,
         snapshots: vec![],

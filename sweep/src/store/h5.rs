@@ -5,9 +5,7 @@
 //! so readers never see a half-written ensemble. [`read_ensemble`] is the
 //! reader other modules (status, export, plots, finite-size scaling) use.
 
-use super::{
-    mean_stderr, mean_stderr_count, names, prov, root, JobRecord, LAYOUT, POINTS, PROVENANCE,
-};
+use super::{mean_stderr, names, prov, root, JobRecord, LAYOUT, POINTS, PROVENANCE};
 use crate::manifest::Scalar;
 use crate::plan::Plan;
 use crate::provenance;
@@ -193,12 +191,13 @@ fn write_file(
         let stops: Vec<String> = stops.iter().map(|(k, n)| format!("{k}: {n}")).collect();
         attr_str(&g, names::STOP, &stops.join(", "))?;
 
-        // The longest realization defines the time axis; every other one
-        // must be a prefix of it.
+        // Every realization's time axis is a prefix of the point's grid. The
+        // point keeps the samples that every realization reached (no padding,
+        // no survivor bias); `samples_reached` and `realization_stops` say how
+        // far each one got and why it ended.
         let Some(first) = recs.iter().max_by_key(|r| r.time.len()) else {
             continue;
         };
-        let n_t = first.time.len();
         if let Some(bad) = recs
             .iter()
             .find(|r| r.time[..] != first.time[..r.time.len()])
@@ -208,10 +207,18 @@ fn write_file(
                 p.id, bad.seed
             )));
         }
-        ds_f64(&g, names::TIME, &[n_t], &first.time)?;
-        let lens: Vec<&[f64]> = recs.iter().map(|r| r.time.as_slice()).collect();
-        let (_, _, reached) = mean_stderr_count(&lens);
-        ds_u64(&g, names::N_REACHED, &reached)?;
+        let n_t = recs.iter().map(|r| r.time.len()).min().unwrap_or(0);
+        ds_f64(&g, names::TIME, &[n_t], &first.time[..n_t])?;
+        ds_u64(
+            &g,
+            names::SAMPLES_REACHED,
+            &recs.iter().map(|r| r.time.len() as u64).collect::<Vec<_>>(),
+        )?;
+        let stops: Vec<VarLenUnicode> = recs.iter().map(|r| vlu(&r.stop)).collect();
+        g.new_attr::<VarLenUnicode>()
+            .shape(stops.len())
+            .create(names::REALIZATION_STOPS)?
+            .write_raw(&stops)?;
         ds_u64(
             &g,
             names::SEEDS,
@@ -236,11 +243,6 @@ fn write_file(
         ds_f64(&g, names::INITIAL_COLLISION_TIME, &[recs.len()], &ict)?;
         let wall: Vec<f64> = recs.iter().map(|r| r.wall_seconds).collect();
         ds_f64(&g, names::WALL_SECONDS, &[recs.len()], &wall)?;
-        let pad = |v: &[f64], len: usize| {
-            let mut x = v.to_vec();
-            x.resize(len, f64::NAN);
-            x
-        };
 
         for (name, _) in &first.series {
             let rows: Vec<&[f64]> = recs
@@ -263,12 +265,13 @@ fn write_file(
                     p.id
                 )));
             }
+            let rows: Vec<&[f64]> = rows.iter().map(|r| &r[..n_t]).collect();
             let og = group(&g, name)?;
             attr_str(&og, names::KIND, names::KIND_SERIES)?;
             let (mean, se) = mean_stderr(&rows);
             ds_f64(&og, names::MEAN, &[n_t], &mean)?;
             ds_f64(&og, names::STDERR, &[n_t], &se)?;
-            let flat: Vec<f64> = rows.iter().flat_map(|r| pad(r, n_t)).collect();
+            let flat: Vec<f64> = rows.concat();
             ds_f64(&og, names::REALIZATIONS, &[recs.len(), n_t], &flat)?;
         }
         for (name, edges, _) in &first.histograms {
@@ -293,15 +296,14 @@ fn write_file(
                     p.id
                 )));
             }
-            let refs: Vec<&[f64]> = rows.iter().map(|r| r.as_slice()).collect();
+            let refs: Vec<&[f64]> = rows.iter().map(|r| &r[..n_t * n_b]).collect();
             let hg = group(&g, name)?;
             attr_str(&hg, names::KIND, names::KIND_HISTOGRAM)?;
             ds_f64(&hg, names::EDGES, &[edges.len()], edges)?;
             let (mean, se) = mean_stderr(&refs);
             ds_f64(&hg, names::MEAN, &[n_t, n_b], &mean)?;
             ds_f64(&hg, names::STDERR, &[n_t, n_b], &se)?;
-            // Realizations that stopped early are NaN after their end, as for series.
-            let flat: Vec<f64> = rows.iter().flat_map(|r| pad(r, n_t * n_b)).collect();
+            let flat: Vec<f64> = refs.concat();
             ds_f64(&hg, names::REALIZATIONS, &[recs.len(), n_t, n_b], &flat)?;
         }
         if recs.iter().any(|r| !r.snapshots.is_empty()) {
@@ -374,8 +376,11 @@ pub struct PointData {
     pub events: Vec<u64>,
     pub initial_collision_time: Vec<f64>,
     pub wall_seconds: Vec<f64>,
-    /// Realizations that reached each sample time (all of them unless some stopped early).
-    pub n_reached: Vec<u64>,
+    /// Samples each realization reached (row order of `seeds`); `time` has
+    /// the smallest of them.
+    pub samples_reached: Vec<u64>,
+    /// Why each realization ended (`Completed`, `FrontReachedBoundary`, ...).
+    pub stops: Vec<String>,
     pub observables: Vec<Observable>,
     pub histograms: Vec<HistogramData>,
     /// Configuration snapshots, by seed then time (empty unless asked for).
@@ -489,7 +494,8 @@ fn read_file(path: &Path) -> h5::Result<Ensemble> {
             events: vec![],
             initial_collision_time: vec![],
             wall_seconds: vec![],
-            n_reached: vec![],
+            samples_reached: vec![],
+            stops: vec![],
             observables: vec![],
             histograms: vec![],
             snapshots: vec![],
@@ -503,10 +509,13 @@ fn read_file(path: &Path) -> h5::Result<Ensemble> {
             pd.events = g.dataset(names::EVENTS)?.read_raw()?;
             pd.initial_collision_time = g.dataset(names::INITIAL_COLLISION_TIME)?.read_raw()?;
             pd.wall_seconds = g.dataset(names::WALL_SECONDS)?.read_raw()?;
-            pd.n_reached = match g.dataset(names::N_REACHED) {
-                Ok(d) => d.read_raw()?,
-                Err(_) => vec![pd.seeds.len() as u64; pd.time.len()],
-            };
+            pd.samples_reached = g.dataset(names::SAMPLES_REACHED)?.read_raw()?;
+            pd.stops = g
+                .attr(names::REALIZATION_STOPS)?
+                .read_raw::<VarLenUnicode>()?
+                .iter()
+                .map(|s| s.as_str().to_string())
+                .collect();
         }
         let n_t = pd.time.len();
         if let Ok(sg) = g.group(names::SNAPSHOTS) {

@@ -241,9 +241,21 @@ impl JobRecord {
         })
     }
 
-    /// Checks internal consistency: every series and histogram has one value per sample time.
+    /// Checks internal consistency: every series and histogram has one
+    /// value per sample time, and every number is finite (the ensemble file
+    /// never holds NaN or infinity; see the `store` module).
     pub fn check_shapes(&self) -> Result<(), String> {
         let n = self.time.len();
+        let finite = |what: &str, v: &[f64]| match v.iter().position(|x| !x.is_finite()) {
+            None => Ok(()),
+            Some(k) => Err(format!(
+                "{what} holds {} at position {k}, which the ensemble cannot store; this is a bug \
+                 in the engine, please report it with the manifest and seed",
+                v[k]
+            )),
+        };
+        finite("time", &self.time)?;
+        finite("initial_collision_time", &[self.initial_collision_time])?;
         for (name, v) in &self.series {
             if v.len() != n {
                 return Err(format!(
@@ -251,6 +263,7 @@ impl JobRecord {
                     v.len()
                 ));
             }
+            finite(&format!("series {name}"), v)?;
         }
         for (name, edges, vals) in &self.histograms {
             if vals.len() != n || vals.iter().any(|r| r.len() + 1 != edges.len()) {
@@ -258,6 +271,10 @@ impl JobRecord {
                     "histogram {name} does not match {n} times x {} bins",
                     edges.len().saturating_sub(1)
                 ));
+            }
+            finite(&format!("histogram {name} edges"), edges)?;
+            for row in vals {
+                finite(&format!("histogram {name}"), row)?;
             }
         }
         for (t, dim, pos, active) in &self.snapshots {
@@ -363,11 +380,32 @@ mod tests {
         assert!(JobRecord::decode(&b[..b.len() - 5]).is_err());
     }
 
+    /// [`sample`] without its non-finite values.
+    fn finite_sample() -> JobRecord {
+        let mut r = sample();
+        for (_, v) in &mut r.series {
+            v.retain(|x| x.is_finite());
+            v.resize(3, 0.0);
+        }
+        r
+    }
+
+    #[test]
+    fn non_finite_values_are_refused_by_name() {
+        assert!(finite_sample().check_shapes().is_ok());
+        let e = sample().check_shapes().unwrap_err();
+        assert!(e.contains("series T holds NaN at position 1"), "{e}");
+        let mut r = finite_sample();
+        r.histograms[0].2[2][1] = f64::INFINITY;
+        let e = r.check_shapes().unwrap_err();
+        assert!(e.contains("histogram P_v holds inf"), "{e}");
+    }
+
     #[test]
     fn atomic_write_and_verify() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("abc-1.job");
-        write_atomic(&p, &sample().encode(), false).unwrap();
+        write_atomic(&p, &finite_sample().encode(), false).unwrap();
         assert!(read_verified(&p, "abc-1", "{\"L\":10.0}").is_ok());
         assert!(read_verified(&p, "abc-2", "{\"L\":10.0}").is_err());
         assert!(read_verified(&p, "abc-1", "{\"L\":11.0}")

@@ -25,17 +25,17 @@
 //! /points/<point-id>/             one group per parameter point; attributes: every
 //!                                 effective parameter (scene, dim, L, phi, r, delta,
 //!                                 sigma ["inf" -> f64 infinity], t_max, ...), N,
-//!                                 params_json, n_realizations, index, notes
+//!                                 params_json, n_realizations, index, notes,
+//!                                 stop_reasons (counts), realization_stops (one per
+//!                                 realization, row order of `seeds`)
 //!     time                        f64 [n_t]   natural units (m = d = 1, T(0) = 1)
 //!     seeds                       u64 [n_r]   manifest seeds, ascending (row order below)
 //!     engine_seeds                u64 [n_r]   the u64 the engine was seeded with
 //!     collisions, events          u64 [n_r]
 //!     initial_collision_time      f64 [n_r]
 //!     wall_seconds                f64 [n_r]   (volatile: differs between runs)
-//!     n_reached                   u64 [n_t]   realizations that reached each time (a
-//!                                 realization may stop early, e.g. an explosion whose
-//!                                 front reached the boundary: its rows are NaN after
-//!                                 its end and mean/stderr use the realizations present)
+//!     samples_reached             u64 [n_r]   samples each realization reached; `time`
+//!                                 and every observable keep the smallest (see below)
 //!     <obs>/mean, <obs>/stderr    f64 [n_t]   (attribute kind = "series")
 //!     <obs>/realizations          f64 [n_r, n_t]
 //!     <hist>/edges                f64 [n_b + 1] (attribute kind = "histogram")
@@ -44,6 +44,23 @@
 //!     snapshots/seed_<s>/<kkkk>/  (explosions with `snapshots` > 0) attribute time;
 //!         positions f64 [n, D], active u8 [n] (1 = moving)
 //! ```
+//!
+//! **No NaN or infinity is ever written.** A realization whose run ended
+//! before t_max (an explosion front at the boundary, an aggregate spanning
+//! half the box, `max_collisions`) has series only up to the last sample it
+//! really reached. A point keeps the samples that *every* realization
+//! reached: `time`, `mean`, `stderr` and `realizations` are truncated there,
+//! so the ensemble never averages over the survivors only (which would bias
+//! late times towards the realizations that happened to last longest).
+//! `samples_reached` and `realization_stops` record how far each got and
+//! why; the job files keep each realization's full series. Aggregation
+//! down to one particle is not an early end: nothing can change any more,
+//! and the engine repeats that exact state to t_max. Observables that would
+//! be 0/0 are defined in the engine: K_over_T = 0 when T = 0, kurtosis and
+//! a2 = 0 (with an all-zero velocity histogram) when no particle moves
+//! relative to the centre of mass, R = 0 with no active particle, cluster
+//! ratios 0 with no cluster. A job whose record still holds a non-finite
+//! value fails with a message naming the observable instead of being stored.
 //!
 //! Only the observables a scene produces are stored (e.g. `K` only for rough
 //! particles). `stderr` is the sample standard deviation (n - 1) divided by
@@ -97,7 +114,8 @@ pub mod names {
     pub const N_REALIZATIONS: &str = "n_realizations";
     pub const N_PARTICLES: &str = "N";
     pub const INDEX: &str = "index";
-    pub const N_REACHED: &str = "n_reached";
+    pub const SAMPLES_REACHED: &str = "samples_reached";
+    pub const REALIZATION_STOPS: &str = "realization_stops";
     pub const NOTES: &str = "notes";
     pub const STOP: &str = "stop_reasons";
     pub const SNAPSHOTS: &str = "snapshots";
