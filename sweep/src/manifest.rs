@@ -349,6 +349,9 @@ impl fmt::Display for Scalar {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Scalar::F(x) if x.is_infinite() => write!(f, "\"inf\""),
+            // Shortest round-trip form; exponent notation where the plain
+            // one would run to dozens of digits (1e-320, 1e300).
+            Scalar::F(x) if *x != 0.0 && !(1e-6..1e16).contains(&x.abs()) => write!(f, "{x:e}"),
             Scalar::F(x) => write!(f, "{x}"),
             Scalar::U(x) => write!(f, "{x}"),
             Scalar::B(x) => write!(f, "{x}"),
@@ -587,7 +590,68 @@ pub fn suggest(unknown: &str) -> Option<String> {
     (d <= limit).then(|| k.to_string())
 }
 
+/// Prefix of the strings [`mark_non_finite_literals`] puts in place of
+/// literals that are not finite JSON numbers (a control character no
+/// manifest string holds).
+const OVERFLOW_MARK: char = '\u{1}';
+
+/// serde_json refuses a literal like `1e999` (beyond the largest f64,
+/// 1.8e308), `NaN` or `Infinity` as a syntax error that names no key. After
+/// such an error the text is retried with those literals rewritten as marked
+/// strings, so phase 1 reports them against their field like any other bad
+/// value. Returns None if the text holds none.
+fn mark_non_finite_literals(text: &str) -> Option<String> {
+    let mut out = String::with_capacity(text.len() + 16);
+    let mut changed = false;
+    let (mut in_string, mut escaped) = (false, false);
+    let mut chars = text.char_indices().peekable();
+    while let Some((i, c)) = chars.next() {
+        if in_string {
+            out.push(c);
+            match (escaped, c) {
+                (true, _) => escaped = false,
+                (false, '\\') => escaped = true,
+                (false, '"') => in_string = false,
+                _ => {}
+            }
+            continue;
+        }
+        if c == '"' {
+            in_string = true;
+            out.push(c);
+            continue;
+        }
+        if c == '-' || c.is_ascii_alphanumeric() {
+            let mut end = i + c.len_utf8();
+            while let Some(&(j, d)) = chars.peek() {
+                if d.is_ascii_alphanumeric() || matches!(d, '.' | '+' | '-') {
+                    end = j + d.len_utf8();
+                    chars.next();
+                } else {
+                    break;
+                }
+            }
+            let token = &text[i..end];
+            // Rust also parses "NaN", "inf" and "Infinity" (in any case).
+            if token.parse::<f64>().is_ok_and(|x| !x.is_finite()) {
+                out.push_str(&format!("\"\\u0001{token}\""));
+                changed = true;
+            } else {
+                out.push_str(token);
+            }
+            continue;
+        }
+        out.push(c);
+    }
+    changed.then_some(out)
+}
+
 fn json_repr(v: &Value) -> String {
+    if let Value::String(x) = v {
+        if let Some(literal) = x.strip_prefix(OVERFLOW_MARK) {
+            return literal.to_string();
+        }
+    }
     let s = v.to_string();
     if s.len() > 40 {
         format!("{}...", &s[..37])
@@ -598,6 +662,20 @@ fn json_repr(v: &Value) -> String {
 
 fn scalar_of(key: &Key, v: &Value) -> Result<Scalar, String> {
     match (key.kind, v) {
+        (_, Value::String(s)) if s.starts_with(OVERFLOW_MARK) => {
+            let literal = &s[1..];
+            Err(
+                if literal.starts_with(|c: char| c == '-' || c.is_ascii_digit())
+                    && !literal.to_lowercase().contains("inf")
+                {
+                    format!(
+                        "a finite number ({literal} is beyond the largest 64-bit float, 1.8e308)"
+                    )
+                } else {
+                    format!("a finite number ({literal} is not a JSON number)")
+                },
+            )
+        }
         (Kind::Float, Value::Number(n)) => Ok(Scalar::F(n.as_f64().unwrap_or(f64::NAN))),
         (Kind::FloatOrInf, Value::Number(n)) => Ok(Scalar::F(n.as_f64().unwrap_or(f64::NAN))),
         (Kind::FloatOrInf, Value::String(s)) if s == "inf" || s == "infinity" => {
@@ -624,7 +702,11 @@ fn scalar_of(key: &Key, v: &Value) -> Result<Scalar, String> {
 impl RawManifest {
     /// Phase 1: JSON syntax, shape, keys and types.
     pub fn parse(text: &str) -> Result<RawManifest, ManifestError> {
-        let doc: Value = serde_json::from_str(text).map_err(|e| ManifestError {
+        let parsed = serde_json::from_str(text).or_else(|e| match mark_non_finite_literals(text) {
+            Some(marked) => serde_json::from_str(&marked).map_err(|_| e),
+            None => Err(e),
+        });
+        let doc: Value = parsed.map_err(|e| ManifestError {
             problems: vec![Problem::Syntax {
                 line: e.line(),
                 column: e.column(),
@@ -735,7 +817,8 @@ impl RawManifest {
         let mut sources = vec![];
         match top.get("points") {
             None => {
-                if base_seeds.is_none() {
+                // (A `seeds` present but invalid has its own problem already.)
+                if base_seeds.is_none() && !top.contains_key("seeds") {
                     problems.push(Problem::Missing {
                         field: "seeds".into(),
                         location: String::new(),
@@ -773,8 +856,9 @@ impl RawManifest {
                             merged.push((k, vals));
                         }
                     }
+                    let given = obj.contains_key("seeds") || top.contains_key("seeds");
                     let seeds = seeds.or_else(|| base_seeds.clone());
-                    if seeds.is_none() {
+                    if seeds.is_none() && !given {
                         problems.push(Problem::Missing {
                             field: "seeds".into(),
                             location: loc.clone(),
@@ -1700,6 +1784,32 @@ mod tests {
         assert!(
             p.iter()
                 .any(|m| m.starts_with("L = \"NaN\"") && m.contains("a number")),
+            "{p:?}"
+        );
+    }
+
+    /// Issue 10: `1e999`, `NaN`, `-Infinity` are syntax errors to serde_json;
+    /// they are reported against their field instead, and strings that merely
+    /// look like them are left alone.
+    #[test]
+    fn non_finite_literals_are_named_by_field() {
+        let p = problems(
+            r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": 1e999, "phi": [0.1, NaN],
+                "r": 0.9, "t_max": -Infinity, "seeds": 1, "description": "1e999 NaN"}"#,
+        );
+        assert_eq!(p.len(), 3, "{p:?}");
+        assert!(p[0].starts_with("L = 1e999 is not allowed: a finite number (1e999 is beyond"));
+        assert!(p[1].starts_with("phi = NaN is not allowed: a finite number"));
+        assert!(p[2].starts_with("t_max = -Infinity is not allowed"));
+        let marked = mark_non_finite_literals(r#"{"a": "NaN 1e999", "b": 1e999, "c": 1e3}"#);
+        assert_eq!(
+            marked.as_deref(),
+            Some("{\"a\": \"NaN 1e999\", \"b\": \"\\u00011e999\", \"c\": 1e3}")
+        );
+        // A real syntax error stays one, with its position.
+        let p = problems(r#"{"name": "t", "L": NaN, "phi": yes}"#);
+        assert!(
+            p[0].starts_with("JSON syntax error at line 1, column"),
             "{p:?}"
         );
     }
