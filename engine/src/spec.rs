@@ -113,7 +113,76 @@ pub fn unit_sphere_volume(dim: usize) -> f64 {
     }
 }
 
+/// Most particles a hard-particle scene holds: particle indices are 32-bit
+/// (`u32::MAX` marks "no partner").
+pub const MAX_PARTICLES: usize = u32::MAX as usize - 1;
+
+/// Memory model of one realization (peak resident bytes of a `sweep run`
+/// job), measured with `/usr/bin/time` on N = 10^6 runs of every scene on
+/// the reference machine and rounded up by 10-25 %: 3D smooth free cooling
+/// 226 bytes/particle (phi = 0.2, cells included), 2D 215, rough 3D 266,
+/// aggregation 3D 245, 2D explosion 209, 2D free cooling with clusters and
+/// velocity distribution 241, viscoelastic 2D 330; a process holds about
+/// 17 MB before any state. Used to refuse, before running, a job that
+/// cannot fit in the memory available.
+pub mod memory {
+    /// Bytes per particle of a smooth hard-sphere gas, cells not included (2D, 3D).
+    pub const HARD_2D: f64 = 215.0;
+    pub const HARD_3D: f64 = 225.0;
+    /// Bytes per cell of the event loop's grid (head of a cell list, counting sort).
+    pub const PER_CELL: f64 = 8.0;
+    /// Extra bytes per particle with spin (rough particles, aggregation with rotation).
+    pub const SPIN: f64 = 50.0;
+    /// Extra bytes per particle for aggregation (mass, radius, removal flags).
+    pub const AGGREGATION: f64 = 30.0;
+    /// Extra bytes per particle with cluster statistics and with the velocity distribution.
+    pub const CLUSTERS: f64 = 40.0;
+    pub const VELOCITY_DISTRIBUTION: f64 = 16.0;
+    /// Bytes per particle of the viscoelastic scene, and per cell of its grids.
+    pub const SOFT: f64 = 400.0;
+    pub const SOFT_PER_CELL: f64 = 32.0;
+    /// The process before any state (libraries, HDF5, threads), with margin.
+    pub const BASELINE: f64 = 64.0e6;
+}
+
+/// Estimated peak memory of one hard-particle realization, in bytes (as f64:
+/// absurd sizes must not overflow).
+fn hard_sphere_bytes(gas: &GasSpec, extra_per_particle: f64) -> f64 {
+    let n = gas.n_particles_f64();
+    let per = if gas.dim == 2 {
+        memory::HARD_2D
+    } else {
+        memory::HARD_3D
+    };
+    // Cells: at most 8 per particle (see `CellGrid::for_particles`), at
+    // least one diameter wide.
+    let cells = (gas.side.floor().powi(gas.dim as i32))
+        .min(crate::geometry::cells::MAX_CELLS_PER_PARTICLE as f64 * n.max(1.0));
+    memory::BASELINE + n * (per + extra_per_particle) + cells * memory::PER_CELL
+}
+
+/// "2.3 GB", "512 MB": a byte count for messages (decimal units).
+pub fn human_bytes(bytes: f64) -> String {
+    let units = ["bytes", "kB", "MB", "GB", "TB", "PB", "EB"];
+    let mut x = bytes;
+    let mut k = 0;
+    while x >= 1000.0 && k + 1 < units.len() {
+        x /= 1000.0;
+        k += 1;
+    }
+    if k == 0 {
+        format!("{x:.0} {}", units[0])
+    } else {
+        format!("{x:.1} {}", units[k])
+    }
+}
+
 impl GasSpec {
+    /// N as a real number (no saturation for absurd boxes).
+    pub fn n_particles_f64(&self) -> f64 {
+        (self.phi * self.side.powi(self.dim as i32) / unit_sphere_volume(self.dim)).round()
+    }
+
     /// For scenes that start only from random insertion (no lattice start):
     /// phi at most the insertion limit. Checked only when the gas is
     /// otherwise valid (`errs` empty), so one problem gets one message.
@@ -190,6 +259,19 @@ impl GasSpec {
                 "phi",
                 self.phi,
                 format!("0 < phi < {cp} (random close packing in {}D)", self.dim),
+            ));
+        } else if self.side.is_finite() && self.n_particles_f64() > MAX_PARTICLES as f64 {
+            let n = self.n_particles_f64();
+            errs.push(ParamError::new(
+                "L",
+                self.side,
+                format!(
+                    "at most {MAX_PARTICLES} particles (32-bit particle indices): phi = {} and L = {} \
+                     give N = {n:.3e}, which would also need about {} of memory; lower L or phi",
+                    self.phi,
+                    self.side,
+                    human_bytes(hard_sphere_bytes(self, 0.0))
+                ),
             ));
         } else if self.side.is_finite() && self.side > 2.0 && self.n_particles() < 2 {
             errs.push(ParamError::new(
@@ -506,9 +588,105 @@ impl SceneSpec {
     }
 }
 
+impl SceneSpec {
+    /// Estimated peak memory of one realization, in bytes (see [`memory`]).
+    pub fn estimated_bytes(&self) -> f64 {
+        use memory::*;
+        match self {
+            SceneSpec::FreeCooling(s) => {
+                let spin = matches!(s.law, LawSpec::Rough { .. });
+                hard_sphere_bytes(
+                    &s.gas,
+                    if spin { SPIN } else { 0.0 } + extras_bytes(&s.extras),
+                )
+            }
+            SceneSpec::Aggregation(s) => hard_sphere_bytes(
+                &s.gas,
+                AGGREGATION + if s.rotation { SPIN } else { 0.0 } + extras_bytes(&s.extras),
+            ),
+            SceneSpec::Explosion(s) => {
+                // Snapshots: positions and flags, held by the realization and its job record.
+                let snapshots = 2.0
+                    * s.snapshots as f64
+                    * (8.0 * s.gas.dim as f64 + 1.0)
+                    * s.gas.n_particles_f64();
+                hard_sphere_bytes(&s.gas, 0.0) + snapshots
+            }
+            SceneSpec::ViscoelasticExplosion(s) => {
+                let n = (s.phi * s.side.powi(s.dim as i32)
+                    / crate::soft::spec::particle_volume(s.dim))
+                .round();
+                let cells = (s.side / 2.0)
+                    .floor()
+                    .powi(s.dim as i32)
+                    .min(crate::geometry::cells::MAX_CELLS_PER_PARTICLE as f64 * n.max(1.0));
+                BASELINE + n * SOFT + cells * SOFT_PER_CELL
+            }
+        }
+    }
+}
+
+fn extras_bytes(e: &Extras) -> f64 {
+    let mut b = 0.0;
+    if e.clusters {
+        b += memory::CLUSTERS;
+    }
+    if e.velocity_distribution {
+        b += memory::VELOCITY_DISTRIBUTION;
+    }
+    b
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn memory_estimates_cover_the_measured_peaks() {
+        // Measured peak RSS (bytes/particle, N = 10^6, process baseline
+        // included): 3D smooth 243, 2D smooth 232 (see `memory`).
+        let fc = |dim: usize, side: f64| {
+            SceneSpec::FreeCooling(FreeCoolingSpec {
+                gas: GasSpec {
+                    dim,
+                    side,
+                    phi: 0.2,
+                },
+                law: LawSpec::Smooth(Restitution::constant(0.9)),
+                k0: None,
+                grid: SampleGrid {
+                    t_max: 1.0,
+                    t_first: 0.1,
+                    samples: 5,
+                },
+                max_collisions: None,
+                extras: Extras::default(),
+            })
+        };
+        let b3 = fc(3, 137.8).estimated_bytes() / 1e6;
+        let b2 = fc(2, 1982.0).estimated_bytes() / 1e6;
+        assert!((243.0..350.0).contains(&b3), "{b3}");
+        assert!((232.0..350.0).contains(&b2), "{b2}");
+        // N = 10^10 is refused by name, with the memory it would take.
+        let mut e = vec![];
+        GasSpec {
+            dim: 3,
+            side: 2970.0,
+            phi: 0.2,
+        }
+        .validate(&mut e);
+        let msg = e[0].to_string();
+        assert!(
+            msg.starts_with("L = 2970 is out of range: at most 4294967294 particles"),
+            "{msg}"
+        );
+        assert!(
+            msg.contains("N = 1.001e10") && msg.contains("2.5 TB of memory"),
+            "{msg}"
+        );
+        assert_eq!(human_bytes(2.5e12), "2.5 TB");
+        assert_eq!(human_bytes(512.0), "512 bytes");
+    }
 
     #[test]
     fn restitution_models() {

@@ -12,6 +12,7 @@
 //! * [`export`]: CSV and JSON views of an ensemble file.
 //! * [`bench`]: the engine benchmark behind `sweep bench`.
 //! * [`cost`]: kinetic-theory cost estimates for `sweep check` and scheduling.
+//! * [`memory`]: memory per job against the machine's, decided before running.
 //! * [`progress`]: progress bar or log lines on stderr.
 //! * [`provenance`]: tool version, git commit, host, times.
 //! * [`slurm`]: `sweep slurm`: job arrays of shards, follow-up assembly, the cluster view.
@@ -27,6 +28,7 @@ pub mod export;
 pub mod figures;
 pub mod fss;
 pub mod manifest;
+pub mod memory;
 pub mod plan;
 pub mod plot;
 pub mod progress;

@@ -165,6 +165,7 @@ fn real_main() -> Result<()> {
             plain,
         } => {
             let (text, plan) = load(&manifest)?;
+            let budget = sweep::memory::check(&plan).map_err(anyhow::Error::msg)?;
             let dir = out_dir(&out, &plan);
             let mut opts = RunOptions {
                 fresh,
@@ -178,6 +179,20 @@ fn real_main() -> Result<()> {
                     bail!("--jobs 0: give at least 1 worker");
                 }
                 opts.jobs = j;
+            }
+            let fit = budget.parallel(opts.jobs);
+            if fit < opts.jobs {
+                eprintln!(
+                    "sweep: running at most {fit} jobs at once instead of {}: a job needs up to {}; {}",
+                    opts.jobs,
+                    engine::spec::human_bytes(budget.largest),
+                    budget.available.as_ref().map_or(String::new(), |a| format!(
+                        "{} available ({})",
+                        engine::spec::human_bytes(a.bytes),
+                        a.source
+                    ))
+                );
+                opts.jobs = fit;
             }
             eprintln!(
                 "sweep `{}`: {} points, {} jobs -> {}{}",
@@ -225,12 +240,13 @@ fn real_main() -> Result<()> {
             json,
         } => {
             let (_text, plan) = load(&manifest)?;
+            let budget = sweep::memory::check(&plan).map_err(anyhow::Error::msg)?;
             let rate = if no_measure {
                 None
             } else {
                 measure_rate(&plan)
             };
-            print_check(&plan, rate, json);
+            print_check(&plan, rate, &budget, json);
         }
         Command::Status {
             dir,
@@ -354,7 +370,7 @@ fn measure_rate(plan: &Plan) -> Option<f64> {
 /// Assumed collision rate when not measured (one core of the reference machine).
 const ASSUMED_RATE: f64 = 1.0e6;
 
-fn print_check(plan: &Plan, rate: Option<f64>, json: bool) {
+fn print_check(plan: &Plan, rate: Option<f64>, budget: &sweep::memory::Budget, json: bool) {
     let r = rate.unwrap_or(ASSUMED_RATE);
     let mut total_coll = 0.0;
     let mut rows = vec![];
@@ -372,7 +388,10 @@ fn print_check(plan: &Plan, rate: Option<f64>, json: bool) {
             "points": rows.iter().map(|(p, c)| serde_json::json!({
                 "id": p.id, "params": serde_json::from_str::<serde_json::Value>(&p.params_json).unwrap_or_default(),
                 "N": p.n_particles, "seeds": p.seeds, "expected_collisions": c,
+                "memory_bytes": p.spec.estimated_bytes(),
             })).collect::<Vec<_>>(),
+            "memory_bytes_largest_job": budget.largest,
+            "memory_bytes_available": budget.available.as_ref().map(|a| a.bytes),
             "jobs": plan.jobs.len(),
             "expected_collisions": total_coll,
             "collisions_per_second": r,
@@ -421,6 +440,7 @@ fn print_check(plan: &Plan, rate: Option<f64>, json: bool) {
         sweep::cost::human_seconds(cpu / cores as f64),
         cores
     );
+    println!("{}", budget.describe());
     println!(
         "  (kinetic theory without clustering: clustered gases collide far more; measured 50x more at \
          L = 200, r = 0.6, t = 1e4 in 2D. `sweep status DIR` extrapolates from finished jobs.)"

@@ -52,7 +52,7 @@ impl NeighbourList {
     }
 
     fn bin<const D: usize>(&mut self, bx: &PeriodicBox<D>, x: &[Vector<D>]) -> CellGrid<D> {
-        let grid = CellGrid::<D>::new(bx.side, self.range);
+        let grid = CellGrid::<D>::for_particles(bx.side, self.range, x.len());
         // Counting sort of particles by cell (stable: ascending index in each cell).
         self.cell.clear();
         self.cell
@@ -129,7 +129,7 @@ impl NeighbourList {
         moving: &[bool],
         moving_list: &[u32],
     ) {
-        let grid = CellGrid::<D>::new(bx.side, self.range);
+        let grid = CellGrid::<D>::for_particles(bx.side, self.range, x.len());
         let mut table: Vec<(u32, u32)> = moving_list
             .iter()
             .map(|&m| (grid.cell_of(&bx.wrap(&x[m as usize])) as u32, m))

@@ -362,7 +362,7 @@ impl<const D: usize> Scene<D> {
         }
         let n_imp = x.len();
         // Random sequential insertion with a cell grid (cells >= one diameter).
-        let grid = CellGrid::<D>::new(l, CONTACT);
+        let grid = CellGrid::<D>::for_particles(l, CONTACT, n);
         let mut cells: Vec<Vec<u32>> = vec![Vec::new(); grid.count];
         for (i, p) in x.iter().enumerate() {
             cells[grid.cell_of(p)].push(i as u32);

@@ -1,0 +1,220 @@
+//! Memory: what one job of a plan needs (the engine's estimate,
+//! `SceneSpec::estimated_bytes`, calibrated on measured peaks) against what
+//! this machine can give, decided before anything runs.
+//!
+//! * Available memory is the smallest of `MemAvailable` in `/proc/meminfo`
+//!   and the room left under a cgroup v2 limit (`memory.max` minus
+//!   `memory.current`, e.g. a Slurm allocation), or exactly the value of the
+//!   environment variable `SWEEP_MEMORY` (`24G`, `512M`, bytes) when set.
+//! * A plan with a job that cannot fit is refused (`sweep check` and
+//!   `sweep run`), naming the point, N, the memory needed and available.
+//! * A plan whose jobs fit one by one but not all at once runs fewer jobs in
+//!   parallel than `--jobs` asks (`sweep run` says so).
+
+use crate::plan::Plan;
+use engine::spec::human_bytes;
+
+/// Memory this process may use, and where the number came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Available {
+    pub bytes: f64,
+    pub source: String,
+}
+
+/// Parses `24G`, `512M`, `1.5T`, `100000` (bytes; binary multiples).
+pub fn parse_size(s: &str) -> Option<f64> {
+    let t = s.trim();
+    let (num, mult) = match t.char_indices().last()? {
+        (i, c) if c.is_ascii_alphabetic() => {
+            let m = match c.to_ascii_uppercase() {
+                'K' => 1024f64,
+                'M' => 1024f64.powi(2),
+                'G' => 1024f64.powi(3),
+                'T' => 1024f64.powi(4),
+                _ => return None,
+            };
+            (&t[..i], m)
+        }
+        _ => (t, 1.0),
+    };
+    let x: f64 = num.trim().parse().ok()?;
+    (x.is_finite() && x > 0.0).then_some(x * mult)
+}
+
+fn read_trimmed(path: &str) -> Option<String> {
+    std::fs::read_to_string(path)
+        .ok()
+        .map(|s| s.trim().to_string())
+}
+
+/// The memory available to a job here, if it can be found out.
+pub fn available() -> Result<Option<Available>, String> {
+    if let Ok(v) = std::env::var("SWEEP_MEMORY") {
+        return match parse_size(&v) {
+            Some(bytes) => Ok(Some(Available {
+                bytes,
+                source: "SWEEP_MEMORY".into(),
+            })),
+            None => Err(format!(
+                "SWEEP_MEMORY = {v:?}: give the memory sweep may use, e.g. 24G, 512M or a number of bytes"
+            )),
+        };
+    }
+    let mut best: Option<Available> = None;
+    if let Some(info) = read_trimmed("/proc/meminfo") {
+        if let Some(kb) = info
+            .lines()
+            .find_map(|l| l.strip_prefix("MemAvailable:"))
+            .and_then(|r| r.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+        {
+            best = Some(Available {
+                bytes: kb * 1024.0,
+                source: "MemAvailable in /proc/meminfo".into(),
+            });
+        }
+    }
+    // cgroup v2: the limit of this process's group, less what it already uses.
+    let group = read_trimmed("/proc/self/cgroup").and_then(|c| {
+        c.lines()
+            .find_map(|l| l.strip_prefix("0::").map(str::to_string))
+    });
+    if let Some(g) = group {
+        let dir = format!("/sys/fs/cgroup{}", g.trim_end_matches('/'));
+        let limit = read_trimmed(&format!("{dir}/memory.max")).and_then(|s| s.parse::<f64>().ok());
+        let used = read_trimmed(&format!("{dir}/memory.current"))
+            .and_then(|s| s.parse::<f64>().ok())
+            .unwrap_or(0.0);
+        if let Some(limit) = limit {
+            let room = (limit - used).max(0.0);
+            if best.as_ref().is_none_or(|b| room < b.bytes) {
+                best = Some(Available {
+                    bytes: room,
+                    source: format!("the cgroup limit {dir}/memory.max less memory.current"),
+                });
+            }
+        }
+    }
+    Ok(best)
+}
+
+/// The memory decision for a plan.
+#[derive(Clone, Debug)]
+pub struct Budget {
+    /// Estimated peak bytes of one job of each point (plan order).
+    pub per_point: Vec<f64>,
+    pub largest: f64,
+    pub available: Option<Available>,
+}
+
+impl Budget {
+    pub fn of(plan: &Plan, available: Option<Available>) -> Budget {
+        let per_point: Vec<f64> = plan
+            .points
+            .iter()
+            .map(|p| p.spec.estimated_bytes())
+            .collect();
+        let largest = per_point.iter().copied().fold(0.0, f64::max);
+        Budget {
+            per_point,
+            largest,
+            available,
+        }
+    }
+
+    /// Every point whose single job cannot fit, as one message per point
+    /// (empty when all fit or nothing is known about the machine).
+    pub fn problems(&self, plan: &Plan) -> Vec<String> {
+        let Some(a) = &self.available else {
+            return vec![];
+        };
+        plan.points
+            .iter()
+            .zip(&self.per_point)
+            .filter(|(_, b)| **b > a.bytes)
+            .map(|(p, b)| {
+                let varying = plan.varying_keys();
+                let label = p.label(if varying.is_empty() {
+                    &["L", "phi"]
+                } else {
+                    &varying
+                });
+                format!(
+                    "point {} ({label}): N = {:.3e} particles need about {} per job (the engine's \
+                     estimate, about {:.0} bytes per particle), but only {} is available ({}); \
+                     lower L or phi, or run on a machine with more memory",
+                    p.id,
+                    p.n_particles as f64,
+                    human_bytes(*b),
+                    *b / (p.n_particles.max(1) as f64),
+                    human_bytes(a.bytes),
+                    a.source
+                )
+            })
+            .collect()
+    }
+
+    /// How many jobs fit in memory at once (at least 1, at most `wanted`).
+    pub fn parallel(&self, wanted: usize) -> usize {
+        match &self.available {
+            Some(a) if self.largest > 0.0 => {
+                ((a.bytes / self.largest).floor() as usize).clamp(1, wanted.max(1))
+            }
+            _ => wanted.max(1),
+        }
+    }
+
+    /// One line for `sweep check`.
+    pub fn describe(&self) -> String {
+        let avail = match &self.available {
+            Some(a) => format!(
+                "{} available ({}): up to {} such jobs at once",
+                human_bytes(a.bytes),
+                a.source,
+                (a.bytes / self.largest.max(1.0)).floor()
+            ),
+            None => "available memory unknown".into(),
+        };
+        format!(
+            "memory: the largest job needs about {}; {avail}",
+            human_bytes(self.largest)
+        )
+    }
+}
+
+/// The budget of `plan` on this machine, or the refusal naming every job
+/// that cannot fit.
+pub fn check(plan: &Plan) -> Result<Budget, String> {
+    let b = Budget::of(plan, available()?);
+    let p = b.problems(plan);
+    if p.is_empty() {
+        Ok(b)
+    } else {
+        Err(format!(
+            "not enough memory; nothing was run\n  - {}",
+            p.join("\n  - ")
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse() {
+        assert_eq!(parse_size("2G"), Some(2.0 * 1024f64.powi(3)));
+        assert_eq!(parse_size("512m"), Some(512.0 * 1024f64.powi(2)));
+        assert_eq!(parse_size("1000"), Some(1000.0));
+        assert_eq!(parse_size("x"), None);
+        assert_eq!(parse_size("-1G"), None);
+        assert_eq!(parse_size("12Q"), None);
+    }
+
+    #[test]
+    fn this_machine_reports_some_memory() {
+        if std::env::var_os("SWEEP_MEMORY").is_none() {
+            let a = available().unwrap().expect("MemAvailable on Linux");
+            assert!(a.bytes > 1e6, "{a:?}");
+        }
+    }
+}
