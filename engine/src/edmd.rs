@@ -95,6 +95,12 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     pub sticky_q: f64,
 }
 
+/// The largest velocity component in magnitude (a cheap speed scale).
+#[inline]
+fn speed_scale<const D: usize>(v: &Vector<D>) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
 /// Events per particle between two re-sorts of particle memory by cell.
 const RESORT_EVENTS_PER_PARTICLE: u64 = 40;
 
@@ -336,7 +342,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                     dr[k] = ri[k] - (kj.pos[k] + dt * kj.vel[k] + shift[k]);
                 }
                 let dv = sub(&vi, &kj.vel);
-                let t = pair_time(&dr, &dv, self.contact(i, ju));
+                let t = pair_time(&dr, &dv, self.contact(i, ju), || {
+                    speed_scale(&vi) + speed_scale(&kj.vel)
+                });
                 if self.now + t < best.0 {
                     *best = (self.now + t, j);
                 }
@@ -367,7 +375,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                         *x += ((rest % 3) as f64 - 1.0) * side;
                         rest /= 3;
                     }
-                    let t = pair_time(&dr, &dv, contact);
+                    let t = pair_time(&dr, &dv, contact, || {
+                        speed_scale(&vi) + speed_scale(&kj.vel)
+                    });
                     if self.now + t < best.0 {
                         *best = (self.now + t, ju as u32);
                     }

@@ -7,8 +7,15 @@ use crate::geometry::vector::{dot, Vector};
 
 /// Time from now until two spheres whose centres are `dr` apart (i minus j)
 /// with relative velocity `dv` touch at distance `sigma`, or infinity.
+/// `speed` gives (only when needed) a scale of the particles' own speeds,
+/// e.g. `|v_i| + |v_j|`, against which round-off is judged.
 #[inline(always)]
-pub fn pair_time<const D: usize>(dr: &Vector<D>, dv: &Vector<D>, sigma: f64) -> f64 {
+pub fn pair_time<const D: usize>(
+    dr: &Vector<D>,
+    dv: &Vector<D>,
+    sigma: f64,
+    speed: impl FnOnce() -> f64,
+) -> f64 {
     let b = dot(dr, dv);
     if b >= 0.0 {
         return f64::INFINITY;
@@ -16,13 +23,15 @@ pub fn pair_time<const D: usize>(dr: &Vector<D>, dv: &Vector<D>, sigma: f64) -> 
     let dv2 = dot(dv, dv);
     let c = dot(dr, dr) - sigma * sigma;
     if c <= 0.0 {
-        // Overlapping (round-off) or at contact while approaching: collide now,
-        // unless the approach is pure round-off noise at contact.
-        return if b < -1e-12 * dv2.sqrt() * sigma {
-            0.0
-        } else {
-            f64::INFINITY
-        };
+        // Overlapping (round-off) or at contact while approaching: collide
+        // now, unless the approach is round-off noise. That noise is set by
+        // the velocities themselves, not by their difference: an approach
+        // below it is one a collision cannot reverse (its impulse is below
+        // the last bit of the velocities), and "colliding now" would repeat
+        // forever at the same time (found with r = 0 in dense 2D clusters:
+        // v_n = -3e-18 with |v| ~ 1e-3 collided 200 000 times at one instant).
+        let noise = 1e-12 * sigma * dv2.sqrt().max(speed());
+        return if b < -noise { 0.0 } else { f64::INFINITY };
     }
     let disc = b * b - dv2 * c;
     if disc <= 0.0 {
@@ -52,14 +61,31 @@ mod tests {
     #[test]
     fn head_on_and_miss() {
         // 3 apart, closing at 2: contact (distance 1) after 1.
-        assert!((pair_time(&[3.0, 0.0], &[-2.0, 0.0], 1.0) - 1.0).abs() < 1e-15);
-        assert_eq!(pair_time(&[3.0, 0.0], &[2.0, 0.0], 1.0), f64::INFINITY);
+        assert!((pair_time(&[3.0, 0.0], &[-2.0, 0.0], 1.0, || 2.0) - 1.0).abs() < 1e-15);
+        assert_eq!(
+            pair_time(&[3.0, 0.0], &[2.0, 0.0], 1.0, || 2.0),
+            f64::INFINITY
+        );
         // Impact parameter 1.5 > sigma: miss.
-        assert_eq!(pair_time(&[3.0, 1.5], &[-2.0, 0.0], 1.0), f64::INFINITY);
+        assert_eq!(
+            pair_time(&[3.0, 1.5], &[-2.0, 0.0], 1.0, || 2.0),
+            f64::INFINITY
+        );
         // Overlapping and approaching: now.
-        assert_eq!(pair_time(&[0.9, 0.0], &[-1.0, 0.0], 1.0), 0.0);
+        assert_eq!(pair_time(&[0.9, 0.0], &[-1.0, 0.0], 1.0, || 1.0), 0.0);
         // Overlapping and receding: never.
-        assert_eq!(pair_time(&[0.9, 0.0], &[1.0, 0.0], 1.0), f64::INFINITY);
+        assert_eq!(
+            pair_time(&[0.9, 0.0], &[1.0, 0.0], 1.0, || 1.0),
+            f64::INFINITY
+        );
+        // At contact, approaching by less than the round-off of the
+        // velocities (1e-3 each): not a collision (issue 10).
+        let d = [1.0 - 3e-16, 0.0];
+        assert_eq!(
+            pair_time(&d, &[-3e-18, 2.5e-6], 1.0, || 2e-3),
+            f64::INFINITY
+        );
+        assert_eq!(pair_time(&d, &[-3e-10, 2.5e-6], 1.0, || 2e-3), 0.0);
     }
 
     #[test]
