@@ -581,6 +581,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 particles: vec![i, j],
                 collisions: self.collisions - self.rate_window_collisions,
                 last_interval: elapsed,
+                remedy: self.collapse_remedy(),
             });
         }
         self.rate_window_start = self.time();
@@ -731,9 +732,25 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 particles: vec![i, j],
                 collisions: self.burst_count,
                 last_interval: self.now - self.burst_start,
+                remedy: self.collapse_remedy(),
             });
         }
         Ok(())
+    }
+
+    /// What a user can change after a collapse.
+    fn collapse_remedy(&self) -> String {
+        if self.law.allows_collapse() {
+            "raise delta (the restitution cut-off velocity, e.g. delta = 1e-4) so slow collisions \
+             become elastic"
+                .into()
+        } else {
+            // Found with r = 0, beta = -0.999, phi = 0.5 in 2D (issue 10).
+            "the cut-off delta already makes slow impacts elastic in the normal direction, so these \
+             are touching particles that keep colliding (r = 0, or rough particles, which lose \
+             energy tangentially at any impact speed): raise r, raise delta or lower phi"
+                .into()
+        }
     }
 
     /// Processes events up to and including time `t` (absolute), leaving the

@@ -32,14 +32,15 @@ pub enum EngineError {
 
     #[error(
         "inelastic collapse at t = {time:.6e}: {collisions} collisions within a time {last_interval:.3e}, \
-         far more than kinetic theory allows (last pair: particles {particles:?}); raise delta \
-         (the restitution cut-off velocity, e.g. delta = 1e-4) so slow collisions become elastic"
+         far more than kinetic theory allows (last pair: particles {particles:?}); {remedy}"
     )]
     InelasticCollapse {
         time: f64,
         particles: Vec<usize>,
         collisions: u64,
         last_interval: f64,
+        /// What to change (depends on whether the law has a cut-off).
+        remedy: String,
     },
 
     #[error("could not place {n} particles at phi = {phi:.4}: {remedy}")]
