@@ -88,7 +88,11 @@ fn run_d<const D: usize, L: CollisionLaw<D>>(
     let mut stop = StopReason::Completed;
     let mut extras = super::extras::ExtrasRecorder::new(spec.extras, n);
     for &t in &times {
-        if !sim.run_until(t, max_coll, progress)? {
+        // The t = 0 sample is the initial state (T(0) = 1 exactly), taken
+        // before the collisions due at t = 0 that a lattice start can leave
+        // (pairs at contact, approaching): found with phi = 0.5, r = 0 in 2D,
+        // where T(0) read 0.9985.
+        if t > 0.0 && !sim.run_until(t, max_coll, progress)? {
             // The state is no longer that of a sample time: the series end here.
             stop = StopReason::CollisionLimit;
             notes.push(format!(

@@ -167,6 +167,11 @@ fn write_file(
         let g = group(&points, &p.id)?;
         for (k, v) in &p.params {
             match v {
+                // Infinite parameters (sigma = "inf", the cut-off model) are
+                // written as in manifests, so the file holds no infinity.
+                Scalar::F(x) if x.is_infinite() => {
+                    attr_str(&g, k, if *x > 0.0 { "inf" } else { "-inf" })?
+                }
                 Scalar::F(x) => attr_f64(&g, k, *x)?,
                 Scalar::U(x) => attr_u64(&g, k, *x)?,
                 Scalar::B(x) => attr_bool(&g, k, *x)?,

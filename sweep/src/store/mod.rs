@@ -24,7 +24,7 @@
 //!                                 first_job_started, last_job_finished, cpu_seconds
 //! /points/<point-id>/             one group per parameter point; attributes: every
 //!                                 effective parameter (scene, dim, L, phi, r, delta,
-//!                                 sigma ["inf" -> f64 infinity], t_max, ...), N,
+//!                                 sigma [f64, or the string "inf"], t_max, ...), N,
 //!                                 params_json, n_realizations, index, notes,
 //!                                 stop_reasons (counts), realization_stops (one per
 //!                                 realization, row order of `seeds`)
