@@ -514,13 +514,19 @@ fn read_file(path: &Path) -> h5::Result<Ensemble> {
             pd.events = g.dataset(names::EVENTS)?.read_raw()?;
             pd.initial_collision_time = g.dataset(names::INITIAL_COLLISION_TIME)?.read_raw()?;
             pd.wall_seconds = g.dataset(names::WALL_SECONDS)?.read_raw()?;
-            pd.samples_reached = g.dataset(names::SAMPLES_REACHED)?.read_raw()?;
-            pd.stops = g
-                .attr(names::REALIZATION_STOPS)?
-                .read_raw::<VarLenUnicode>()?
-                .iter()
-                .map(|s| s.as_str().to_string())
-                .collect();
+            // Files written before issue 10 have neither (and NaN-padded rows).
+            pd.samples_reached = match g.dataset(names::SAMPLES_REACHED) {
+                Ok(d) => d.read_raw()?,
+                Err(_) => vec![pd.time.len() as u64; pd.seeds.len()],
+            };
+            pd.stops = match g.attr(names::REALIZATION_STOPS) {
+                Ok(a) => a
+                    .read_raw::<VarLenUnicode>()?
+                    .iter()
+                    .map(|s| s.as_str().to_string())
+                    .collect(),
+                Err(_) => vec![String::new(); pd.seeds.len()],
+            };
         }
         let n_t = pd.time.len();
         if let Ok(sg) = g.group(names::SNAPSHOTS) {
