@@ -120,6 +120,12 @@ pub fn cell_width<const D: usize>(density: f64, max_diameter: f64) -> f64 {
     max_diameter.max((occupancy_factor * spacing).min(0.5 * free_path))
 }
 
+/// The largest velocity component in magnitude (a cheap speed scale).
+#[inline]
+fn speed_scale<const D: usize>(v: &Vector<D>) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
 /// Events per particle between two re-sorts of particle memory by cell.
 const RESORT_EVENTS_PER_PARTICLE: u64 = 40;
 
@@ -132,7 +138,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let sigma: f64 = 1.0;
         let max_diameter = p.radius.iter().fold(sigma, |m, r| m.max(2.0 * r));
         let density = n as f64 / bx.side.powi(D as i32);
-        let grid = CellGrid::new(bx.side, cell_width::<D>(density, max_diameter));
+        let grid = CellGrid::for_particles(bx.side, cell_width::<D>(density, max_diameter), n);
         let mut s = Self {
             bx,
             grid,
@@ -362,7 +368,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                     dr[k] = ri[k] - (kj.pos[k] + dt * kj.vel[k] + shift[k]);
                 }
                 let dv = sub(&vi, &kj.vel);
-                let t = pair_time(&dr, &dv, self.contact(i, ju));
+                let t = pair_time(&dr, &dv, self.contact(i, ju), || {
+                    speed_scale(&vi) + speed_scale(&kj.vel)
+                });
                 if self.now + t < best.0 {
                     *best = (self.now + t, j);
                 }
@@ -372,15 +380,33 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     }
 
     /// Earliest collision of `i` with anyone when the grid is one cell
-    /// (tiny boxes): all pairs, minimum image.
+    /// (tiny boxes, L < 3 cell widths): all pairs, and for each pair the
+    /// 3^D periodic images around the minimum image. In a box this small the
+    /// image that collides need not be the nearest one at prediction time
+    /// (found with N = 2 at L = 2.5: only the minimum image was tried, and
+    /// pairs moving apart in it never collided again); the re-prediction
+    /// scheduled by [`Self::predict_crossing`] keeps the images tried valid.
     fn scan_all(&self, i: usize, ri: &Vector<D>, best: &mut (f64, u32)) {
         let vi = self.p.kin[i].vel;
+        let side = self.bx.side;
         for (ju, kj) in self.p.kin.iter().enumerate() {
             if ju != i && !self.p.is_removed(ju) {
-                let dr = self.bx.min_image(ri, &kj.position_at(self.now));
-                let t = pair_time(&dr, &sub(&vi, &kj.vel), self.contact(i, ju));
-                if self.now + t < best.0 {
-                    *best = (self.now + t, ju as u32);
+                let dr0 = self.bx.min_image(ri, &kj.position_at(self.now));
+                let dv = sub(&vi, &kj.vel);
+                let contact = self.contact(i, ju);
+                for m in 0..3usize.pow(D as u32) {
+                    let mut dr = dr0;
+                    let mut rest = m;
+                    for x in dr.iter_mut() {
+                        *x += ((rest % 3) as f64 - 1.0) * side;
+                        rest /= 3;
+                    }
+                    let t = pair_time(&dr, &dv, contact, || {
+                        speed_scale(&vi) + speed_scale(&kj.vel)
+                    });
+                    if self.now + t < best.0 {
+                        *best = (self.now + t, ju as u32);
+                    }
                 }
             }
         }
@@ -390,7 +416,17 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     #[inline(always)]
     fn predict_crossing(&mut self, i: usize) {
         if self.grid.per_axis == 1 {
-            self.x_time[i] = self.now + self.rescan_horizon(i);
+            // One cell: no crossings, but a re-prediction once `i` has moved
+            // a quarter of the distance (1.5 L - contact) per axis that any
+            // image not tried by `scan_all` is away (half of what the pair
+            // may move together), so a prediction never misses an image.
+            let vmax = self.p.kin[i].vel.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let reach = 0.25 * (1.5 * self.bx.side - 2.0 * self.max_radius);
+            self.x_time[i] = if vmax > 0.0 {
+                self.now + reach / vmax
+            } else {
+                f64::INFINITY
+            };
             return;
         }
         let cc = self.grid.coords(self.cell[i] as usize);
@@ -459,26 +495,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         j == NO_PARTNER || self.c_count[i] == self.counter[j as usize]
     }
 
-    /// Without cells (a box under three cell widths) predictions use the
-    /// minimum image, which is right only while no other image can come
-    /// closer: a particle rescans every time it has moved
-    /// d = (L/2 - largest contact) / 2. Proof sketch: if neither particle of
-    /// a pair rescanned after t1 until they touch at tc, each moved less
-    /// than d, so their separation at t1 was below contact + 2d = L/2 and
-    /// the touching image was the minimum image of the last scan.
-    fn rescan_horizon(&self, i: usize) -> f64 {
-        let reach = 0.5 * (0.5 * self.bx.side - 2.0 * self.max_radius.max(0.5));
-        let speed = norm2(&self.p.kin[i].vel).sqrt();
-        if speed > 0.0 && reach > 0.0 {
-            reach / speed
-        } else {
-            f64::INFINITY
-        }
-    }
-
     fn cross(&mut self, i: usize) {
         if self.grid.per_axis == 1 {
-            // A rescan (see `rescan_horizon`), not a cell change.
+            // The re-prediction of a one-cell grid (see `predict_crossing`).
             self.predict_full(i);
             return;
         }
@@ -588,6 +607,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 particles: vec![i, j],
                 collisions: self.collisions - self.rate_window_collisions,
                 last_interval: elapsed,
+                remedy: self.collapse_remedy(),
             });
         }
         self.rate_window_start = self.time();
@@ -718,7 +738,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         for i in 0..self.p.len() {
             self.p.advance(i, self.now);
         }
-        self.grid = CellGrid::new(self.bx.side, 3.0 * self.max_radius);
+        self.grid = CellGrid::for_particles(self.bx.side, 3.0 * self.max_radius, self.alive);
         self.rebuild_cells(false);
         self.predict_all();
     }
@@ -738,9 +758,25 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 particles: vec![i, j],
                 collisions: self.burst_count,
                 last_interval: self.now - self.burst_start,
+                remedy: self.collapse_remedy(),
             });
         }
         Ok(())
+    }
+
+    /// What a user can change after a collapse.
+    fn collapse_remedy(&self) -> String {
+        if self.law.allows_collapse() {
+            "raise delta (the restitution cut-off velocity, e.g. delta = 1e-4) so slow collisions \
+             become elastic"
+                .into()
+        } else {
+            // Found with r = 0, beta = -0.999, phi = 0.5 in 2D (issue 10).
+            "the cut-off delta already makes slow impacts elastic in the normal direction, so these \
+             are touching particles that keep colliding (r = 0, or rough particles, which lose \
+             energy tangentially at any impact speed): raise r, raise delta or lower phi"
+                .into()
+        }
     }
 
     /// Processes events up to and including time `t` (absolute), leaving the

@@ -13,6 +13,7 @@
 //! * [`exponents`]: `sweep fit`: power-law exponents over a time window, errors from the seeds.
 //! * [`bench`]: the engine benchmark behind `sweep bench`.
 //! * [`cost`]: kinetic-theory cost estimates for `sweep check` and scheduling.
+//! * [`memory`]: memory per job against the machine's, decided before running.
 //! * [`progress`]: progress bar or log lines on stderr.
 //! * [`provenance`]: tool version, git commit, host, times.
 //! * [`slurm`]: `sweep slurm`: job arrays of shards, follow-up assembly, the cluster view.
@@ -29,6 +30,7 @@ pub mod export;
 pub mod figures;
 pub mod fss;
 pub mod manifest;
+pub mod memory;
 pub mod plan;
 pub mod plot;
 pub mod progress;

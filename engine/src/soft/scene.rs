@@ -362,7 +362,7 @@ impl<const D: usize> Scene<D> {
         }
         let n_imp = x.len();
         // Random sequential insertion with a cell grid (cells >= one diameter).
-        let grid = CellGrid::<D>::new(l, CONTACT);
+        let grid = CellGrid::<D>::for_particles(l, CONTACT, n);
         let mut cells: Vec<Vec<u32>> = vec![Vec::new(); grid.count];
         for (i, p) in x.iter().enumerate() {
             cells[grid.cell_of(p)].push(i as u32);
@@ -377,7 +377,9 @@ impl<const D: usize> Scene<D> {
                     n,
                     phi: spec.phi,
                     attempts,
-                    remedy: "lower phi".into(),
+                    remedy: format!(
+                        "random insertion gave up after {attempts} attempts; lower phi or enlarge the box (L)"
+                    ),
                 });
             }
             let mut p = [0.0; D];
