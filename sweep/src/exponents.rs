@@ -201,7 +201,8 @@ mod tests {
             events: vec![],
             initial_collision_time: vec![],
             wall_seconds: vec![],
-            n_reached: vec![],
+            samples_reached: vec![],
+            stops: vec![],
             observables: vec![Observable {
                 name: "R".into(),
                 stderr: vec![0.0; n_t],

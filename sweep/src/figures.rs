@@ -281,9 +281,29 @@ pub fn run(args: &PlotArgs) -> Result<()> {
 fn short(v: &serde_json::Value) -> String {
     match v.as_f64() {
         Some(x) if x.fract() == 0.0 && x.abs() < 1e15 => format!("{x:.0}"),
-        Some(x) => format!("{}", (x * 1e4).round() / 1e4)
-            .trim_end_matches('0')
-            .to_string(),
+        // Four significant digits, in exponent form when small (1e-5 must
+        // not print as 0).
+        Some(x) if x.abs() < 1e-3 => format!("{x:.3e}")
+            .replace(".000e", "e")
+            .replace("00e", "e")
+            .replace("0e", "e"),
+        Some(x) => format!("{}", (x * 1e4).round() / 1e4),
         None => v.to_string().replace('"', ""),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::short;
+
+    #[test]
+    fn legend_numbers_keep_their_value() {
+        let f = |x: f64| short(&serde_json::json!(x));
+        assert_eq!(f(1e-5), "1e-5");
+        assert_eq!(f(2.5e-4), "2.5e-4");
+        assert_eq!(f(0.0001), "1e-4");
+        assert_eq!(f(0.208), "0.208");
+        assert_eq!(f(12.0), "12");
+        assert_eq!(f(0.33333), "0.3333");
     }
 }
