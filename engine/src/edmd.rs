@@ -16,6 +16,7 @@ use crate::events::{EventQueue, NO_PARTNER};
 use crate::geometry::vector::{norm2, scale, sub, Vector};
 use crate::geometry::{CellGrid, PeriodicBox};
 use crate::laws::{CollisionLaw, Smooth};
+use crate::observe::explosion::ScatteringTally;
 use crate::output::Progress;
 use crate::particles::Particles;
 use crate::spec::Restitution;
@@ -93,6 +94,10 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     max_radius: f64,
     /// Reduced moment of inertia for merges with rotation.
     pub sticky_q: f64,
+    /// When set (explosions), every collision that involves an active
+    /// particle adds the deflection of each particle that was moving before
+    /// it; None (the default) costs one branch per collision.
+    pub scattering: Option<ScatteringTally>,
 }
 
 /// Events per particle between two re-sorts of particle memory by cell.
@@ -150,6 +155,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             aggregate_spans: false,
             max_radius: 0.5 * max_diameter,
             sticky_q: 0.4,
+            scattering: None,
         };
         s.rate_check = s.law.allows_collapse();
         s.sort_by_cell(false);
@@ -485,11 +491,16 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let tracked = !self.p.active.is_empty();
         let ambient_pair = tracked && !self.p.active[i] && !self.p.active[j];
         let (vi, vj, wi, wj) = self.p.pair_mut(i, j);
+        let before = (self.scattering.is_some() && !ambient_pair).then_some((*vi, *vj));
         if ambient_pair && self.ambient_elastic {
             // Two ambient (type E) particles of an explosion: elastic.
             Smooth::new(Restitution::constant(1.0)).collide(vi, vj, wi, wj, &e);
         } else {
             self.law.collide(vi, vj, wi, wj, &e);
+        }
+        if let (Some(tally), Some((bi, bj))) = (self.scattering.as_mut(), before) {
+            tally.add(&bi, vi);
+            tally.add(&bj, vj);
         }
         self.counter[i] = self.counter[i].wrapping_add(1);
         self.counter[j] = self.counter[j].wrapping_add(1);

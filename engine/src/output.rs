@@ -34,6 +34,14 @@ pub struct Snapshot {
     pub active: Vec<bool>,
 }
 
+/// The sample indices (into a grid of `n_times` times, t = 0 first) at which
+/// `count` snapshots are kept: log-spaced like the grid, the last at t_max.
+pub fn snapshot_indices(n_times: usize, count: usize) -> Vec<usize> {
+    (1..=count)
+        .map(|m| (m * n_times.saturating_sub(1)).div_ceil(count))
+        .collect()
+}
+
 /// Why the run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum StopReason {

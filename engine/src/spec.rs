@@ -357,13 +357,7 @@ impl ExplosionSpec {
                 "n_check >= 1 (collisions between hopping checks)",
             ));
         }
-        if self.snapshots > 64 {
-            errs.push(ParamError::new(
-                "snapshots",
-                self.snapshots,
-                "0 <= snapshots <= 64",
-            ));
-        }
+        check_snapshots(self.snapshots, &mut errs);
         self.restitution.validate(&mut errs);
         self.grid.validate(&mut errs);
         errs
@@ -489,6 +483,20 @@ impl SceneSpec {
             // Not collisions but force steps: steps times particles, the unit of cost here.
             SceneSpec::ViscoelasticExplosion(s) => (s.grid.t_max / s.h) * s.n_particles() as f64,
         }
+    }
+}
+
+/// Snapshots a realization may keep (explosions, hard or viscoelastic).
+pub const MAX_SNAPSHOTS: usize = 64;
+
+/// The snapshot count check shared by the explosion scenes.
+pub(crate) fn check_snapshots(snapshots: usize, errs: &mut Vec<ParamError>) {
+    if snapshots > MAX_SNAPSHOTS {
+        errs.push(ParamError::new(
+            "snapshots",
+            snapshots,
+            format!("0 <= snapshots <= {MAX_SNAPSHOTS}"),
+        ));
     }
 }
 

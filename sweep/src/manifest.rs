@@ -49,7 +49,8 @@
 //!
 //! ## Defaults (viscoelastic explosion; lengths in particle radii)
 //! * `dim` = 2, `phi` = 0.2, `v0` = 1, `rho` = 1e4, `A` = 0.028, `h` = 0.005,
-//!   `integrator` = "rk4", `samples` = 60, `t_first` = t_max / 1000.
+//!   `integrator` = "rk4", `samples` = 60, `t_first` = t_max / 1000,
+//!   `snapshots` = 0.
 //!   `L`, `t_max` are required.
 
 use engine::soft::{Integrator, ViscoelasticSpec};
@@ -264,7 +265,7 @@ pub const KEYS: &[Key] = &[
     Key {
         name: "snapshots",
         kind: Kind::Count,
-        scenes: &[EX],
+        scenes: &[EX, VE],
         doc: "configurations (positions, activity) kept per realization at log-spaced sample times; default 0",
     },
     Key {
@@ -1502,6 +1503,9 @@ fn build_viscoelastic(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
     if let Some(v) = x.f("h") {
         ve.h = v;
     }
+    if let Some(v) = x.u("snapshots") {
+        ve.snapshots = v.min(usize::MAX as u64) as usize;
+    }
     if let Some(Scalar::S(s)) = x.get("integrator") {
         ve.integrator = if s == "verlet" {
             Integrator::VelocityVerlet
@@ -1527,6 +1531,9 @@ fn build_viscoelastic(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
     };
     x.push("integrator", Scalar::S(integ.into()));
     x.push_grid(&ve.grid);
+    if ve.snapshots > 0 {
+        x.push("snapshots", Scalar::U(ve.snapshots as u64));
+    }
     Ok((spec, x.params, vec![]))
 }
 

@@ -123,6 +123,49 @@ pub fn observe<const D: usize>(
     }
 }
 
+/// Angle in `[0, pi]` between a particle's velocity before and after a
+/// collision (its deflection), or None when either velocity is zero (a
+/// particle at rest has no direction). `atan2(|a x b|, a . b)` rather than
+/// `acos`, which loses precision near 0 and pi.
+pub fn deflection<const D: usize>(before: &Vector<D>, after: &Vector<D>) -> Option<f64> {
+    let (b2, a2) = (norm2(before), norm2(after));
+    if b2 == 0.0 || a2 == 0.0 {
+        return None;
+    }
+    let c = dot(before, after);
+    Some((b2 * a2 - c * c).max(0.0).sqrt().atan2(c))
+}
+
+/// Running sum of the deflections of moving particles in collisions
+/// (the explosion's mean scattering angle per sampling interval).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ScatteringTally {
+    /// Sum of the deflections recorded since the last [`Self::take_mean`].
+    pub sum: f64,
+    /// How many were recorded.
+    pub count: u64,
+}
+
+impl ScatteringTally {
+    /// Records the deflection of one particle; a particle at rest before
+    /// (or after) the collision is skipped.
+    #[inline]
+    pub fn add<const D: usize>(&mut self, before: &Vector<D>, after: &Vector<D>) {
+        if let Some(a) = deflection(before, after) {
+            self.sum += a;
+            self.count += 1;
+        }
+    }
+
+    /// The mean deflection since the last call (None if nothing was
+    /// recorded), and a reset.
+    pub fn take_mean(&mut self) -> Option<f64> {
+        let m = (self.count > 0).then(|| self.sum / self.count as f64);
+        *self = Self::default();
+        m
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,5 +189,22 @@ mod tests {
         let vin: Vec<_> = v.iter().map(|w| [-w[0], -w[1]]).collect();
         assert!((radial_momentum(&bx, &c, &x, &vin, &active) + 4.0).abs() < 1e-12);
         assert_eq!(radius_of_disturbance(&bx, &c, &x, &[false; 5]), 0.0);
+    }
+
+    #[test]
+    fn deflection_of_simple_pairs() {
+        let pi = std::f64::consts::PI;
+        assert_eq!(deflection(&[1.0, 0.0], &[0.0, 0.0]), None);
+        assert_eq!(deflection(&[0.0, 0.0], &[1.0, 0.0]), None);
+        assert!(deflection(&[2.0, 0.0], &[0.5, 0.0]).unwrap().abs() < 1e-15);
+        assert!((deflection(&[1.0, 0.0], &[0.0, 3.0]).unwrap() - pi / 2.0).abs() < 1e-15);
+        assert!((deflection(&[1.0, 0.0, 0.0], &[-1.0, 0.0, 0.0]).unwrap() - pi).abs() < 1e-15);
+        let mut t = ScatteringTally::default();
+        t.add(&[1.0, 0.0], &[0.0, 1.0]);
+        t.add(&[0.0, 0.0], &[0.0, 1.0]);
+        t.add(&[1.0, 0.0], &[1.0, 0.0]);
+        assert_eq!(t.count, 2);
+        assert!((t.take_mean().unwrap() - pi / 4.0).abs() < 1e-15);
+        assert_eq!(t.take_mean(), None);
     }
 }

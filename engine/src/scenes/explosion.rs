@@ -9,7 +9,12 @@
 //! (the former over R: the front has travelled R; in a power-law regime
 //! R ~ t^a, C ~ t^c this is a/c times the differential rate
 //! (1/N_a) dC/dR, so both have the same exponent). The run stops cleanly if
-//! the front reaches the boundary.
+//! the front reaches the boundary. `scattering_angle` is the mean, over the
+//! collisions of each sampling interval that involve an active particle, of
+//! the deflection (angle between velocity before and after) of every
+//! particle that was moving before the collision (a particle at rest has no
+//! direction); an interval without one repeats the previous interval's value
+//! (0 before the first collision).
 //!
 //! Ambient-temperature variant (lambda > 0): the other particles move
 //! (type E); E-E collisions are elastic and "active" means type I.
@@ -21,7 +26,7 @@ use crate::geometry::PeriodicBox;
 use crate::init::{random_positions_around, thermal_velocities};
 use crate::laws::Smooth;
 use crate::observe::explosion::observe;
-use crate::output::{Progress, Realization, Series, Snapshot, StopReason};
+use crate::output::{snapshot_indices, Progress, Realization, Series, Snapshot, StopReason};
 use crate::particles::Particles;
 use crate::random::Stream;
 use crate::spec::ExplosionSpec;
@@ -91,6 +96,7 @@ fn run_d<const D: usize>(
     let mut sim = Edmd::new(bx, p, Smooth::new(spec.restitution), tau);
     let limit = 0.5 * side - 1.5;
     sim.front_limit = Some((centre, limit));
+    sim.scattering = Some(Default::default());
     let mut notes = vec![];
     if spec.v0 * spec.grid.t_max > limit {
         notes.push(format!(
@@ -100,14 +106,13 @@ fn run_d<const D: usize>(
         ));
     }
     let times = spec.grid.times();
-    let (mut rr, mut na, mut en, mut pr, mut cpa, mut cpd) =
-        (vec![], vec![], vec![], vec![], vec![], vec![]);
+    let (mut rr, mut na, mut en, mut pr, mut cpa, mut cpd, mut angle) =
+        (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+    let mut last_angle = 0.0;
     let max_coll = spec.max_collisions.unwrap_or(u64::MAX);
     let mut stop = StopReason::Completed;
     let mut reached = 0;
-    let snapshot_at: Vec<usize> = (1..=spec.snapshots)
-        .map(|m| (m * (times.len() - 1)).div_ceil(spec.snapshots))
-        .collect();
+    let snapshot_at = snapshot_indices(times.len(), spec.snapshots);
     let mut snapshots = vec![];
     if spec.kappa.is_some() {
         sim.hook_every = Some(spec.n_check);
@@ -155,6 +160,10 @@ fn run_d<const D: usize>(
         cpa.push(per_active);
         // R >= the impulse offset > 0 whenever a particle is active.
         cpd.push(per_active / f.radius.max(IMPULSE_OFFSET));
+        if let Some(a) = sim.scattering.as_mut().and_then(|s| s.take_mean()) {
+            last_angle = a;
+        }
+        angle.push(last_angle);
         hopped_series.push(hopped as f64);
         reached += 1;
     }
@@ -189,6 +198,10 @@ fn run_d<const D: usize>(
         Series {
             name: "collisions_per_active_per_R".into(),
             values: cpd,
+        },
+        Series {
+            name: "scattering_angle".into(),
+            values: angle,
         },
     ];
     if spec.kappa.is_some() {

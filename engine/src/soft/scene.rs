@@ -45,7 +45,7 @@ use crate::error::EngineError;
 use crate::geometry::vector::{norm2, Vector};
 use crate::geometry::{CellGrid, PeriodicBox};
 use crate::observe::explosion;
-use crate::output::{Progress, Realization, Series, StopReason};
+use crate::output::{snapshot_indices, Progress, Realization, Series, Snapshot, StopReason};
 use rand_core::{RngCore, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
@@ -485,7 +485,9 @@ impl<const D: usize> Scene<D> {
         let mut boundary_noted = false;
         let mut first_coll_time = None;
         let (mut prev_onsets, mut prev_t) = (0u64, 0.0);
-        for &ts in &times {
+        let snapshot_at = snapshot_indices(times.len(), spec.snapshots);
+        let mut snapshots = vec![];
+        for (sample, &ts) in times.iter().enumerate() {
             while t < ts {
                 let next = t_base + (k + 1) as f64 * h;
                 let dt = if next >= ts { ts - t } else { h };
@@ -580,6 +582,19 @@ impl<const D: usize> Scene<D> {
             series[1].push(o.n_active as f64);
             series[2].push(o.kinetic_energy);
             series[3].push(o.radial_momentum);
+            if snapshot_at.contains(&sample) {
+                snapshots.push(Snapshot {
+                    time: ts,
+                    dim: D,
+                    positions: self
+                        .stepper
+                        .x
+                        .iter()
+                        .flat_map(|p| self.soft.bx.wrap(p))
+                        .collect(),
+                    active: self.soft.active.clone(),
+                });
+            }
             if !boundary_noted && o.max_distance > 0.5 * spec.side - 2.0 * CONTACT {
                 boundary_noted = true;
                 self.notes.push(format!(
@@ -620,7 +635,7 @@ impl<const D: usize> Scene<D> {
                 })
                 .collect(),
             histograms: vec![],
-            snapshots: vec![],
+            snapshots,
             n_particles: n,
             collisions: self.soft.onsets,
             events: steps,

@@ -88,6 +88,9 @@ pub struct ViscoelasticSpec {
     pub integrator: Integrator,
     /// Sample times of R, Na, E, Pr.
     pub grid: SampleGrid,
+    /// Configuration snapshots (positions, activity) kept at log-spaced
+    /// sample times, 0..=64 (as the hard-sphere explosion). Default 0.
+    pub snapshots: usize,
 }
 
 impl ViscoelasticSpec {
@@ -103,6 +106,7 @@ impl ViscoelasticSpec {
             h: 0.005,
             integrator: Integrator::Rk4,
             grid,
+            snapshots: 0,
         }
     }
 
@@ -253,6 +257,7 @@ impl ViscoelasticSpec {
                 ));
             }
         }
+        crate::spec::check_snapshots(self.snapshots, &mut errs);
         self.grid.validate(&mut errs);
         errs
     }
