@@ -26,6 +26,10 @@ pub struct PlotArgs {
     /// Also draw the stored snapshots (explosions): moving versus resting particles, PNG only.
     #[arg(long)]
     pub snapshots: bool,
+    /// With --snapshots: draw only the square around the disturbance (the
+    /// moving particles' extent from the box centre, plus a quarter).
+    #[arg(long)]
+    pub snapshot_zoom: bool,
     /// Overlay, for every point, the power law fitted to its mean over the
     /// window `t_lo:t_hi`, with the exponent of `sweep fit` in the legend.
     #[arg(long, value_parser = crate::exponents::parse_window)]
@@ -122,9 +126,11 @@ pub fn point_labels(points: &[crate::store::PointData]) -> Vec<String> {
     let Some(first) = points.first() else {
         return vec![];
     };
-    let varying: BTreeSet<&String> = first
-        .params
-        .keys()
+    // Keys of every point: a key only some points have (kappa: hopping
+    // points only) varies too.
+    let varying: BTreeSet<&String> = points
+        .iter()
+        .flat_map(|p| p.params.keys())
         // t_first is derived from the density by default; it is not a choice worth a label.
         .filter(|key| *key != "t_first")
         .filter(|key| {
@@ -141,7 +147,7 @@ pub fn point_labels(points: &[crate::store::PointData]) -> Vec<String> {
             } else {
                 varying
                     .iter()
-                    .map(|k| format!("{k} = {}", p.params.get(*k).map_or("-".into(), short)))
+                    .map(|k| format!("{k} = {}", p.params.get(*k).map_or("none".into(), short)))
                     .collect::<Vec<_>>()
                     .join(", ")
             }
@@ -246,9 +252,20 @@ pub fn run(args: &PlotArgs) -> Result<()> {
             };
             for snap in p.snapshots.iter().filter(|s| s.seed == seed && s.dim == 2) {
                 let side = p.param_f64("L").unwrap_or(1.0);
+                let (lo, hi) = if args.snapshot_zoom {
+                    snapshot_window(side, &snap.positions, &snap.active)
+                } else {
+                    (0.0, side)
+                };
+                let inside = |v: f64| (lo..=hi).contains(&v);
+                // Markers about as large as particles at the scale drawn.
+                let scale = (300.0 / (hi - lo)).clamp(0.2, 1.0);
                 let (mut rx, mut ry, mut mx, mut my) = (vec![], vec![], vec![], vec![]);
                 for (i, a) in snap.active.iter().enumerate() {
                     let (x, y) = (snap.positions[2 * i], snap.positions[2 * i + 1]);
+                    if !(inside(x) && inside(y)) {
+                        continue;
+                    }
                     if *a {
                         mx.push(x);
                         my.push(y);
@@ -263,11 +280,19 @@ pub fn run(args: &PlotArgs) -> Result<()> {
                 ))
                 .x_label("x")
                 .y_label("y")
-                .x_range(0.0, side)
-                .y_range(0.0, side)
-                .size(700, 700)
-                .curve(Curve::new(format!("resting ({})", rx.len()), rx, ry).markers_only())
-                .curve(Curve::new(format!("moving ({})", mx.len()), mx, my).markers_only());
+                .x_range(lo, hi)
+                .y_range(lo, hi)
+                .size(760, 700)
+                .curve(
+                    Curve::new(format!("resting ({})", rx.len()), rx, ry)
+                        .markers_only()
+                        .marker_scale(scale),
+                )
+                .curve(
+                    Curve::new(format!("moving ({})", mx.len()), mx, my)
+                        .markers_only()
+                        .marker_scale(scale),
+                );
                 let path = dir.join(format!("{stem}_snapshot_p{k}_t{:.0}.png", snap.time));
                 fig.save_png(&path)?;
                 println!("{}", path.display());
@@ -275,6 +300,25 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The square `[lo, hi]^2` around the box centre (the impulse point) that
+/// holds every moving particle with a margin of a quarter of their extent
+/// (at least 5 diameters across), clipped to the box.
+pub fn snapshot_window(side: f64, positions: &[f64], active: &[bool]) -> (f64, f64) {
+    let c = 0.5 * side;
+    let extent = active
+        .iter()
+        .enumerate()
+        .filter(|(_, a)| **a)
+        .map(|(i, _)| {
+            (positions[2 * i] - c)
+                .abs()
+                .max((positions[2 * i + 1] - c).abs())
+        })
+        .fold(5.0, f64::max);
+    let half = (1.25 * extent).min(c);
+    (c - half, c + half)
 }
 
 /// A parameter value for a legend: numbers in at most 4 significant digits.
@@ -285,5 +329,64 @@ fn short(v: &serde_json::Value) -> String {
             .trim_end_matches('0')
             .to_string(),
         None => v.to_string().replace('"', ""),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{point_labels, snapshot_window};
+    use crate::store::PointData;
+
+    fn point(params: &[(&str, f64)]) -> PointData {
+        PointData {
+            id: "p".into(),
+            params: params
+                .iter()
+                .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
+                .collect(),
+            params_json: "{}".into(),
+            n_particles: 10,
+            time: vec![],
+            seeds: vec![],
+            engine_seeds: vec![],
+            collisions: vec![],
+            events: vec![],
+            initial_collision_time: vec![],
+            wall_seconds: vec![],
+            n_reached: vec![],
+            observables: vec![],
+            histograms: vec![],
+            snapshots: vec![],
+            notes: String::new(),
+        }
+    }
+
+    #[test]
+    fn labels_name_keys_only_some_points_have() {
+        let pts = [
+            point(&[("L", 400.0), ("v0", 1.0)]),
+            point(&[("L", 400.0), ("v0", 1.0), ("kappa", 0.25)]),
+            point(&[("L", 400.0), ("v0", 2.0), ("kappa", 0.25)]),
+        ];
+        assert_eq!(
+            point_labels(&pts),
+            [
+                "kappa = none, v0 = 1",
+                "kappa = 0.25, v0 = 1",
+                "kappa = 0.25, v0 = 2"
+            ]
+        );
+    }
+
+    #[test]
+    fn snapshot_window_frames_the_moving_particles() {
+        // Box 100, centre 50; moving particles reach 20 from the centre.
+        let pos = [50.0, 50.0, 70.0, 55.0, 45.0, 35.0, 1.0, 1.0];
+        let active = [true, true, true, false];
+        assert_eq!(snapshot_window(100.0, &pos, &active), (25.0, 75.0));
+        // Nothing moving: a small square; a disturbance as large as the box: the box.
+        assert_eq!(snapshot_window(100.0, &pos, &[false; 4]), (43.75, 56.25));
+        let wide = [50.0, 50.0, 99.0, 50.0];
+        assert_eq!(snapshot_window(100.0, &wide, &[true, true]), (0.0, 100.0));
     }
 }

@@ -22,6 +22,7 @@
 //! * [`accuracy`]: `sweep accuracy`: viscoelastic head-on collisions, error against step and wall time.
 
 pub mod accuracy;
+pub mod bck;
 pub mod bench;
 pub mod cost;
 pub mod exponents;

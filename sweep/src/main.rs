@@ -119,6 +119,8 @@ enum Command {
     Plot(sweep::figures::PlotArgs),
     /// Power-law exponent of an observable over a time window, per point, errors from the seeds.
     Fit(sweep::exponents::FitArgs),
+    /// Fit the Boudet-Cassagne-Kellay blast law t/t0 = int_0^(R/R0) x^(D/2) e^x dx to R(t).
+    Bck(sweep::bck::BckArgs),
     /// Finite-size-scaling collapse of T(t, L): theta and z with bootstrap errors, and plots.
     Collapse(sweep::fss::cli::CollapseArgs),
     /// Viscoelastic head-on collisions: restitution and its error against step and wall time.
@@ -313,6 +315,7 @@ fn real_main() -> Result<()> {
         Command::Keys => print!("{}", sweep::manifest::describe_keys()),
         Command::Plot(a) => sweep::figures::run(&a)?,
         Command::Fit(a) => sweep::exponents::run(&a)?,
+        Command::Bck(a) => sweep::bck::run(&a)?,
         Command::Collapse(a) => sweep::fss::cli::run(&a)?,
         Command::Accuracy(a) => sweep::accuracy::run(&a)?,
         Command::Slurm(a) => sweep::slurm::run(&a)?,

@@ -104,8 +104,12 @@ pub struct Curve {
     pub err: Option<Vec<f64>>,
     /// Connect the points with a line (default true).
     pub line: bool,
-    /// Draw a marker at each point (default true).
+    /// Draw a marker at each point (default true). Curves with a line thin
+    /// dense markers out along the path; markers-only curves (scatter
+    /// plots) draw every point.
     pub markers: bool,
+    /// Marker size relative to the default (default 1; small for dense scatter plots).
+    pub marker_scale: f64,
 }
 
 impl Default for Curve {
@@ -125,7 +129,13 @@ impl Curve {
             err: None,
             line: true,
             markers: true,
+            marker_scale: 1.0,
         }
+    }
+    /// Markers `f` times the default size.
+    pub fn marker_scale(mut self, f: f64) -> Self {
+        self.marker_scale = f;
+        self
     }
     /// Attach standard errors (drawn as a shaded band).
     pub fn err(mut self, err: Vec<f64>) -> Self {
@@ -377,6 +387,7 @@ impl Figure {
                 marker: i,
                 line: c.line,
                 markers: c.markers,
+                marker_scale: c.marker_scale,
                 pts,
             });
         }
@@ -666,6 +677,7 @@ struct Series {
     marker: usize,
     line: bool,
     markers: bool,
+    marker_scale: f64,
     pts: Vec<Option<Pt>>,
 }
 
@@ -1147,8 +1159,8 @@ impl Scene {
                 // length, with a phase per curve so that overlapping curves
                 // (a good collapse) show interleaved markers of every size.
                 let n = sr.pts.iter().flatten().count();
-                let r = 3.6 * s;
-                let spacing = if n > 25 { 17.0 * s } else { 0.0 };
+                let r = 3.6 * s * sr.marker_scale;
+                let spacing = if n > 25 && sr.line { 17.0 * s } else { 0.0 };
                 let n_series = self.series.len().max(1) as f64;
                 let mut next = spacing * (k_series as f64 / n_series);
                 let mut walked = 0.0;

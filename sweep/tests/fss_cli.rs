@@ -182,3 +182,56 @@ fn clap_parses_the_documented_flags() {
     let d = Cli::try_parse_from(["collapse", "a.h5"]).unwrap().args;
     assert_eq!(d, CollapseArgs::new(vec!["a.h5".into()]));
 }
+
+/// `--size lambda^-1`: the same synthetic ensemble with its sizes written as
+/// lambda = 1/L (and one constant L, as an explosion campaign has) collapses
+/// to the same exponents; a lambda = 0 point cannot be a size and is skipped.
+#[test]
+fn another_parameter_can_play_the_size() {
+    let dir = tmp("lambda");
+    let file = dir.join("blast.h5");
+    let mut spec = SyntheticSpec::new(-0.5, 1.5);
+    spec.n_seeds = 16;
+    spec.seed = 5;
+    let mut series = generate(&spec);
+    let mut zero = series[0].clone();
+    zero.params.insert("lambda".into(), "0".into());
+    for s in series.iter_mut() {
+        s.params.insert("lambda".into(), format!("{}", 1.0 / s.l));
+        s.params.insert("L".into(), "400".into());
+        // A parameter that differs with lambda, as t_max does in a campaign.
+        s.params.insert("t_max".into(), format!("{}", s.l));
+    }
+    zero.params.insert("L".into(), "400".into());
+    series.push(zero);
+    let points: Vec<_> = series
+        .into_iter()
+        .enumerate()
+        .map(|(k, s)| (format!("p{k}"), s))
+        .collect();
+    write_file(&file, "R", &points).unwrap();
+    let mut args = CollapseArgs::new(vec![file.clone()]);
+    args.observable = "R".into();
+    args.size = sweep::fss::data::SizeParam::parse("lambda^-1").unwrap();
+    args.ignore = vec!["t_max".into()];
+    args.n_bootstrap = 20;
+    let reports = execute(&args).unwrap();
+    let r = &reports[0].result;
+    assert_eq!(r.sizes.len(), 4, "{:?}", r.sizes);
+    assert!(
+        reports[0].skipped.iter().any(|s| s.contains("lambda = 0")),
+        "{:?}",
+        reports[0].skipped
+    );
+    assert!((r.theta + 0.5).abs() < 0.05, "theta = {}", r.theta);
+    assert!((r.z - 1.5).abs() < 0.1, "z = {}", r.z);
+    assert_eq!(reports[0].size, "lambda^-1");
+    let text = render_text(&reports);
+    assert!(text.contains("lambda^-1 = "), "{text}");
+    assert!(sweep::fss::data::SizeParam::parse("lambda^0").is_err());
+    assert!(sweep::fss::data::SizeParam::parse("^2").is_err());
+    assert_eq!(
+        sweep::fss::data::SizeParam::parse("L").unwrap(),
+        Default::default()
+    );
+}

@@ -15,10 +15,10 @@ use anyhow::{bail, Context};
 use serde::Serialize;
 
 use super::bootstrap::{analyse, AnalysisOptions, CollapseResult};
-use super::data::{group_series, Group, SizeSeries};
+use super::data::{group_series, Group, SizeParam, SizeSeries};
 use super::fit::{log_curves, profile_z, CollapseOptions, Optimum};
 use super::quality::XWindow;
-use super::reader::read_files;
+use super::reader::read_files_sized;
 use crate::plot::{Curve, Figure};
 
 /// Arguments of `sweep collapse`.
@@ -30,6 +30,11 @@ pub struct CollapseArgs {
     /// Observable to collapse (a group name under each point).
     #[arg(long, default_value = "T")]
     pub observable: String,
+    /// The parameter that plays the system size, `PARAM` or `PARAM^EXP`:
+    /// `L` (default), or e.g. `lambda^-1` to collapse R(t, lambda) =
+    /// lambda^(z theta) f(t lambda^z). Points where it is <= 0 are skipped.
+    #[arg(long, default_value = "L", value_parser = SizeParam::parse, allow_hyphen_values = true)]
+    pub size: SizeParam,
     /// Ignore samples before this time.
     #[arg(long)]
     pub t_min: Option<f64>,
@@ -91,6 +96,7 @@ impl CollapseArgs {
         CollapseArgs {
             files,
             observable: "T".into(),
+            size: SizeParam::default(),
             t_min: None,
             t_max: None,
             x_min: None,
@@ -189,6 +195,8 @@ pub struct GroupReport {
     /// Parameters shared by all sizes of the group.
     pub params: BTreeMap<String, String>,
     pub observable: String,
+    /// What played the system size (`L`, `lambda^-1`, ...).
+    pub size: String,
     pub files: Vec<PathBuf>,
     #[serde(flatten)]
     pub result: CollapseResult,
@@ -201,7 +209,7 @@ pub struct GroupReport {
 /// Run the analysis and write the plots; nothing is printed.
 pub fn execute(args: &CollapseArgs) -> anyhow::Result<Vec<GroupReport>> {
     let opts = args.options()?;
-    let (series, skipped) = read_files(&args.files, &args.observable)?;
+    let (series, skipped) = read_files_sized(&args.files, &args.observable, &args.size)?;
     if series.is_empty() {
         bail!(
             "no point in {} has the observable {:?}{}",
@@ -218,7 +226,10 @@ pub fn execute(args: &CollapseArgs) -> anyhow::Result<Vec<GroupReport>> {
             }
         );
     }
-    let groups = group_series(series, &args.group_by, &args.ignore)?;
+    // The size parameter differs between sizes by construction.
+    let mut ignore = args.ignore.clone();
+    ignore.push(args.size.key.clone());
+    let groups = group_series(series, &args.group_by, &ignore)?;
     let mut out = Vec::new();
     for g in &groups {
         let result =
@@ -228,6 +239,7 @@ pub fn execute(args: &CollapseArgs) -> anyhow::Result<Vec<GroupReport>> {
             let base = plot_base(args, g);
             let raw = plot_raw(
                 &g.series,
+                &args.size,
                 &args.observable,
                 &result,
                 &title(g),
@@ -235,6 +247,7 @@ pub fn execute(args: &CollapseArgs) -> anyhow::Result<Vec<GroupReport>> {
             )?;
             let col = plot_collapse(
                 &g.series,
+                &args.size,
                 &args.observable,
                 &result,
                 &title(g),
@@ -257,6 +270,7 @@ pub fn execute(args: &CollapseArgs) -> anyhow::Result<Vec<GroupReport>> {
             group: g.key.clone(),
             params: g.common_params(),
             observable: args.observable.clone(),
+            size: args.size.symbol(),
             files: args.files.clone(),
             result,
             plots,
@@ -328,8 +342,9 @@ pub fn render_text(reports: &[GroupReport]) -> String {
         };
         let _ = writeln!(
             s,
-            "collapse of {}{group}: L = {} ({} seeds)",
+            "collapse of {}{group}: {} = {} ({} seeds)",
             r.observable,
+            r.size,
             c.sizes
                 .iter()
                 .map(|l| format!("{l}"))
@@ -509,6 +524,7 @@ fn short_err(v: f64, e: f64) -> String {
 /// Raw curves of every size with the direct power-law fit.
 pub fn plot_raw(
     series: &[SizeSeries],
+    size: &SizeParam,
     observable: &str,
     r: &CollapseResult,
     title: &str,
@@ -521,8 +537,7 @@ pub fn plot_raw(
         .log_y();
     for s in series {
         f = f.curve(
-            Curve::new(format!("L = {}", s.l), s.time.clone(), s.mean.clone())
-                .err(s.stderr.clone()),
+            Curve::new(size.label(s.l), s.time.clone(), s.mean.clone()).err(s.stderr.clone()),
         );
     }
     if r.theta_direct.is_finite() {
@@ -543,6 +558,7 @@ pub fn plot_raw(
 /// power laws of both regimes.
 pub fn plot_collapse(
     series: &[SizeSeries],
+    size: &SizeParam,
     observable: &str,
     r: &CollapseResult,
     title: &str,
@@ -550,9 +566,14 @@ pub fn plot_collapse(
 ) -> Result<[PathBuf; 2], super::FssError> {
     let (theta, z) = (r.theta, r.z);
     let mut f = Figure::new(title)
-        .x_label(format!("t / Lᶻ,   z = {}", short_err(z, r.z_err)))
+        .x_label(format!(
+            "t / ({})ᶻ,   z = {}",
+            size.symbol(),
+            short_err(z, r.z_err)
+        ))
         .y_label(format!(
-            "Lᶻᶿ {observable},   θ = {}",
+            "({})ᶻᶿ {observable},   θ = {}",
+            size.symbol(),
             short_err(theta, r.theta_err)
         ))
         .log_x()
@@ -563,7 +584,7 @@ pub fn plot_collapse(
         let x = s.time.iter().map(|t| t / lz).collect();
         let y = s.mean.iter().map(|v| v * ly).collect();
         let e = s.stderr.iter().map(|v| v * ly).collect();
-        f = f.curve(Curve::new(format!("L = {}", s.l), x, y).err(e));
+        f = f.curve(Curve::new(size.label(s.l), x, y).err(e));
     }
     if r.direct_prefactor.is_finite() {
         f = f.power_law(

@@ -18,6 +18,73 @@ pub const SIZE_DEPENDENT_KEYS: [&str; 8] = [
     "L", "N", "seeds", "n_seeds", "id", "point_id", "index", "t_first",
 ];
 
+/// What plays the system size in a collapse: a parameter raised to a
+/// power, `L` (the default) or e.g. `lambda^-1` for an explosion into an
+/// ambient gas, whose crossover time grows as lambda falls.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SizeParam {
+    pub key: String,
+    pub exp: f64,
+}
+
+impl Default for SizeParam {
+    fn default() -> Self {
+        Self {
+            key: "L".into(),
+            exp: 1.0,
+        }
+    }
+}
+
+impl SizeParam {
+    /// `KEY` or `KEY^EXP` (EXP finite and nonzero), e.g. `L`, `lambda^-1`.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let (key, exp) = match s.split_once('^') {
+            None => (s.trim(), 1.0),
+            Some((k, e)) => (
+                k.trim(),
+                e.trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|e| e.is_finite() && *e != 0.0)
+                    .ok_or_else(|| {
+                        format!("size {s:?}: exponent {e:?} must be a finite nonzero number")
+                    })?,
+            ),
+        };
+        if key.is_empty() {
+            return Err(format!(
+                "size {s:?}: expected PARAM or PARAM^EXP, e.g. L or lambda^-1"
+            ));
+        }
+        Ok(Self {
+            key: key.into(),
+            exp,
+        })
+    }
+
+    /// The size of a point whose parameter has value `v`: `v^exp`, or None
+    /// when that cannot be a size (v <= 0 or not finite).
+    pub fn size_of(&self, v: f64) -> Option<f64> {
+        (v.is_finite() && v > 0.0).then(|| v.powf(self.exp))
+    }
+
+    /// The symbol in labels: `L`, or `lambda^-1`.
+    pub fn symbol(&self) -> String {
+        if self.exp == 1.0 {
+            self.key.clone()
+        } else {
+            format!("{}^{}", self.key, self.exp)
+        }
+    }
+
+    /// Legend label of a series of size `l`, naming the parameter's value.
+    pub fn label(&self, l: f64) -> String {
+        let v = l.powf(1.0 / self.exp);
+        format!("{} = {}", self.key, (v * 1e6).round() / 1e6)
+    }
+}
+
 /// The time series of one observable at one system size.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SizeSeries {

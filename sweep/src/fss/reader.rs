@@ -17,7 +17,8 @@
 //! `params_json`; attributes fill in keys it lacks (or replace it when it
 //! is absent). When `mean`/`stderr` are missing they are computed from the
 //! realizations; when `realizations` is missing the bootstrap becomes
-//! parametric. The system size is the parameter `L`.
+//! parametric. The system size is the parameter `L`, or any parameter
+//! raised to a power ([`read_file_sized`]).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -25,7 +26,7 @@ use std::path::{Path, PathBuf};
 use hdf5::types::{FixedAscii, FixedUnicode, TypeDescriptor, VarLenAscii, VarLenUnicode};
 use hdf5_metno as hdf5;
 
-use super::data::{mean_stderr, normalise_value, SizeSeries};
+use super::data::{mean_stderr, normalise_value, SizeParam, SizeSeries};
 use super::FssError;
 
 /// Every path and attribute name of the layout.
@@ -164,6 +165,17 @@ pub fn read_file(
     path: &Path,
     observable: &str,
 ) -> Result<(Vec<SizeSeries>, Vec<String>), FssError> {
+    read_file_sized(path, observable, &SizeParam::default())
+}
+
+/// [`read_file`] with another parameter as the size (`size`); points whose
+/// value cannot be a size (<= 0, e.g. lambda = 0 for `lambda^-1`) are
+/// skipped and listed.
+pub fn read_file_sized(
+    path: &Path,
+    observable: &str,
+    size: &SizeParam,
+) -> Result<(Vec<SizeSeries>, Vec<String>), FssError> {
     let file =
         hdf5::File::open(path).map_err(|e| read_err(path, format!("cannot open as HDF5: {e}")))?;
     let points = file.group(layout::POINTS).map_err(|_| {
@@ -258,8 +270,8 @@ pub fn read_file(
             }
         };
         let params = read_params(path, &g)?;
-        let l = params
-            .get(layout::SIZE)
+        let value = params
+            .get(&size.key)
             .and_then(|v| v.parse::<f64>().ok())
             .ok_or_else(|| {
                 read_err(
@@ -267,11 +279,18 @@ pub fn read_file(
                     format!(
                         "/{}/{id}: no numeric parameter {} (system size) in {} or the attributes",
                         layout::POINTS,
-                        layout::SIZE,
+                        size.key,
                         layout::PARAMS_JSON
                     ),
                 )
             })?;
+        let Some(l) = size.size_of(value) else {
+            skipped.push(format!(
+                "{source} ({} = {value} cannot be a size)",
+                size.key
+            ));
+            continue;
+        };
         let s = SizeSeries {
             l,
             time,
@@ -292,10 +311,19 @@ pub fn read_files(
     paths: &[PathBuf],
     observable: &str,
 ) -> Result<(Vec<SizeSeries>, Vec<String>), FssError> {
+    read_files_sized(paths, observable, &SizeParam::default())
+}
+
+/// [`read_files`] with another parameter as the size; see [`read_file_sized`].
+pub fn read_files_sized(
+    paths: &[PathBuf],
+    observable: &str,
+    size: &SizeParam,
+) -> Result<(Vec<SizeSeries>, Vec<String>), FssError> {
     let mut all = Vec::new();
     let mut skipped = Vec::new();
     for p in paths {
-        let (s, k) = read_file(p, observable)?;
+        let (s, k) = read_file_sized(p, observable, size)?;
         all.extend(s);
         skipped.extend(k);
     }
