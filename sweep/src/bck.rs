@@ -347,7 +347,10 @@ pub fn run(args: &BckArgs) -> Result<()> {
                 "leaves the law (> {} %) at t = {t:.4}",
                 args.tolerance * 100.0
             ),
-            None => "within tolerance to the end".into(),
+            None if f.t_range.1 >= ens.points[*k].time.last().copied().unwrap_or(0.0) => {
+                "the window reaches the end of the run".into()
+            }
+            None => "within tolerance after the window".into(),
         };
         println!(
             "  {}  {:<32} t0 = {:.4} +- {:.4}  R0 = {:.3} +- {:.3}  (mean curve: t0 {:.4}, R0 {:.3}, rms ln R {:.4}; \

@@ -20,6 +20,10 @@ pub struct PlotArgs {
     /// Where to write the figures (default: next to the file).
     #[arg(long)]
     pub plot_dir: Option<PathBuf>,
+    /// Only these points (id or id prefix; repeatable); legends then name
+    /// what varies among them. Default: all.
+    #[arg(long)]
+    pub point: Vec<String>,
     /// Linear y axis instead of logarithmic.
     #[arg(long)]
     pub lin_y: bool,
@@ -156,10 +160,22 @@ pub fn point_labels(points: &[crate::store::PointData]) -> Vec<String> {
 }
 
 pub fn run(args: &PlotArgs) -> Result<()> {
-    let ens =
+    let mut ens =
         read_ensemble(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
+    if !args.point.is_empty() {
+        ens.points
+            .retain(|p| args.point.iter().any(|x| p.id.starts_with(x.as_str())));
+    }
     if ens.points.is_empty() {
-        bail!("{} holds no points", args.file.display());
+        bail!(
+            "{} holds no points{}",
+            args.file.display(),
+            if args.point.is_empty() {
+                ""
+            } else {
+                " matching --point"
+            }
+        );
     }
     let labels = point_labels(&ens.points);
     let obs = &args.observable;
@@ -282,7 +298,7 @@ pub fn run(args: &PlotArgs) -> Result<()> {
                 .y_label("y")
                 .x_range(lo, hi)
                 .y_range(lo, hi)
-                .size(760, 700)
+                .size(900, 700)
                 .curve(
                     Curve::new(format!("resting ({})", rx.len()), rx, ry)
                         .markers_only()
@@ -325,9 +341,14 @@ pub fn snapshot_window(side: f64, positions: &[f64], active: &[bool]) -> (f64, f
 fn short(v: &serde_json::Value) -> String {
     match v.as_f64() {
         Some(x) if x.fract() == 0.0 && x.abs() < 1e15 => format!("{x:.0}"),
-        Some(x) => format!("{}", (x * 1e4).round() / 1e4)
-            .trim_end_matches('0')
-            .to_string(),
+        // Small values (delta = 1e-5) in exponent form, not rounded to 0.
+        Some(x) if x.abs() < 1e-3 => {
+            let m = format!("{x:.3e}");
+            let (mant, exp) = m.split_once('e').unwrap_or((&m, "0"));
+            let mant = mant.trim_end_matches('0').trim_end_matches('.');
+            format!("{mant}e{exp}")
+        }
+        Some(x) => format!("{}", (x * 1e4).round() / 1e4),
         None => v.to_string().replace('"', ""),
     }
 }
@@ -359,6 +380,18 @@ mod tests {
             snapshots: vec![],
             notes: String::new(),
         }
+    }
+
+    #[test]
+    fn short_numbers_keep_small_values() {
+        let s = |x: f64| super::short(&serde_json::json!(x));
+        assert_eq!(s(1e-5), "1e-5");
+        assert_eq!(s(2.5e-4), "2.5e-4");
+        assert_eq!(s(0.0001), "1e-4");
+        assert_eq!(s(0.003), "0.003");
+        assert_eq!(s(0.25), "0.25");
+        assert_eq!(s(1.0 / 3.0), "0.3333");
+        assert_eq!(s(400.0), "400");
     }
 
     #[test]

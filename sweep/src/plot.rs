@@ -887,11 +887,17 @@ fn draw_marker<DB: DrawingBackend>(
         _ => poly(5, 0.0, r * 1.3),
     };
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    // A marker a few pixels across would be all edge: small ones are plain dots.
+    let outlined = r >= 3.0 * s;
     if shape.is_empty() {
         root.draw(&Circle::new(ip(c), r.round() as i32, fill))
             .map_err(e)?;
-        root.draw(&Circle::new(ip(c), r.round() as i32, edge))
-            .map_err(e)?;
+        if outlined {
+            root.draw(&Circle::new(ip(c), r.round() as i32, edge))
+                .map_err(e)?;
+        }
+    } else if !outlined {
+        root.draw(&Polygon::new(shape, fill)).map_err(e)?;
     } else {
         root.draw(&Polygon::new(shape.clone(), fill)).map_err(e)?;
         let mut closed = shape;

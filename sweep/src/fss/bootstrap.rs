@@ -289,7 +289,12 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
         ];
         if series.len() >= 3 {
             let lmin = series.iter().map(|s| s.l).fold(f64::INFINITY, f64::min);
-            cases.push((format!("without L = {lmin}"), wa, wb, 1));
+            cases.push((
+                format!("without the smallest size ({})", (lmin * 1e4).round() / 1e4),
+                wa,
+                wb,
+                1,
+            ));
         }
         for (name, lo, hi, drop) in cases {
             let mut o = *c;

@@ -347,7 +347,8 @@ pub fn render_text(reports: &[GroupReport]) -> String {
             r.size,
             c.sizes
                 .iter()
-                .map(|l| format!("{l}"))
+                // Six significant digits: 1/0.03 prints as 33.3333.
+                .map(|l| format!("{}", (l * 1e4).round() / 1e4))
                 .collect::<Vec<_>>()
                 .join(", "),
             c.n_seeds

@@ -13,9 +13,21 @@ use super::FssError;
 /// Keys that legitimately differ between the sizes of one series: the size
 /// itself and what follows from it, and bookkeeping of the sweep (`index`:
 /// position in the manifest; `t_first`: by default derived from the
-/// realised density, which rounding N makes differ in the last digits).
-pub const SIZE_DEPENDENT_KEYS: [&str; 8] = [
-    "L", "N", "seeds", "n_seeds", "id", "point_id", "index", "t_first",
+/// realised density, which rounding N makes differ in the last digits;
+/// `notes`, `stop_reasons`, `n_realizations`: attributes of a point that
+/// describe its runs, not its parameters).
+pub const SIZE_DEPENDENT_KEYS: [&str; 11] = [
+    "L",
+    "N",
+    "seeds",
+    "n_seeds",
+    "id",
+    "point_id",
+    "index",
+    "t_first",
+    "notes",
+    "stop_reasons",
+    "n_realizations",
 ];
 
 /// What plays the system size in a collapse: a parameter raised to a
