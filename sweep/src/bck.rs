@@ -313,20 +313,7 @@ pub fn run(args: &BckArgs) -> Result<()> {
         let re: Vec<f64> = e.iter().zip(&model).map(|(e, m)| e / m).collect();
         ratio_fig = ratio_fig.curve(Curve::new(labels[*k].clone(), t, ratio).err(re));
     }
-    let dir = match &args.plot_dir {
-        Some(d) => d.clone(),
-        None => args
-            .file
-            .parent()
-            .map(|p| p.to_path_buf())
-            .unwrap_or_default(),
-    };
-    std::fs::create_dir_all(&dir)?;
-    let stem = args
-        .file
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or("ensemble");
+    let (dir, stem) = crate::figures::figure_place(&args.file, args.plot_dir.as_deref())?;
     let written = [
         fig.save(dir.join(format!("{stem}_{obs}_bck")))?,
         ratio_fig.save(dir.join(format!("{stem}_{obs}_bck_ratio")))?,

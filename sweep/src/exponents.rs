@@ -190,27 +190,15 @@ mod tests {
             .map(|k| realizations.iter().map(|r| r[k]).sum::<f64>() / realizations.len() as f64)
             .collect();
         PointData {
-            id: "p".into(),
-            params: BTreeMap::new(),
-            params_json: "{}".into(),
-            n_particles: 1,
             time,
             seeds: (0..realizations.len() as u64).collect(),
-            engine_seeds: vec![],
-            collisions: vec![],
-            events: vec![],
-            initial_collision_time: vec![],
-            wall_seconds: vec![],
-            n_reached: vec![],
             observables: vec![Observable {
                 name: "R".into(),
                 stderr: vec![0.0; n_t],
                 mean,
                 realizations,
             }],
-            histograms: vec![],
-            snapshots: vec![],
-            notes: String::new(),
+            ..PointData::new("p".into(), BTreeMap::new(), "{}".into(), 1, String::new())
         }
     }
 

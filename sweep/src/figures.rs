@@ -106,7 +106,10 @@ impl PlotArgs {
     }
     fn x_label(&self, scene: &str) -> String {
         // Explosions are timed by the impulse speed, gases by their initial thermal speed.
-        let unit = if scene.contains("explosion") {
+        // (Viscoelastic particles have unit radius, hard ones unit diameter.)
+        let unit = if scene == "viscoelastic_explosion" {
+            "radius / v0"
+        } else if scene.contains("explosion") {
             "d / v0"
         } else {
             "d / v_th(0)"
@@ -122,6 +125,25 @@ impl PlotArgs {
             Some(e) => format!("{} t^({e})", self.observable),
         }
     }
+}
+
+/// Where the figures of `file` go (`plot_dir`, created if needed, or the
+/// file's directory) and the stem of their names (the file's).
+pub fn figure_place(
+    file: &std::path::Path,
+    plot_dir: Option<&std::path::Path>,
+) -> Result<(PathBuf, String)> {
+    let dir = match plot_dir {
+        Some(d) => d.to_path_buf(),
+        None => file.parent().map(|p| p.to_path_buf()).unwrap_or_default(),
+    };
+    std::fs::create_dir_all(&dir)?;
+    let stem = file
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("ensemble")
+        .to_string();
+    Ok((dir, stem))
 }
 
 /// One legend label per point, naming the parameters that differ between
@@ -243,20 +265,7 @@ pub fn run(args: &PlotArgs) -> Result<()> {
             args.file.display()
         );
     }
-    let dir = match &args.plot_dir {
-        Some(d) => d.clone(),
-        None => args
-            .file
-            .parent()
-            .map(|p| p.to_path_buf())
-            .unwrap_or_default(),
-    };
-    std::fs::create_dir_all(&dir)?;
-    let stem = args
-        .file
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or("ensemble");
+    let (dir, stem) = figure_place(&args.file, args.plot_dir.as_deref())?;
     let suffix = if args.scaled() { "_scaled" } else { "" };
     let [svg, png] = fig.save(dir.join(format!("{stem}_{obs}{suffix}")))?;
     println!("{}\n{}", svg.display(), png.display());
@@ -359,27 +368,11 @@ mod tests {
     use crate::store::PointData;
 
     fn point(params: &[(&str, f64)]) -> PointData {
-        PointData {
-            id: "p".into(),
-            params: params
-                .iter()
-                .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
-                .collect(),
-            params_json: "{}".into(),
-            n_particles: 10,
-            time: vec![],
-            seeds: vec![],
-            engine_seeds: vec![],
-            collisions: vec![],
-            events: vec![],
-            initial_collision_time: vec![],
-            wall_seconds: vec![],
-            n_reached: vec![],
-            observables: vec![],
-            histograms: vec![],
-            snapshots: vec![],
-            notes: String::new(),
-        }
+        let params = params
+            .iter()
+            .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
+            .collect();
+        PointData::new("p".into(), params, "{}".into(), 10, String::new())
     }
 
     #[test]

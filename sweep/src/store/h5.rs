@@ -385,6 +385,34 @@ pub struct PointData {
 
 impl PointData {
     /// A numeric parameter (`"inf"` reads as infinity).
+    /// A point with its parameters and no data yet.
+    pub fn new(
+        id: String,
+        params: BTreeMap<String, serde_json::Value>,
+        params_json: String,
+        n_particles: u64,
+        notes: String,
+    ) -> Self {
+        PointData {
+            id,
+            params,
+            params_json,
+            n_particles,
+            time: vec![],
+            seeds: vec![],
+            engine_seeds: vec![],
+            collisions: vec![],
+            events: vec![],
+            initial_collision_time: vec![],
+            wall_seconds: vec![],
+            n_reached: vec![],
+            observables: vec![],
+            histograms: vec![],
+            snapshots: vec![],
+            notes,
+        }
+    }
+
     pub fn param_f64(&self, key: &str) -> Option<f64> {
         match self.params.get(key)? {
             serde_json::Value::Number(n) => n.as_f64(),
@@ -477,24 +505,7 @@ fn read_file(path: &Path) -> h5::Result<Ensemble> {
         let index = g.attr(names::INDEX)?.read_scalar::<u64>()?;
         let n_particles = g.attr(names::N_PARTICLES)?.read_scalar::<u64>()?;
         let notes = read_str(&g, names::NOTES).unwrap_or_default();
-        let mut pd = PointData {
-            id: id.clone(),
-            params,
-            params_json,
-            n_particles,
-            time: vec![],
-            seeds: vec![],
-            engine_seeds: vec![],
-            collisions: vec![],
-            events: vec![],
-            initial_collision_time: vec![],
-            wall_seconds: vec![],
-            n_reached: vec![],
-            observables: vec![],
-            histograms: vec![],
-            snapshots: vec![],
-            notes,
-        };
+        let mut pd = PointData::new(id.clone(), params, params_json, n_particles, notes);
         if g.link_exists(names::TIME) {
             pd.time = g.dataset(names::TIME)?.read_raw()?;
             pd.seeds = g.dataset(names::SEEDS)?.read_raw()?;
