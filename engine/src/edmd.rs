@@ -491,7 +491,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let tracked = !self.p.active.is_empty();
         let ambient_pair = tracked && !self.p.active[i] && !self.p.active[j];
         let (vi, vj, wi, wj) = self.p.pair_mut(i, j);
-        let before = (self.scattering.is_some() && !ambient_pair).then_some((*vi, *vj));
+        // Copied only when the tally is on (explosions).
+        let before = if self.scattering.is_some() && !ambient_pair {
+            Some((*vi, *vj))
+        } else {
+            None
+        };
         if ambient_pair && self.ambient_elastic {
             // Two ambient (type E) particles of an explosion: elastic.
             Smooth::new(Restitution::constant(1.0)).collide(vi, vj, wi, wj, &e);
