@@ -20,12 +20,20 @@ pub struct PlotArgs {
     /// Where to write the figures (default: next to the file).
     #[arg(long)]
     pub plot_dir: Option<PathBuf>,
+    /// Only these points (id or id prefix; repeatable); legends then name
+    /// what varies among them. Default: all.
+    #[arg(long)]
+    pub point: Vec<String>,
     /// Linear y axis instead of logarithmic.
     #[arg(long)]
     pub lin_y: bool,
     /// Also draw the stored snapshots (explosions): moving versus resting particles, PNG only.
     #[arg(long)]
     pub snapshots: bool,
+    /// With --snapshots: draw only the square around the disturbance (the
+    /// moving particles' extent from the box centre, plus a quarter).
+    #[arg(long)]
+    pub snapshot_zoom: bool,
     /// Overlay, for every point, the power law fitted to its mean over the
     /// window `t_lo:t_hi`, with the exponent of `sweep fit` in the legend.
     #[arg(long, value_parser = crate::exponents::parse_window)]
@@ -98,7 +106,10 @@ impl PlotArgs {
     }
     fn x_label(&self, scene: &str) -> String {
         // Explosions are timed by the impulse speed, gases by their initial thermal speed.
-        let unit = if scene.contains("explosion") {
+        // (Viscoelastic particles have unit radius, hard ones unit diameter.)
+        let unit = if scene == "viscoelastic_explosion" {
+            "radius / v0"
+        } else if scene.contains("explosion") {
             "d / v0"
         } else {
             "d / v_th(0)"
@@ -116,15 +127,36 @@ impl PlotArgs {
     }
 }
 
+/// Where the figures of `file` go (`plot_dir`, created if needed, or the
+/// file's directory) and the stem of their names (the file's).
+pub fn figure_place(
+    file: &std::path::Path,
+    plot_dir: Option<&std::path::Path>,
+) -> Result<(PathBuf, String)> {
+    let dir = match plot_dir {
+        Some(d) => d.to_path_buf(),
+        None => file.parent().map(|p| p.to_path_buf()).unwrap_or_default(),
+    };
+    std::fs::create_dir_all(&dir)?;
+    let stem = file
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("ensemble")
+        .to_string();
+    Ok((dir, stem))
+}
+
 /// One legend label per point, naming the parameters that differ between
 /// points (or N when none does).
 pub fn point_labels(points: &[crate::store::PointData]) -> Vec<String> {
     let Some(first) = points.first() else {
         return vec![];
     };
-    let varying: BTreeSet<&String> = first
-        .params
-        .keys()
+    // Keys of every point: a key only some points have (kappa: hopping
+    // points only) varies too.
+    let varying: BTreeSet<&String> = points
+        .iter()
+        .flat_map(|p| p.params.keys())
         // t_first is derived from the density by default; it is not a choice worth a label.
         .filter(|key| *key != "t_first")
         .filter(|key| {
@@ -141,7 +173,7 @@ pub fn point_labels(points: &[crate::store::PointData]) -> Vec<String> {
             } else {
                 varying
                     .iter()
-                    .map(|k| format!("{k} = {}", p.params.get(*k).map_or("-".into(), short)))
+                    .map(|k| format!("{k} = {}", p.params.get(*k).map_or("none".into(), short)))
                     .collect::<Vec<_>>()
                     .join(", ")
             }
@@ -150,10 +182,22 @@ pub fn point_labels(points: &[crate::store::PointData]) -> Vec<String> {
 }
 
 pub fn run(args: &PlotArgs) -> Result<()> {
-    let ens =
+    let mut ens =
         read_ensemble(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
+    if !args.point.is_empty() {
+        ens.points
+            .retain(|p| args.point.iter().any(|x| p.id.starts_with(x.as_str())));
+    }
     if ens.points.is_empty() {
-        bail!("{} holds no points", args.file.display());
+        bail!(
+            "{} holds no points{}",
+            args.file.display(),
+            if args.point.is_empty() {
+                ""
+            } else {
+                " matching --point"
+            }
+        );
     }
     let labels = point_labels(&ens.points);
     let obs = &args.observable;
@@ -221,20 +265,7 @@ pub fn run(args: &PlotArgs) -> Result<()> {
             args.file.display()
         );
     }
-    let dir = match &args.plot_dir {
-        Some(d) => d.clone(),
-        None => args
-            .file
-            .parent()
-            .map(|p| p.to_path_buf())
-            .unwrap_or_default(),
-    };
-    std::fs::create_dir_all(&dir)?;
-    let stem = args
-        .file
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or("ensemble");
+    let (dir, stem) = figure_place(&args.file, args.plot_dir.as_deref())?;
     let suffix = if args.scaled() { "_scaled" } else { "" };
     let [svg, png] = fig.save(dir.join(format!("{stem}_{obs}{suffix}")))?;
     println!("{}\n{}", svg.display(), png.display());
@@ -246,9 +277,20 @@ pub fn run(args: &PlotArgs) -> Result<()> {
             };
             for snap in p.snapshots.iter().filter(|s| s.seed == seed && s.dim == 2) {
                 let side = p.param_f64("L").unwrap_or(1.0);
+                let (lo, hi) = if args.snapshot_zoom {
+                    snapshot_window(side, &snap.positions, &snap.active)
+                } else {
+                    (0.0, side)
+                };
+                let inside = |v: f64| (lo..=hi).contains(&v);
+                // Markers about as large as particles at the scale drawn.
+                let scale = (300.0 / (hi - lo)).clamp(0.2, 1.0);
                 let (mut rx, mut ry, mut mx, mut my) = (vec![], vec![], vec![], vec![]);
                 for (i, a) in snap.active.iter().enumerate() {
                     let (x, y) = (snap.positions[2 * i], snap.positions[2 * i + 1]);
+                    if !(inside(x) && inside(y)) {
+                        continue;
+                    }
                     if *a {
                         mx.push(x);
                         my.push(y);
@@ -263,11 +305,19 @@ pub fn run(args: &PlotArgs) -> Result<()> {
                 ))
                 .x_label("x")
                 .y_label("y")
-                .x_range(0.0, side)
-                .y_range(0.0, side)
-                .size(700, 700)
-                .curve(Curve::new(format!("resting ({})", rx.len()), rx, ry).markers_only())
-                .curve(Curve::new(format!("moving ({})", mx.len()), mx, my).markers_only());
+                .x_range(lo, hi)
+                .y_range(lo, hi)
+                .size(900, 700)
+                .curve(
+                    Curve::new(format!("resting ({})", rx.len()), rx, ry)
+                        .markers_only()
+                        .marker_scale(scale),
+                )
+                .curve(
+                    Curve::new(format!("moving ({})", mx.len()), mx, my)
+                        .markers_only()
+                        .marker_scale(scale),
+                );
                 let path = dir.join(format!("{stem}_snapshot_p{k}_t{:.0}.png", snap.time));
                 fig.save_png(&path)?;
                 println!("{}", path.display());
@@ -277,16 +327,36 @@ pub fn run(args: &PlotArgs) -> Result<()> {
     Ok(())
 }
 
+/// The square `[lo, hi]^2` around the box centre (the impulse point) that
+/// holds every moving particle with a margin of a quarter of their extent
+/// (at least 5 diameters across), clipped to the box.
+pub fn snapshot_window(side: f64, positions: &[f64], active: &[bool]) -> (f64, f64) {
+    let c = 0.5 * side;
+    let extent = active
+        .iter()
+        .enumerate()
+        .filter(|(_, a)| **a)
+        .map(|(i, _)| {
+            (positions[2 * i] - c)
+                .abs()
+                .max((positions[2 * i + 1] - c).abs())
+        })
+        .fold(5.0, f64::max);
+    let half = (1.25 * extent).min(c);
+    (c - half, c + half)
+}
+
 /// A parameter value for a legend: numbers in at most 4 significant digits.
 fn short(v: &serde_json::Value) -> String {
     match v.as_f64() {
         Some(x) if x.fract() == 0.0 && x.abs() < 1e15 => format!("{x:.0}"),
-        // Four significant digits, in exponent form when small (1e-5 must
-        // not print as 0).
-        Some(x) if x.abs() < 1e-3 => format!("{x:.3e}")
-            .replace(".000e", "e")
-            .replace("00e", "e")
-            .replace("0e", "e"),
+        // Small values (delta = 1e-5) in exponent form, not rounded to 0.
+        Some(x) if x.abs() < 1e-3 => {
+            let m = format!("{x:.3e}");
+            let (mant, exp) = m.split_once('e').unwrap_or((&m, "0"));
+            let mant = mant.trim_end_matches('0').trim_end_matches('.');
+            format!("{mant}e{exp}")
+        }
         Some(x) => format!("{}", (x * 1e4).round() / 1e4),
         None => v.to_string().replace('"', ""),
     }
@@ -294,16 +364,55 @@ fn short(v: &serde_json::Value) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::short;
+    use super::{point_labels, snapshot_window};
+    use crate::store::PointData;
+
+    fn point(params: &[(&str, f64)]) -> PointData {
+        let params = params
+            .iter()
+            .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
+            .collect();
+        PointData::new("p".into(), params, "{}".into(), 10, String::new())
+    }
 
     #[test]
-    fn legend_numbers_keep_their_value() {
-        let f = |x: f64| short(&serde_json::json!(x));
-        assert_eq!(f(1e-5), "1e-5");
-        assert_eq!(f(2.5e-4), "2.5e-4");
-        assert_eq!(f(0.0001), "1e-4");
-        assert_eq!(f(0.208), "0.208");
-        assert_eq!(f(12.0), "12");
-        assert_eq!(f(0.33333), "0.3333");
+    fn short_numbers_keep_small_values() {
+        let s = |x: f64| super::short(&serde_json::json!(x));
+        assert_eq!(s(1e-5), "1e-5");
+        assert_eq!(s(2.5e-4), "2.5e-4");
+        assert_eq!(s(0.0001), "1e-4");
+        assert_eq!(s(0.003), "0.003");
+        assert_eq!(s(0.25), "0.25");
+        assert_eq!(s(1.0 / 3.0), "0.3333");
+        assert_eq!(s(400.0), "400");
+    }
+
+    #[test]
+    fn labels_name_keys_only_some_points_have() {
+        let pts = [
+            point(&[("L", 400.0), ("v0", 1.0)]),
+            point(&[("L", 400.0), ("v0", 1.0), ("kappa", 0.25)]),
+            point(&[("L", 400.0), ("v0", 2.0), ("kappa", 0.25)]),
+        ];
+        assert_eq!(
+            point_labels(&pts),
+            [
+                "kappa = none, v0 = 1",
+                "kappa = 0.25, v0 = 1",
+                "kappa = 0.25, v0 = 2"
+            ]
+        );
+    }
+
+    #[test]
+    fn snapshot_window_frames_the_moving_particles() {
+        // Box 100, centre 50; moving particles reach 20 from the centre.
+        let pos = [50.0, 50.0, 70.0, 55.0, 45.0, 35.0, 1.0, 1.0];
+        let active = [true, true, true, false];
+        assert_eq!(snapshot_window(100.0, &pos, &active), (25.0, 75.0));
+        // Nothing moving: a small square; a disturbance as large as the box: the box.
+        assert_eq!(snapshot_window(100.0, &pos, &[false; 4]), (43.75, 56.25));
+        let wide = [50.0, 50.0, 99.0, 50.0];
+        assert_eq!(snapshot_window(100.0, &wide, &[true, true]), (0.0, 100.0));
     }
 }
