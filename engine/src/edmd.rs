@@ -10,6 +10,7 @@
 //! of cells that newly became neighbours. Particles are advanced lazily: an
 //! event touches only the particles involved, never all N.
 
+use crate::checkpoint::{exactly, malformed, Reader, Writer};
 use crate::error::EngineError;
 use crate::events::predict::{exit_time, pair_time};
 use crate::events::{EventQueue, NO_PARTNER};
@@ -93,6 +94,10 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     max_radius: f64,
     /// Reduced moment of inertia for merges with rotation.
     pub sticky_q: f64,
+    /// Return from `run_until` (Ok(false) with `paused` set) right after
+    /// each periodic synchronisation: a safe point for a checkpoint.
+    pub pause_at_sync: bool,
+    pub paused: bool,
 }
 
 /// Events per particle between two re-sorts of particle memory by cell.
@@ -150,6 +155,8 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             aggregate_spans: false,
             max_radius: 0.5 * max_diameter,
             sticky_q: 0.4,
+            pause_at_sync: false,
+            paused: false,
         };
         s.rate_check = s.law.allows_collapse();
         s.sort_by_cell(false);
@@ -697,7 +704,8 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
 
     /// Processes events up to and including time `t` (absolute), leaving the
     /// clock at `t`. Stops early (returning Ok(false)) once `max_collisions`
-    /// collisions have happened or when `front_limit` is crossed.
+    /// collisions have happened or when `front_limit` is crossed, and pauses
+    /// (Ok(false), `paused` set) after a synchronisation with `pause_at_sync`.
     pub fn run_until(
         &mut self,
         t: f64,
@@ -717,6 +725,11 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 // deterministic function of the event count.
                 self.now = te;
                 self.synchronise(progress);
+                if self.pause_at_sync {
+                    // Calling again continues exactly as `continue` would.
+                    self.paused = true;
+                    return Ok(false);
+                }
                 t_rel = t - self.origin;
                 continue;
             }
@@ -780,6 +793,159 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.rebuild_cells(true);
         self.rebuild_active_list();
         self.rebuild_queue();
+    }
+
+    /// Whether the state is as `synchronise` (or `new`) leaves it: the
+    /// calendar and the cell lists are then functions of the per-particle
+    /// arrays, rebuilt by [`Edmd::restore`] exactly as they were.
+    pub fn is_synchronised(&self) -> bool {
+        self.now == 0.0 && self.events_since_sync == 0 && self.progress_pending == 0
+    }
+
+    /// Appends the dynamical state to a checkpoint. Only at a synchronised
+    /// state (see [`Edmd::is_synchronised`]). The scene's settings
+    /// (`front_limit`, `hook_every`, `ambient_elastic`, `sticky_q`,
+    /// `pause_at_sync`) are not saved: the scene sets them again.
+    pub(crate) fn save(&self, w: &mut Writer) {
+        assert!(
+            self.is_synchronised(),
+            "checkpoint of an unsynchronised event loop"
+        );
+        debug_assert!(!self.front_reached && !self.aggregate_spans && !self.hook_due);
+        w.len(self.grid.per_axis);
+        self.p.save(w);
+        w.u32s(&self.cell);
+        w.u32s(&self.counter);
+        w.f64s(&self.c_time);
+        w.u32s(&self.c_partner);
+        w.u32s(&self.c_count);
+        w.f64s(&self.x_time);
+        w.u8s(&self.x_code);
+        for x in [
+            self.origin,
+            self.burst_start,
+            self.burst_eps,
+            self.omega0,
+            self.rate_window_start,
+            self.first_collision_time,
+            self.max_radius,
+        ] {
+            w.f64(x);
+        }
+        for x in [
+            self.collisions,
+            self.events,
+            self.crossings,
+            self.burst_count,
+            self.rate_window_collisions,
+            self.last_pair.0 as u64,
+            self.last_pair.1 as u64,
+            self.alive as u64,
+        ] {
+            w.u64(x);
+        }
+    }
+
+    /// The event loop [`Edmd::save`] wrote, with the cell lists linked and
+    /// the calendar built as `synchronise` does, so that the next
+    /// `run_until` processes exactly the events the saved run would have.
+    pub(crate) fn restore(bx: PeriodicBox<D>, law: L, r: &mut Reader) -> Result<Self, EngineError> {
+        let per_axis = r.u64()? as usize;
+        if per_axis == 0
+            || per_axis
+                .checked_pow(D as u32)
+                .is_none_or(|c| c > u32::MAX as usize)
+        {
+            return Err(malformed(&format!("{per_axis} cells per axis")));
+        }
+        let grid = CellGrid::with_per_axis(bx.side, per_axis);
+        let p = Particles::<D>::restore(r)?;
+        let n = p.len();
+        let cell = exactly(r.u32s()?, n, "cells")?;
+        if cell.iter().any(|&c| c as usize >= grid.count) {
+            return Err(malformed("cell index"));
+        }
+        let counter = exactly(r.u32s()?, n, "counters")?;
+        let c_time = exactly(r.f64s()?, n, "collision times")?;
+        let c_partner = exactly(r.u32s()?, n, "partners")?;
+        if c_partner
+            .iter()
+            .any(|&j| j != NO_PARTNER && j as usize >= n)
+        {
+            return Err(malformed("partner index"));
+        }
+        let c_count = exactly(r.u32s()?, n, "partner counters")?;
+        let x_time = exactly(r.f64s()?, n, "crossing times")?;
+        let x_code = exactly(r.u8s()?, n, "crossing codes")?;
+        let mut f = [0.0; 7];
+        for x in f.iter_mut() {
+            *x = r.f64()?;
+        }
+        let mut u = [0u64; 8];
+        for x in u.iter_mut() {
+            *x = r.u64()?;
+        }
+        let [origin, burst_start, burst_eps, omega0, rate_window_start, first_collision_time, max_radius] =
+            f;
+        let [collisions, events, crossings, burst_count, rate_window_collisions, pair_i, pair_j, alive] =
+            u;
+        let mut s = Self {
+            bx,
+            grid,
+            p,
+            law,
+            sigma: 1.0,
+            cell,
+            head: vec![],
+            next: vec![NIL; n],
+            prev: vec![NIL; n],
+            counter,
+            c_time,
+            c_partner,
+            c_count,
+            x_time,
+            x_code,
+            queue: EventQueue::new(n, 0.0, 1.0),
+            now: 0.0,
+            origin,
+            collisions,
+            events,
+            crossings,
+            burst_start,
+            burst_count,
+            burst_eps,
+            last_pair: (pair_i as u32, pair_j as u32),
+            omega0,
+            rate_check: false,
+            rate_window_start,
+            rate_window_collisions,
+            first_collision_time,
+            progress_pending: 0,
+            events_since_sync: 0,
+            front_limit: None,
+            front_reached: false,
+            ambient_elastic: true,
+            hook_every: None,
+            hook_due: false,
+            active_list: vec![],
+            alive: alive as usize,
+            aggregate_spans: false,
+            max_radius,
+            sticky_q: 0.4,
+            pause_at_sync: false,
+            paused: false,
+        };
+        s.rate_check = s.law.allows_collapse();
+        // As `rebuild_cells(true)` links them, without touching positions.
+        s.head = vec![NIL; s.grid.count];
+        for i in 0..n {
+            if !s.p.is_removed(i) {
+                s.link(i, s.cell[i] as usize);
+            }
+        }
+        s.rebuild_active_list();
+        s.rebuild_queue();
+        Ok(s)
     }
 
     fn rebuild_active_list(&mut self) {

@@ -7,6 +7,8 @@
 //! Positions are stored at each particle's own last-update time: moving
 //! particles are advanced lazily, only when an event touches them.
 
+use crate::checkpoint::{empty_or, Reader, Writer};
+use crate::error::EngineError;
 use crate::geometry::vector::{add_scaled, Vector};
 
 /// Number of angular-velocity components in D dimensions: 1 in 2D (a scalar
@@ -174,6 +176,56 @@ impl<const D: usize> Particles<D> {
                 .flat_map(|&i| old[i as usize * s..(i as usize + 1) * s].iter().copied())
                 .collect();
         }
+    }
+
+    /// Appends every array to a checkpoint (optional arrays as they are:
+    /// an absent one costs its empty length).
+    pub(crate) fn save(&self, w: &mut Writer) {
+        w.len(self.kin.len());
+        for k in &self.kin {
+            for &x in k.pos.iter().chain([k.time].iter()).chain(k.vel.iter()) {
+                w.f64(x);
+            }
+        }
+        w.f64s(&self.spin);
+        w.bools(&self.active);
+        w.bools(&self.removed);
+        w.f64s(&self.radius);
+        w.f64s(&self.mass);
+    }
+
+    /// The particles [`Particles::save`] wrote.
+    pub(crate) fn restore(r: &mut Reader) -> Result<Self, EngineError> {
+        let n = r.len(8 * (2 * D + 1))?;
+        let mut kin = Vec::with_capacity(n);
+        for _ in 0..n {
+            let mut k = Kinematics {
+                pos: [0.0; D],
+                time: 0.0,
+                vel: [0.0; D],
+            };
+            for x in k.pos.iter_mut() {
+                *x = r.f64()?;
+            }
+            k.time = r.f64()?;
+            for x in k.vel.iter_mut() {
+                *x = r.f64()?;
+            }
+            kin.push(k);
+        }
+        let spin = empty_or(r.f64s()?, spin_components(D) * n, "spin")?;
+        let active = empty_or(r.bools()?, n, "active")?;
+        let removed = empty_or(r.bools()?, n, "removed")?;
+        let radius = empty_or(r.f64s()?, n, "radius")?;
+        let mass = empty_or(r.f64s()?, n, "mass")?;
+        Ok(Self {
+            kin,
+            spin,
+            active,
+            removed,
+            radius,
+            mass,
+        })
     }
 
     /// Bytes of heap memory per particle used by these arrays.

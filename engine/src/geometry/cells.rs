@@ -31,6 +31,12 @@ impl<const D: usize> CellGrid<D> {
         // Keep the number of cells addressable by u32 (and memory bounded).
         let max_axis = (u32::MAX as f64).powf(1.0 / D as f64).floor() as usize;
         per_axis = per_axis.min(max_axis).max(1);
+        Self::with_per_axis(side, per_axis)
+    }
+
+    /// The grid of `per_axis` cells along each axis over a box of side
+    /// `side` (restoring a grid [`CellGrid::new`] chose).
+    pub fn with_per_axis(side: f64, per_axis: usize) -> Self {
         Self {
             per_axis,
             width: side / per_axis as f64,

@@ -10,6 +10,7 @@
 //! Ambient-temperature variant (lambda > 0): the other particles move
 //! (type E); E-E collisions are elastic and "active" means type I.
 
+use crate::checkpoint::{exactly, offer, Checkpoint, CheckpointSink, Writer};
 use crate::edmd::Edmd;
 use crate::error::EngineError;
 use crate::geometry::vector::{norm2, Vector};
@@ -20,17 +21,19 @@ use crate::observe::explosion::observe;
 use crate::output::{Progress, Realization, Series, Snapshot, StopReason};
 use crate::particles::Particles;
 use crate::random::Stream;
-use crate::spec::ExplosionSpec;
+use crate::spec::{ExplosionSpec, SceneSpec};
 
 pub fn run(
     spec: &ExplosionSpec,
     seed: u64,
     progress: &dyn Progress,
+    resume: Option<&Checkpoint>,
+    sink: &mut dyn CheckpointSink,
 ) -> Result<Realization, EngineError> {
     if spec.gas.dim == 2 {
-        run_d::<2>(spec, seed, progress)
+        run_d::<2>(spec, seed, progress, resume, sink)
     } else {
-        run_d::<3>(spec, seed, progress)
+        run_d::<3>(spec, seed, progress, resume, sink)
     }
 }
 
@@ -38,55 +41,143 @@ pub fn run(
 /// particles are a sqrt(2) = 1.06 apart, so none overlap.
 const IMPULSE_OFFSET: f64 = 0.75;
 
+/// Everything a run carries from one safe point to the next.
+struct State<const D: usize> {
+    sim: Edmd<D, Smooth>,
+    /// R, Na, E, Pr, collisions per active particle, hopped (so far).
+    series: [Vec<f64>; 6],
+    hopped: usize,
+    snapshots: Vec<Snapshot>,
+}
+
+/// Mean free time of a particle moving at v0 through the resting gas.
+fn tau<const D: usize>(spec: &ExplosionSpec) -> f64 {
+    1.0 / (spec.gas.number_density()
+        * spec.v0
+        * if D == 2 {
+            1.0
+        } else {
+            std::f64::consts::PI / 4.0
+        })
+}
+
+impl<const D: usize> State<D> {
+    fn new(spec: &ExplosionSpec, seed: u64) -> Result<Self, EngineError> {
+        let mut rng = Stream::new(seed);
+        let n = spec.gas.n_particles();
+        let bx = PeriodicBox::<D>::new(spec.gas.side);
+        let centre = [0.5 * spec.gas.side; D];
+        let mut fixed = vec![];
+        let mut vel = vec![];
+        for a in 0..D {
+            for s in [1.0, -1.0] {
+                let mut x = centre;
+                x[a] += s * IMPULSE_OFFSET;
+                let mut v = [0.0; D];
+                v[a] = s * spec.v0;
+                fixed.push(x);
+                vel.push(v);
+            }
+        }
+        let n_impulse = fixed.len();
+        let pos = random_positions_around(&mut rng, &bx, fixed, n)?;
+        if spec.lambda > 0.0 {
+            // Ambient gas: <|v|^2> = (lambda v0)^2 exactly, zero mean momentum.
+            let ambient = thermal_velocities::<D>(
+                &mut rng,
+                n - n_impulse,
+                (spec.lambda * spec.v0).powi(2) / D as f64,
+            );
+            vel.extend(ambient);
+        } else {
+            vel.resize(n, [0.0; D]);
+        }
+        let mut p = Particles::new(pos, vel, vec![]);
+        p.active = (0..n).map(|k| k < n_impulse).collect();
+        Ok(Self {
+            sim: Edmd::new(bx, p, Smooth::new(spec.restitution), tau::<D>(spec)),
+            series: Default::default(),
+            hopped: 0,
+            snapshots: vec![],
+        })
+    }
+
+    fn checkpoint(&self, spec: &ExplosionSpec, seed: u64, next: usize) -> Checkpoint {
+        let whole = SceneSpec::Explosion(*spec);
+        let mut w = Writer::new(&whole, seed, self.sim.time(), next, self.sim.collisions);
+        self.sim.save(&mut w);
+        for v in &self.series {
+            w.f64s(v);
+        }
+        w.len(self.hopped);
+        w.len(self.snapshots.len());
+        for sn in &self.snapshots {
+            w.f64(sn.time);
+            w.f64s(&sn.positions);
+            w.bools(&sn.active);
+        }
+        w.finish()
+    }
+
+    /// The state `checkpoint` saved, and the index of its next sample.
+    fn restore(
+        spec: &ExplosionSpec,
+        seed: u64,
+        c: &Checkpoint,
+    ) -> Result<(Self, usize), EngineError> {
+        let mut r = c.payload(&SceneSpec::Explosion(*spec), seed)?;
+        let bx = PeriodicBox::<D>::new(spec.gas.side);
+        let sim = Edmd::restore(bx, Smooth::new(spec.restitution), &mut r)?;
+        let next = c.next_sample();
+        let mut series: [Vec<f64>; 6] = Default::default();
+        for v in series.iter_mut() {
+            *v = exactly(r.f64s()?, next, "explosion series")?;
+        }
+        let hopped = r.u64()? as usize;
+        let n_snap = r.len(8)?;
+        let mut snapshots = Vec::with_capacity(n_snap);
+        for _ in 0..n_snap {
+            let time = r.f64()?;
+            let positions = exactly(r.f64s()?, D * sim.len(), "snapshot")?;
+            let active = exactly(r.bools()?, sim.len(), "snapshot activity")?;
+            snapshots.push(Snapshot {
+                time,
+                dim: D,
+                positions,
+                active,
+            });
+        }
+        r.finish()?;
+        Ok((
+            Self {
+                sim,
+                series,
+                hopped,
+                snapshots,
+            },
+            next,
+        ))
+    }
+}
+
 fn run_d<const D: usize>(
     spec: &ExplosionSpec,
     seed: u64,
     progress: &dyn Progress,
+    resume: Option<&Checkpoint>,
+    sink: &mut dyn CheckpointSink,
 ) -> Result<Realization, EngineError> {
-    let mut rng = Stream::new(seed);
     let n = spec.gas.n_particles();
     let side = spec.gas.side;
     let bx = PeriodicBox::<D>::new(side);
     let centre = [0.5 * side; D];
-    let mut fixed = vec![];
-    let mut vel = vec![];
-    for a in 0..D {
-        for s in [1.0, -1.0] {
-            let mut x = centre;
-            x[a] += s * IMPULSE_OFFSET;
-            let mut v = [0.0; D];
-            v[a] = s * spec.v0;
-            fixed.push(x);
-            vel.push(v);
-        }
-    }
-    let n_impulse = fixed.len();
-    let pos = random_positions_around(&mut rng, &bx, fixed, n)?;
-    if spec.lambda > 0.0 {
-        // Ambient gas: <|v|^2> = (lambda v0)^2 exactly, zero mean momentum.
-        let ambient = thermal_velocities::<D>(
-            &mut rng,
-            n - n_impulse,
-            (spec.lambda * spec.v0).powi(2) / D as f64,
-        );
-        vel.extend(ambient);
-    } else {
-        vel.resize(n, [0.0; D]);
-    }
-    let mut p = Particles::new(pos, vel, vec![]);
-    p.active = (0..n).map(|k| k < n_impulse).collect();
-    // Mean free time of a particle moving at v0 through the resting gas.
-    let tau = 1.0
-        / (spec.gas.number_density()
-            * spec.v0
-            * if D == 2 {
-                1.0
-            } else {
-                std::f64::consts::PI / 4.0
-            });
-    let mut sim = Edmd::new(bx, p, Smooth::new(spec.restitution), tau);
+    let (mut st, first) = match resume {
+        Some(c) => State::<D>::restore(spec, seed, c)?,
+        None => (State::<D>::new(spec, seed)?, 0),
+    };
     let limit = 0.5 * side - 1.5;
-    sim.front_limit = Some((centre, limit));
+    st.sim.front_limit = Some((centre, limit));
+    st.sim.pause_at_sync = true;
     let mut notes = vec![];
     if spec.v0 * spec.grid.t_max > limit {
         notes.push(format!(
@@ -96,30 +187,30 @@ fn run_d<const D: usize>(
         ));
     }
     let times = spec.grid.times();
-    let (mut rr, mut na, mut en, mut pr, mut cpa) = (vec![], vec![], vec![], vec![], vec![]);
     let max_coll = spec.max_collisions.unwrap_or(u64::MAX);
     let mut stop = StopReason::Completed;
-    let mut reached = 0;
+    let mut reached = first;
     let snapshot_at: Vec<usize> = (1..=spec.snapshots)
         .map(|m| (m * (times.len() - 1)).div_ceil(spec.snapshots))
         .collect();
-    let mut snapshots = vec![];
     if spec.kappa.is_some() {
-        sim.hook_every = Some(spec.n_check);
+        st.sim.hook_every = Some(spec.n_check);
     }
-    let mut hopped = 0usize;
-    let mut hopped_series = vec![];
     let mut neighbours = vec![];
-    for (k, &t) in times.iter().enumerate() {
-        while stop == StopReason::Completed && !sim.run_until(t, max_coll, progress)? {
-            if sim.hook_due {
-                sim.hook_due = false;
+    for (k, &t) in times.iter().enumerate().skip(first) {
+        while stop == StopReason::Completed && !st.sim.run_until(t, max_coll, progress)? {
+            if std::mem::take(&mut st.sim.paused) {
+                offer(sink, || st.checkpoint(spec, seed, k));
+                continue;
+            }
+            if st.sim.hook_due {
+                st.sim.hook_due = false;
                 if let Some(kappa) = spec.kappa {
-                    hopped += hop(&mut sim, kappa, &mut neighbours);
+                    st.hopped += hop(&mut st.sim, kappa, &mut neighbours);
                 }
                 continue;
             }
-            stop = if sim.front_reached {
+            stop = if st.sim.front_reached {
                 StopReason::FrontReachedBoundary
             } else {
                 StopReason::CollisionLimit
@@ -129,27 +220,42 @@ fn run_d<const D: usize>(
             break;
         }
         if stop == StopReason::Completed {
-            sim.synchronise(progress);
+            st.sim.synchronise(progress);
         }
+        let sim = &st.sim;
         let pos = sim.positions_now();
         let vel: Vec<Vector<D>> = sim.p.velocities().copied().collect();
         let f = observe(&bx, &centre, &pos, &vel, &sim.p.active);
         if snapshot_at.contains(&k) {
-            snapshots.push(Snapshot {
+            st.snapshots.push(Snapshot {
                 time: t,
                 dim: D,
                 positions: pos.iter().flatten().copied().collect(),
                 active: sim.p.active.clone(),
             });
         }
-        rr.push(f.radius);
-        na.push(f.n_active as f64);
-        en.push(f.kinetic_energy);
-        pr.push(f.radial_momentum);
-        cpa.push(2.0 * sim.collisions as f64 / f.n_active.max(1) as f64);
-        hopped_series.push(hopped as f64);
+        let cpa = 2.0 * sim.collisions as f64 / f.n_active.max(1) as f64;
+        for (v, x) in st.series.iter_mut().zip([
+            f.radius,
+            f.n_active as f64,
+            f.kinetic_energy,
+            f.radial_momentum,
+            cpa,
+            st.hopped as f64,
+        ]) {
+            v.push(x);
+        }
         reached += 1;
+        if stop == StopReason::Completed && k + 1 < times.len() {
+            offer(sink, || st.checkpoint(spec, seed, k + 1));
+        }
     }
+    let State {
+        sim,
+        series: [rr, na, en, pr, cpa, hopped_series],
+        snapshots,
+        ..
+    } = st;
     if stop == StopReason::FrontReachedBoundary {
         notes.push(format!(
             "the front reached the boundary at t = {:.4e}: series end at sample {reached} of {}",
@@ -193,7 +299,7 @@ fn run_d<const D: usize>(
         n_particles: n,
         collisions: sim.collisions,
         events: sim.events,
-        initial_collision_time: tau,
+        initial_collision_time: tau::<D>(spec),
         stop,
         notes,
     })

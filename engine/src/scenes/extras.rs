@@ -4,6 +4,8 @@
 //! sample time into series and histograms on edges shared by all
 //! realizations of a point.
 
+use crate::checkpoint::{Reader, Writer};
+use crate::error::EngineError;
 use crate::geometry::vector::Vector;
 use crate::observe::clusters::{boxes_per_axis, cluster_list, log_binned, summarize};
 use crate::observe::velocity::{component_edges, velocity_stats};
@@ -78,6 +80,42 @@ impl ExtrasRecorder {
             self.a2.push(if v.a2.is_finite() { v.a2 } else { 0.0 });
             self.vel_density.push(v.density);
         }
+    }
+
+    /// Appends what was recorded so far to a checkpoint.
+    pub(crate) fn save(&self, w: &mut Writer) {
+        for v in [
+            &self.largest,
+            &self.mean_size,
+            &self.weight_average,
+            &self.n_clusters,
+            &self.mass_edges,
+            &self.kurtosis,
+            &self.a2,
+        ] {
+            w.f64s(v);
+        }
+        w.rows(&self.mass_density);
+        w.rows(&self.vel_density);
+    }
+
+    /// A recorder for `want` holding what [`ExtrasRecorder::save`] wrote.
+    pub(crate) fn restore(want: Extras, n0: usize, r: &mut Reader) -> Result<Self, EngineError> {
+        let mut s = Self::new(want, n0);
+        for v in [
+            &mut s.largest,
+            &mut s.mean_size,
+            &mut s.weight_average,
+            &mut s.n_clusters,
+            &mut s.mass_edges,
+            &mut s.kurtosis,
+            &mut s.a2,
+        ] {
+            *v = r.f64s()?;
+        }
+        s.mass_density = r.rows()?;
+        s.vel_density = r.rows()?;
+        Ok(s)
     }
 
     pub fn finish(self) -> (Vec<Series>, Vec<Histogram>) {

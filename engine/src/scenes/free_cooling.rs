@@ -2,6 +2,8 @@
 //! smooth or rough inelastic collisions, T(t) (and K(t) for rough particles)
 //! sampled on the log-spaced grid.
 
+use super::extras::ExtrasRecorder;
+use crate::checkpoint::{empty_or, exactly, offer, Checkpoint, CheckpointSink, Writer};
 use crate::edmd::Edmd;
 use crate::error::EngineError;
 use crate::geometry::PeriodicBox;
@@ -9,17 +11,25 @@ use crate::laws::{CollisionLaw, Rough, Smooth};
 use crate::observe::energy::{rotational_temperature, translational_temperature};
 use crate::output::{Progress, Realization, Series, StopReason};
 use crate::random::Stream;
-use crate::spec::{FreeCoolingSpec, LawSpec};
+use crate::spec::{FreeCoolingSpec, LawSpec, SceneSpec};
 use crate::theory;
 
 pub fn run(
     spec: &FreeCoolingSpec,
     seed: u64,
     progress: &dyn Progress,
+    resume: Option<&Checkpoint>,
+    sink: &mut dyn CheckpointSink,
 ) -> Result<Realization, EngineError> {
+    let go = Run {
+        spec,
+        seed,
+        progress,
+        resume,
+    };
     // dim is 2 or 3 (validated): everything that is not 2D runs in 3D.
     match (spec.gas.dim, spec.law) {
-        (2, LawSpec::Smooth(r)) => run_d::<2, _>(spec, Smooth::new(r), None, seed, progress),
+        (2, LawSpec::Smooth(r)) => go.with::<2, _>(Smooth::new(r), None, sink),
         (
             2,
             LawSpec::Rough {
@@ -27,13 +37,7 @@ pub fn run(
                 beta,
                 q,
             },
-        ) => run_d::<2, _>(
-            spec,
-            Rough::new(restitution, beta, q),
-            Some(q),
-            seed,
-            progress,
-        ),
+        ) => go.with::<2, _>(Rough::new(restitution, beta, q), Some(q), sink),
         (
             _,
             LawSpec::Rough {
@@ -41,14 +45,8 @@ pub fn run(
                 beta,
                 q,
             },
-        ) => run_d::<3, _>(
-            spec,
-            Rough::new(restitution, beta, q),
-            Some(q),
-            seed,
-            progress,
-        ),
-        (_, LawSpec::Smooth(r)) => run_d::<3, _>(spec, Smooth::new(r), None, seed, progress),
+        ) => go.with::<3, _>(Rough::new(restitution, beta, q), Some(q), sink),
+        (_, LawSpec::Smooth(r)) => go.with::<3, _>(Smooth::new(r), None, sink),
     }
 }
 
@@ -58,95 +56,187 @@ pub fn mean_free_time(spec: &FreeCoolingSpec) -> f64 {
     1.0 / theory::collision_frequency(g.dim, g.number_density(), g.realised_phi(), 1.0)
 }
 
-fn run_d<const D: usize, L: CollisionLaw<D>>(
-    spec: &FreeCoolingSpec,
-    law: L,
-    q: Option<f64>,
+/// The arguments of one run, before the law picks the dimension and type.
+struct Run<'a> {
+    spec: &'a FreeCoolingSpec,
     seed: u64,
-    progress: &dyn Progress,
-) -> Result<Realization, EngineError> {
-    let mut rng = Stream::new(seed);
-    let n = spec.gas.n_particles();
-    let bx = PeriodicBox::<D>::new(spec.gas.side);
-    let mut notes = vec![];
-    if law.allows_collapse() {
-        notes.push(
-            "delta = 0 with r < 1: inelastic collapse is possible and would stop the run".into(),
-        );
+    progress: &'a dyn Progress,
+    resume: Option<&'a Checkpoint>,
+}
+
+/// Everything a run carries from one safe point to the next.
+struct State<const D: usize, L: CollisionLaw<D>> {
+    sim: Edmd<D, L>,
+    temp: Vec<f64>,
+    rot: Vec<f64>,
+    cpp: Vec<f64>,
+    extras: ExtrasRecorder,
+    notes: Vec<String>,
+}
+
+impl<const D: usize, L: CollisionLaw<D>> State<D, L> {
+    fn new(spec: &FreeCoolingSpec, law: L, q: Option<f64>, seed: u64) -> Result<Self, EngineError> {
+        let mut rng = Stream::new(seed);
+        let n = spec.gas.n_particles();
+        let bx = PeriodicBox::<D>::new(spec.gas.side);
+        let mut notes = vec![];
+        if law.allows_collapse() {
+            notes.push(
+                "delta = 0 with r < 1: inelastic collapse is possible and would stop the run"
+                    .into(),
+            );
+        }
+        let spin = q
+            .filter(|_| L::NEEDS_SPIN)
+            .map(|q| (q, spec.k0.unwrap_or(1.0)));
+        let particles =
+            super::start::thermal_gas::<D>(&mut rng, &bx, n, spec.gas.phi, spin, &mut notes)?;
+        Ok(Self {
+            sim: Edmd::new(bx, particles, law, mean_free_time(spec)),
+            temp: vec![],
+            rot: vec![],
+            cpp: vec![],
+            extras: ExtrasRecorder::new(spec.extras, n),
+            notes,
+        })
     }
-    let spin = q
-        .filter(|_| L::NEEDS_SPIN)
-        .map(|q| (q, spec.k0.unwrap_or(1.0)));
-    let particles =
-        super::start::thermal_gas::<D>(&mut rng, &bx, n, spec.gas.phi, spin, &mut notes)?;
-    let mut sim = Edmd::new(bx, particles, law, mean_free_time(spec));
-    let times = spec.grid.times();
-    let mut temp = Vec::with_capacity(times.len());
-    let mut rot = Vec::with_capacity(times.len());
-    let mut cpp = Vec::with_capacity(times.len());
-    let max_coll = spec.max_collisions.unwrap_or(u64::MAX);
-    let mut stop = StopReason::Completed;
-    let mut extras = super::extras::ExtrasRecorder::new(spec.extras, n);
-    for &t in &times {
-        if stop == StopReason::Completed && !sim.run_until(t, max_coll, progress)? {
-            stop = StopReason::CollisionLimit;
-        }
-        if stop == StopReason::Completed {
-            sim.synchronise(progress);
-        }
-        temp.push(translational_temperature(sim.p.velocities(), n));
-        if let Some(q) = q {
-            rot.push(rotational_temperature(&sim.p.spin, D, q, n));
-        }
-        cpp.push(2.0 * sim.collisions as f64 / n as f64);
-        if spec.extras.clusters || spec.extras.velocity_distribution {
-            let pos = if extras.needs_positions() {
-                sim.positions_now()
-            } else {
-                vec![]
-            };
-            let vel: Vec<_> = sim.p.velocities().copied().collect();
-            extras.record(spec.gas.side, &pos, &vel);
-        }
+
+    fn checkpoint(&self, spec: &FreeCoolingSpec, seed: u64, next: usize) -> Checkpoint {
+        let whole = SceneSpec::FreeCooling(*spec);
+        let mut w = Writer::new(&whole, seed, self.sim.time(), next, self.sim.collisions);
+        self.sim.save(&mut w);
+        w.f64s(&self.temp);
+        w.f64s(&self.rot);
+        w.f64s(&self.cpp);
+        self.extras.save(&mut w);
+        w.strs(&self.notes);
+        w.finish()
     }
-    let (extra_series, histograms) = extras.finish();
-    let mut series = vec![Series {
-        name: "T".into(),
-        values: temp.clone(),
-    }];
-    if q.is_some() {
-        let ratio = rot.iter().zip(&temp).map(|(k, t)| k / t).collect();
+
+    /// The state `checkpoint` saved, and the index of its next sample.
+    fn restore(
+        spec: &FreeCoolingSpec,
+        law: L,
+        seed: u64,
+        c: &Checkpoint,
+    ) -> Result<(Self, usize), EngineError> {
+        let mut r = c.payload(&SceneSpec::FreeCooling(*spec), seed)?;
+        let bx = PeriodicBox::<D>::new(spec.gas.side);
+        let sim = Edmd::restore(bx, law, &mut r)?;
+        let next = c.next_sample();
+        let s = Self {
+            sim,
+            temp: exactly(r.f64s()?, next, "T")?,
+            rot: empty_or(r.f64s()?, next, "K")?,
+            cpp: exactly(r.f64s()?, next, "collisions per particle")?,
+            extras: ExtrasRecorder::restore(spec.extras, spec.gas.n_particles(), &mut r)?,
+            notes: r.strs()?,
+        };
+        r.finish()?;
+        Ok((s, next))
+    }
+}
+
+impl Run<'_> {
+    fn with<const D: usize, L: CollisionLaw<D>>(
+        self,
+        law: L,
+        q: Option<f64>,
+        sink: &mut dyn CheckpointSink,
+    ) -> Result<Realization, EngineError> {
+        let Run {
+            spec,
+            seed,
+            progress,
+            resume,
+        } = self;
+        let (mut st, first) = match resume {
+            Some(c) => State::restore(spec, law, seed, c)?,
+            None => (State::new(spec, law, q, seed)?, 0),
+        };
+        st.sim.pause_at_sync = true;
+        let n = spec.gas.n_particles();
+        let times = spec.grid.times();
+        let max_coll = spec.max_collisions.unwrap_or(u64::MAX);
+        let mut stop = StopReason::Completed;
+        for (k, &t) in times.iter().enumerate().skip(first) {
+            while stop == StopReason::Completed && !st.sim.run_until(t, max_coll, progress)? {
+                if std::mem::take(&mut st.sim.paused) {
+                    offer(sink, || st.checkpoint(spec, seed, k));
+                } else {
+                    stop = StopReason::CollisionLimit;
+                }
+            }
+            if stop == StopReason::Completed {
+                st.sim.synchronise(progress);
+            }
+            let sim = &st.sim;
+            st.temp
+                .push(translational_temperature(sim.p.velocities(), n));
+            if let Some(q) = q {
+                st.rot.push(rotational_temperature(&sim.p.spin, D, q, n));
+            }
+            st.cpp.push(2.0 * sim.collisions as f64 / n as f64);
+            if spec.extras.clusters || spec.extras.velocity_distribution {
+                let pos = if st.extras.needs_positions() {
+                    sim.positions_now()
+                } else {
+                    vec![]
+                };
+                let vel: Vec<_> = sim.p.velocities().copied().collect();
+                st.extras.record(spec.gas.side, &pos, &vel);
+            }
+            if stop == StopReason::Completed && k + 1 < times.len() {
+                offer(sink, || st.checkpoint(spec, seed, k + 1));
+            }
+        }
+        let State {
+            sim,
+            temp,
+            rot,
+            cpp,
+            extras,
+            notes,
+        } = st;
+        let (extra_series, histograms) = extras.finish();
+        let mut series = vec![Series {
+            name: "T".into(),
+            values: temp.clone(),
+        }];
+        if q.is_some() {
+            let ratio = rot.iter().zip(&temp).map(|(k, t)| k / t).collect();
+            series.push(Series {
+                name: "K".into(),
+                values: rot,
+            });
+            series.push(Series {
+                name: "K_over_T".into(),
+                values: ratio,
+            });
+        }
         series.push(Series {
-            name: "K".into(),
-            values: rot,
+            name: "collisions_per_particle".into(),
+            values: cpp,
         });
-        series.push(Series {
-            name: "K_over_T".into(),
-            values: ratio,
-        });
+        series.extend(extra_series);
+        let tau0 = if sim.first_collision_time > 0.0 {
+            sim.first_collision_time
+        } else if sim.collisions > 0 {
+            sim.time() * n as f64 / (2.0 * sim.collisions as f64)
+        } else {
+            f64::INFINITY
+        };
+        Ok(Realization {
+            time: times,
+            series,
+            histograms,
+            snapshots: vec![],
+            n_particles: n,
+            collisions: sim.collisions,
+            events: sim.events,
+            initial_collision_time: if tau0.is_finite() { tau0 } else { 0.0 },
+            stop,
+            notes,
+        })
     }
-    series.push(Series {
-        name: "collisions_per_particle".into(),
-        values: cpp,
-    });
-    series.extend(extra_series);
-    let tau0 = if sim.first_collision_time > 0.0 {
-        sim.first_collision_time
-    } else if sim.collisions > 0 {
-        sim.time() * n as f64 / (2.0 * sim.collisions as f64)
-    } else {
-        f64::INFINITY
-    };
-    Ok(Realization {
-        time: times,
-        series,
-        histograms,
-        snapshots: vec![],
-        n_particles: n,
-        collisions: sim.collisions,
-        events: sim.events,
-        initial_collision_time: if tau0.is_finite() { tau0 } else { 0.0 },
-        stop,
-        notes,
-    })
 }

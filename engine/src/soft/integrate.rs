@@ -22,6 +22,8 @@
 //! force evaluation per step, and reduces exactly to the symplectic,
 //! time-reversible velocity Verlet when A = 0.
 
+use crate::checkpoint::{exactly, Reader, Writer};
+use crate::error::EngineError;
 use crate::geometry::vector::Vector;
 use serde::{Deserialize, Serialize};
 
@@ -134,6 +136,31 @@ impl<const D: usize> Stepper<D> {
             sv,
             primed: false,
         }
+    }
+
+    /// Appends the state carried between steps (positions, velocities and,
+    /// for velocity Verlet, the accelerations) to a checkpoint. The other
+    /// arrays are scratch, written within a step before they are read.
+    pub(crate) fn save(&self, w: &mut Writer) {
+        w.vectors(&self.x);
+        w.vectors(&self.v);
+        w.vectors(&self.acc);
+        w.bool(self.primed);
+    }
+
+    /// The stepper [`Stepper::save`] wrote, for `n` particles.
+    pub(crate) fn restore(
+        scheme: Integrator,
+        r: &mut Reader,
+        n: usize,
+    ) -> Result<Self, EngineError> {
+        let x = exactly(r.vectors()?, n, "positions")?;
+        let v = exactly(r.vectors()?, n, "velocities")?;
+        let acc = exactly(r.vectors()?, n, "accelerations")?;
+        let mut s = Self::new(scheme, x, v);
+        s.acc = acc;
+        s.primed = r.bool()?;
+        Ok(s)
     }
 
     /// Advances the state by `h`.

@@ -11,6 +11,8 @@
 //! rows of their resting neighbours (old and new), at a cost independent of
 //! the number of resting particles.
 
+use crate::checkpoint::{exactly, malformed, Reader, Writer};
+use crate::error::EngineError;
 use crate::geometry::vector::{norm2, Vector};
 use crate::geometry::{CellGrid, PeriodicBox};
 use rayon::prelude::*;
@@ -198,6 +200,56 @@ impl NeighbourList {
             self.reference[m * D..(m + 1) * D].copy_from_slice(&x[m]);
         }
         self.builds += 1;
+    }
+
+    /// Appends the list (rows, build positions, the binning of the last
+    /// full build that `update` relies on) to a checkpoint.
+    pub(crate) fn save(&self, w: &mut Writer) {
+        w.len(self.rows.len());
+        for row in &self.rows {
+            w.u32s(row);
+        }
+        w.f64(self.range);
+        w.f64(self.skin);
+        w.f64s(&self.reference);
+        w.u64(self.builds);
+        w.u32s(&self.cell);
+        w.u64s(&self.start.iter().map(|&s| s as u64).collect::<Vec<_>>());
+        w.u32s(&self.members);
+    }
+
+    /// The list [`NeighbourList::save`] wrote, for `n` particles.
+    pub(crate) fn restore(r: &mut Reader, n: usize) -> Result<Self, EngineError> {
+        let rows = r.len(8)?;
+        let rows = (0..rows).map(|_| r.u32s()).collect::<Result<Vec<_>, _>>()?;
+        let rows = exactly(rows, n, "neighbour rows")?;
+        let (range, skin) = (r.f64()?, r.f64()?);
+        let reference = r.f64s()?;
+        let builds = r.u64()?;
+        let cell = exactly(r.u32s()?, n, "neighbour cells")?;
+        let start: Vec<usize> = r.u64s()?.into_iter().map(|s| s as usize).collect();
+        let members = exactly(r.u32s()?, n, "cell members")?;
+        let bad = rows
+            .iter()
+            .flatten()
+            .chain(&members)
+            .any(|&j| j as usize >= n)
+            || start.windows(2).any(|w| w[0] > w[1])
+            || start.last().is_some_and(|&s| s > n)
+            || cell.iter().any(|&c| c as usize + 1 >= start.len());
+        if bad {
+            return Err(malformed("neighbour list"));
+        }
+        Ok(Self {
+            rows,
+            range,
+            skin,
+            reference,
+            builds,
+            cell,
+            start,
+            members,
+        })
     }
 
     /// Neighbours of `i`, ascending.

@@ -41,15 +41,21 @@ use super::integrate::Integrator;
 use super::integrate::{Dynamics, Stepper};
 use super::neighbours::NeighbourList;
 use super::spec::{ViscoelasticSpec, OVERLAP_LIMIT};
+use crate::checkpoint::{
+    exactly, malformed, offer, Checkpoint, CheckpointSink, NoCheckpoints, Reader, Writer,
+};
 use crate::error::EngineError;
 use crate::geometry::vector::{norm2, Vector};
 use crate::geometry::{CellGrid, PeriodicBox};
 use crate::observe::explosion;
 use crate::output::{Progress, Realization, Series, StopReason};
+use crate::spec::SceneSpec;
 use rand_core::{RngCore, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 
+/// Steps between two progress reports and checkpoint offers.
+pub const CHECKPOINT_STEPS: u64 = 1000;
 /// Steps between checks of the mechanical energy.
 pub const ENERGY_CHECK_INTERVAL: u64 = 50;
 /// A > 0: allowed growth of the mechanical energy above its running minimum,
@@ -127,13 +133,39 @@ pub fn run_with_state(
     progress: &dyn Progress,
     options: &RunOptions,
 ) -> Result<(Realization, FinalState), EngineError> {
+    run_full(spec, seed, progress, options, None, &mut NoCheckpoints)
+}
+
+/// [`run`], continuing from `resume` (a checkpoint of this spec and seed)
+/// and offering checkpoints to `sink` after every sample and every
+/// [`CHECKPOINT_STEPS`] steps. The result is bitwise identical to [`run`]'s.
+pub fn run_resumable(
+    spec: &ViscoelasticSpec,
+    seed: u64,
+    progress: &dyn Progress,
+    resume: Option<&Checkpoint>,
+    sink: &mut dyn CheckpointSink,
+) -> Result<Realization, EngineError> {
+    run_full(spec, seed, progress, &RunOptions::default(), resume, sink).map(|(r, _)| r)
+}
+
+fn run_full(
+    spec: &ViscoelasticSpec,
+    seed: u64,
+    progress: &dyn Progress,
+    options: &RunOptions,
+    resume: Option<&Checkpoint>,
+    sink: &mut dyn CheckpointSink,
+) -> Result<(Realization, FinalState), EngineError> {
     let errs = spec.validate();
     if !errs.is_empty() {
         return Err(EngineError::InvalidParameters(errs));
     }
-    match spec.dim {
-        2 => Scene::<2>::new(spec, seed, options)?.run(progress),
-        _ => Scene::<3>::new(spec, seed, options)?.run(progress),
+    match (spec.dim, resume) {
+        (2, None) => Scene::<2>::new(spec, seed, options)?.run(progress, sink, seed),
+        (2, Some(c)) => Scene::<2>::restore(spec, seed, options, c)?.run(progress, sink, seed),
+        (_, None) => Scene::<3>::new(spec, seed, options)?.run(progress, sink, seed),
+        (_, Some(c)) => Scene::<3>::restore(spec, seed, options, c)?.run(progress, sink, seed),
     }
 }
 
@@ -274,6 +306,75 @@ impl<const D: usize> Soft<D> {
     }
 }
 
+impl<const D: usize> Soft<D> {
+    /// Appends the state that outlives a step to a checkpoint (the
+    /// evaluation scratch and the per-step overlap maximum are rebuilt).
+    fn save(&self, w: &mut Writer) {
+        self.nl.save(w);
+        w.bools(&self.moving);
+        w.u32s(&self.moving_list);
+        w.bools(&self.active);
+        w.u32s(&self.eval);
+        w.len(self.partners.len());
+        for p in &self.partners {
+            w.u32s(p.slice());
+        }
+        w.u64(self.onsets);
+    }
+
+    /// The state [`Soft::save`] wrote, for `n` particles.
+    fn restore(
+        bx: PeriodicBox<D>,
+        law: Viscoelastic,
+        parallel_min: usize,
+        r: &mut Reader,
+        n: usize,
+    ) -> Result<Self, EngineError> {
+        let nl = NeighbourList::restore(r, n)?;
+        let moving = exactly(r.bools()?, n, "moving")?;
+        let moving_list = r.u32s()?;
+        let active = exactly(r.bools()?, n, "active")?;
+        let eval = r.u32s()?;
+        if moving_list.iter().chain(&eval).any(|&i| i as usize >= n) {
+            return Err(malformed("particle index"));
+        }
+        if r.len(8)? != n {
+            return Err(malformed("contact lists"));
+        }
+        let mut partners = Vec::with_capacity(n);
+        for _ in 0..n {
+            let j = r.u32s()?;
+            if j.len() > MAX_PARTNERS {
+                return Err(malformed("contacts"));
+            }
+            let mut p = Partners::EMPTY;
+            p.n = j.len() as u8;
+            p.j[..j.len()].copy_from_slice(&j);
+            partners.push(p);
+        }
+        let mut in_eval = vec![false; n];
+        for &i in &eval {
+            in_eval[i as usize] = true;
+        }
+        Ok(Self {
+            bx,
+            law,
+            nl,
+            moving,
+            moving_list,
+            active,
+            in_eval,
+            eval,
+            scratch: Vec::new(),
+            partners,
+            record: false,
+            onsets: r.u64()?,
+            max_overlap: 0.0,
+            parallel_min,
+        })
+    }
+}
+
 impl<const D: usize> Dynamics<D> for Soft<D> {
     fn active(&self) -> &[u32] {
         &self.eval
@@ -336,6 +437,85 @@ struct Scene<const D: usize> {
     stepper: Stepper<D>,
     centre: Vector<D>,
     notes: Vec<String>,
+    clock: Clock,
+    /// Index of the next sample to take.
+    next: usize,
+}
+
+/// Where the integration is and what it has recorded so far.
+struct Clock {
+    /// R, Na, E, Pr.
+    series: [Vec<f64>; 4],
+    /// Mechanical energy at t = 0 and its running minimum (blow-up checks).
+    e0: f64,
+    e_min: f64,
+    steps: u64,
+    /// The step grid restarts at every sample time: t = t_base + k h.
+    t_base: f64,
+    k: u64,
+    t: f64,
+    boundary_noted: bool,
+    first_coll_time: Option<f64>,
+    prev_onsets: u64,
+    prev_t: f64,
+}
+
+impl Clock {
+    fn new(e0: f64) -> Self {
+        Self {
+            series: Default::default(),
+            e0,
+            e_min: e0,
+            steps: 0,
+            t_base: 0.0,
+            k: 0,
+            t: 0.0,
+            boundary_noted: false,
+            first_coll_time: None,
+            prev_onsets: 0,
+            prev_t: 0.0,
+        }
+    }
+
+    fn save(&self, w: &mut Writer) {
+        for v in &self.series {
+            w.f64s(v);
+        }
+        for x in [self.e0, self.e_min, self.t_base, self.t, self.prev_t] {
+            w.f64(x);
+        }
+        for x in [self.steps, self.k, self.prev_onsets] {
+            w.u64(x);
+        }
+        w.bool(self.boundary_noted);
+        w.bool(self.first_coll_time.is_some());
+        w.f64(self.first_coll_time.unwrap_or(0.0));
+    }
+
+    fn restore(r: &mut Reader, samples: usize) -> Result<Self, EngineError> {
+        let mut series: [Vec<f64>; 4] = Default::default();
+        for v in series.iter_mut() {
+            *v = exactly(r.f64s()?, samples, "series")?;
+        }
+        let [e0, e_min, t_base, t, prev_t] = [r.f64()?, r.f64()?, r.f64()?, r.f64()?, r.f64()?];
+        let [steps, k, prev_onsets] = [r.u64()?, r.u64()?, r.u64()?];
+        let boundary_noted = r.bool()?;
+        let has_first = r.bool()?;
+        let first = r.f64()?;
+        Ok(Self {
+            series,
+            e0,
+            e_min,
+            steps,
+            t_base,
+            k,
+            t,
+            boundary_noted,
+            first_coll_time: has_first.then_some(first),
+            prev_onsets,
+            prev_t,
+        })
+    }
 }
 
 fn uniform(rng: &mut Xoshiro256PlusPlus) -> f64 {
@@ -446,12 +626,56 @@ impl<const D: usize> Scene<D> {
             ));
         }
         notes.push(note);
+        let clock = Clock::new(soft.mechanical_energy(&stepper.x, &stepper.v));
         Ok(Self {
             spec: *spec,
             soft,
             stepper,
             centre,
             notes,
+            clock,
+            next: 0,
+        })
+    }
+
+    fn checkpoint(&self, seed: u64, next: usize) -> Checkpoint {
+        let whole = SceneSpec::ViscoelasticExplosion(self.spec);
+        let mut w = Writer::new(&whole, seed, self.clock.t, next, self.soft.onsets);
+        self.soft.save(&mut w);
+        self.stepper.save(&mut w);
+        self.clock.save(&mut w);
+        w.strs(&self.notes);
+        w.finish()
+    }
+
+    /// The scene a [`Scene::checkpoint`] saved.
+    fn restore(
+        spec: &ViscoelasticSpec,
+        seed: u64,
+        options: &RunOptions,
+        c: &Checkpoint,
+    ) -> Result<Self, EngineError> {
+        let mut r = c.payload(&SceneSpec::ViscoelasticExplosion(*spec), seed)?;
+        let n = spec.n_particles();
+        let bx = PeriodicBox::<D>::new(spec.side);
+        let law = Viscoelastic {
+            rho: spec.rho,
+            a_visc: spec.a_visc,
+        };
+        let soft = Soft::restore(bx, law, options.parallel_min.max(1), &mut r, n)?;
+        let stepper = Stepper::restore(spec.integrator, &mut r, n)?;
+        let next = c.next_sample();
+        let clock = Clock::restore(&mut r, next)?;
+        let notes = r.strs()?;
+        r.finish()?;
+        Ok(Self {
+            spec: *spec,
+            soft,
+            stepper,
+            centre: [0.5 * spec.side; D],
+            notes,
+            clock,
+            next,
         })
     }
 
@@ -467,28 +691,24 @@ impl<const D: usize> Scene<D> {
         }
     }
 
-    fn run(mut self, progress: &dyn Progress) -> Result<(Realization, FinalState), EngineError> {
+    fn run(
+        mut self,
+        progress: &dyn Progress,
+        sink: &mut dyn CheckpointSink,
+        seed: u64,
+    ) -> Result<(Realization, FinalState), EngineError> {
         let spec = self.spec;
         let times = spec.grid.times();
         let h = spec.h;
-        let n = self.stepper.x.len();
-        let mut series: [Vec<f64>; 4] = Default::default();
         let v_bound = (2.0 * spec.n_impulse() as f64).sqrt() * spec.v0; // from E <= E(0)
-        let e0 = self
-            .soft
-            .mechanical_energy(&self.stepper.x, &self.stepper.v);
-        let mut e_min = e0;
-        let mut steps: u64 = 0;
-        let mut t_base = 0.0;
-        let mut k: u64 = 0;
-        let mut t = 0.0;
-        let mut boundary_noted = false;
-        let mut first_coll_time = None;
-        let (mut prev_onsets, mut prev_t) = (0u64, 0.0);
-        for &ts in &times {
-            while t < ts {
-                let next = t_base + (k + 1) as f64 * h;
-                let dt = if next >= ts { ts - t } else { h };
+        let e0 = self.clock.e0;
+        // Contact onsets handed to `progress` so far (it takes increments).
+        let mut reported = self.soft.onsets;
+        for (idx, &ts) in times.iter().enumerate().skip(self.next) {
+            while self.clock.t < ts {
+                let c = &self.clock;
+                let next = c.t_base + (c.k + 1) as f64 * h;
+                let dt = if next >= ts { ts - c.t } else { h };
                 if self.soft.nl.needs_rebuild(
                     &self.soft.bx,
                     &self.stepper.x,
@@ -503,15 +723,17 @@ impl<const D: usize> Scene<D> {
                 self.soft.record = true;
                 self.soft.max_overlap = 0.0;
                 self.stepper.step(&mut self.soft, dt);
-                steps += 1;
+                let c = &mut self.clock;
+                c.steps += 1;
                 if next >= ts {
-                    t = ts;
-                    t_base = ts;
-                    k = 0;
+                    c.t = ts;
+                    c.t_base = ts;
+                    c.k = 0;
                 } else {
-                    k += 1;
-                    t = next;
+                    c.k += 1;
+                    c.t = next;
                 }
+                let (t, steps) = (c.t, c.steps);
                 if self.soft.max_overlap > OVERLAP_LIMIT {
                     return Err(self.unstable(
                         t,
@@ -543,6 +765,7 @@ impl<const D: usize> Scene<D> {
                     if !e.is_finite() {
                         return Err(self.unstable(t, "the energy is not finite".into()));
                     }
+                    let e_min = self.clock.e_min;
                     if spec.a_visc > 0.0 {
                         if e > e_min + DISSIPATIVE_GROWTH_TOLERANCE * e0 {
                             return Err(self.unstable(
@@ -554,7 +777,7 @@ impl<const D: usize> Scene<D> {
                                 ),
                             ));
                         }
-                        e_min = e_min.min(e);
+                        self.clock.e_min = e_min.min(e);
                     } else if (e - e0).abs() > ELASTIC_DRIFT_TOLERANCE * e0 {
                         return Err(self.unstable(
                             t,
@@ -562,11 +785,13 @@ impl<const D: usize> Scene<D> {
                         ));
                     }
                 }
-                if steps % 1000 == 0 {
-                    progress.collisions(self.soft.onsets);
+                if steps % CHECKPOINT_STEPS == 0 {
+                    progress.collisions(self.soft.onsets - reported);
+                    reported = self.soft.onsets;
                     if progress.cancelled() {
                         return Err(EngineError::Cancelled { time: t });
                     }
+                    offer(sink, || self.checkpoint(seed, idx));
                 }
             }
             let o = explosion::observe(
@@ -576,12 +801,17 @@ impl<const D: usize> Scene<D> {
                 &self.stepper.v,
                 &self.soft.active,
             );
-            series[0].push(o.radius);
-            series[1].push(o.n_active as f64);
-            series[2].push(o.kinetic_energy);
-            series[3].push(o.radial_momentum);
-            if !boundary_noted && o.max_distance > 0.5 * spec.side - 2.0 * CONTACT {
-                boundary_noted = true;
+            let c = &mut self.clock;
+            for (v, x) in c.series.iter_mut().zip([
+                o.radius,
+                o.n_active as f64,
+                o.kinetic_energy,
+                o.radial_momentum,
+            ]) {
+                v.push(x);
+            }
+            if !c.boundary_noted && o.max_distance > 0.5 * spec.side - 2.0 * CONTACT {
+                c.boundary_noted = true;
                 self.notes.push(format!(
                     "the disturbance reached within two diameters of the periodic boundary at t = {ts:.4e} \
                      (distance {:.2} from the impulse point, L/2 = {}): later samples feel periodic images",
@@ -589,14 +819,17 @@ impl<const D: usize> Scene<D> {
                     0.5 * spec.side
                 ));
             }
-            if first_coll_time.is_none() && self.soft.onsets > prev_onsets && ts > prev_t {
-                let c = (self.soft.onsets - prev_onsets) as f64;
-                first_coll_time = Some(o.n_active as f64 * (ts - prev_t) / (2.0 * c));
+            if c.first_coll_time.is_none() && self.soft.onsets > c.prev_onsets && ts > c.prev_t {
+                let n_new = (self.soft.onsets - c.prev_onsets) as f64;
+                c.first_coll_time = Some(o.n_active as f64 * (ts - c.prev_t) / (2.0 * n_new));
             }
-            prev_onsets = self.soft.onsets;
-            prev_t = ts;
+            c.prev_onsets = self.soft.onsets;
+            c.prev_t = ts;
+            if idx + 1 < times.len() {
+                offer(sink, || self.checkpoint(seed, idx + 1));
+            }
         }
-        progress.collisions(self.soft.onsets);
+        progress.collisions(self.soft.onsets - reported);
         let names = ["R", "Na", "E", "Pr"];
         let state = FinalState {
             positions: self
@@ -609,11 +842,12 @@ impl<const D: usize> Scene<D> {
             active: self.soft.active.clone(),
             centre: self.centre.to_vec(),
         };
+        let n = self.stepper.x.len();
         let out = Realization {
             time: times,
             series: names
                 .iter()
-                .zip(series)
+                .zip(self.clock.series)
                 .map(|(name, values)| Series {
                     name: name.to_string(),
                     values,
@@ -623,8 +857,8 @@ impl<const D: usize> Scene<D> {
             snapshots: vec![],
             n_particles: n,
             collisions: self.soft.onsets,
-            events: steps,
-            initial_collision_time: first_coll_time.unwrap_or(0.0),
+            events: self.clock.steps,
+            initial_collision_time: self.clock.first_coll_time.unwrap_or(0.0),
             stop: StopReason::Completed,
             notes: self.notes,
         };
@@ -642,7 +876,7 @@ mod tests {
     /// stiffness check would refuse.
     fn unchecked(spec: &ViscoelasticSpec) -> Result<Realization, EngineError> {
         Scene::<2>::new(spec, 3, &RunOptions::default())?
-            .run(&Silent)
+            .run(&Silent, &mut NoCheckpoints, 3)
             .map(|(r, _)| r)
     }
 

@@ -1,0 +1,249 @@
+//! Checkpoints: a run stopped at any safe point and continued from its
+//! checkpoint gives output bitwise identical to the uninterrupted run, for
+//! every scene and variant (smooth and rough free cooling with extras and a
+//! lattice start, aggregation with and without rotation, explosions with
+//! hopping, ambient gas, snapshots and an early stop, viscoelastic
+//! explosions with both integrators). Offering checkpoints does not perturb
+//! a run either, and a checkpoint of another run is refused.
+
+mod common;
+use common::*;
+use engine::output::Silent;
+use engine::soft::{Integrator, ViscoelasticSpec};
+use engine::spec::*;
+use engine::{Checkpoint, CheckpointSink, EngineError, NoCheckpoints};
+
+/// Takes every checkpoint offered.
+#[derive(Default)]
+struct Every(Vec<Checkpoint>);
+
+impl CheckpointSink for Every {
+    fn due(&mut self) -> bool {
+        true
+    }
+    fn save(&mut self, c: Checkpoint) {
+        self.0.push(c);
+    }
+}
+
+/// Everything the run returns, as text that round-trips every f64.
+fn text(r: &engine::Realization) -> String {
+    format!("{r:?}")
+}
+
+/// Checks that resuming from a spread of the checkpoints (as bytes read back
+/// from storage) reproduces the uninterrupted run, including a second
+/// interruption of a resumed run.
+fn resumes_identically(spec: &SceneSpec, seed: u64) {
+    let whole = engine::run(spec, seed, &Silent).unwrap();
+    let mut every = Every::default();
+    let offered = engine::run_resumable(spec, seed, &Silent, None, &mut every).unwrap();
+    assert_eq!(
+        text(&offered),
+        text(&whole),
+        "offering checkpoints changed the run"
+    );
+    let all = every.0;
+    assert!(all.len() >= 3, "only {} checkpoints offered", all.len());
+    let n = all.len();
+    let mid_interval = all
+        .windows(2)
+        .position(|w| w[0].next_sample() == w[1].next_sample());
+    eprintln!(
+        "{n} checkpoints, first mid-interval one: {mid_interval:?}, {} bytes each, {} events per particle",
+        all[0].as_bytes().len(), whole.events as f64 / whole.n_particles as f64
+    );
+    let mut picks = vec![0, n / 3, n / 2, n - 1];
+    picks.extend(mid_interval);
+    picks.sort_unstable();
+    picks.dedup();
+    for k in picks {
+        let c = Checkpoint::from_bytes(all[k].as_bytes().to_vec()).unwrap();
+        assert!(c.belongs_to(spec, seed));
+        let mut later = Every::default();
+        let resumed = engine::run_resumable(spec, seed, &Silent, Some(&c), &mut later).unwrap();
+        assert_eq!(
+            text(&resumed),
+            text(&whole),
+            "resumed from checkpoint {k} of {n} ({c:?})"
+        );
+        // The resumed run offers the same later checkpoints, byte for byte.
+        assert_eq!(later.0[..], all[k + 1..], "checkpoints after {k} differ");
+        if let Some(c2) = later.0.get(later.0.len() / 2) {
+            let again =
+                engine::run_resumable(spec, seed, &Silent, Some(c2), &mut NoCheckpoints).unwrap();
+            assert_eq!(text(&again), text(&whole), "resumed twice from {k}");
+        }
+    }
+}
+
+fn with_extras(spec: SceneSpec) -> SceneSpec {
+    let SceneSpec::FreeCooling(mut fc) = spec else {
+        unreachable!()
+    };
+    fc.extras = Extras {
+        clusters: true,
+        velocity_distribution: true,
+    };
+    SceneSpec::FreeCooling(fc)
+}
+
+#[test]
+fn free_cooling_smooth_2d_with_extras() {
+    resumes_identically(&with_extras(smooth(2, 40.0, 0.3, 0.95, 1e-4, 100.0, 3)), 3);
+}
+
+#[test]
+fn free_cooling_rough_3d() {
+    resumes_identically(&rough(3, 12.0, 0.25, 0.99, 0.2, 0.5, 100.0, 2), 5);
+}
+
+#[test]
+fn free_cooling_dense_lattice_start() {
+    // phi above the random-insertion limit: a melted lattice (notes kept).
+    resumes_identically(&smooth(2, 16.0, 0.6, 0.9, 1e-4, 5.0, 6), 1);
+}
+
+#[test]
+fn free_cooling_collision_limit() {
+    let SceneSpec::FreeCooling(mut fc) = smooth(2, 30.0, 0.3, 0.8, 1e-4, 50.0, 10) else {
+        unreachable!()
+    };
+    fc.max_collisions = Some(4000);
+    resumes_identically(&SceneSpec::FreeCooling(fc), 2);
+}
+
+fn aggregation(dim: usize, side: f64, rotation: bool) -> SceneSpec {
+    SceneSpec::Aggregation(AggregationSpec {
+        gas: GasSpec {
+            dim,
+            side,
+            phi: 0.2,
+        },
+        rotation,
+        q: if dim == 2 { 0.5 } else { 0.4 },
+        k0: Some(1.0),
+        grid: SampleGrid {
+            t_max: 200.0,
+            t_first: 0.5,
+            samples: 4,
+        },
+        max_collisions: None,
+        extras: Extras {
+            clusters: false,
+            velocity_distribution: true,
+        },
+    })
+}
+
+#[test]
+fn aggregation_with_and_without_rotation() {
+    resumes_identically(&aggregation(2, 40.0, false), 4);
+    resumes_identically(&aggregation(3, 14.0, true), 6);
+}
+
+fn explosion(kappa: Option<f64>, lambda: f64, side: f64, t_max: f64) -> SceneSpec {
+    SceneSpec::Explosion(ExplosionSpec {
+        gas: GasSpec {
+            dim: 2,
+            side,
+            phi: 0.3,
+        },
+        v0: 1.0,
+        restitution: Restitution {
+            r0: 0.5,
+            delta: 1e-4,
+            sigma: f64::INFINITY,
+        },
+        lambda,
+        kappa,
+        n_check: 100,
+        grid: SampleGrid {
+            t_max,
+            t_first: 1.0,
+            samples: 4,
+        },
+        snapshots: 3,
+        max_collisions: None,
+    })
+}
+
+#[test]
+fn explosion_with_hopping_and_snapshots() {
+    let spec = explosion(Some(0.0), 0.0, 100.0, 150.0);
+    let out = engine::run(&spec, 2, &Silent).unwrap();
+    assert!(
+        *out.series("hopped").unwrap().last().unwrap() > 0.0,
+        "nobody hopped"
+    );
+    resumes_identically(&spec, 2);
+}
+
+#[test]
+fn explosion_with_hopping_in_an_ambient_gas() {
+    let spec = explosion(Some(0.0), 1.0, 80.0, 60.0);
+    let out = engine::run(&spec, 2, &Silent).unwrap();
+    assert!(
+        *out.series("hopped").unwrap().last().unwrap() > 0.0,
+        "nobody hopped"
+    );
+    resumes_identically(&spec, 2);
+}
+
+#[test]
+fn explosion_in_an_ambient_gas() {
+    resumes_identically(&explosion(None, 1.0, 50.0, 20.0), 3);
+}
+
+#[test]
+fn explosion_reaching_the_boundary() {
+    let spec = explosion(None, 0.0, 30.0, 60.0);
+    let out = engine::run(&spec, 1, &Silent).unwrap();
+    assert_eq!(out.stop, engine::output::StopReason::FrontReachedBoundary);
+    resumes_identically(&spec, 1);
+}
+
+fn viscoelastic(integrator: Integrator) -> SceneSpec {
+    SceneSpec::ViscoelasticExplosion(ViscoelasticSpec {
+        integrator,
+        ..ViscoelasticSpec::new(
+            2,
+            40.0,
+            SampleGrid {
+                t_max: 30.0,
+                t_first: 0.5,
+                samples: 8,
+            },
+        )
+    })
+}
+
+#[test]
+fn viscoelastic_rk4_and_verlet() {
+    resumes_identically(&viscoelastic(Integrator::Rk4), 1);
+    resumes_identically(&viscoelastic(Integrator::VelocityVerlet), 2);
+}
+
+#[test]
+fn a_checkpoint_of_another_run_is_refused() {
+    let spec = smooth(2, 30.0, 0.2, 0.8, 1e-4, 10.0, 5);
+    let mut every = Every::default();
+    engine::run_resumable(&spec, 1, &Silent, None, &mut every).unwrap();
+    let c = &every.0[1];
+    assert!(!c.belongs_to(&spec, 2));
+    let other_seed = engine::run_resumable(&spec, 2, &Silent, Some(c), &mut NoCheckpoints);
+    assert!(
+        matches!(other_seed, Err(EngineError::Checkpoint(_))),
+        "{other_seed:?}"
+    );
+    let other_spec = smooth(2, 30.0, 0.2, 0.7, 1e-4, 10.0, 5);
+    let e = engine::run_resumable(&other_spec, 1, &Silent, Some(c), &mut NoCheckpoints)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("other parameters or another seed"), "{e}");
+    let mut bytes = c.as_bytes().to_vec();
+    let k = bytes.len() / 2;
+    bytes[k] ^= 4;
+    let e = Checkpoint::from_bytes(bytes).unwrap_err().to_string();
+    assert!(e.contains("checksum"), "{e}");
+}
