@@ -432,6 +432,16 @@ pub enum SceneSpec {
 }
 
 impl SceneSpec {
+    /// The sample times of the scene.
+    pub fn grid(&self) -> SampleGrid {
+        match self {
+            SceneSpec::FreeCooling(s) => s.grid,
+            SceneSpec::Aggregation(s) => s.grid,
+            SceneSpec::Explosion(s) => s.grid,
+            SceneSpec::ViscoelasticExplosion(s) => s.grid,
+        }
+    }
+
     pub fn validate(&self) -> Vec<ParamError> {
         match self {
             SceneSpec::FreeCooling(s) => s.validate(),

@@ -8,7 +8,7 @@ use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use sweep::manifest::Manifest;
 use sweep::plan::Plan;
-use sweep::run::{RunOptions, Shard};
+use sweep::run::{RunOptions, Shard, WallTime};
 use sweep::store::SweepDir;
 
 #[derive(Parser)]
@@ -56,6 +56,10 @@ enum Command {
         /// Plain log lines instead of a progress bar, even on a terminal.
         #[arg(long)]
         plain: bool,
+        /// Save a running job's state at most this often (wall time, e.g. 30s, 10m, 2h)
+        /// to DIR/checkpoints/; a resumed job continues from its checkpoint.
+        #[arg(long, value_name = "TIME")]
+        checkpoint_every: Option<WallTime>,
     },
     /// Validate a manifest and print the plan and its estimated cost; runs nothing.
     Check {
@@ -163,6 +167,7 @@ fn real_main() -> Result<()> {
             shard,
             no_assemble,
             plain,
+            checkpoint_every,
         } => {
             let (text, plan) = load(&manifest)?;
             let dir = out_dir(&out, &plan);
@@ -171,6 +176,7 @@ fn real_main() -> Result<()> {
                 shard,
                 assemble: !no_assemble && shard.is_none(),
                 plain_progress: plain,
+                checkpoint_every: checkpoint_every.map(|w| w.0),
                 ..Default::default()
             };
             if let Some(j) = jobs {
@@ -203,6 +209,12 @@ fn real_main() -> Result<()> {
                 s.cpu_seconds,
                 if busy > 0.0 && s.ran > 0 { 100.0 * (busy - s.cpu_seconds).max(0.0) / busy } else { 0.0 }
             );
+            if s.checkpoints > 0 || s.resumed > 0 {
+                eprintln!(
+                    "sweep: {} jobs continued from a checkpoint; {} checkpoints written in {:.3} s",
+                    s.resumed, s.checkpoints, s.checkpoint_seconds
+                );
+            }
             if let Some(p) = &s.ensemble {
                 eprintln!("sweep: wrote {}", p.display());
             }

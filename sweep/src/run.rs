@@ -13,13 +13,23 @@
 //! `--shard i/n` runs the jobs at positions `k` of the full job list with
 //! `k % n == i - 1` that are not finished, and never assembles (the Slurm
 //! pattern: an array of shards, then one `sweep assemble`).
+//!
+//! **Checkpoints.** With `--checkpoint-every T` each worker offers its job's
+//! engine a [`CheckpointSink`] that takes a checkpoint at the first safe
+//! point after T of wall time since the job (or its last checkpoint)
+//! started, and writes it itself to `DIR/checkpoints/<job-id>.ckpt`
+//! (atomically; other workers go on). A job that finds a valid checkpoint
+//! continues from it, whether or not this run checkpoints; one that does
+//! not verify is discarded with a log line and the job starts again.
 
 use crate::cost::{expected_collisions, scheduling_weight};
 use crate::plan::{shard_of, Job, Plan};
 use crate::progress::{Counters, EtaModel, JobProgress, Reporter};
 use crate::provenance;
+use crate::store::checkpoint::JobCheckpoint;
 use crate::store::dir::{DirError, SweepDir};
 use crate::store::{write_ensemble, JobRecord};
+use engine::{Checkpoint, CheckpointSink, EngineError};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -47,6 +57,42 @@ impl std::str::FromStr for Shard {
     }
 }
 
+/// A wall-time interval written `30s`, `10m`, `2h` or `1d` (decimals allowed).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallTime(pub Duration);
+
+impl std::str::FromStr for WallTime {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = || {
+            format!(
+                "{s:?}: expected a wall time such as 30s, 10m, 2h or 1d (0s: at every safe point)"
+            )
+        };
+        let t = s.trim();
+        let split = t.find(|c: char| c.is_ascii_alphabetic()).ok_or_else(bad)?;
+        let (num, unit) = t.split_at(split);
+        let x: f64 = num.trim().parse().map_err(|_| bad())?;
+        let scale = match unit {
+            "s" => 1.0,
+            "m" | "min" => 60.0,
+            "h" => 3600.0,
+            "d" => 86_400.0,
+            _ => return Err(bad()),
+        };
+        Duration::try_from_secs_f64(x * scale)
+            .map(WallTime)
+            .map_err(|_| bad())
+    }
+}
+
+impl std::fmt::Display for WallTime {
+    /// In seconds, parseable again (`sweep slurm` passes it to the tasks).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}s", self.0.as_secs_f64())
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct RunOptions {
     /// Worker threads (>= 1).
@@ -58,6 +104,8 @@ pub struct RunOptions {
     pub assemble: bool,
     /// Plain log lines even on a terminal.
     pub plain_progress: bool,
+    /// Take a checkpoint of a running job at most this often (wall time).
+    pub checkpoint_every: Option<Duration>,
 }
 
 impl Default for RunOptions {
@@ -68,6 +116,7 @@ impl Default for RunOptions {
             shard: None,
             assemble: true,
             plain_progress: false,
+            checkpoint_every: None,
         }
     }
 }
@@ -85,6 +134,12 @@ pub struct RunSummary {
     pub ensemble: Option<PathBuf>,
     pub collisions: u64,
     pub cpu_seconds: f64,
+    /// Wall seconds workers spent writing checkpoints (not in `cpu_seconds`).
+    pub checkpoint_seconds: f64,
+    /// Checkpoints written.
+    pub checkpoints: u64,
+    /// Jobs that continued from a checkpoint.
+    pub resumed: usize,
     pub wall_seconds: f64,
     /// Worker threads used.
     pub workers: usize,
@@ -100,32 +155,222 @@ pub enum RunError {
     Assemble(String),
 }
 
-/// Runs one job in the calling thread. Engine errors and panics become
-/// `Err(message)`; the second value is the wall time spent in the engine.
-pub fn run_job(plan: &Plan, job: &Job, counters: &Counters) -> (Result<JobRecord, String>, f64) {
-    let t0 = Instant::now();
-    let r = run_job_inner(plan, job, counters);
-    (r, t0.elapsed().as_secs_f64())
+/// What running one job in this process produced.
+pub struct JobOutcome {
+    pub result: Result<JobRecord, String>,
+    /// Wall seconds in the engine (checkpoint writing excluded).
+    pub engine_seconds: f64,
+    /// Wall seconds spent writing checkpoints, and how many were written.
+    pub checkpoint_seconds: f64,
+    pub checkpoints: u64,
+    /// Whether the job continued from a checkpoint.
+    pub resumed: bool,
 }
 
-fn run_job_inner(plan: &Plan, job: &Job, counters: &Counters) -> Result<JobRecord, String> {
+/// Where and how often a job checkpoints; `log` takes lines for the user.
+pub struct Checkpointing<'a> {
+    pub dir: &'a SweepDir,
+    pub every: Option<Duration>,
+    pub log: &'a dyn Fn(String),
+}
+
+/// Writes a job's checkpoints once `every` has passed since the segment
+/// started or the last checkpoint was written.
+struct FileSink<'a> {
+    cfg: &'a Checkpointing<'a>,
+    job: &'a Job,
+    params_json: &'a str,
+    /// When the first segment started (Unix seconds) and the wall time of
+    /// the earlier segments (up to their last checkpoints).
+    started: f64,
+    prior_wall: f64,
+    /// This process's segment number (1 unless resumed).
+    segment: u64,
+    segment_start: Instant,
+    /// When the segment started or the last checkpoint was written.
+    last: Instant,
+    /// Wall seconds spent writing checkpoints, and how many were written.
+    seconds: f64,
+    written: u64,
+    /// A write failed (said once).
+    failed: bool,
+}
+
+impl CheckpointSink for FileSink<'_> {
+    fn due(&mut self) -> bool {
+        self.cfg.every.is_some_and(|d| self.last.elapsed() >= d)
+    }
+
+    fn save(&mut self, checkpoint: Checkpoint) {
+        let t0 = Instant::now();
+        let c = JobCheckpoint {
+            job_id: self.job.id.clone(),
+            params_json: self.params_json.to_string(),
+            engine_seed: self.job.engine_seed,
+            tool: provenance::tool_description(),
+            git_commit: provenance::GIT_COMMIT.into(),
+            started: self.started,
+            wall_seconds: self.prior_wall + self.segment_start.elapsed().as_secs_f64(),
+            segment: self.segment,
+            engine: checkpoint.into_bytes(),
+        };
+        match self.cfg.dir.save_checkpoint(&c) {
+            Ok(()) => self.written += 1,
+            Err(e) if !self.failed => {
+                self.failed = true;
+                (self.cfg.log)(format!(
+                    "warning: job {}: could not write its checkpoint ({:#}); it goes on without",
+                    self.job.id,
+                    anyhow::Error::from(e)
+                ));
+            }
+            Err(_) => {}
+        }
+        self.last = Instant::now();
+        self.seconds += t0.elapsed().as_secs_f64();
+    }
+}
+
+/// The checkpoint a job continues from, if it has a valid one; an invalid
+/// one is removed with a log line.
+fn resume_point(
+    plan: &Plan,
+    job: &Job,
+    cfg: &Checkpointing,
+) -> Option<(JobCheckpoint, Checkpoint)> {
     let p = &plan.points[job.point];
-    let started = provenance::unix_now();
-    let t0 = Instant::now();
+    let checked = cfg
+        .dir
+        .load_checkpoint(job, &p.params_json)?
+        .and_then(|mut c| {
+            let engine =
+                Checkpoint::from_bytes(std::mem::take(&mut c.engine)).map_err(|e| e.to_string())?;
+            if !engine.belongs_to(&p.spec, job.engine_seed) {
+                return Err("taken by a run of other parameters or another seed".into());
+            }
+            Ok((c, engine))
+        });
+    match checked {
+        Ok((c, engine)) => {
+            if c.git_commit != provenance::GIT_COMMIT {
+                (cfg.log)(format!(
+                    "warning: the checkpoint of job {} was written by another build ({}); results \
+                     from different builds may differ",
+                    job.id, c.tool
+                ));
+            }
+            (cfg.log)(format!(
+                "job {} continues from its checkpoint at t = {:.6e} of {} (segment {})",
+                job.id,
+                engine.time(),
+                p.spec.grid().t_max,
+                c.segment + 1
+            ));
+            Some((c, engine))
+        }
+        Err(why) => {
+            discard_checkpoint(cfg, job, &why);
+            None
+        }
+    }
+}
+
+fn discard_checkpoint(cfg: &Checkpointing, job: &Job, why: &str) {
+    (cfg.log)(format!(
+        "checkpoint {} discarded ({why}); job {} starts again from t = 0",
+        cfg.dir.checkpoint_file(&job.id).display(),
+        job.id
+    ));
+    cfg.dir.remove_checkpoint(&job.id);
+}
+
+/// Why a job produced no record.
+enum JobError {
+    /// The checkpoint verified but the engine could not restore it.
+    Checkpoint(String),
+    Failed(String),
+}
+
+/// Runs one job in the calling thread, from its checkpoint if it has a
+/// valid one. Engine errors and panics become `Err(message)`.
+pub fn run_job(plan: &Plan, job: &Job, counters: &Counters, cfg: &Checkpointing) -> JobOutcome {
+    let mut resume = resume_point(plan, job, cfg);
+    loop {
+        let mut sink = FileSink {
+            cfg,
+            job,
+            params_json: &plan.points[job.point].params_json,
+            started: resume
+                .as_ref()
+                .map_or_else(provenance::unix_now, |r| r.0.started),
+            prior_wall: resume.as_ref().map_or(0.0, |r| r.0.wall_seconds),
+            segment: resume.as_ref().map_or(1, |r| r.0.segment + 1),
+            segment_start: Instant::now(),
+            last: Instant::now(),
+            seconds: 0.0,
+            written: 0,
+            failed: false,
+        };
+        let result = run_job_inner(
+            plan,
+            job,
+            counters,
+            resume.as_ref().map(|r| &r.1),
+            &mut sink,
+        );
+        let wall = sink.segment_start.elapsed().as_secs_f64();
+        let result = match result {
+            Err(JobError::Checkpoint(why)) if resume.is_some() => {
+                discard_checkpoint(cfg, job, &why);
+                resume = None;
+                continue;
+            }
+            Err(JobError::Checkpoint(msg) | JobError::Failed(msg)) => Err(msg),
+            Ok(mut rec) => {
+                rec.started = sink.started;
+                rec.wall_seconds = sink.prior_wall + wall;
+                rec.segments = sink.segment;
+                Ok(rec)
+            }
+        };
+        return JobOutcome {
+            result,
+            engine_seconds: wall - sink.seconds,
+            checkpoint_seconds: sink.seconds,
+            checkpoints: sink.written,
+            resumed: resume.is_some(),
+        };
+    }
+}
+
+fn run_job_inner(
+    plan: &Plan,
+    job: &Job,
+    counters: &Counters,
+    resume: Option<&Checkpoint>,
+    sink: &mut FileSink,
+) -> Result<JobRecord, JobError> {
+    let p = &plan.points[job.point];
     let result = catch_unwind(AssertUnwindSafe(|| {
-        engine::run(&p.spec, job.engine_seed, &JobProgress(counters))
+        engine::run_resumable(
+            &p.spec,
+            job.engine_seed,
+            &JobProgress(counters),
+            resume,
+            sink,
+        )
     }));
-    let wall = t0.elapsed().as_secs_f64();
     let real = match result {
         Ok(Ok(r)) => r,
-        Ok(Err(e)) => return Err(e.to_string()),
+        Ok(Err(EngineError::Checkpoint(why))) => return Err(JobError::Checkpoint(why)),
+        Ok(Err(e)) => return Err(JobError::Failed(e.to_string())),
         Err(panic) => {
             let msg = panic
                 .downcast_ref::<String>()
                 .cloned()
                 .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_else(|| "unknown panic".into());
-            return Err(format!("engine panicked: {msg}"));
+            return Err(JobError::Failed(format!("engine panicked: {msg}")));
         }
     };
     let rec = JobRecord {
@@ -137,8 +382,8 @@ fn run_job_inner(plan: &Plan, job: &Job, counters: &Counters) -> Result<JobRecor
         tool: provenance::tool_description(),
         git_commit: provenance::GIT_COMMIT.into(),
         host: provenance::host(),
-        started,
-        wall_seconds: wall,
+        started: 0.0,      // set by run_job (the first segment's start)
+        wall_seconds: 0.0, // set by run_job (all segments)
         time: real.time,
         series: real
             .series
@@ -168,18 +413,33 @@ fn run_job_inner(plan: &Plan, job: &Job, counters: &Counters) -> Result<JobRecor
                 )
             })
             .collect(),
+        finished: provenance::unix_now(),
+        segments: 1, // set by run_job
     };
     rec.check_shapes()
-        .map_err(|e| format!("engine output inconsistent: {e}"))?;
+        .map_err(|e| JobError::Failed(format!("engine output inconsistent: {e}")))?;
     Ok(rec)
 }
 
 enum Msg {
     Done {
         job: usize,
-        result: Result<JobRecord, String>,
-        seconds: f64,
+        outcome: Box<JobOutcome>,
     },
+    /// A line for the user (checkpoint resumed or discarded).
+    Log(String),
+}
+
+/// What the writer thread counted.
+#[derive(Default)]
+struct Tally {
+    ran: usize,
+    failed: Vec<(String, String)>,
+    engine_seconds: f64,
+    checkpoint_seconds: f64,
+    checkpoints: u64,
+    resumed: usize,
+    save_err: Option<DirError>,
 }
 
 /// Runs `plan` into `dir`. The manifest must already be validated.
@@ -280,27 +540,23 @@ pub fn run(
         let eta = EtaModel::new(cost.clone(), left, workers);
         let mut reporter = Reporter::new(todo.len(), eta, opts.plain_progress);
         let counters_ref = &counters;
-        let (ran, failed, cpu, save_err) = std::thread::scope(|scope| {
+        let tally = std::thread::scope(|scope| {
             let writer = scope.spawn(move || {
-                let mut ran = 0;
-                let mut failed = vec![];
-                let mut cpu = 0.0;
-                let mut save_err: Option<DirError> = None;
+                let mut t = Tally::default();
                 loop {
                     match rx.recv_timeout(Duration::from_millis(500)) {
-                        Ok(Msg::Done {
-                            job,
-                            result,
-                            seconds,
-                        }) => {
+                        Ok(Msg::Done { job, outcome }) => {
                             let j = &plan.jobs[job];
-                            cpu += seconds;
-                            match result {
+                            t.engine_seconds += outcome.engine_seconds;
+                            t.checkpoint_seconds += outcome.checkpoint_seconds;
+                            t.checkpoints += outcome.checkpoints;
+                            t.resumed += usize::from(outcome.resumed);
+                            match outcome.result {
                                 Ok(rec) => {
                                     if let Err(e) = dir.save_job(&rec) {
-                                        save_err.get_or_insert(e);
+                                        t.save_err.get_or_insert(e);
                                     }
-                                    ran += 1;
+                                    t.ran += 1;
                                 }
                                 Err(msg) => {
                                     let p = &plan.points[j.point];
@@ -310,35 +566,40 @@ pub fn run(
                                     );
                                     reporter.println(&format!("error: {text}"));
                                     let _ = dir.save_failure(j, &text);
-                                    failed.push((j.id.clone(), msg));
+                                    t.failed.push((j.id.clone(), msg));
                                 }
                             }
-                            reporter.job_done(counters_ref, j.point, seconds);
+                            reporter.job_done(counters_ref, j.point, outcome.engine_seconds);
                         }
+                        Ok(Msg::Log(line)) => reporter.println(&line),
                         Err(mpsc::RecvTimeoutError::Timeout) => reporter.tick(counters_ref),
                         Err(mpsc::RecvTimeoutError::Disconnected) => break,
                     }
                 }
                 reporter.finish();
-                (ran, failed, cpu, save_err)
+                t
             });
             pool.scope(|s| {
                 for _ in 0..workers {
                     let tx = tx.clone();
                     let (next, todo, counters) = (&next, &todo, &counters);
-                    s.spawn(move |_| loop {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
-                        let Some(&k) = todo.get(i) else { break };
-                        let (result, seconds) = run_job(plan, &plan.jobs[k], counters);
-                        if tx
-                            .send(Msg::Done {
-                                job: k,
-                                result,
-                                seconds,
-                            })
-                            .is_err()
-                        {
-                            break;
+                    s.spawn(move |_| {
+                        let log = |line: String| {
+                            let _ = tx.send(Msg::Log(line));
+                        };
+                        let cfg = Checkpointing {
+                            dir,
+                            every: opts.checkpoint_every,
+                            log: &log,
+                        };
+                        loop {
+                            let i = next.fetch_add(1, Ordering::Relaxed);
+                            let Some(&k) = todo.get(i) else { break };
+                            let outcome = run_job(plan, &plan.jobs[k], counters, &cfg);
+                            let outcome = Box::new(outcome);
+                            if tx.send(Msg::Done { job: k, outcome }).is_err() {
+                                break;
+                            }
                         }
                     });
                 }
@@ -346,12 +607,15 @@ pub fn run(
             drop(tx);
             writer.join().expect("writer thread")
         });
-        if let Some(e) = save_err {
+        if let Some(e) = tally.save_err {
             return Err(e.into());
         }
-        summary.ran = ran;
-        summary.failed = failed;
-        summary.cpu_seconds = cpu;
+        summary.ran = tally.ran;
+        summary.failed = tally.failed;
+        summary.cpu_seconds = tally.engine_seconds;
+        summary.checkpoint_seconds = tally.checkpoint_seconds;
+        summary.checkpoints = tally.checkpoints;
+        summary.resumed = tally.resumed;
     }
     summary.collisions = counters.collisions.load(Ordering::Relaxed);
     let finished_now = summary.already_finished + summary.ran;

@@ -95,6 +95,10 @@ pub struct SlurmArgs {
     /// Jobs (point, seed) per array task (>= 1).
     #[arg(long, default_value_t = 1, value_name = "S")]
     pub pack: usize,
+    /// Passed to the tasks' `sweep run`: checkpoint running jobs at most this
+    /// often (e.g. 30m), so a task cut off by `--time` loses little when resubmitted.
+    #[arg(long, value_name = "TIME")]
+    pub checkpoint_every: Option<crate::run::WallTime>,
     /// Extra sbatch option, written as an `#SBATCH` line in every script (repeatable),
     /// e.g. --sbatch-arg=--account=proj42.
     #[arg(long = "sbatch-arg", value_name = "ARG", allow_hyphen_values = true)]
@@ -471,11 +475,15 @@ fn array_script(c: &Common, sub: &str, chunk: usize, shards: &[usize], n: usize)
     );
     let _ = writeln!(
         s,
-        "{} run {} --out {} --shard \"$SHARD/{n}\" --no-assemble --jobs \"${{SLURM_CPUS_PER_TASK:-{}}}\" --plain",
+        "{} run {} --out {} --shard \"$SHARD/{n}\" --no-assemble --jobs \"${{SLURM_CPUS_PER_TASK:-{}}}\" --plain{}",
         sh(&c.sweep.display().to_string()),
         sh(&c.frozen.display().to_string()),
         sh(&c.out.display().to_string()),
-        c.args.cpus_per_task
+        c.args.cpus_per_task,
+        c.args
+            .checkpoint_every
+            .map(|t| format!(" --checkpoint-every {t}"))
+            .unwrap_or_default()
     );
     s.push_str("rc=$?\necho \"sweep-slurm: exit $rc\"\nexit $rc\n");
     s

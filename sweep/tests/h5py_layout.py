@@ -44,7 +44,7 @@ if "Xoshiro256++" not in text(f.attrs["rng_algorithm"]):
 
 if "provenance" not in f:
     fail("/provenance group missing")
-for a in ["host", "hosts", "assembled_at", "first_job_started", "last_job_finished", "cpu_seconds"]:
+for a in ["host", "hosts", "assembled_at", "first_job_started", "last_job_finished", "cpu_seconds", "resumed_jobs"]:
     if a not in f["provenance"].attrs:
         fail(f"/provenance attribute {a} missing")
 

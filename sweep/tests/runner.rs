@@ -166,7 +166,7 @@ fn resume_skips_verifies_and_extends() {
     );
     let job_data = |b: &[u8]| {
         let mut r = JobRecord::decode(b).unwrap();
-        (r.started, r.wall_seconds) = (0.0, 0.0); // volatile
+        (r.started, r.wall_seconds, r.finished) = (0.0, 0.0, 0.0); // volatile
         format!("{r:?}")
     };
     assert_eq!(

@@ -1,6 +1,6 @@
 //! `sweep slurm` without `--submit` (no Slurm needed): the scripts it writes
 //! (array split at --max-array-size, %K throttle, sbatch options, absolute
-//! paths, the shard table), and running those scripts by hand with bash, one
+//! paths, the shard table, `--checkpoint-every` passed on), and running those scripts by hand with bash, one
 //! array task after the other, then the assembly script, gives the same
 //! ensemble data as a local `sweep run`.
 
@@ -32,6 +32,8 @@ fn scripts_only_and_run_by_hand() {
         "--mem",
         "100M",
         "--sbatch-arg=--comment=ci",
+        "--checkpoint-every",
+        "5m",
     ])
     .unwrap();
 
@@ -61,6 +63,7 @@ fn scripts_only_and_run_by_hand() {
         "#SBATCH --comment=ci",
         "SHARDS=(1 2 3 4)",
         "--no-assemble",
+        "--checkpoint-every 300s",
     ] {
         assert!(a0.contains(line), "{line} missing in\n{a0}");
     }

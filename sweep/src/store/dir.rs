@@ -15,6 +15,7 @@
 //! one Slurm array run side by side but never alongside a full run. flock
 //! is reliable on local file systems; on NFS it depends on the mount.
 
+use super::checkpoint::JobCheckpoint;
 use super::job::{read_verified, write_atomic, JobRecord};
 use crate::plan::{Job, Plan};
 use fs2::FileExt;
@@ -86,6 +87,8 @@ pub struct Scan {
     pub warnings: Vec<String>,
     /// Previous failures: job index -> message.
     pub failed: BTreeMap<usize, String>,
+    /// Unfinished jobs with a checkpoint file (verified when the job starts).
+    pub checkpointed: Vec<usize>,
 }
 
 /// Paths of one sweep directory.
@@ -111,6 +114,12 @@ impl SweepDir {
     pub fn failed_file(&self, job_id: &str) -> PathBuf {
         self.jobs().join(format!("{job_id}.failed"))
     }
+    pub fn checkpoints(&self) -> PathBuf {
+        self.root.join("checkpoints")
+    }
+    pub fn checkpoint_file(&self, job_id: &str) -> PathBuf {
+        self.checkpoints().join(format!("{job_id}.ckpt"))
+    }
     pub fn record(&self) -> PathBuf {
         self.root.join("sweep.json")
     }
@@ -123,7 +132,10 @@ impl SweepDir {
 
     /// Creates the directory tree (only after the manifest was accepted).
     pub fn create(&self) -> Result<(), DirError> {
-        fs::create_dir_all(self.jobs()).map_err(io(&self.jobs()))
+        for d in [self.jobs(), self.checkpoints()] {
+            fs::create_dir_all(&d).map_err(io(&d))?;
+        }
+        Ok(())
     }
 
     fn open_lock(&self, path: &Path) -> Result<fs::File, DirError> {
@@ -297,11 +309,12 @@ impl SweepDir {
             .map_err(io(&self.manifest_copy()))
     }
 
-    /// Deletes results (jobs, failures, ensemble, record) for `--fresh`.
+    /// Deletes results (jobs, failures, checkpoints, ensemble, record) for `--fresh`.
     pub fn discard(&self, name: Option<&str>) -> Result<(), DirError> {
-        let jobs = self.jobs();
-        if jobs.exists() {
-            fs::remove_dir_all(&jobs).map_err(io(&jobs))?;
+        for d in [self.jobs(), self.checkpoints()] {
+            if d.exists() {
+                fs::remove_dir_all(&d).map_err(io(&d))?;
+            }
         }
         let mut files = vec![self.record(), self.manifest_copy()];
         if let Some(rec) = self.read_record().ok().flatten() {
@@ -319,12 +332,12 @@ impl SweepDir {
     }
 
     /// Finds which planned jobs are finished (verifying each file), removes
-    /// corrupt files and stray temporaries.
+    /// corrupt files and stray temporaries, and the checkpoints of finished jobs.
     pub fn scan(&self, plan: &Plan, remove_corrupt: bool) -> Scan {
         let mut scan = Scan::default();
         if remove_corrupt {
-            if let Ok(rd) = fs::read_dir(self.jobs()) {
-                for e in rd.flatten() {
+            for d in [self.jobs(), self.checkpoints()] {
+                for e in fs::read_dir(d).into_iter().flatten().flatten() {
                     let name = e.file_name().to_string_lossy().to_string();
                     if name.starts_with('.') && name.contains(".tmp-") {
                         let _ = fs::remove_file(e.path());
@@ -332,6 +345,16 @@ impl SweepDir {
                 }
             }
         }
+        // One directory listing instead of a lookup per job.
+        let checkpoints: std::collections::HashSet<String> = fs::read_dir(self.checkpoints())
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter_map(|e| {
+                let name = e.file_name().to_string_lossy().to_string();
+                name.strip_suffix(".ckpt").map(str::to_string)
+            })
+            .collect();
         for (k, job) in plan.jobs.iter().enumerate() {
             let p = &plan.points[job.point];
             let path = self.job_file(&job.id);
@@ -347,6 +370,9 @@ impl SweepDir {
                             ));
                         }
                         scan.finished.push(k);
+                        if checkpoints.contains(&job.id) {
+                            self.remove_checkpoint(&job.id);
+                        }
                         continue;
                     }
                     Err(e) => {
@@ -363,22 +389,51 @@ impl SweepDir {
             if let Ok(msg) = fs::read_to_string(self.failed_file(&job.id)) {
                 scan.failed.insert(k, msg.trim().to_string());
             }
+            if checkpoints.contains(&job.id) {
+                scan.checkpointed.push(k);
+            }
             scan.todo.push(k);
         }
         scan
     }
 
-    /// Persists one finished job atomically and clears an earlier failure.
+    /// Persists one finished job atomically, then clears an earlier failure
+    /// and the job's checkpoint.
     pub fn save_job(&self, rec: &JobRecord) -> Result<(), DirError> {
         let p = self.job_file(&rec.job_id);
         write_atomic(&p, &rec.encode(), false).map_err(io(&p))?;
         let _ = fs::remove_file(self.failed_file(&rec.job_id));
+        self.remove_checkpoint(&rec.job_id);
         Ok(())
     }
 
+    /// Records a failure; the job's checkpoint goes (it restarts next time).
     pub fn save_failure(&self, job: &Job, message: &str) -> Result<(), DirError> {
         let p = self.failed_file(&job.id);
+        self.remove_checkpoint(&job.id);
         write_atomic(&p, message.as_bytes(), false).map_err(io(&p))
+    }
+
+    /// The job's checkpoint: None without one, Err(why) if it does not verify.
+    pub fn load_checkpoint(
+        &self,
+        job: &Job,
+        params_json: &str,
+    ) -> Option<Result<JobCheckpoint, String>> {
+        let p = self.checkpoint_file(&job.id);
+        match super::checkpoint::read_verified(&p, &job.id, params_json) {
+            Err(_) if !p.exists() => None,
+            r => Some(r),
+        }
+    }
+
+    pub fn save_checkpoint(&self, c: &JobCheckpoint) -> Result<(), DirError> {
+        let p = self.checkpoint_file(&c.job_id);
+        c.write(&p).map_err(io(&p))
+    }
+
+    pub fn remove_checkpoint(&self, job_id: &str) {
+        let _ = fs::remove_file(self.checkpoint_file(job_id));
     }
 
     /// Loads the finished records of every point, sorted by seed; `None` for a

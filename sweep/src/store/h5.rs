@@ -150,10 +150,7 @@ fn write_file(
         &provenance::rfc3339(provenance::unix_now()),
     )?;
     let first = all.iter().map(|r| r.started).fold(f64::INFINITY, f64::min);
-    let last = all
-        .iter()
-        .map(|r| r.started + r.wall_seconds)
-        .fold(0.0, f64::max);
+    let last = all.iter().map(|r| r.finished).fold(0.0, f64::max);
     if first.is_finite() {
         attr_str(&pg, prov::FIRST_JOB_STARTED, &provenance::rfc3339(first))?;
         attr_str(&pg, prov::LAST_JOB_FINISHED, &provenance::rfc3339(last))?;
@@ -162,6 +159,11 @@ fn write_file(
         &pg,
         prov::CPU_SECONDS,
         all.iter().map(|r| r.wall_seconds).sum(),
+    )?;
+    attr_u64(
+        &pg,
+        prov::RESUMED_JOBS,
+        all.iter().filter(|r| r.segments > 1).count() as u64,
     )?;
 
     let points = group(&f, POINTS)?;

@@ -1,13 +1,15 @@
 //! The result of one finished job, as a small self-verifying binary file
 //! `DIR/jobs/<job-id>.job`.
 //!
-//! Format (all integers little endian): the magic `GSJOB\0\0\x01`, then the
+//! Format (all integers little endian): the magic `GSJOB\0\0\x03`, then the
 //! fields of [`JobRecord`] in declaration order (`u64`, `f64` as IEEE bits, so
 //! every value including NaN round-trips bitwise; strings and vectors are a
 //! `u64` length followed by the items), then the SHA-256 of everything before
 //! it. A file is *finished* only if the magic, the checksum, the job id and the
 //! point's canonical parameters all match: a torn or foreign file is detected,
-//! deleted and its job rerun.
+//! deleted and its job rerun. Version 2 files (before `finished` and
+//! `segments`) are still read, with `finished = started + wall_seconds` and
+//! one segment.
 //!
 //! Files are written to a temporary name in the same directory, then
 //! renamed, so a crash (even SIGKILL) never leaves a file that looks
@@ -21,7 +23,9 @@ use std::fs;
 use std::io::Write;
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"GSJOB\0\0\x02";
+const MAGIC: &[u8; 8] = b"GSJOB\0\0\x03";
+/// The previous version, without `finished` and `segments`.
+const MAGIC_V2: &[u8; 8] = b"GSJOB\0\0\x02";
 
 /// One realization with the metadata needed to verify and assemble it.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,8 +40,12 @@ pub struct JobRecord {
     pub tool: String,
     pub git_commit: String,
     pub host: String,
-    /// Unix seconds when the job started.
+    /// Unix seconds when the job started (its first segment, if it was
+    /// resumed from a checkpoint).
     pub started: f64,
+    /// Wall time of the realization: the sum over its segments, each
+    /// counted up to its last checkpoint (the one that finished: to the end).
+    /// Work a kill threw away after a checkpoint is not counted.
     pub wall_seconds: f64,
     pub time: Vec<f64>,
     /// Observables `(name, values)`, in the engine's order.
@@ -53,19 +61,24 @@ pub struct JobRecord {
     pub notes: Vec<String>,
     /// Configurations `(time, dim, positions [n * dim], active [n] as 0/1)`.
     pub snapshots: Vec<(f64, u64, Vec<f64>, Vec<u8>)>,
+    /// Unix seconds when the job finished.
+    pub finished: f64,
+    /// Processes the realization ran in: 1, plus one per resume from a checkpoint.
+    pub segments: u64,
 }
 
+/// Little-endian encoder shared by the files of this module's siblings.
 #[derive(Default)]
-struct Enc(Vec<u8>);
+pub(super) struct Enc(pub(super) Vec<u8>);
 
 impl Enc {
-    fn u(&mut self, x: u64) {
+    pub(super) fn u(&mut self, x: u64) {
         self.0.extend_from_slice(&x.to_le_bytes());
     }
-    fn f(&mut self, x: f64) {
+    pub(super) fn f(&mut self, x: f64) {
         self.u(x.to_bits());
     }
-    fn s(&mut self, s: &str) {
+    pub(super) fn s(&mut self, s: &str) {
         self.u(s.len() as u64);
         self.0.extend_from_slice(s.as_bytes());
     }
@@ -77,10 +90,11 @@ impl Enc {
     }
 }
 
-struct Dec<'a>(&'a [u8]);
+/// The decoder matching [`Enc`].
+pub(super) struct Dec<'a>(pub(super) &'a [u8]);
 
 impl Dec<'_> {
-    fn u(&mut self) -> Result<u64, String> {
+    pub(super) fn u(&mut self) -> Result<u64, String> {
         if self.0.len() < 8 {
             return Err("truncated".into());
         }
@@ -88,17 +102,17 @@ impl Dec<'_> {
         self.0 = b;
         Ok(u64::from_le_bytes(a.try_into().expect("8 bytes")))
     }
-    fn f(&mut self) -> Result<f64, String> {
+    pub(super) fn f(&mut self) -> Result<f64, String> {
         self.u().map(f64::from_bits)
     }
-    fn len(&mut self, item: usize) -> Result<usize, String> {
+    pub(super) fn len(&mut self, item: usize) -> Result<usize, String> {
         let n = self.u()? as usize;
         if n.saturating_mul(item) > self.0.len() {
             return Err("length exceeds file".into());
         }
         Ok(n)
     }
-    fn s(&mut self) -> Result<String, String> {
+    pub(super) fn s(&mut self) -> Result<String, String> {
         let n = self.len(1)?;
         let (a, b) = self.0.split_at(n);
         self.0 = b;
@@ -156,6 +170,8 @@ impl JobRecord {
             e.u(active.len() as u64);
             e.0.extend_from_slice(active);
         }
+        e.f(self.finished);
+        e.u(self.segments);
         let digest = Sha256::digest(&e.0);
         e.0.extend_from_slice(&digest);
         e.0
@@ -163,7 +179,8 @@ impl JobRecord {
 
     /// Decodes and checks magic and checksum (not the identity: see [`read_verified`]).
     pub fn decode(bytes: &[u8]) -> Result<JobRecord, String> {
-        if bytes.len() < MAGIC.len() + 32 || &bytes[..8] != MAGIC {
+        let v2 = bytes.len() >= 8 && &bytes[..8] == MAGIC_V2;
+        if bytes.len() < MAGIC.len() + 32 || (&bytes[..8] != MAGIC && !v2) {
             return Err("not a sweep job file (bad magic or too short)".into());
         }
         let (body, sum) = bytes.split_at(bytes.len() - 32);
@@ -214,6 +231,11 @@ impl JobRecord {
             d.0 = b;
             snapshots.push((t, dim, pos, a.to_vec()));
         }
+        let (finished, segments) = if v2 {
+            (started + wall_seconds, 1)
+        } else {
+            (d.f()?, d.u()?)
+        };
         if !d.0.is_empty() {
             return Err("trailing bytes".into());
         }
@@ -238,6 +260,8 @@ impl JobRecord {
             stop,
             notes,
             snapshots,
+            finished,
+            segments,
         })
     }
 
@@ -276,6 +300,11 @@ impl JobRecord {
 /// Writes `bytes` to `path` atomically: temporary file in the same directory,
 /// then rename; with `durable`, also fsync of the file and the directory.
 pub fn write_atomic(path: &Path, bytes: &[u8], durable: bool) -> std::io::Result<()> {
+    write_atomic_parts(path, &[bytes], durable)
+}
+
+/// [`write_atomic`] of the concatenation of `parts` (without building it).
+pub fn write_atomic_parts(path: &Path, parts: &[&[u8]], durable: bool) -> std::io::Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let tmp = dir.join(format!(
         ".{}.tmp-{}",
@@ -284,7 +313,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8], durable: bool) -> std::io::Result
     ));
     {
         let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
+        for bytes in parts {
+            f.write_all(bytes)?;
+        }
         if durable {
             f.sync_all()?;
         }
@@ -341,6 +372,8 @@ mod tests {
             stop: "Completed".into(),
             notes: vec!["note".into()],
             snapshots: vec![(0.5, 2, vec![0.0, 1.0, 2.0, 3.0], vec![1, 0])],
+            finished: 2.0,
+            segments: 2,
         }
     }
 
@@ -350,6 +383,20 @@ mod tests {
         let d = JobRecord::decode(&r.encode()).unwrap();
         assert_eq!(d.series[0].1[1].to_bits(), f64::NAN.to_bits());
         assert_eq!(d.series[0].1[2].to_bits(), (-0.0f64).to_bits());
+        assert_eq!(d.encode(), r.encode());
+    }
+
+    #[test]
+    fn version_2_files_are_read() {
+        let mut r = sample();
+        let mut b = r.encode();
+        // A v2 file: no `finished` and `segments`, its own checksum.
+        b.truncate(b.len() - 32 - 16);
+        b[..8].copy_from_slice(MAGIC_V2);
+        let digest = Sha256::digest(&b);
+        b.extend_from_slice(&digest);
+        let d = JobRecord::decode(&b).unwrap();
+        (r.finished, r.segments) = (r.started + r.wall_seconds, 1);
         assert_eq!(d.encode(), r.encode());
     }
 

@@ -8,6 +8,8 @@
 //! DIR/<name>.h5           the ensemble (assembled from the job files; rewritten whole)
 //! DIR/jobs/<job-id>.job   one finished realization each (see `job`); the source of truth
 //! DIR/jobs/<job-id>.failed the error of a job that failed (rerun next time)
+//! DIR/checkpoints/<job-id>.ckpt the latest checkpoint of a running job (see
+//!                         `checkpoint`); removed once its job file is written
 //! DIR/sweep.json          which points (canonical parameters) and seeds DIR holds
 //! DIR/manifest.json       the manifest of the latest run (for status and assemble)
 //! DIR/.lock               flock: exclusive for run/assemble, shared for --shard runs
@@ -22,6 +24,8 @@
 //! /provenance                     attributes that differ between runs of the same
 //!                                 manifest: host, hosts (of the jobs), assembled_at,
 //!                                 first_job_started, last_job_finished, cpu_seconds
+//!                                 (sum of wall_seconds), resumed_jobs (realizations
+//!                                 continued from a checkpoint)
 //! /points/<point-id>/             one group per parameter point; attributes: every
 //!                                 effective parameter (scene, dim, L, phi, r, delta,
 //!                                 sigma ["inf" -> f64 infinity], t_max, ...), N,
@@ -31,7 +35,8 @@
 //!     engine_seeds                u64 [n_r]   the u64 the engine was seeded with
 //!     collisions, events          u64 [n_r]
 //!     initial_collision_time      f64 [n_r]
-//!     wall_seconds                f64 [n_r]   (volatile: differs between runs)
+//!     wall_seconds                f64 [n_r]   (volatile: differs between runs; summed
+//!                                 over the segments of a resumed realization)
 //!     n_reached                   u64 [n_t]   realizations that reached each time (a
 //!                                 realization may stop early, e.g. an explosion whose
 //!                                 front reached the boundary: its rows are NaN after
@@ -56,6 +61,7 @@
 //! resume. [`VOLATILE`] lists what comparisons must skip. Object timestamps
 //! are switched off so the HDF5 metadata is stable too.
 
+pub mod checkpoint;
 pub mod dir;
 pub mod h5;
 pub mod job;
@@ -131,6 +137,7 @@ pub mod prov {
     pub const FIRST_JOB_STARTED: &str = "first_job_started";
     pub const LAST_JOB_FINISHED: &str = "last_job_finished";
     pub const CPU_SECONDS: &str = "cpu_seconds";
+    pub const RESUMED_JOBS: &str = "resumed_jobs";
 }
 
 /// Mean, standard error and count of `rows` (each one realization), column
