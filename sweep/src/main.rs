@@ -157,6 +157,7 @@ fn main() {
 }
 
 fn real_main() -> Result<()> {
+    let started = std::time::Instant::now();
     let cli = Cli::parse();
     match cli.command {
         Command::Run {
@@ -177,6 +178,7 @@ fn real_main() -> Result<()> {
                 assemble: !no_assemble && shard.is_none(),
                 plain_progress: plain,
                 checkpoint_every: checkpoint_every.map(|w| w.0),
+                started: Some(started),
                 ..Default::default()
             };
             if let Some(j) = jobs {
@@ -196,19 +198,30 @@ fn real_main() -> Result<()> {
                     .unwrap_or_default()
             );
             let s = sweep::run::run(&plan, &text, &dir, &opts)?;
-            let busy = s.wall_seconds * s.workers as f64;
             eprintln!(
                 "sweep: {} jobs run now, {} were already finished, {} unfinished; {:.3e} collisions in {:.3} s \
-                 on {} workers ({:.3} s in the engine, {:.1}% of worker time outside it)",
+                 on {} workers",
                 s.ran,
                 s.already_finished,
                 s.unfinished,
                 s.collisions as f64,
                 s.wall_seconds,
                 s.workers,
-                s.cpu_seconds,
-                if busy > 0.0 && s.ran > 0 { 100.0 * (busy - s.cpu_seconds).max(0.0) / busy } else { 0.0 }
             );
+            if s.ran > 0 {
+                eprintln!(
+                    "sweep: outside the engine: {:.1}% of the CPU time ({:.3} of {:.3} s: start-up, planning, \
+                     writing, assembly), {:.1}% of the workers' wall time ({:.3} s in the engine of {} x {:.3} s: \
+                     also waiting)",
+                    100.0 * s.cpu_outside_engine(),
+                    s.process_cpu_seconds - s.engine_cpu_seconds,
+                    s.process_cpu_seconds,
+                    100.0 * s.wall_outside_engine(),
+                    s.cpu_seconds,
+                    s.workers,
+                    s.wall_seconds
+                );
+            }
             if s.checkpoints > 0 || s.resumed > 0 {
                 eprintln!(
                     "sweep: {} jobs continued from a checkpoint; {} checkpoints written in {:.3} s",

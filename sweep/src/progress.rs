@@ -90,6 +90,8 @@ pub struct Reporter {
     rate: f64,
     coll: u64,
     every: Duration,
+    /// When the bar's message was last rebuilt (the ETA costs O(points)).
+    last_message: Instant,
 }
 
 impl Reporter {
@@ -116,6 +118,7 @@ impl Reporter {
             rate: 0.0,
             coll: 0,
             every: Duration::from_secs(5),
+            last_message: now,
         }
     }
 
@@ -177,7 +180,10 @@ impl Reporter {
         self.update_rate(c);
         if let Some(b) = &self.bar {
             b.set_position(self.done as u64);
-            b.set_message(self.bar_message());
+            if self.last_message.elapsed() >= Duration::from_millis(200) {
+                b.set_message(self.bar_message());
+                self.last_message = Instant::now();
+            }
         } else if self.last_line.elapsed() >= self.every || self.done == self.total {
             eprintln!("{}", self.line());
             self.last_line = Instant::now();

@@ -1,7 +1,7 @@
 //! Provenance: which code, on which host, when. Tool version and git commit
 //! (with a dirty flag) are captured at build time by `build.rs`; host and
-//! times are read at run time (no extra dependencies: /proc and the system
-//! clock).
+//! times are read at run time (/proc, the system clock, and the CPU clocks
+//! through rustix's safe `clock_gettime`).
 
 use std::time::{SystemTime, UNIX_EPOCH};
 
@@ -66,6 +66,25 @@ pub fn rfc3339(unix: f64) -> String {
     )
 }
 
+/// CPU time (user + system) the calling thread has used, in seconds.
+pub fn thread_cpu_seconds() -> f64 {
+    seconds(rustix::time::clock_gettime(
+        rustix::time::ClockId::ThreadCPUTime,
+    ))
+}
+
+/// CPU time (user + system) of the whole process so far (all threads, from
+/// the start of the process: loading, planning, writing included), in seconds.
+pub fn process_cpu_seconds() -> f64 {
+    seconds(rustix::time::clock_gettime(
+        rustix::time::ClockId::ProcessCPUTime,
+    ))
+}
+
+fn seconds(t: rustix::time::Timespec) -> f64 {
+    t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64
+}
+
 /// Peak resident set size of this process in bytes (VmHWM), if known.
 pub fn peak_rss_bytes() -> Option<u64> {
     proc_status_bytes("VmHWM:")
@@ -92,6 +111,17 @@ mod tests {
         assert_eq!(rfc3339(0.0), "1970-01-01T00:00:00Z");
         assert_eq!(rfc3339(951_782_400.0), "2000-02-29T00:00:00Z");
         assert_eq!(rfc3339(1_798_018_496.5), "2026-12-23T09:34:56Z");
+    }
+
+    #[test]
+    fn cpu_clocks_advance() {
+        let (t, p) = (thread_cpu_seconds(), process_cpu_seconds());
+        let mut x = 0u64;
+        for i in 0..2_000_000u64 {
+            x = x.wrapping_mul(31).wrapping_add(i);
+        }
+        assert!(x != 1);
+        assert!(thread_cpu_seconds() > t && process_cpu_seconds() > p && p >= t);
     }
 
     #[test]

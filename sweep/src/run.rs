@@ -27,9 +27,10 @@ use crate::plan::{shard_of, Job, Plan};
 use crate::progress::{Counters, EtaModel, JobProgress, Reporter};
 use crate::provenance;
 use crate::store::checkpoint::JobCheckpoint;
-use crate::store::dir::{DirError, SweepDir};
+use crate::store::dir::{DirError, JobLeftovers, SweepDir};
 use crate::store::{write_ensemble, JobRecord};
 use engine::{Checkpoint, CheckpointSink, EngineError};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -106,6 +107,9 @@ pub struct RunOptions {
     pub plain_progress: bool,
     /// Take a checkpoint of a running job at most this often (wall time).
     pub checkpoint_every: Option<Duration>,
+    /// When the process started working on the run (before reading the
+    /// manifest), for the overhead accounting; None: when `run` is called.
+    pub started: Option<Instant>,
 }
 
 impl Default for RunOptions {
@@ -117,6 +121,7 @@ impl Default for RunOptions {
             assemble: true,
             plain_progress: false,
             checkpoint_every: None,
+            started: None,
         }
     }
 }
@@ -133,16 +138,48 @@ pub struct RunSummary {
     pub unfinished: usize,
     pub ensemble: Option<PathBuf>,
     pub collisions: u64,
+    /// Wall seconds of the jobs in the engine (checkpoint writing excluded).
     pub cpu_seconds: f64,
+    /// CPU seconds of the workers' threads in the engine (same exclusion).
+    pub engine_cpu_seconds: f64,
+    /// CPU seconds of the whole process when the run ended (all threads,
+    /// from process start: loading, planning, writing, assembly included).
+    pub process_cpu_seconds: f64,
     /// Wall seconds workers spent writing checkpoints (not in `cpu_seconds`).
     pub checkpoint_seconds: f64,
     /// Checkpoints written.
     pub checkpoints: u64,
     /// Jobs that continued from a checkpoint.
     pub resumed: usize,
+    /// Wall seconds from `RunOptions::started` to the end of the run.
     pub wall_seconds: f64,
     /// Worker threads used.
     pub workers: usize,
+}
+
+impl RunSummary {
+    /// Share of the process's CPU time spent outside the engine: start-up,
+    /// planning, hashing, scanning, writing job files, progress, assembly
+    /// (`1 - engine_cpu_seconds / process_cpu_seconds`). Robust to other
+    /// load on the machine.
+    pub fn cpu_outside_engine(&self) -> f64 {
+        outside(self.engine_cpu_seconds, self.process_cpu_seconds)
+    }
+
+    /// Share of the workers' wall time not spent in the engine
+    /// (`1 - cpu_seconds / (workers x wall_seconds)`): the CPU outside it,
+    /// plus waiting (serial phases, the last jobs, other processes' load).
+    pub fn wall_outside_engine(&self) -> f64 {
+        outside(self.cpu_seconds, self.workers as f64 * self.wall_seconds)
+    }
+}
+
+fn outside(engine: f64, total: f64) -> f64 {
+    if total > 0.0 {
+        (1.0 - engine / total).clamp(0.0, 1.0)
+    } else {
+        0.0
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -158,8 +195,9 @@ pub enum RunError {
 /// What running one job in this process produced.
 pub struct JobOutcome {
     pub result: Result<JobRecord, String>,
-    /// Wall seconds in the engine (checkpoint writing excluded).
+    /// Wall and thread CPU seconds in the engine (checkpoint writing excluded).
     pub engine_seconds: f64,
+    pub engine_cpu_seconds: f64,
     /// Wall seconds spent writing checkpoints, and how many were written.
     pub checkpoint_seconds: f64,
     pub checkpoints: u64,
@@ -171,6 +209,9 @@ pub struct JobOutcome {
 pub struct Checkpointing<'a> {
     pub dir: &'a SweepDir,
     pub every: Option<Duration>,
+    /// Ids of the jobs that had a checkpoint file when the run started
+    /// (the others are not looked up).
+    pub existing: &'a HashSet<String>,
     pub log: &'a dyn Fn(String),
 }
 
@@ -189,8 +230,10 @@ struct FileSink<'a> {
     segment_start: Instant,
     /// When the segment started or the last checkpoint was written.
     last: Instant,
-    /// Wall seconds spent writing checkpoints, and how many were written.
+    /// Wall and thread CPU seconds spent writing checkpoints, and how many
+    /// were written.
     seconds: f64,
+    cpu_seconds: f64,
     written: u64,
     /// A write failed (said once).
     failed: bool,
@@ -202,7 +245,7 @@ impl CheckpointSink for FileSink<'_> {
     }
 
     fn save(&mut self, checkpoint: Checkpoint) {
-        let t0 = Instant::now();
+        let (t0, cpu0) = (Instant::now(), provenance::thread_cpu_seconds());
         let c = JobCheckpoint {
             job_id: self.job.id.clone(),
             params_json: self.params_json.to_string(),
@@ -228,6 +271,7 @@ impl CheckpointSink for FileSink<'_> {
         }
         self.last = Instant::now();
         self.seconds += t0.elapsed().as_secs_f64();
+        self.cpu_seconds += provenance::thread_cpu_seconds() - cpu0;
     }
 }
 
@@ -238,6 +282,9 @@ fn resume_point(
     job: &Job,
     cfg: &Checkpointing,
 ) -> Option<(JobCheckpoint, Checkpoint)> {
+    if !cfg.existing.contains(&job.id) {
+        return None;
+    }
     let p = &plan.points[job.point];
     let checked = cfg
         .dir
@@ -308,9 +355,11 @@ pub fn run_job(plan: &Plan, job: &Job, counters: &Counters, cfg: &Checkpointing)
             segment_start: Instant::now(),
             last: Instant::now(),
             seconds: 0.0,
+            cpu_seconds: 0.0,
             written: 0,
             failed: false,
         };
+        let cpu0 = provenance::thread_cpu_seconds();
         let result = run_job_inner(
             plan,
             job,
@@ -318,6 +367,7 @@ pub fn run_job(plan: &Plan, job: &Job, counters: &Counters, cfg: &Checkpointing)
             resume.as_ref().map(|r| &r.1),
             &mut sink,
         );
+        let cpu = provenance::thread_cpu_seconds() - cpu0;
         let wall = sink.segment_start.elapsed().as_secs_f64();
         let result = match result {
             Err(JobError::Checkpoint(why)) if resume.is_some() => {
@@ -336,6 +386,7 @@ pub fn run_job(plan: &Plan, job: &Job, counters: &Counters, cfg: &Checkpointing)
         return JobOutcome {
             result,
             engine_seconds: wall - sink.seconds,
+            engine_cpu_seconds: cpu - sink.cpu_seconds,
             checkpoint_seconds: sink.seconds,
             checkpoints: sink.written,
             resumed: resume.is_some(),
@@ -430,16 +481,116 @@ enum Msg {
     Log(String),
 }
 
+/// Records the writer keeps for the assembly (instead of reading the job
+/// files back) up to this many bytes of series, histograms and snapshots.
+const KEEP_FOR_ASSEMBLY_BYTES: usize = 256 << 20;
+
 /// What the writer thread counted.
 #[derive(Default)]
 struct Tally {
     ran: usize,
     failed: Vec<(String, String)>,
+    /// Records of this run by job index, for the assembly, and their size.
+    kept: HashMap<usize, JobRecord>,
+    kept_bytes: usize,
     engine_seconds: f64,
+    engine_cpu_seconds: f64,
     checkpoint_seconds: f64,
     checkpoints: u64,
     resumed: usize,
     save_err: Option<DirError>,
+}
+
+/// The one thread that saves results and drives the progress display.
+struct Writer<'a> {
+    plan: &'a Plan,
+    dir: &'a SweepDir,
+    reporter: &'a mut Reporter,
+    counters: &'a Counters,
+    /// Jobs with a failure file from an earlier run (removed on success).
+    failed_before: &'a BTreeMap<usize, String>,
+    /// Keep records for the assembly.
+    keep: bool,
+    timing: bool,
+    t: Tally,
+}
+
+/// The writer handles what arrived, then naps this long (or until woken at
+/// the end): one wake-up per batch rather than one per job, so tiny jobs do
+/// not cost a context switch each on a machine whose cores all run workers.
+/// A kill loses at most this much of finished results beyond the running jobs.
+const WRITER_NAP: Duration = Duration::from_millis(10);
+/// Progress refresh when nothing finishes.
+const TICK: Duration = Duration::from_millis(500);
+
+impl Writer<'_> {
+    fn run(mut self, rx: mpsc::Receiver<Msg>) -> Tally {
+        let mut last_tick = Instant::now();
+        'outer: loop {
+            loop {
+                match rx.try_recv() {
+                    Ok(msg) => self.handle(msg),
+                    Err(mpsc::TryRecvError::Empty) => break,
+                    Err(mpsc::TryRecvError::Disconnected) => break 'outer,
+                }
+            }
+            if last_tick.elapsed() >= TICK {
+                self.reporter.tick(self.counters);
+                last_tick = Instant::now();
+            }
+            std::thread::park_timeout(WRITER_NAP);
+        }
+        self.reporter.finish();
+        if self.timing {
+            eprintln!(
+                "timing: writer thread CPU {:.4} s",
+                provenance::thread_cpu_seconds()
+            );
+        }
+        self.t
+    }
+
+    fn handle(&mut self, msg: Msg) {
+        let Msg::Done { job, outcome } = msg else {
+            if let Msg::Log(line) = msg {
+                self.reporter.println(&line);
+            }
+            return;
+        };
+        let t = &mut self.t;
+        let j = &self.plan.jobs[job];
+        t.engine_seconds += outcome.engine_seconds;
+        t.engine_cpu_seconds += outcome.engine_cpu_seconds;
+        t.checkpoint_seconds += outcome.checkpoint_seconds;
+        t.checkpoints += outcome.checkpoints;
+        t.resumed += usize::from(outcome.resumed);
+        match outcome.result {
+            Ok(rec) => {
+                let clear = JobLeftovers {
+                    failure: self.failed_before.contains_key(&job),
+                    checkpoint: outcome.resumed || outcome.checkpoints > 0,
+                };
+                if let Err(e) = self.dir.save_job_clearing(&rec, clear) {
+                    t.save_err.get_or_insert(e);
+                }
+                t.ran += 1;
+                let bytes = rec.data_bytes();
+                if self.keep && t.kept_bytes + bytes <= KEEP_FOR_ASSEMBLY_BYTES {
+                    t.kept_bytes += bytes;
+                    t.kept.insert(job, rec);
+                }
+            }
+            Err(msg) => {
+                let p = &self.plan.points[j.point];
+                let text = format!("job {} ({} seed {}): {msg}", j.id, p.params_json, j.seed);
+                self.reporter.println(&format!("error: {text}"));
+                let _ = self.dir.save_failure(j, &text);
+                t.failed.push((j.id.clone(), msg));
+            }
+        }
+        self.reporter
+            .job_done(self.counters, j.point, outcome.engine_seconds);
+    }
 }
 
 /// Runs `plan` into `dir`. The manifest must already be validated.
@@ -449,11 +600,15 @@ pub fn run(
     dir: &SweepDir,
     opts: &RunOptions,
 ) -> Result<RunSummary, RunError> {
-    let t_start = Instant::now();
+    let t_start = opts.started.unwrap_or_else(Instant::now);
     let timing = std::env::var_os("SWEEP_TIMING").is_some();
     let phase = |what: &str| {
         if timing {
-            eprintln!("timing: {what} at {:.4} s", t_start.elapsed().as_secs_f64());
+            eprintln!(
+                "timing: {what} at {:.4} s (process CPU {:.4} s)",
+                t_start.elapsed().as_secs_f64(),
+                provenance::process_cpu_seconds()
+            );
         }
     };
     // Read-only checks first: a refused run touches nothing.
@@ -525,6 +680,8 @@ pub fn run(
     };
     let workers = opts.jobs.max(1).min(todo.len().max(1));
     let counters = Counters::default();
+    let assembling = opts.assemble && opts.shard.is_none();
+    let mut kept = HashMap::new();
     if !todo.is_empty() {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(workers)
@@ -540,49 +697,32 @@ pub fn run(
         let eta = EtaModel::new(cost.clone(), left, workers);
         let mut reporter = Reporter::new(todo.len(), eta, opts.plain_progress);
         let counters_ref = &counters;
-        let tally = std::thread::scope(|scope| {
-            let writer = scope.spawn(move || {
-                let mut t = Tally::default();
-                loop {
-                    match rx.recv_timeout(Duration::from_millis(500)) {
-                        Ok(Msg::Done { job, outcome }) => {
-                            let j = &plan.jobs[job];
-                            t.engine_seconds += outcome.engine_seconds;
-                            t.checkpoint_seconds += outcome.checkpoint_seconds;
-                            t.checkpoints += outcome.checkpoints;
-                            t.resumed += usize::from(outcome.resumed);
-                            match outcome.result {
-                                Ok(rec) => {
-                                    if let Err(e) = dir.save_job(&rec) {
-                                        t.save_err.get_or_insert(e);
-                                    }
-                                    t.ran += 1;
-                                }
-                                Err(msg) => {
-                                    let p = &plan.points[j.point];
-                                    let text = format!(
-                                        "job {} ({} seed {}): {msg}",
-                                        j.id, p.params_json, j.seed
-                                    );
-                                    reporter.println(&format!("error: {text}"));
-                                    let _ = dir.save_failure(j, &text);
-                                    t.failed.push((j.id.clone(), msg));
-                                }
-                            }
-                            reporter.job_done(counters_ref, j.point, outcome.engine_seconds);
-                        }
-                        Ok(Msg::Log(line)) => reporter.println(&line),
-                        Err(mpsc::RecvTimeoutError::Timeout) => reporter.tick(counters_ref),
-                        Err(mpsc::RecvTimeoutError::Disconnected) => break,
-                    }
-                }
-                reporter.finish();
-                t
-            });
+        let failed_before = &scan.failed;
+        let existing: HashSet<String> = scan
+            .checkpointed
+            .iter()
+            .map(|&k| plan.jobs[k].id.clone())
+            .collect();
+        let keep = assembling;
+        let mut tally = std::thread::scope(|scope| {
+            let writer = Writer {
+                plan,
+                dir,
+                reporter: &mut reporter,
+                counters: counters_ref,
+                failed_before,
+                keep,
+                timing,
+                t: Tally::default(),
+            };
+            let writer = std::thread::Builder::new()
+                .name("sweep-writer".into())
+                .spawn_scoped(scope, move || writer.run(rx))
+                .expect("writer thread starts");
             pool.scope(|s| {
                 for _ in 0..workers {
                     let tx = tx.clone();
-                    let (next, todo, counters) = (&next, &todo, &counters);
+                    let (next, todo, counters, existing) = (&next, &todo, &counters, &existing);
                     s.spawn(move |_| {
                         let log = |line: String| {
                             let _ = tx.send(Msg::Log(line));
@@ -590,6 +730,7 @@ pub fn run(
                         let cfg = Checkpointing {
                             dir,
                             every: opts.checkpoint_every,
+                            existing,
                             log: &log,
                         };
                         loop {
@@ -605,6 +746,7 @@ pub fn run(
                 }
             });
             drop(tx);
+            writer.thread().unpark(); // it need not wait out its nap
             writer.join().expect("writer thread")
         });
         if let Some(e) = tally.save_err {
@@ -613,6 +755,8 @@ pub fn run(
         summary.ran = tally.ran;
         summary.failed = tally.failed;
         summary.cpu_seconds = tally.engine_seconds;
+        summary.engine_cpu_seconds = tally.engine_cpu_seconds;
+        kept = std::mem::take(&mut tally.kept);
         summary.checkpoint_seconds = tally.checkpoint_seconds;
         summary.checkpoints = tally.checkpoints;
         summary.resumed = tally.resumed;
@@ -622,18 +766,25 @@ pub fn run(
     summary.unfinished = plan.jobs.len() - finished_now;
 
     phase("jobs done");
-    if opts.assemble && opts.shard.is_none() && summary.unfinished == 0 {
-        summary.ensemble = Some(assemble_locked(plan, manifest_text, dir)?);
+    if assembling && summary.unfinished == 0 {
+        summary.ensemble = Some(assemble_locked(plan, manifest_text, dir, kept)?);
         phase("assembled");
     }
     summary.wall_seconds = t_start.elapsed().as_secs_f64();
+    summary.process_cpu_seconds = provenance::process_cpu_seconds();
     summary.workers = workers;
     Ok(summary)
 }
 
-/// Assembles `DIR/<name>.h5` from the job files (caller holds the lock).
-fn assemble_locked(plan: &Plan, manifest_text: &str, dir: &SweepDir) -> Result<PathBuf, RunError> {
-    let records = dir.load_all(plan).map_err(|missing| {
+/// Assembles `DIR/<name>.h5` from the job files, or the records in `known`
+/// (by job index) where given (caller holds the lock).
+fn assemble_locked(
+    plan: &Plan,
+    manifest_text: &str,
+    dir: &SweepDir,
+    known: HashMap<usize, JobRecord>,
+) -> Result<PathBuf, RunError> {
+    let records = dir.load_all(plan, known).map_err(|missing| {
         RunError::Assemble(format!(
             "{} of {} jobs are not finished (e.g. {}); run `sweep run` (or the remaining shards) first",
             missing.len(),
@@ -653,7 +804,7 @@ pub fn assemble(plan: &Plan, manifest_text: &str, dir: &SweepDir) -> Result<Path
     dir.check_compatible(plan)?;
     let _lock = dir.lock_exclusive("sweep assemble")?;
     dir.write_record(plan, manifest_text)?;
-    assemble_locked(plan, manifest_text, dir)
+    assemble_locked(plan, manifest_text, dir, HashMap::new())
 }
 
 #[cfg(test)]
@@ -669,5 +820,39 @@ mod tests {
         assert!("0/5".parse::<Shard>().is_err());
         assert!("6/5".parse::<Shard>().is_err());
         assert!("x".parse::<Shard>().is_err());
+    }
+
+    #[test]
+    fn wall_time_parses_and_prints_back() {
+        for (text, secs) in [
+            ("30s", 30.0),
+            ("10m", 600.0),
+            ("2h", 7200.0),
+            ("1.5d", 129_600.0),
+            ("0s", 0.0),
+        ] {
+            let w: WallTime = text.parse().unwrap();
+            assert_eq!(w.0.as_secs_f64(), secs, "{text}");
+            assert_eq!(w.to_string().parse::<WallTime>().unwrap(), w);
+        }
+        for bad in ["10", "m", "-1s", "5 weeks", "nans"] {
+            let e = bad.parse::<WallTime>().unwrap_err();
+            assert!(e.contains("30s, 10m, 2h"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn overhead_shares() {
+        let s = RunSummary {
+            cpu_seconds: 1.8,
+            engine_cpu_seconds: 1.9,
+            process_cpu_seconds: 2.0,
+            wall_seconds: 1.0,
+            workers: 2,
+            ..Default::default()
+        };
+        assert!((s.cpu_outside_engine() - 0.05).abs() < 1e-12);
+        assert!((s.wall_outside_engine() - 0.1).abs() < 1e-12);
+        assert_eq!(RunSummary::default().cpu_outside_engine(), 0.0);
     }
 }

@@ -145,6 +145,22 @@ fn resume_skips_verifies_and_extends() {
     let mtime = |p: &Path| fs::metadata(p).unwrap().modified().unwrap();
     let before: Vec<_> = files.iter().map(|p| mtime(p)).collect();
 
+    // The summary reports the time outside the engine (not timed here).
+    let first = run_ok(&[
+        "run",
+        s(&m),
+        "--out",
+        s(&tmp.path().join("again")),
+        "--jobs",
+        "2",
+    ]);
+    assert!(
+        first.contains("outside the engine:")
+            && first.contains("% of the CPU time")
+            && first.contains("% of the workers' wall time"),
+        "{first}"
+    );
+
     // Rerun: nothing to do, files untouched, same data.
     let err = run_ok(&["run", s(&m), "--out", s(&out)]);
     assert!(

@@ -91,6 +91,15 @@ pub struct Scan {
     pub checkpointed: Vec<usize>,
 }
 
+/// Files a finished job may have left behind that saving its result removes.
+#[derive(Clone, Copy, Debug)]
+pub struct JobLeftovers {
+    /// `DIR/jobs/<id>.failed` (an earlier failure).
+    pub failure: bool,
+    /// `DIR/checkpoints/<id>.ckpt`.
+    pub checkpoint: bool,
+}
+
 /// Paths of one sweep directory.
 #[derive(Clone, Debug)]
 pub struct SweepDir {
@@ -345,20 +354,21 @@ impl SweepDir {
                 }
             }
         }
-        // One directory listing instead of a lookup per job.
-        let checkpoints: std::collections::HashSet<String> = fs::read_dir(self.checkpoints())
-            .into_iter()
-            .flatten()
-            .flatten()
-            .filter_map(|e| {
-                let name = e.file_name().to_string_lossy().to_string();
-                name.strip_suffix(".ckpt").map(str::to_string)
-            })
-            .collect();
+        // One listing per directory instead of lookups per job.
+        let listing = |d: PathBuf| -> std::collections::HashSet<String> {
+            fs::read_dir(d)
+                .into_iter()
+                .flatten()
+                .flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        };
+        let in_jobs = listing(self.jobs());
+        let checkpoints = listing(self.checkpoints());
         for (k, job) in plan.jobs.iter().enumerate() {
             let p = &plan.points[job.point];
             let path = self.job_file(&job.id);
-            if path.exists() {
+            if in_jobs.contains(&format!("{}.job", job.id)) {
                 match read_verified(&path, &job.id, &p.params_json) {
                     Ok(rec) => {
                         if rec.git_commit != crate::provenance::GIT_COMMIT
@@ -370,7 +380,7 @@ impl SweepDir {
                             ));
                         }
                         scan.finished.push(k);
-                        if checkpoints.contains(&job.id) {
+                        if checkpoints.contains(&format!("{}.ckpt", job.id)) {
                             self.remove_checkpoint(&job.id);
                         }
                         continue;
@@ -386,10 +396,12 @@ impl SweepDir {
                     }
                 }
             }
-            if let Ok(msg) = fs::read_to_string(self.failed_file(&job.id)) {
-                scan.failed.insert(k, msg.trim().to_string());
+            if in_jobs.contains(&format!("{}.failed", job.id)) {
+                if let Ok(msg) = fs::read_to_string(self.failed_file(&job.id)) {
+                    scan.failed.insert(k, msg.trim().to_string());
+                }
             }
-            if checkpoints.contains(&job.id) {
+            if checkpoints.contains(&format!("{}.ckpt", job.id)) {
                 scan.checkpointed.push(k);
             }
             scan.todo.push(k);
@@ -400,10 +412,24 @@ impl SweepDir {
     /// Persists one finished job atomically, then clears an earlier failure
     /// and the job's checkpoint.
     pub fn save_job(&self, rec: &JobRecord) -> Result<(), DirError> {
+        let all = JobLeftovers {
+            failure: true,
+            checkpoint: true,
+        };
+        self.save_job_clearing(rec, all)
+    }
+
+    /// [`SweepDir::save_job`] removing only the leftovers the caller knows
+    /// may exist (saves two system calls per job in a sweep of tiny jobs).
+    pub fn save_job_clearing(&self, rec: &JobRecord, clear: JobLeftovers) -> Result<(), DirError> {
         let p = self.job_file(&rec.job_id);
         write_atomic(&p, &rec.encode(), false).map_err(io(&p))?;
-        let _ = fs::remove_file(self.failed_file(&rec.job_id));
-        self.remove_checkpoint(&rec.job_id);
+        if clear.failure {
+            let _ = fs::remove_file(self.failed_file(&rec.job_id));
+        }
+        if clear.checkpoint {
+            self.remove_checkpoint(&rec.job_id);
+        }
         Ok(())
     }
 
@@ -436,12 +462,21 @@ impl SweepDir {
         let _ = fs::remove_file(self.checkpoint_file(job_id));
     }
 
-    /// Loads the finished records of every point, sorted by seed; `None` for a
-    /// point with missing jobs lists them instead.
-    pub fn load_all(&self, plan: &Plan) -> Result<Vec<Vec<JobRecord>>, Vec<String>> {
+    /// Loads the finished records of every point, sorted by seed, taking
+    /// those in `known` (by job index, e.g. just written) from memory; the
+    /// error lists the missing jobs.
+    pub fn load_all(
+        &self,
+        plan: &Plan,
+        mut known: std::collections::HashMap<usize, JobRecord>,
+    ) -> Result<Vec<Vec<JobRecord>>, Vec<String>> {
         let mut out: Vec<Vec<JobRecord>> = plan.points.iter().map(|_| vec![]).collect();
         let mut missing = vec![];
-        for job in &plan.jobs {
+        for (k, job) in plan.jobs.iter().enumerate() {
+            if let Some(r) = known.remove(&k) {
+                out[job.point].push(r);
+                continue;
+            }
             let p = &plan.points[job.point];
             match read_verified(&self.job_file(&job.id), &job.id, &p.params_json) {
                 Ok(r) => out[job.point].push(r),

@@ -11,9 +11,9 @@
 //! `segments`) are still read, with `finished = started + wall_seconds` and
 //! one segment.
 //!
-//! Files are written to a temporary name in the same directory, then
-//! renamed, so a crash (even SIGKILL) never leaves a file that looks
-//! finished. Job files are not fsynced one by one (on this machine that cost
+//! Files are written unnamed and linked in under their name once complete
+//! (or to a temporary name, then renamed; see [`write_atomic_parts`]), so a
+//! crash (even SIGKILL) never leaves a file that looks finished. Job files are not fsynced one by one (on this machine that cost
 //! about 5 ms per job, more than a tiny job itself): durability against a
 //! power cut comes from verification instead, since a file damaged by one
 //! fails its checksum and its job is simply recomputed.
@@ -265,6 +265,22 @@ impl JobRecord {
         })
     }
 
+    /// Bytes held by the numeric data (series, histograms, snapshots).
+    pub fn data_bytes(&self) -> usize {
+        let series: usize = self.series.iter().map(|(_, v)| v.len()).sum();
+        let hist: usize = self
+            .histograms
+            .iter()
+            .map(|(_, e, v)| e.len() + v.iter().map(Vec::len).sum::<usize>())
+            .sum();
+        let snaps: usize = self
+            .snapshots
+            .iter()
+            .map(|(_, _, p, a)| 8 * p.len() + a.len())
+            .sum();
+        8 * (self.time.len() + series + hist) + snaps
+    }
+
     /// Checks internal consistency: every series and histogram has one value per sample time.
     pub fn check_shapes(&self) -> Result<(), String> {
         let n = self.time.len();
@@ -297,15 +313,28 @@ impl JobRecord {
     }
 }
 
-/// Writes `bytes` to `path` atomically: temporary file in the same directory,
-/// then rename; with `durable`, also fsync of the file and the directory.
+/// Writes `bytes` to `path` atomically (see [`write_atomic_parts`]); with
+/// `durable`, also fsync of the file and the directory.
 pub fn write_atomic(path: &Path, bytes: &[u8], durable: bool) -> std::io::Result<()> {
     write_atomic_parts(path, &[bytes], durable)
 }
 
-/// [`write_atomic`] of the concatenation of `parts` (without building it).
+/// Writes the concatenation of `parts` to `path` so that the name only ever
+/// refers to the complete file. A new file is written unnamed (`O_TMPFILE`)
+/// and linked in under its name once complete: no temporary name, and about
+/// half the cost of a temporary file plus rename (measured: 28 against 57
+/// microseconds per job file on this machine's ext4). Replacing an existing
+/// file, or where the file system has no `O_TMPFILE` (NFS, or no /proc):
+/// temporary file in the same directory, then rename.
 pub fn write_atomic_parts(path: &Path, parts: &[&[u8]], durable: bool) -> std::io::Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
+    if !path.exists() {
+        match write_unnamed_then_link(dir, path, parts, durable) {
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+            Err(e) if e.raw_os_error().is_some_and(unsupported) => {}
+            r => return r,
+        }
+    }
     let tmp = dir.join(format!(
         ".{}.tmp-{}",
         path.file_name().and_then(|s| s.to_str()).unwrap_or("file"),
@@ -321,12 +350,60 @@ pub fn write_atomic_parts(path: &Path, parts: &[&[u8]], durable: bool) -> std::i
         }
     }
     fs::rename(&tmp, path)?;
+    sync_dir(dir, durable);
+    Ok(())
+}
+
+/// errno values meaning "this file system or kernel cannot do O_TMPFILE or
+/// the /proc link trick": fall back to a named temporary file.
+fn unsupported(errno: i32) -> bool {
+    use rustix::io::Errno;
+    let e = Errno::from_raw_os_error(errno);
+    [
+        Errno::OPNOTSUPP,
+        Errno::ISDIR,
+        Errno::NOENT,
+        Errno::INVAL,
+        Errno::PERM,
+        Errno::ACCESS,
+        Errno::XDEV,
+    ]
+    .contains(&e)
+}
+
+fn write_unnamed_then_link(
+    dir: &Path,
+    path: &Path,
+    parts: &[&[u8]],
+    durable: bool,
+) -> std::io::Result<()> {
+    use rustix::fs::{linkat, openat, AtFlags, Mode, OFlags, CWD};
+    use std::os::fd::AsRawFd;
+    let fd = openat(
+        CWD,
+        dir,
+        OFlags::TMPFILE | OFlags::WRONLY | OFlags::CLOEXEC,
+        Mode::from_bits_truncate(0o666),
+    )?;
+    let mut f = fs::File::from(fd);
+    for bytes in parts {
+        f.write_all(bytes)?;
+    }
+    if durable {
+        f.sync_all()?;
+    }
+    let proc = format!("/proc/self/fd/{}", f.as_raw_fd());
+    linkat(CWD, proc.as_str(), CWD, path, AtFlags::SYMLINK_FOLLOW)?;
+    sync_dir(dir, durable);
+    Ok(())
+}
+
+fn sync_dir(dir: &Path, durable: bool) {
     if durable {
         if let Ok(d) = fs::File::open(dir) {
             let _ = d.sync_all();
         }
     }
-    Ok(())
 }
 
 /// Reads a job file and verifies it belongs to `job_id` with parameters `params_json`.
@@ -408,6 +485,17 @@ mod tests {
         assert!(JobRecord::decode(&b).unwrap_err().contains("checksum"));
         let b = sample().encode();
         assert!(JobRecord::decode(&b[..b.len() - 5]).is_err());
+    }
+
+    #[test]
+    fn atomic_write_creates_and_replaces() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x");
+        for (text, durable) in [("first", false), ("second, longer", true), ("3", false)] {
+            write_atomic_parts(&p, &[text.as_bytes(), b"!"], durable).unwrap();
+            assert_eq!(fs::read_to_string(&p).unwrap(), format!("{text}!"));
+        }
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 
     #[test]
