@@ -5,8 +5,16 @@
 //! Threads: `--jobs N` rayon workers each pull the next job (largest expected
 //! cost first) and run the engine; ONE writer thread receives finished
 //! results over an unbounded channel, so workers never wait on the disk,
-//! writes each job file atomically (kill -9 loses at most the running
-//! jobs), and drives the progress display. The ensemble is assembled from the
+//! writes each job file atomically (kill -9 loses at most the running jobs
+//! and the last 10 ms of results: the writer drains the channel in batches),
+//! and drives the progress display.
+//!
+//! **Overhead.** The summary reports the time outside the engine two ways:
+//! the share of the process's CPU time (from its start: loading, planning,
+//! hashing, scanning, writing, assembly) not spent by workers inside
+//! `engine::run_resumable`, per-thread CPU clocks, unaffected by other load;
+//! and the share of `workers x wall time` not spent in the engine, which
+//! also counts waiting (serial phases, the last jobs, a loaded machine). The ensemble is assembled from the
 //! job files in plan order, seeds ascending, so it is identical for any
 //! `--jobs`, any interruption and any sharding.
 //!

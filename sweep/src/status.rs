@@ -46,6 +46,8 @@ pub struct StatusReport {
     pub finished: usize,
     pub planned: usize,
     pub failed: usize,
+    /// Unfinished realizations with a checkpoint (they continue from it).
+    pub checkpointed: usize,
     pub cpu_seconds: f64,
     /// Estimated CPU seconds for the unfinished realizations of points with
     /// at least one finished realization (others unknown).
@@ -175,6 +177,7 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
         finished: points.iter().map(|p| p.finished).sum(),
         planned: plan.jobs.len(),
         failed: scan.failed.len(),
+        checkpointed: scan.checkpointed.len(),
         cpu_seconds: points.iter().map(|p| p.cpu_seconds).sum(),
         cpu_seconds_left: points.iter().filter_map(|p| p.cpu_seconds_left).sum(),
         points_without_estimate: points
@@ -201,12 +204,17 @@ pub fn render(r: &StatusReport) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "sweep `{}` in {}: {}/{} realizations done, {} left, {} failed; CPU {} spent{}; ensemble file {}",
+        "sweep `{}` in {}: {}/{} realizations done, {} left{}, {} failed; CPU {} spent{}; ensemble file {}",
         r.name,
         r.dir,
         r.finished,
         r.planned,
         r.planned - r.finished,
+        if r.checkpointed > 0 {
+            format!(" ({} with a checkpoint)", r.checkpointed)
+        } else {
+            String::new()
+        },
         r.failed,
         crate::cost::human_seconds(r.cpu_seconds),
         if r.finished < r.planned {

@@ -148,6 +148,13 @@ fn killed_twice_and_resumed(name: &str, manifest_text: &str) {
     let first = inodes(&out);
     assert!(!first.is_empty());
     kill_after_new_checkpoint(&m, &out, &first);
+    let st = Command::cargo_bin("sweep")
+        .unwrap()
+        .args(["status", s(&out)])
+        .output()
+        .unwrap();
+    let st = String::from_utf8_lossy(&st.stdout);
+    assert!(st.contains(" with a checkpoint)"), "{st}");
     let err = run_ok(&["run", s(&m), "--out", s(&out), "--jobs", "1"]);
     assert!(err.contains("continues from its checkpoint"), "{err}");
     let h5 = format!("{name}.h5");

@@ -340,8 +340,9 @@ impl SweepDir {
         self.create()
     }
 
-    /// Finds which planned jobs are finished (verifying each file), removes
-    /// corrupt files and stray temporaries, and the checkpoints of finished jobs.
+    /// Finds which planned jobs are finished (verifying each file); with
+    /// `remove_corrupt` (full runs), removes corrupt files, stray
+    /// temporaries and the checkpoints of finished jobs.
     pub fn scan(&self, plan: &Plan, remove_corrupt: bool) -> Scan {
         let mut scan = Scan::default();
         if remove_corrupt {
@@ -380,7 +381,7 @@ impl SweepDir {
                             ));
                         }
                         scan.finished.push(k);
-                        if checkpoints.contains(&format!("{}.ckpt", job.id)) {
+                        if remove_corrupt && checkpoints.contains(&format!("{}.ckpt", job.id)) {
                             self.remove_checkpoint(&job.id);
                         }
                         continue;
