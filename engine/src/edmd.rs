@@ -108,16 +108,30 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// mean free time, used to recognise a collapse (collisions piling up with
     /// no progress of time).
     pub fn new(bx: PeriodicBox<D>, p: Particles<D>, law: L, time_scale: f64) -> Self {
-        let n = p.len();
-        let sigma: f64 = 1.0;
-        let max_diameter = p.radius.iter().fold(sigma, |m, r| m.max(2.0 * r));
+        let max_diameter = p.radius.iter().fold(1.0, |m: f64, r| m.max(2.0 * r));
         let grid = CellGrid::new(bx.side, max_diameter);
-        let mut s = Self {
+        let mut s = Self::unscheduled(bx, grid, p, law);
+        s.burst_eps = 1e-9 * time_scale.max(1e-300);
+        s.omega0 = 1.0 / time_scale.max(1e-300);
+        s.max_radius = 0.5 * max_diameter;
+        s.sort_by_cell(false);
+        s.rebuild_cells(false);
+        s.rebuild_active_list();
+        s.predict_all();
+        s
+    }
+
+    /// The loop at time 0 with nothing predicted, linked or scheduled, and
+    /// the scene settings at their defaults.
+    fn unscheduled(bx: PeriodicBox<D>, grid: CellGrid<D>, p: Particles<D>, law: L) -> Self {
+        let n = p.len();
+        let rate_check = law.allows_collapse();
+        Self {
             bx,
             grid,
             p,
             law,
-            sigma,
+            sigma: 1.0,
             cell: vec![0; n],
             head: vec![],
             next: vec![NIL; n],
@@ -136,10 +150,10 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             crossings: 0,
             burst_start: 0.0,
             burst_count: 0,
-            burst_eps: 1e-9 * time_scale.max(1e-300),
+            burst_eps: 0.0,
             last_pair: (0, 0),
-            omega0: 1.0 / time_scale.max(1e-300),
-            rate_check: false,
+            omega0: 0.0,
+            rate_check,
             rate_window_start: 0.0,
             rate_window_collisions: 0,
             first_collision_time: -1.0,
@@ -153,17 +167,11 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             active_list: vec![],
             alive: n,
             aggregate_spans: false,
-            max_radius: 0.5 * max_diameter,
+            max_radius: 0.5,
             sticky_q: 0.4,
             pause_at_sync: false,
             paused: false,
-        };
-        s.rate_check = s.law.allows_collapse();
-        s.sort_by_cell(false);
-        s.rebuild_cells(false);
-        s.rebuild_active_list();
-        s.predict_all();
-        s
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -859,83 +867,46 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             return Err(malformed(&format!("{per_axis} cells per axis")));
         }
         let grid = CellGrid::with_per_axis(bx.side, per_axis);
-        let p = Particles::<D>::restore(r)?;
-        let n = p.len();
-        let cell = exactly(r.u32s()?, n, "cells")?;
-        if cell.iter().any(|&c| c as usize >= grid.count) {
+        let mut s = Self::unscheduled(bx, grid, Particles::<D>::restore(r)?, law);
+        let n = s.len();
+        s.cell = exactly(r.u32s()?, n, "cells")?;
+        if s.cell.iter().any(|&c| c as usize >= s.grid.count) {
             return Err(malformed("cell index"));
         }
-        let counter = exactly(r.u32s()?, n, "counters")?;
-        let c_time = exactly(r.f64s()?, n, "collision times")?;
-        let c_partner = exactly(r.u32s()?, n, "partners")?;
-        if c_partner
+        s.counter = exactly(r.u32s()?, n, "counters")?;
+        s.c_time = exactly(r.f64s()?, n, "collision times")?;
+        s.c_partner = exactly(r.u32s()?, n, "partners")?;
+        if s.c_partner
             .iter()
             .any(|&j| j != NO_PARTNER && j as usize >= n)
         {
             return Err(malformed("partner index"));
         }
-        let c_count = exactly(r.u32s()?, n, "partner counters")?;
-        let x_time = exactly(r.f64s()?, n, "crossing times")?;
-        let x_code = exactly(r.u8s()?, n, "crossing codes")?;
-        let mut f = [0.0; 7];
-        for x in f.iter_mut() {
+        s.c_count = exactly(r.u32s()?, n, "partner counters")?;
+        s.x_time = exactly(r.f64s()?, n, "crossing times")?;
+        s.x_code = exactly(r.u8s()?, n, "crossing codes")?;
+        for x in [
+            &mut s.origin,
+            &mut s.burst_start,
+            &mut s.burst_eps,
+            &mut s.omega0,
+            &mut s.rate_window_start,
+            &mut s.first_collision_time,
+            &mut s.max_radius,
+        ] {
             *x = r.f64()?;
         }
-        let mut u = [0u64; 8];
-        for x in u.iter_mut() {
+        for x in [
+            &mut s.collisions,
+            &mut s.events,
+            &mut s.crossings,
+            &mut s.burst_count,
+            &mut s.rate_window_collisions,
+        ] {
             *x = r.u64()?;
         }
-        let [origin, burst_start, burst_eps, omega0, rate_window_start, first_collision_time, max_radius] =
-            f;
-        let [collisions, events, crossings, burst_count, rate_window_collisions, pair_i, pair_j, alive] =
-            u;
-        let mut s = Self {
-            bx,
-            grid,
-            p,
-            law,
-            sigma: 1.0,
-            cell,
-            head: vec![],
-            next: vec![NIL; n],
-            prev: vec![NIL; n],
-            counter,
-            c_time,
-            c_partner,
-            c_count,
-            x_time,
-            x_code,
-            queue: EventQueue::new(n, 0.0, 1.0),
-            now: 0.0,
-            origin,
-            collisions,
-            events,
-            crossings,
-            burst_start,
-            burst_count,
-            burst_eps,
-            last_pair: (pair_i as u32, pair_j as u32),
-            omega0,
-            rate_check: false,
-            rate_window_start,
-            rate_window_collisions,
-            first_collision_time,
-            progress_pending: 0,
-            events_since_sync: 0,
-            front_limit: None,
-            front_reached: false,
-            ambient_elastic: true,
-            hook_every: None,
-            hook_due: false,
-            active_list: vec![],
-            alive: alive as usize,
-            aggregate_spans: false,
-            max_radius,
-            sticky_q: 0.4,
-            pause_at_sync: false,
-            paused: false,
-        };
-        s.rate_check = s.law.allows_collapse();
+        s.last_pair = (r.u64()? as u32, r.u64()? as u32);
+        s.alive = r.u64()? as usize;
         // As `rebuild_cells(true)` links them, without touching positions.
         s.head = vec![NIL; s.grid.count];
         for i in 0..n {

@@ -15,7 +15,7 @@
 //! Checkpoints are written like job files (temporary file, then rename) and
 //! fsynced: they are rare (minutes apart) and worth hours of work.
 
-use super::job::{write_atomic_parts, Dec, Enc};
+use super::job::{unseal, write_atomic_parts, Enc};
 use sha2::{Digest, Sha256};
 use std::path::Path;
 
@@ -69,14 +69,7 @@ impl JobCheckpoint {
 
     /// Decodes and checks magic and checksum (not the identity: see [`read_verified`]).
     pub fn decode(bytes: &[u8]) -> Result<Self, String> {
-        if bytes.len() < MAGIC.len() + 32 || &bytes[..8] != MAGIC {
-            return Err("not a sweep checkpoint (bad magic or too short)".into());
-        }
-        let (body, sum) = bytes.split_at(bytes.len() - 32);
-        if Sha256::digest(body).as_slice() != sum {
-            return Err("checksum mismatch (torn or modified file)".into());
-        }
-        let mut d = Dec(&body[8..]);
+        let (_, mut d) = unseal(bytes, &[MAGIC], "a sweep checkpoint")?;
         let job_id = d.s()?;
         let params_json = d.s()?;
         let engine_seed = d.u()?;

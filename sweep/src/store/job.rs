@@ -90,6 +90,25 @@ impl Enc {
     }
 }
 
+/// The contents of a sealed file (one of `magics`, the contents, the
+/// SHA-256 of both) after checking magic and checksum: which magic, and a
+/// decoder. `what` names the kind of file in the error.
+pub(super) fn unseal<'a>(
+    bytes: &'a [u8],
+    magics: &[&[u8; 8]],
+    what: &str,
+) -> Result<(usize, Dec<'a>), String> {
+    let version = magics.iter().position(|m| bytes.starts_with(*m));
+    let (Some(version), true) = (version, bytes.len() >= 8 + 32) else {
+        return Err(format!("not {what} (bad magic or too short)"));
+    };
+    let (body, sum) = bytes.split_at(bytes.len() - 32);
+    if Sha256::digest(body).as_slice() != sum {
+        return Err("checksum mismatch (torn or modified file)".into());
+    }
+    Ok((version, Dec(&body[8..])))
+}
+
 /// The decoder matching [`Enc`].
 pub(super) struct Dec<'a>(pub(super) &'a [u8]);
 
@@ -179,15 +198,8 @@ impl JobRecord {
 
     /// Decodes and checks magic and checksum (not the identity: see [`read_verified`]).
     pub fn decode(bytes: &[u8]) -> Result<JobRecord, String> {
-        let v2 = bytes.len() >= 8 && &bytes[..8] == MAGIC_V2;
-        if bytes.len() < MAGIC.len() + 32 || (&bytes[..8] != MAGIC && !v2) {
-            return Err("not a sweep job file (bad magic or too short)".into());
-        }
-        let (body, sum) = bytes.split_at(bytes.len() - 32);
-        if Sha256::digest(body).as_slice() != sum {
-            return Err("checksum mismatch (torn or modified file)".into());
-        }
-        let mut d = Dec(&body[8..]);
+        let (version, mut d) = unseal(bytes, &[MAGIC, MAGIC_V2], "a sweep job file")?;
+        let v2 = version == 1;
         let job_id = d.s()?;
         let point_id = d.s()?;
         let params_json = d.s()?;
