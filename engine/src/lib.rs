@@ -71,7 +71,8 @@ pub fn run(
 
 /// [`run`] that offers checkpoints to `sink` (at every sample and at safe
 /// points in between, see [`checkpoint`]) and, given `resume`, continues
-/// from a checkpoint a run of the same (spec, seed) took. The result is
+/// from a checkpoint a run of the same (spec, seed) took (its bytes are
+/// dropped once the state is restored). The result is
 /// bitwise identical to [`run`]'s, however often the run was stopped and
 /// resumed. A checkpoint of another spec or seed is refused with
 /// [`EngineError::Checkpoint`] (start again without it).
@@ -98,14 +99,14 @@ pub fn run(
 /// engine::run_resumable(&spec, 42, &engine::output::Silent, None, &mut sink).unwrap();
 /// // Bytes as read back from a file, then the rest of the run from there.
 /// let c = Checkpoint::from_bytes(sink.0.unwrap().into_bytes()).unwrap();
-/// let resumed = engine::run_resumable(&spec, 42, &engine::output::Silent, Some(&c), &mut engine::NoCheckpoints).unwrap();
+/// let resumed = engine::run_resumable(&spec, 42, &engine::output::Silent, Some(c), &mut engine::NoCheckpoints).unwrap();
 /// assert_eq!(format!("{whole:?}"), format!("{resumed:?}"));
 /// ```
 pub fn run_resumable(
     spec: &SceneSpec,
     seed: u64,
     progress: &dyn Progress,
-    resume: Option<&Checkpoint>,
+    resume: Option<Checkpoint>,
     sink: &mut dyn CheckpointSink,
 ) -> Result<Realization, EngineError> {
     let errs = spec.validate();

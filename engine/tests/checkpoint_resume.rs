@@ -61,7 +61,8 @@ fn resumes_identically(spec: &SceneSpec, seed: u64) {
         let c = Checkpoint::from_bytes(all[k].as_bytes().to_vec()).unwrap();
         assert!(c.belongs_to(spec, seed));
         let mut later = Every::default();
-        let resumed = engine::run_resumable(spec, seed, &Silent, Some(&c), &mut later).unwrap();
+        let resumed =
+            engine::run_resumable(spec, seed, &Silent, Some(c.clone()), &mut later).unwrap();
         assert_eq!(
             text(&resumed),
             text(&whole),
@@ -71,7 +72,8 @@ fn resumes_identically(spec: &SceneSpec, seed: u64) {
         assert_eq!(later.0[..], all[k + 1..], "checkpoints after {k} differ");
         if let Some(c2) = later.0.get(later.0.len() / 2) {
             let again =
-                engine::run_resumable(spec, seed, &Silent, Some(c2), &mut NoCheckpoints).unwrap();
+                engine::run_resumable(spec, seed, &Silent, Some(c2.clone()), &mut NoCheckpoints)
+                    .unwrap();
             assert_eq!(text(&again), text(&whole), "resumed twice from {k}");
         }
     }
@@ -231,13 +233,13 @@ fn a_checkpoint_of_another_run_is_refused() {
     engine::run_resumable(&spec, 1, &Silent, None, &mut every).unwrap();
     let c = &every.0[1];
     assert!(!c.belongs_to(&spec, 2));
-    let other_seed = engine::run_resumable(&spec, 2, &Silent, Some(c), &mut NoCheckpoints);
+    let other_seed = engine::run_resumable(&spec, 2, &Silent, Some(c.clone()), &mut NoCheckpoints);
     assert!(
         matches!(other_seed, Err(EngineError::Checkpoint(_))),
         "{other_seed:?}"
     );
     let other_spec = smooth(2, 30.0, 0.2, 0.7, 1e-4, 10.0, 5);
-    let e = engine::run_resumable(&other_spec, 1, &Silent, Some(c), &mut NoCheckpoints)
+    let e = engine::run_resumable(&other_spec, 1, &Silent, Some(c.clone()), &mut NoCheckpoints)
         .unwrap_err()
         .to_string();
     assert!(e.contains("other parameters or another seed"), "{e}");

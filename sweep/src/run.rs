@@ -351,15 +351,17 @@ enum JobError {
 pub fn run_job(plan: &Plan, job: &Job, counters: &Counters, cfg: &Checkpointing) -> JobOutcome {
     let mut resume = resume_point(plan, job, cfg);
     loop {
+        // The engine takes its checkpoint (and frees it once restored).
+        let (prior, checkpoint) = resume.take().unzip();
         let mut sink = FileSink {
             cfg,
             job,
             params_json: &plan.points[job.point].params_json,
-            started: resume
+            started: prior
                 .as_ref()
-                .map_or_else(provenance::unix_now, |r| r.0.started),
-            prior_wall: resume.as_ref().map_or(0.0, |r| r.0.wall_seconds),
-            segment: resume.as_ref().map_or(1, |r| r.0.segment + 1),
+                .map_or_else(provenance::unix_now, |c| c.started),
+            prior_wall: prior.as_ref().map_or(0.0, |c| c.wall_seconds),
+            segment: prior.as_ref().map_or(1, |c| c.segment + 1),
             segment_start: Instant::now(),
             last: Instant::now(),
             seconds: 0.0,
@@ -368,19 +370,12 @@ pub fn run_job(plan: &Plan, job: &Job, counters: &Counters, cfg: &Checkpointing)
             failed: false,
         };
         let cpu0 = provenance::thread_cpu_seconds();
-        let result = run_job_inner(
-            plan,
-            job,
-            counters,
-            resume.as_ref().map(|r| &r.1),
-            &mut sink,
-        );
+        let result = run_job_inner(plan, job, counters, checkpoint, &mut sink);
         let cpu = provenance::thread_cpu_seconds() - cpu0;
         let wall = sink.segment_start.elapsed().as_secs_f64();
         let result = match result {
-            Err(JobError::Checkpoint(why)) if resume.is_some() => {
+            Err(JobError::Checkpoint(why)) if prior.is_some() => {
                 discard_checkpoint(cfg, job, &why);
-                resume = None;
                 continue;
             }
             Err(JobError::Checkpoint(msg) | JobError::Failed(msg)) => Err(msg),
@@ -397,7 +392,7 @@ pub fn run_job(plan: &Plan, job: &Job, counters: &Counters, cfg: &Checkpointing)
             engine_cpu_seconds: cpu - sink.cpu_seconds,
             checkpoint_seconds: sink.seconds,
             checkpoints: sink.written,
-            resumed: resume.is_some(),
+            resumed: prior.is_some(),
         };
     }
 }
@@ -406,7 +401,7 @@ fn run_job_inner(
     plan: &Plan,
     job: &Job,
     counters: &Counters,
-    resume: Option<&Checkpoint>,
+    resume: Option<Checkpoint>,
     sink: &mut FileSink,
 ) -> Result<JobRecord, JobError> {
     let p = &plan.points[job.point];

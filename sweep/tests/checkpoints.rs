@@ -234,7 +234,7 @@ fn bad_checkpoints_are_discarded_and_fresh_removes_them() {
     .unwrap();
     // Another engine format version, correctly sealed by the sweep layer.
     if let Some(other) = others.get(1) {
-        let mut c = JobCheckpoint::decode(&good).unwrap();
+        let mut c = JobCheckpoint::decode(good.clone()).unwrap();
         c.job_id = other.to_string();
         c.engine[8] = c.engine[8].wrapping_add(1);
         c.write(&out.join("checkpoints").join(format!("{other}.ckpt")))

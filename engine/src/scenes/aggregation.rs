@@ -24,7 +24,7 @@ pub fn run(
     spec: &AggregationSpec,
     seed: u64,
     progress: &dyn Progress,
-    resume: Option<&Checkpoint>,
+    resume: Option<Checkpoint>,
     sink: &mut dyn CheckpointSink,
 ) -> Result<Realization, EngineError> {
     if spec.gas.dim == 2 {
@@ -120,7 +120,7 @@ impl<const D: usize> State<D> {
     fn restore(
         spec: &AggregationSpec,
         seed: u64,
-        c: &Checkpoint,
+        c: Checkpoint,
     ) -> Result<(Self, usize), EngineError> {
         let mut r = c.payload(&SceneSpec::Aggregation(*spec), seed)?;
         let bx = PeriodicBox::<D>::new(spec.gas.side);
@@ -183,7 +183,7 @@ fn run_d<const D: usize>(
     spec: &AggregationSpec,
     seed: u64,
     progress: &dyn Progress,
-    resume: Option<&Checkpoint>,
+    resume: Option<Checkpoint>,
     sink: &mut dyn CheckpointSink,
 ) -> Result<Realization, EngineError> {
     let n = spec.gas.n_particles();

@@ -27,7 +27,7 @@ pub fn run(
     spec: &ExplosionSpec,
     seed: u64,
     progress: &dyn Progress,
-    resume: Option<&Checkpoint>,
+    resume: Option<Checkpoint>,
     sink: &mut dyn CheckpointSink,
 ) -> Result<Realization, EngineError> {
     if spec.gas.dim == 2 {
@@ -123,7 +123,7 @@ impl<const D: usize> State<D> {
     fn restore(
         spec: &ExplosionSpec,
         seed: u64,
-        c: &Checkpoint,
+        c: Checkpoint,
     ) -> Result<(Self, usize), EngineError> {
         let mut r = c.payload(&SceneSpec::Explosion(*spec), seed)?;
         let bx = PeriodicBox::<D>::new(spec.gas.side);
@@ -164,7 +164,7 @@ fn run_d<const D: usize>(
     spec: &ExplosionSpec,
     seed: u64,
     progress: &dyn Progress,
-    resume: Option<&Checkpoint>,
+    resume: Option<Checkpoint>,
     sink: &mut dyn CheckpointSink,
 ) -> Result<Realization, EngineError> {
     let n = spec.gas.n_particles();

@@ -18,7 +18,7 @@ pub fn run(
     spec: &FreeCoolingSpec,
     seed: u64,
     progress: &dyn Progress,
-    resume: Option<&Checkpoint>,
+    resume: Option<Checkpoint>,
     sink: &mut dyn CheckpointSink,
 ) -> Result<Realization, EngineError> {
     let go = Run {
@@ -61,7 +61,7 @@ struct Run<'a> {
     spec: &'a FreeCoolingSpec,
     seed: u64,
     progress: &'a dyn Progress,
-    resume: Option<&'a Checkpoint>,
+    resume: Option<Checkpoint>,
 }
 
 /// Everything a run carries from one safe point to the next.
@@ -118,7 +118,7 @@ impl<const D: usize, L: CollisionLaw<D>> State<D, L> {
         spec: &FreeCoolingSpec,
         law: L,
         seed: u64,
-        c: &Checkpoint,
+        c: Checkpoint,
     ) -> Result<(Self, usize), EngineError> {
         let mut r = c.payload(&SceneSpec::FreeCooling(*spec), seed)?;
         let bx = PeriodicBox::<D>::new(spec.gas.side);

@@ -143,7 +143,7 @@ pub fn run_resumable(
     spec: &ViscoelasticSpec,
     seed: u64,
     progress: &dyn Progress,
-    resume: Option<&Checkpoint>,
+    resume: Option<Checkpoint>,
     sink: &mut dyn CheckpointSink,
 ) -> Result<Realization, EngineError> {
     run_full(spec, seed, progress, &RunOptions::default(), resume, sink).map(|(r, _)| r)
@@ -154,7 +154,7 @@ fn run_full(
     seed: u64,
     progress: &dyn Progress,
     options: &RunOptions,
-    resume: Option<&Checkpoint>,
+    resume: Option<Checkpoint>,
     sink: &mut dyn CheckpointSink,
 ) -> Result<(Realization, FinalState), EngineError> {
     let errs = spec.validate();
@@ -653,7 +653,7 @@ impl<const D: usize> Scene<D> {
         spec: &ViscoelasticSpec,
         seed: u64,
         options: &RunOptions,
-        c: &Checkpoint,
+        c: Checkpoint,
     ) -> Result<Self, EngineError> {
         let mut r = c.payload(&SceneSpec::ViscoelasticExplosion(*spec), seed)?;
         let n = spec.n_particles();

@@ -67,9 +67,10 @@ impl JobCheckpoint {
         write_atomic_parts(path, &[&header, &self.engine, &digest], true)
     }
 
-    /// Decodes and checks magic and checksum (not the identity: see [`read_verified`]).
-    pub fn decode(bytes: &[u8]) -> Result<Self, String> {
-        let (_, mut d) = unseal(bytes, &[MAGIC], "a sweep checkpoint")?;
+    /// Decodes and checks magic and checksum (not the identity: see
+    /// [`read_verified`]). The engine bytes stay in `bytes`' allocation.
+    pub fn decode(mut bytes: Vec<u8>) -> Result<Self, String> {
+        let (_, mut d) = unseal(&bytes, &[MAGIC], "a sweep checkpoint")?;
         let job_id = d.s()?;
         let params_json = d.s()?;
         let engine_seed = d.u()?;
@@ -82,6 +83,10 @@ impl JobCheckpoint {
         if d.0.len() != n {
             return Err("engine state length does not match the file".into());
         }
+        // Keep only the engine bytes: drop the checksum, shift out the header.
+        let header = bytes.len() - 32 - n;
+        bytes.truncate(bytes.len() - 32);
+        bytes.drain(..header);
         Ok(Self {
             job_id,
             params_json,
@@ -91,7 +96,7 @@ impl JobCheckpoint {
             started,
             wall_seconds,
             segment,
-            engine: d.0.to_vec(),
+            engine: bytes,
         })
     }
 }
@@ -104,7 +109,7 @@ pub fn read_verified(
     params_json: &str,
 ) -> Result<JobCheckpoint, String> {
     let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
-    let c = JobCheckpoint::decode(&bytes)?;
+    let c = JobCheckpoint::decode(bytes)?;
     if c.job_id != job_id {
         return Err(format!("file holds job {} instead", c.job_id));
     }
@@ -150,8 +155,8 @@ mod tests {
         let mut b = std::fs::read(&p).unwrap();
         let k = b.len() / 2;
         b[k] ^= 1;
-        assert!(JobCheckpoint::decode(&b).unwrap_err().contains("checksum"));
-        assert!(JobCheckpoint::decode(&b[..20]).is_err());
+        assert!(JobCheckpoint::decode(b[..20].to_vec()).is_err());
+        assert!(JobCheckpoint::decode(b).unwrap_err().contains("checksum"));
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 }
