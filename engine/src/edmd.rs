@@ -10,6 +10,7 @@
 //! of cells that newly became neighbours. Particles are advanced lazily: an
 //! event touches only the particles involved, never all N.
 
+use crate::checkpoint::{exactly, malformed, Reader, Writer};
 use crate::error::EngineError;
 use crate::events::predict::{exit_time, pair_time};
 use crate::events::{EventQueue, NO_PARTNER};
@@ -94,6 +95,10 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     max_radius: f64,
     /// Reduced moment of inertia for merges with rotation.
     pub sticky_q: f64,
+    /// Return from `run_until` (Ok(false) with `paused` set) right after
+    /// each periodic synchronisation: a safe point for a checkpoint.
+    pub pause_at_sync: bool,
+    pub paused: bool,
     /// When set (explosions), every collision that involves an active
     /// particle adds the deflection of each particle that was moving before
     /// it; None (the default) costs one branch per collision.
@@ -139,17 +144,32 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// mean free time, used to recognise a collapse (collisions piling up with
     /// no progress of time).
     pub fn new(bx: PeriodicBox<D>, p: Particles<D>, law: L, time_scale: f64) -> Self {
+        let max_diameter = p.radius.iter().fold(1.0, |m: f64, r| m.max(2.0 * r));
+        let density = p.len() as f64 / bx.side.powi(D as i32);
+        let grid =
+            CellGrid::for_particles(bx.side, cell_width::<D>(density, max_diameter), p.len());
+        let mut s = Self::unscheduled(bx, grid, p, law);
+        s.burst_eps = 1e-9 * time_scale.max(1e-300);
+        s.omega0 = 1.0 / time_scale.max(1e-300);
+        s.max_radius = 0.5 * max_diameter;
+        s.sort_by_cell(false);
+        s.rebuild_cells(false);
+        s.rebuild_active_list();
+        s.predict_all();
+        s
+    }
+
+    /// The loop at time 0 with nothing predicted, linked or scheduled, and
+    /// the scene settings at their defaults.
+    fn unscheduled(bx: PeriodicBox<D>, grid: CellGrid<D>, p: Particles<D>, law: L) -> Self {
         let n = p.len();
-        let sigma: f64 = 1.0;
-        let max_diameter = p.radius.iter().fold(sigma, |m, r| m.max(2.0 * r));
-        let density = n as f64 / bx.side.powi(D as i32);
-        let grid = CellGrid::for_particles(bx.side, cell_width::<D>(density, max_diameter), n);
-        let mut s = Self {
+        let rate_check = law.allows_collapse();
+        Self {
             bx,
             grid,
             p,
             law,
-            sigma,
+            sigma: 1.0,
             cell: vec![0; n],
             head: vec![],
             next: vec![NIL; n],
@@ -168,10 +188,10 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             crossings: 0,
             burst_start: 0.0,
             burst_count: 0,
-            burst_eps: 1e-9 * time_scale.max(1e-300),
+            burst_eps: 0.0,
             last_pair: (0, 0),
-            omega0: 1.0 / time_scale.max(1e-300),
-            rate_check: false,
+            omega0: 0.0,
+            rate_check,
             rate_window_start: 0.0,
             rate_window_collisions: 0,
             first_collision_time: -1.0,
@@ -185,16 +205,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             active_list: vec![],
             alive: n,
             aggregate_spans: false,
-            max_radius: 0.5 * max_diameter,
+            max_radius: 0.5,
             sticky_q: 0.4,
             scattering: None,
-        };
-        s.rate_check = s.law.allows_collapse();
-        s.sort_by_cell(false);
-        s.rebuild_cells(false);
-        s.rebuild_active_list();
-        s.predict_all();
-        s
+            pause_at_sync: false,
+            paused: false,
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -797,7 +813,8 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
 
     /// Processes events up to and including time `t` (absolute), leaving the
     /// clock at `t`. Stops early (returning Ok(false)) once `max_collisions`
-    /// collisions have happened or when `front_limit` is crossed.
+    /// collisions have happened or when `front_limit` is crossed, and pauses
+    /// (Ok(false), `paused` set) after a synchronisation with `pause_at_sync`.
     pub fn run_until(
         &mut self,
         t: f64,
@@ -817,6 +834,11 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 // deterministic function of the event count.
                 self.now = te;
                 self.synchronise(progress);
+                if self.pause_at_sync {
+                    // Calling again continues exactly as `continue` would.
+                    self.paused = true;
+                    return Ok(false);
+                }
                 t_rel = t - self.origin;
                 continue;
             }
@@ -880,6 +902,129 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.rebuild_cells(true);
         self.rebuild_active_list();
         self.rebuild_queue();
+    }
+
+    /// Whether the state is as `synchronise` (or `new`) leaves it: the
+    /// calendar and the cell lists are then functions of the per-particle
+    /// arrays, rebuilt by [`Edmd::restore`] exactly as they were.
+    pub fn is_synchronised(&self) -> bool {
+        self.now == 0.0 && self.events_since_sync == 0 && self.progress_pending == 0
+    }
+
+    /// Appends the dynamical state to a checkpoint. Only at a synchronised
+    /// state (see [`Edmd::is_synchronised`]). The scene's settings
+    /// (`front_limit`, `hook_every`, `ambient_elastic`, `sticky_q`,
+    /// `pause_at_sync`) are not saved: the scene sets them again.
+    pub(crate) fn save(&self, w: &mut Writer) {
+        assert!(
+            self.is_synchronised(),
+            "checkpoint of an unsynchronised event loop"
+        );
+        debug_assert!(!self.front_reached && !self.aggregate_spans && !self.hook_due);
+        w.len(self.grid.per_axis);
+        self.p.save(w);
+        w.u32s(&self.cell);
+        w.u32s(&self.counter);
+        w.f64s(&self.c_time);
+        w.u32s(&self.c_partner);
+        w.u32s(&self.c_count);
+        w.f64s(&self.x_time);
+        w.u8s(&self.x_code);
+        for x in [
+            self.origin,
+            self.burst_start,
+            self.burst_eps,
+            self.omega0,
+            self.rate_window_start,
+            self.first_collision_time,
+            self.max_radius,
+        ] {
+            w.f64(x);
+        }
+        for x in [
+            self.collisions,
+            self.events,
+            self.crossings,
+            self.burst_count,
+            self.rate_window_collisions,
+            self.last_pair.0 as u64,
+            self.last_pair.1 as u64,
+            self.alive as u64,
+        ] {
+            w.u64(x);
+        }
+        // The scattering tally of an interval a checkpoint splits.
+        w.bool(self.scattering.is_some());
+        let tally = self.scattering.unwrap_or_default();
+        w.f64(tally.sum);
+        w.u64(tally.count);
+    }
+
+    /// The event loop [`Edmd::save`] wrote, with the cell lists linked and
+    /// the calendar built as `synchronise` does, so that the next
+    /// `run_until` processes exactly the events the saved run would have.
+    pub(crate) fn restore(bx: PeriodicBox<D>, law: L, r: &mut Reader) -> Result<Self, EngineError> {
+        let per_axis = r.u64()? as usize;
+        if per_axis == 0
+            || per_axis
+                .checked_pow(D as u32)
+                .is_none_or(|c| c > u32::MAX as usize)
+        {
+            return Err(malformed(&format!("{per_axis} cells per axis")));
+        }
+        let grid = CellGrid::with_per_axis(bx.side, per_axis);
+        let mut s = Self::unscheduled(bx, grid, Particles::<D>::restore(r)?, law);
+        let n = s.len();
+        s.cell = exactly(r.u32s()?, n, "cells")?;
+        if s.cell.iter().any(|&c| c as usize >= s.grid.count) {
+            return Err(malformed("cell index"));
+        }
+        s.counter = exactly(r.u32s()?, n, "counters")?;
+        s.c_time = exactly(r.f64s()?, n, "collision times")?;
+        s.c_partner = exactly(r.u32s()?, n, "partners")?;
+        if s.c_partner
+            .iter()
+            .any(|&j| j != NO_PARTNER && j as usize >= n)
+        {
+            return Err(malformed("partner index"));
+        }
+        s.c_count = exactly(r.u32s()?, n, "partner counters")?;
+        s.x_time = exactly(r.f64s()?, n, "crossing times")?;
+        s.x_code = exactly(r.u8s()?, n, "crossing codes")?;
+        for x in [
+            &mut s.origin,
+            &mut s.burst_start,
+            &mut s.burst_eps,
+            &mut s.omega0,
+            &mut s.rate_window_start,
+            &mut s.first_collision_time,
+            &mut s.max_radius,
+        ] {
+            *x = r.f64()?;
+        }
+        for x in [
+            &mut s.collisions,
+            &mut s.events,
+            &mut s.crossings,
+            &mut s.burst_count,
+            &mut s.rate_window_collisions,
+        ] {
+            *x = r.u64()?;
+        }
+        s.last_pair = (r.u64()? as u32, r.u64()? as u32);
+        s.alive = r.u64()? as usize;
+        let (tallied, sum, count) = (r.bool()?, r.f64()?, r.u64()?);
+        s.scattering = tallied.then_some(ScatteringTally { sum, count });
+        // As `rebuild_cells(true)` links them, without touching positions.
+        s.head = vec![NIL; s.grid.count];
+        for i in 0..n {
+            if !s.p.is_removed(i) {
+                s.link(i, s.cell[i] as usize);
+            }
+        }
+        s.rebuild_active_list();
+        s.rebuild_queue();
+        Ok(s)
     }
 
     fn rebuild_active_list(&mut self) {

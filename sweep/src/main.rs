@@ -8,7 +8,7 @@ use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use sweep::manifest::Manifest;
 use sweep::plan::Plan;
-use sweep::run::{RunOptions, Shard};
+use sweep::run::{RunOptions, Shard, WallTime};
 use sweep::store::SweepDir;
 
 #[derive(Parser)]
@@ -56,6 +56,10 @@ enum Command {
         /// Plain log lines instead of a progress bar, even on a terminal.
         #[arg(long)]
         plain: bool,
+        /// Save a running job's state at most this often (wall time, e.g. 30s, 10m, 2h)
+        /// to DIR/checkpoints/; a resumed job continues from its checkpoint.
+        #[arg(long, value_name = "TIME")]
+        checkpoint_every: Option<WallTime>,
     },
     /// Validate a manifest and print the plan and its estimated cost; runs nothing.
     Check {
@@ -157,6 +161,7 @@ fn main() {
 }
 
 fn real_main() -> Result<()> {
+    let started = std::time::Instant::now();
     let cli = Cli::parse();
     match cli.command {
         Command::Run {
@@ -167,6 +172,7 @@ fn real_main() -> Result<()> {
             shard,
             no_assemble,
             plain,
+            checkpoint_every,
         } => {
             let (text, plan) = load(&manifest)?;
             let budget = sweep::memory::check(&plan).map_err(anyhow::Error::msg)?;
@@ -176,6 +182,8 @@ fn real_main() -> Result<()> {
                 shard,
                 assemble: !no_assemble && shard.is_none(),
                 plain_progress: plain,
+                checkpoint_every: checkpoint_every.map(|w| w.0),
+                started: Some(started),
                 ..Default::default()
             };
             if let Some(j) = jobs {
@@ -209,19 +217,36 @@ fn real_main() -> Result<()> {
                     .unwrap_or_default()
             );
             let s = sweep::run::run(&plan, &text, &dir, &opts)?;
-            let busy = s.wall_seconds * s.workers as f64;
             eprintln!(
                 "sweep: {} jobs run now, {} were already finished, {} unfinished; {:.3e} collisions in {:.3} s \
-                 on {} workers ({:.3} s in the engine, {:.1}% of worker time outside it)",
+                 on {} workers",
                 s.ran,
                 s.already_finished,
                 s.unfinished,
                 s.collisions as f64,
                 s.wall_seconds,
                 s.workers,
-                s.cpu_seconds,
-                if busy > 0.0 && s.ran > 0 { 100.0 * (busy - s.cpu_seconds).max(0.0) / busy } else { 0.0 }
             );
+            if s.ran > 0 {
+                eprintln!(
+                    "sweep: outside the engine: {:.1}% of the CPU time ({:.3} of {:.3} s: start-up, planning, \
+                     writing, assembly), {:.1}% of the workers' wall time ({:.3} s in the engine of {} x {:.3} s: \
+                     also waiting)",
+                    100.0 * s.cpu_outside_engine(),
+                    s.process_cpu_seconds - s.engine_cpu_seconds,
+                    s.process_cpu_seconds,
+                    100.0 * s.wall_outside_engine(),
+                    s.cpu_seconds,
+                    s.workers,
+                    s.wall_seconds
+                );
+            }
+            if s.checkpoints > 0 || s.resumed > 0 {
+                eprintln!(
+                    "sweep: {} jobs continued from a checkpoint; {} checkpoints written in {:.3} s",
+                    s.resumed, s.checkpoints, s.checkpoint_seconds
+                );
+            }
             if let Some(p) = &s.ensemble {
                 eprintln!("sweep: wrote {}", p.display());
             }

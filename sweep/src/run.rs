@@ -5,21 +5,40 @@
 //! Threads: `--jobs N` rayon workers each pull the next job (largest expected
 //! cost first) and run the engine; ONE writer thread receives finished
 //! results over an unbounded channel, so workers never wait on the disk,
-//! writes each job file atomically (kill -9 loses at most the running
-//! jobs), and drives the progress display. The ensemble is assembled from the
+//! writes each job file atomically (kill -9 loses at most the running jobs
+//! and the last 10 ms of results: the writer drains the channel in batches),
+//! and drives the progress display.
+//!
+//! **Overhead.** The summary reports the time outside the engine two ways:
+//! the share of the process's CPU time (from its start: loading, planning,
+//! hashing, scanning, writing, assembly) not spent by workers inside
+//! `engine::run_resumable`, per-thread CPU clocks, unaffected by other load;
+//! and the share of `workers x wall time` not spent in the engine, which
+//! also counts waiting (serial phases, the last jobs, a loaded machine). The ensemble is assembled from the
 //! job files in plan order, seeds ascending, so it is identical for any
 //! `--jobs`, any interruption and any sharding.
 //!
 //! `--shard i/n` runs the jobs at positions `k` of the full job list with
 //! `k % n == i - 1` that are not finished, and never assembles (the Slurm
 //! pattern: an array of shards, then one `sweep assemble`).
+//!
+//! **Checkpoints.** With `--checkpoint-every T` each worker offers its job's
+//! engine a [`CheckpointSink`] that takes a checkpoint at the first safe
+//! point after T of wall time since the job (or its last checkpoint)
+//! started, and writes it itself to `DIR/checkpoints/<job-id>.ckpt`
+//! (atomically; other workers go on). A job that finds a valid checkpoint
+//! continues from it, whether or not this run checkpoints; one that does
+//! not verify is discarded with a log line and the job starts again.
 
 use crate::cost::{expected_collisions, scheduling_weight};
 use crate::plan::{shard_of, Job, Plan};
 use crate::progress::{Counters, EtaModel, JobProgress, Reporter};
 use crate::provenance;
-use crate::store::dir::{DirError, SweepDir};
+use crate::store::checkpoint::JobCheckpoint;
+use crate::store::dir::{DirError, JobLeftovers, SweepDir};
 use crate::store::{write_ensemble, JobRecord};
+use engine::{Checkpoint, CheckpointSink, EngineError};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -47,6 +66,42 @@ impl std::str::FromStr for Shard {
     }
 }
 
+/// A wall-time interval written `30s`, `10m`, `2h` or `1d` (decimals allowed).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallTime(pub Duration);
+
+impl std::str::FromStr for WallTime {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = || {
+            format!(
+                "{s:?}: expected a wall time such as 30s, 10m, 2h or 1d (0s: at every safe point)"
+            )
+        };
+        let t = s.trim();
+        let split = t.find(|c: char| c.is_ascii_alphabetic()).ok_or_else(bad)?;
+        let (num, unit) = t.split_at(split);
+        let x: f64 = num.trim().parse().map_err(|_| bad())?;
+        let scale = match unit {
+            "s" => 1.0,
+            "m" | "min" => 60.0,
+            "h" => 3600.0,
+            "d" => 86_400.0,
+            _ => return Err(bad()),
+        };
+        Duration::try_from_secs_f64(x * scale)
+            .map(WallTime)
+            .map_err(|_| bad())
+    }
+}
+
+impl std::fmt::Display for WallTime {
+    /// In seconds, parseable again (`sweep slurm` passes it to the tasks).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}s", self.0.as_secs_f64())
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct RunOptions {
     /// Worker threads (>= 1).
@@ -58,6 +113,11 @@ pub struct RunOptions {
     pub assemble: bool,
     /// Plain log lines even on a terminal.
     pub plain_progress: bool,
+    /// Take a checkpoint of a running job at most this often (wall time).
+    pub checkpoint_every: Option<Duration>,
+    /// When the process started working on the run (before reading the
+    /// manifest), for the overhead accounting; None: when `run` is called.
+    pub started: Option<Instant>,
 }
 
 impl Default for RunOptions {
@@ -68,6 +128,8 @@ impl Default for RunOptions {
             shard: None,
             assemble: true,
             plain_progress: false,
+            checkpoint_every: None,
+            started: None,
         }
     }
 }
@@ -84,10 +146,48 @@ pub struct RunSummary {
     pub unfinished: usize,
     pub ensemble: Option<PathBuf>,
     pub collisions: u64,
+    /// Wall seconds of the jobs in the engine (checkpoint writing excluded).
     pub cpu_seconds: f64,
+    /// CPU seconds of the workers' threads in the engine (same exclusion).
+    pub engine_cpu_seconds: f64,
+    /// CPU seconds of the whole process when the run ended (all threads,
+    /// from process start: loading, planning, writing, assembly included).
+    pub process_cpu_seconds: f64,
+    /// Wall seconds workers spent writing checkpoints (not in `cpu_seconds`).
+    pub checkpoint_seconds: f64,
+    /// Checkpoints written.
+    pub checkpoints: u64,
+    /// Jobs that continued from a checkpoint.
+    pub resumed: usize,
+    /// Wall seconds from `RunOptions::started` to the end of the run.
     pub wall_seconds: f64,
     /// Worker threads used.
     pub workers: usize,
+}
+
+impl RunSummary {
+    /// Share of the process's CPU time spent outside the engine: start-up,
+    /// planning, hashing, scanning, writing job files, progress, assembly
+    /// (`1 - engine_cpu_seconds / process_cpu_seconds`). Robust to other
+    /// load on the machine.
+    pub fn cpu_outside_engine(&self) -> f64 {
+        outside(self.engine_cpu_seconds, self.process_cpu_seconds)
+    }
+
+    /// Share of the workers' wall time not spent in the engine
+    /// (`1 - cpu_seconds / (workers x wall_seconds)`): the CPU outside it,
+    /// plus waiting (serial phases, the last jobs, other processes' load).
+    pub fn wall_outside_engine(&self) -> f64 {
+        outside(self.cpu_seconds, self.workers as f64 * self.wall_seconds)
+    }
+}
+
+fn outside(engine: f64, total: f64) -> f64 {
+    if total > 0.0 {
+        (1.0 - engine / total).clamp(0.0, 1.0)
+    } else {
+        0.0
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -100,32 +200,231 @@ pub enum RunError {
     Assemble(String),
 }
 
-/// Runs one job in the calling thread. Engine errors and panics become
-/// `Err(message)`; the second value is the wall time spent in the engine.
-pub fn run_job(plan: &Plan, job: &Job, counters: &Counters) -> (Result<JobRecord, String>, f64) {
-    let t0 = Instant::now();
-    let r = run_job_inner(plan, job, counters);
-    (r, t0.elapsed().as_secs_f64())
+/// What running one job in this process produced.
+pub struct JobOutcome {
+    pub result: Result<JobRecord, String>,
+    /// Wall and thread CPU seconds in the engine (checkpoint writing excluded).
+    pub engine_seconds: f64,
+    pub engine_cpu_seconds: f64,
+    /// Wall seconds spent writing checkpoints, and how many were written.
+    pub checkpoint_seconds: f64,
+    pub checkpoints: u64,
+    /// Whether the job continued from a checkpoint.
+    pub resumed: bool,
 }
 
-fn run_job_inner(plan: &Plan, job: &Job, counters: &Counters) -> Result<JobRecord, String> {
+/// Where and how often a job checkpoints; `log` takes lines for the user.
+pub struct Checkpointing<'a> {
+    pub dir: &'a SweepDir,
+    pub every: Option<Duration>,
+    /// Ids of the jobs that had a checkpoint file when the run started
+    /// (the others are not looked up).
+    pub existing: &'a HashSet<String>,
+    pub log: &'a dyn Fn(String),
+}
+
+/// Writes a job's checkpoints once `every` has passed since the segment
+/// started or the last checkpoint was written.
+struct FileSink<'a> {
+    cfg: &'a Checkpointing<'a>,
+    job: &'a Job,
+    params_json: &'a str,
+    /// When the first segment started (Unix seconds) and the wall time of
+    /// the earlier segments (up to their last checkpoints).
+    started: f64,
+    prior_wall: f64,
+    /// This process's segment number (1 unless resumed).
+    segment: u64,
+    segment_start: Instant,
+    /// When the segment started or the last checkpoint was written.
+    last: Instant,
+    /// Wall and thread CPU seconds spent writing checkpoints, and how many
+    /// were written.
+    seconds: f64,
+    cpu_seconds: f64,
+    written: u64,
+    /// A write failed (said once).
+    failed: bool,
+}
+
+impl CheckpointSink for FileSink<'_> {
+    fn due(&mut self) -> bool {
+        self.cfg.every.is_some_and(|d| self.last.elapsed() >= d)
+    }
+
+    fn save(&mut self, checkpoint: Checkpoint) {
+        let (t0, cpu0) = (Instant::now(), provenance::thread_cpu_seconds());
+        let c = JobCheckpoint {
+            job_id: self.job.id.clone(),
+            params_json: self.params_json.to_string(),
+            engine_seed: self.job.engine_seed,
+            tool: provenance::tool_description(),
+            git_commit: provenance::GIT_COMMIT.into(),
+            started: self.started,
+            wall_seconds: self.prior_wall + self.segment_start.elapsed().as_secs_f64(),
+            segment: self.segment,
+            engine: checkpoint.into_bytes(),
+        };
+        match self.cfg.dir.save_checkpoint(&c) {
+            Ok(()) => self.written += 1,
+            Err(e) if !self.failed => {
+                self.failed = true;
+                (self.cfg.log)(format!(
+                    "warning: job {}: could not write its checkpoint ({:#}); it goes on without",
+                    self.job.id,
+                    anyhow::Error::from(e)
+                ));
+            }
+            Err(_) => {}
+        }
+        self.last = Instant::now();
+        self.seconds += t0.elapsed().as_secs_f64();
+        self.cpu_seconds += provenance::thread_cpu_seconds() - cpu0;
+    }
+}
+
+/// The checkpoint a job continues from, if it has a valid one; an invalid
+/// one is removed with a log line.
+fn resume_point(
+    plan: &Plan,
+    job: &Job,
+    cfg: &Checkpointing,
+) -> Option<(JobCheckpoint, Checkpoint)> {
+    if !cfg.existing.contains(&job.id) {
+        return None;
+    }
     let p = &plan.points[job.point];
-    let started = provenance::unix_now();
-    let t0 = Instant::now();
+    let checked = cfg
+        .dir
+        .load_checkpoint(job, &p.params_json)?
+        .and_then(|mut c| {
+            let engine =
+                Checkpoint::from_bytes(std::mem::take(&mut c.engine)).map_err(|e| e.to_string())?;
+            if !engine.belongs_to(&p.spec, job.engine_seed) {
+                return Err("taken by a run of other parameters or another seed".into());
+            }
+            Ok((c, engine))
+        });
+    match checked {
+        Ok((c, engine)) => {
+            if c.git_commit != provenance::GIT_COMMIT {
+                (cfg.log)(format!(
+                    "warning: the checkpoint of job {} was written by another build ({}); results \
+                     from different builds may differ",
+                    job.id, c.tool
+                ));
+            }
+            (cfg.log)(format!(
+                "job {} continues from its checkpoint at t = {:.6e} of {} (segment {})",
+                job.id,
+                engine.time(),
+                p.spec.grid().t_max,
+                c.segment + 1
+            ));
+            Some((c, engine))
+        }
+        Err(why) => {
+            discard_checkpoint(cfg, job, &why);
+            None
+        }
+    }
+}
+
+fn discard_checkpoint(cfg: &Checkpointing, job: &Job, why: &str) {
+    (cfg.log)(format!(
+        "checkpoint {} discarded ({why}); job {} starts again from t = 0",
+        cfg.dir.checkpoint_file(&job.id).display(),
+        job.id
+    ));
+    cfg.dir.remove_checkpoint(&job.id);
+}
+
+/// Why a job produced no record.
+enum JobError {
+    /// The checkpoint verified but the engine could not restore it.
+    Checkpoint(String),
+    Failed(String),
+}
+
+/// Runs one job in the calling thread, from its checkpoint if it has a
+/// valid one. Engine errors and panics become `Err(message)`.
+pub fn run_job(plan: &Plan, job: &Job, counters: &Counters, cfg: &Checkpointing) -> JobOutcome {
+    let mut resume = resume_point(plan, job, cfg);
+    loop {
+        // The engine takes its checkpoint (and frees it once restored).
+        let (prior, checkpoint) = resume.take().unzip();
+        let mut sink = FileSink {
+            cfg,
+            job,
+            params_json: &plan.points[job.point].params_json,
+            started: prior
+                .as_ref()
+                .map_or_else(provenance::unix_now, |c| c.started),
+            prior_wall: prior.as_ref().map_or(0.0, |c| c.wall_seconds),
+            segment: prior.as_ref().map_or(1, |c| c.segment + 1),
+            segment_start: Instant::now(),
+            last: Instant::now(),
+            seconds: 0.0,
+            cpu_seconds: 0.0,
+            written: 0,
+            failed: false,
+        };
+        let cpu0 = provenance::thread_cpu_seconds();
+        let result = run_job_inner(plan, job, counters, checkpoint, &mut sink);
+        let cpu = provenance::thread_cpu_seconds() - cpu0;
+        let wall = sink.segment_start.elapsed().as_secs_f64();
+        let result = match result {
+            Err(JobError::Checkpoint(why)) if prior.is_some() => {
+                discard_checkpoint(cfg, job, &why);
+                continue;
+            }
+            Err(JobError::Checkpoint(msg) | JobError::Failed(msg)) => Err(msg),
+            Ok(mut rec) => {
+                rec.started = sink.started;
+                rec.wall_seconds = sink.prior_wall + wall;
+                rec.segments = sink.segment;
+                Ok(rec)
+            }
+        };
+        return JobOutcome {
+            result,
+            engine_seconds: wall - sink.seconds,
+            engine_cpu_seconds: cpu - sink.cpu_seconds,
+            checkpoint_seconds: sink.seconds,
+            checkpoints: sink.written,
+            resumed: prior.is_some(),
+        };
+    }
+}
+
+fn run_job_inner(
+    plan: &Plan,
+    job: &Job,
+    counters: &Counters,
+    resume: Option<Checkpoint>,
+    sink: &mut FileSink,
+) -> Result<JobRecord, JobError> {
+    let p = &plan.points[job.point];
     let result = catch_unwind(AssertUnwindSafe(|| {
-        engine::run(&p.spec, job.engine_seed, &JobProgress(counters))
+        engine::run_resumable(
+            &p.spec,
+            job.engine_seed,
+            &JobProgress(counters),
+            resume,
+            sink,
+        )
     }));
-    let wall = t0.elapsed().as_secs_f64();
     let real = match result {
         Ok(Ok(r)) => r,
-        Ok(Err(e)) => return Err(e.to_string()),
+        Ok(Err(EngineError::Checkpoint(why))) => return Err(JobError::Checkpoint(why)),
+        Ok(Err(e)) => return Err(JobError::Failed(e.to_string())),
         Err(panic) => {
             let msg = panic
                 .downcast_ref::<String>()
                 .cloned()
                 .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_else(|| "unknown panic".into());
-            return Err(format!("engine panicked: {msg}"));
+            return Err(JobError::Failed(format!("engine panicked: {msg}")));
         }
     };
     let rec = JobRecord {
@@ -137,8 +436,8 @@ fn run_job_inner(plan: &Plan, job: &Job, counters: &Counters) -> Result<JobRecor
         tool: provenance::tool_description(),
         git_commit: provenance::GIT_COMMIT.into(),
         host: provenance::host(),
-        started,
-        wall_seconds: wall,
+        started: 0.0,      // set by run_job (the first segment's start)
+        wall_seconds: 0.0, // set by run_job (all segments)
         time: real.time,
         series: real
             .series
@@ -168,18 +467,133 @@ fn run_job_inner(plan: &Plan, job: &Job, counters: &Counters) -> Result<JobRecor
                 )
             })
             .collect(),
+        finished: provenance::unix_now(),
+        segments: 1, // set by run_job
     };
     rec.check_shapes()
-        .map_err(|e| format!("engine output inconsistent: {e}"))?;
+        .map_err(|e| JobError::Failed(format!("engine output inconsistent: {e}")))?;
     Ok(rec)
 }
 
 enum Msg {
     Done {
         job: usize,
-        result: Result<JobRecord, String>,
-        seconds: f64,
+        outcome: Box<JobOutcome>,
     },
+    /// A line for the user (checkpoint resumed or discarded).
+    Log(String),
+}
+
+/// Records the writer keeps for the assembly (instead of reading the job
+/// files back) up to this many bytes of series, histograms and snapshots.
+const KEEP_FOR_ASSEMBLY_BYTES: usize = 256 << 20;
+
+/// What the writer thread counted.
+#[derive(Default)]
+struct Tally {
+    ran: usize,
+    failed: Vec<(String, String)>,
+    /// Records of this run by job index, for the assembly, and their size.
+    kept: HashMap<usize, JobRecord>,
+    kept_bytes: usize,
+    engine_seconds: f64,
+    engine_cpu_seconds: f64,
+    checkpoint_seconds: f64,
+    checkpoints: u64,
+    resumed: usize,
+    save_err: Option<DirError>,
+}
+
+/// The one thread that saves results and drives the progress display.
+struct Writer<'a> {
+    plan: &'a Plan,
+    dir: &'a SweepDir,
+    reporter: &'a mut Reporter,
+    counters: &'a Counters,
+    /// Jobs with a failure file from an earlier run (removed on success).
+    failed_before: &'a BTreeMap<usize, String>,
+    /// Keep records for the assembly.
+    keep: bool,
+    timing: bool,
+    t: Tally,
+}
+
+/// The writer handles what arrived, then naps this long (or until woken at
+/// the end): one wake-up per batch rather than one per job, so tiny jobs do
+/// not cost a context switch each on a machine whose cores all run workers.
+/// A kill loses at most this much of finished results beyond the running jobs.
+const WRITER_NAP: Duration = Duration::from_millis(10);
+/// Progress refresh when nothing finishes.
+const TICK: Duration = Duration::from_millis(500);
+
+impl Writer<'_> {
+    fn run(mut self, rx: mpsc::Receiver<Msg>) -> Tally {
+        let mut last_tick = Instant::now();
+        'outer: loop {
+            loop {
+                match rx.try_recv() {
+                    Ok(msg) => self.handle(msg),
+                    Err(mpsc::TryRecvError::Empty) => break,
+                    Err(mpsc::TryRecvError::Disconnected) => break 'outer,
+                }
+            }
+            if last_tick.elapsed() >= TICK {
+                self.reporter.tick(self.counters);
+                last_tick = Instant::now();
+            }
+            std::thread::park_timeout(WRITER_NAP);
+        }
+        self.reporter.finish();
+        if self.timing {
+            eprintln!(
+                "timing: writer thread CPU {:.4} s",
+                provenance::thread_cpu_seconds()
+            );
+        }
+        self.t
+    }
+
+    fn handle(&mut self, msg: Msg) {
+        let Msg::Done { job, outcome } = msg else {
+            if let Msg::Log(line) = msg {
+                self.reporter.println(&line);
+            }
+            return;
+        };
+        let t = &mut self.t;
+        let j = &self.plan.jobs[job];
+        t.engine_seconds += outcome.engine_seconds;
+        t.engine_cpu_seconds += outcome.engine_cpu_seconds;
+        t.checkpoint_seconds += outcome.checkpoint_seconds;
+        t.checkpoints += outcome.checkpoints;
+        t.resumed += usize::from(outcome.resumed);
+        match outcome.result {
+            Ok(rec) => {
+                let clear = JobLeftovers {
+                    failure: self.failed_before.contains_key(&job),
+                    checkpoint: outcome.resumed || outcome.checkpoints > 0,
+                };
+                if let Err(e) = self.dir.save_job_clearing(&rec, clear) {
+                    t.save_err.get_or_insert(e);
+                }
+                t.ran += 1;
+                let bytes = rec.data_bytes();
+                if self.keep && t.kept_bytes + bytes <= KEEP_FOR_ASSEMBLY_BYTES {
+                    t.kept_bytes += bytes;
+                    t.kept.insert(job, rec);
+                }
+            }
+            Err(msg) => {
+                let p = &self.plan.points[j.point];
+                let text = format!("job {} ({} seed {}): {msg}", j.id, p.params_json, j.seed);
+                self.reporter.println(&format!("error: {text}"));
+                let _ = self.dir.save_failure(j, &text);
+                t.failed.push((j.id.clone(), msg));
+            }
+        }
+        self.reporter
+            .job_done(self.counters, j.point, outcome.engine_seconds);
+    }
 }
 
 /// Runs `plan` into `dir`. The manifest must already be validated.
@@ -189,11 +603,15 @@ pub fn run(
     dir: &SweepDir,
     opts: &RunOptions,
 ) -> Result<RunSummary, RunError> {
-    let t_start = Instant::now();
+    let t_start = opts.started.unwrap_or_else(Instant::now);
     let timing = std::env::var_os("SWEEP_TIMING").is_some();
     let phase = |what: &str| {
         if timing {
-            eprintln!("timing: {what} at {:.4} s", t_start.elapsed().as_secs_f64());
+            eprintln!(
+                "timing: {what} at {:.4} s (process CPU {:.4} s)",
+                t_start.elapsed().as_secs_f64(),
+                provenance::process_cpu_seconds()
+            );
         }
     };
     // Read-only checks first: a refused run touches nothing.
@@ -265,6 +683,8 @@ pub fn run(
     };
     let workers = opts.jobs.max(1).min(todo.len().max(1));
     let counters = Counters::default();
+    let assembling = opts.assemble && opts.shard.is_none();
+    let mut kept = HashMap::new();
     if !todo.is_empty() {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(workers)
@@ -280,96 +700,94 @@ pub fn run(
         let eta = EtaModel::new(cost.clone(), left, workers);
         let mut reporter = Reporter::new(todo.len(), eta, opts.plain_progress);
         let counters_ref = &counters;
-        let (ran, failed, cpu, save_err) = std::thread::scope(|scope| {
-            let writer = scope.spawn(move || {
-                let mut ran = 0;
-                let mut failed = vec![];
-                let mut cpu = 0.0;
-                let mut save_err: Option<DirError> = None;
-                loop {
-                    match rx.recv_timeout(Duration::from_millis(500)) {
-                        Ok(Msg::Done {
-                            job,
-                            result,
-                            seconds,
-                        }) => {
-                            let j = &plan.jobs[job];
-                            cpu += seconds;
-                            match result {
-                                Ok(rec) => {
-                                    if let Err(e) = dir.save_job(&rec) {
-                                        save_err.get_or_insert(e);
-                                    }
-                                    ran += 1;
-                                }
-                                Err(msg) => {
-                                    let p = &plan.points[j.point];
-                                    let text = format!(
-                                        "job {} ({} seed {}): {msg}",
-                                        j.id, p.params_json, j.seed
-                                    );
-                                    reporter.println(&format!("error: {text}"));
-                                    let _ = dir.save_failure(j, &text);
-                                    failed.push((j.id.clone(), msg));
-                                }
-                            }
-                            reporter.job_done(counters_ref, j.point, seconds);
-                        }
-                        Err(mpsc::RecvTimeoutError::Timeout) => reporter.tick(counters_ref),
-                        Err(mpsc::RecvTimeoutError::Disconnected) => break,
-                    }
-                }
-                reporter.finish();
-                (ran, failed, cpu, save_err)
-            });
+        let failed_before = &scan.failed;
+        let existing: HashSet<String> = scan
+            .checkpointed
+            .iter()
+            .map(|&k| plan.jobs[k].id.clone())
+            .collect();
+        let keep = assembling;
+        let mut tally = std::thread::scope(|scope| {
+            let writer = Writer {
+                plan,
+                dir,
+                reporter: &mut reporter,
+                counters: counters_ref,
+                failed_before,
+                keep,
+                timing,
+                t: Tally::default(),
+            };
+            let writer = std::thread::Builder::new()
+                .name("sweep-writer".into())
+                .spawn_scoped(scope, move || writer.run(rx))
+                .expect("writer thread starts");
             pool.scope(|s| {
                 for _ in 0..workers {
                     let tx = tx.clone();
-                    let (next, todo, counters) = (&next, &todo, &counters);
-                    s.spawn(move |_| loop {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
-                        let Some(&k) = todo.get(i) else { break };
-                        let (result, seconds) = run_job(plan, &plan.jobs[k], counters);
-                        if tx
-                            .send(Msg::Done {
-                                job: k,
-                                result,
-                                seconds,
-                            })
-                            .is_err()
-                        {
-                            break;
+                    let (next, todo, counters, existing) = (&next, &todo, &counters, &existing);
+                    s.spawn(move |_| {
+                        let log = |line: String| {
+                            let _ = tx.send(Msg::Log(line));
+                        };
+                        let cfg = Checkpointing {
+                            dir,
+                            every: opts.checkpoint_every,
+                            existing,
+                            log: &log,
+                        };
+                        loop {
+                            let i = next.fetch_add(1, Ordering::Relaxed);
+                            let Some(&k) = todo.get(i) else { break };
+                            let outcome = run_job(plan, &plan.jobs[k], counters, &cfg);
+                            let outcome = Box::new(outcome);
+                            if tx.send(Msg::Done { job: k, outcome }).is_err() {
+                                break;
+                            }
                         }
                     });
                 }
             });
             drop(tx);
+            writer.thread().unpark(); // it need not wait out its nap
             writer.join().expect("writer thread")
         });
-        if let Some(e) = save_err {
+        if let Some(e) = tally.save_err {
             return Err(e.into());
         }
-        summary.ran = ran;
-        summary.failed = failed;
-        summary.cpu_seconds = cpu;
+        summary.ran = tally.ran;
+        summary.failed = tally.failed;
+        summary.cpu_seconds = tally.engine_seconds;
+        summary.engine_cpu_seconds = tally.engine_cpu_seconds;
+        kept = std::mem::take(&mut tally.kept);
+        summary.checkpoint_seconds = tally.checkpoint_seconds;
+        summary.checkpoints = tally.checkpoints;
+        summary.resumed = tally.resumed;
     }
     summary.collisions = counters.collisions.load(Ordering::Relaxed);
     let finished_now = summary.already_finished + summary.ran;
     summary.unfinished = plan.jobs.len() - finished_now;
 
     phase("jobs done");
-    if opts.assemble && opts.shard.is_none() && summary.unfinished == 0 {
-        summary.ensemble = Some(assemble_locked(plan, manifest_text, dir)?);
+    if assembling && summary.unfinished == 0 {
+        summary.ensemble = Some(assemble_locked(plan, manifest_text, dir, kept)?);
         phase("assembled");
     }
     summary.wall_seconds = t_start.elapsed().as_secs_f64();
+    summary.process_cpu_seconds = provenance::process_cpu_seconds();
     summary.workers = workers;
     Ok(summary)
 }
 
-/// Assembles `DIR/<name>.h5` from the job files (caller holds the lock).
-fn assemble_locked(plan: &Plan, manifest_text: &str, dir: &SweepDir) -> Result<PathBuf, RunError> {
-    let records = dir.load_all(plan).map_err(|missing| {
+/// Assembles `DIR/<name>.h5` from the job files, or the records in `known`
+/// (by job index) where given (caller holds the lock).
+fn assemble_locked(
+    plan: &Plan,
+    manifest_text: &str,
+    dir: &SweepDir,
+    known: HashMap<usize, JobRecord>,
+) -> Result<PathBuf, RunError> {
+    let records = dir.load_all(plan, known).map_err(|missing| {
         RunError::Assemble(format!(
             "{} of {} jobs are not finished (e.g. {}); run `sweep run` (or the remaining shards) first",
             missing.len(),
@@ -389,7 +807,7 @@ pub fn assemble(plan: &Plan, manifest_text: &str, dir: &SweepDir) -> Result<Path
     dir.check_compatible(plan)?;
     let _lock = dir.lock_exclusive("sweep assemble")?;
     dir.write_record(plan, manifest_text)?;
-    assemble_locked(plan, manifest_text, dir)
+    assemble_locked(plan, manifest_text, dir, HashMap::new())
 }
 
 #[cfg(test)]
@@ -405,5 +823,39 @@ mod tests {
         assert!("0/5".parse::<Shard>().is_err());
         assert!("6/5".parse::<Shard>().is_err());
         assert!("x".parse::<Shard>().is_err());
+    }
+
+    #[test]
+    fn wall_time_parses_and_prints_back() {
+        for (text, secs) in [
+            ("30s", 30.0),
+            ("10m", 600.0),
+            ("2h", 7200.0),
+            ("1.5d", 129_600.0),
+            ("0s", 0.0),
+        ] {
+            let w: WallTime = text.parse().unwrap();
+            assert_eq!(w.0.as_secs_f64(), secs, "{text}");
+            assert_eq!(w.to_string().parse::<WallTime>().unwrap(), w);
+        }
+        for bad in ["10", "m", "-1s", "5 weeks", "nans"] {
+            let e = bad.parse::<WallTime>().unwrap_err();
+            assert!(e.contains("30s, 10m, 2h"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn overhead_shares() {
+        let s = RunSummary {
+            cpu_seconds: 1.8,
+            engine_cpu_seconds: 1.9,
+            process_cpu_seconds: 2.0,
+            wall_seconds: 1.0,
+            workers: 2,
+            ..Default::default()
+        };
+        assert!((s.cpu_outside_engine() - 0.05).abs() < 1e-12);
+        assert!((s.wall_outside_engine() - 0.1).abs() < 1e-12);
+        assert_eq!(RunSummary::default().cpu_outside_engine(), 0.0);
     }
 }

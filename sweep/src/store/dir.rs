@@ -15,6 +15,7 @@
 //! one Slurm array run side by side but never alongside a full run. flock
 //! is reliable on local file systems; on NFS it depends on the mount.
 
+use super::checkpoint::JobCheckpoint;
 use super::job::{read_verified, write_atomic, JobRecord};
 use crate::plan::{Job, Plan};
 use fs2::FileExt;
@@ -86,6 +87,17 @@ pub struct Scan {
     pub warnings: Vec<String>,
     /// Previous failures: job index -> message.
     pub failed: BTreeMap<usize, String>,
+    /// Unfinished jobs with a checkpoint file (verified when the job starts).
+    pub checkpointed: Vec<usize>,
+}
+
+/// Files a finished job may have left behind that saving its result removes.
+#[derive(Clone, Copy, Debug)]
+pub struct JobLeftovers {
+    /// `DIR/jobs/<id>.failed` (an earlier failure).
+    pub failure: bool,
+    /// `DIR/checkpoints/<id>.ckpt`.
+    pub checkpoint: bool,
 }
 
 /// Paths of one sweep directory.
@@ -111,6 +123,12 @@ impl SweepDir {
     pub fn failed_file(&self, job_id: &str) -> PathBuf {
         self.jobs().join(format!("{job_id}.failed"))
     }
+    pub fn checkpoints(&self) -> PathBuf {
+        self.root.join("checkpoints")
+    }
+    pub fn checkpoint_file(&self, job_id: &str) -> PathBuf {
+        self.checkpoints().join(format!("{job_id}.ckpt"))
+    }
     pub fn record(&self) -> PathBuf {
         self.root.join("sweep.json")
     }
@@ -123,7 +141,10 @@ impl SweepDir {
 
     /// Creates the directory tree (only after the manifest was accepted).
     pub fn create(&self) -> Result<(), DirError> {
-        fs::create_dir_all(self.jobs()).map_err(io(&self.jobs()))
+        for d in [self.jobs(), self.checkpoints()] {
+            fs::create_dir_all(&d).map_err(io(&d))?;
+        }
+        Ok(())
     }
 
     fn open_lock(&self, path: &Path) -> Result<fs::File, DirError> {
@@ -297,11 +318,12 @@ impl SweepDir {
             .map_err(io(&self.manifest_copy()))
     }
 
-    /// Deletes results (jobs, failures, ensemble, record) for `--fresh`.
+    /// Deletes results (jobs, failures, checkpoints, ensemble, record) for `--fresh`.
     pub fn discard(&self, name: Option<&str>) -> Result<(), DirError> {
-        let jobs = self.jobs();
-        if jobs.exists() {
-            fs::remove_dir_all(&jobs).map_err(io(&jobs))?;
+        for d in [self.jobs(), self.checkpoints()] {
+            if d.exists() {
+                fs::remove_dir_all(&d).map_err(io(&d))?;
+            }
         }
         let mut files = vec![self.record(), self.manifest_copy()];
         if let Some(rec) = self.read_record().ok().flatten() {
@@ -318,13 +340,14 @@ impl SweepDir {
         self.create()
     }
 
-    /// Finds which planned jobs are finished (verifying each file), removes
-    /// corrupt files and stray temporaries.
+    /// Finds which planned jobs are finished (verifying each file); with
+    /// `remove_corrupt` (full runs), removes corrupt files, stray
+    /// temporaries and the checkpoints of finished jobs.
     pub fn scan(&self, plan: &Plan, remove_corrupt: bool) -> Scan {
         let mut scan = Scan::default();
         if remove_corrupt {
-            if let Ok(rd) = fs::read_dir(self.jobs()) {
-                for e in rd.flatten() {
+            for d in [self.jobs(), self.checkpoints()] {
+                for e in fs::read_dir(d).into_iter().flatten().flatten() {
                     let name = e.file_name().to_string_lossy().to_string();
                     if name.starts_with('.') && name.contains(".tmp-") {
                         let _ = fs::remove_file(e.path());
@@ -332,10 +355,21 @@ impl SweepDir {
                 }
             }
         }
+        // One listing per directory instead of lookups per job.
+        let listing = |d: PathBuf| -> std::collections::HashSet<String> {
+            fs::read_dir(d)
+                .into_iter()
+                .flatten()
+                .flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        };
+        let in_jobs = listing(self.jobs());
+        let checkpoints = listing(self.checkpoints());
         for (k, job) in plan.jobs.iter().enumerate() {
             let p = &plan.points[job.point];
             let path = self.job_file(&job.id);
-            if path.exists() {
+            if in_jobs.contains(&format!("{}.job", job.id)) {
                 match read_verified(&path, &job.id, &p.params_json) {
                     Ok(rec) => {
                         if rec.git_commit != crate::provenance::GIT_COMMIT
@@ -347,6 +381,9 @@ impl SweepDir {
                             ));
                         }
                         scan.finished.push(k);
+                        if remove_corrupt && checkpoints.contains(&format!("{}.ckpt", job.id)) {
+                            self.remove_checkpoint(&job.id);
+                        }
                         continue;
                     }
                     Err(e) => {
@@ -360,33 +397,87 @@ impl SweepDir {
                     }
                 }
             }
-            if let Ok(msg) = fs::read_to_string(self.failed_file(&job.id)) {
-                scan.failed.insert(k, msg.trim().to_string());
+            if in_jobs.contains(&format!("{}.failed", job.id)) {
+                if let Ok(msg) = fs::read_to_string(self.failed_file(&job.id)) {
+                    scan.failed.insert(k, msg.trim().to_string());
+                }
+            }
+            if checkpoints.contains(&format!("{}.ckpt", job.id)) {
+                scan.checkpointed.push(k);
             }
             scan.todo.push(k);
         }
         scan
     }
 
-    /// Persists one finished job atomically and clears an earlier failure.
+    /// Persists one finished job atomically, then clears an earlier failure
+    /// and the job's checkpoint.
     pub fn save_job(&self, rec: &JobRecord) -> Result<(), DirError> {
+        let all = JobLeftovers {
+            failure: true,
+            checkpoint: true,
+        };
+        self.save_job_clearing(rec, all)
+    }
+
+    /// [`SweepDir::save_job`] removing only the leftovers the caller knows
+    /// may exist (saves two system calls per job in a sweep of tiny jobs).
+    pub fn save_job_clearing(&self, rec: &JobRecord, clear: JobLeftovers) -> Result<(), DirError> {
         let p = self.job_file(&rec.job_id);
         write_atomic(&p, &rec.encode(), false).map_err(io(&p))?;
-        let _ = fs::remove_file(self.failed_file(&rec.job_id));
+        if clear.failure {
+            let _ = fs::remove_file(self.failed_file(&rec.job_id));
+        }
+        if clear.checkpoint {
+            self.remove_checkpoint(&rec.job_id);
+        }
         Ok(())
     }
 
+    /// Records a failure; the job's checkpoint goes (it restarts next time).
     pub fn save_failure(&self, job: &Job, message: &str) -> Result<(), DirError> {
         let p = self.failed_file(&job.id);
+        self.remove_checkpoint(&job.id);
         write_atomic(&p, message.as_bytes(), false).map_err(io(&p))
     }
 
-    /// Loads the finished records of every point, sorted by seed; `None` for a
-    /// point with missing jobs lists them instead.
-    pub fn load_all(&self, plan: &Plan) -> Result<Vec<Vec<JobRecord>>, Vec<String>> {
+    /// The job's checkpoint: None without one, Err(why) if it does not verify.
+    pub fn load_checkpoint(
+        &self,
+        job: &Job,
+        params_json: &str,
+    ) -> Option<Result<JobCheckpoint, String>> {
+        let p = self.checkpoint_file(&job.id);
+        match super::checkpoint::read_verified(&p, &job.id, params_json) {
+            Err(_) if !p.exists() => None,
+            r => Some(r),
+        }
+    }
+
+    pub fn save_checkpoint(&self, c: &JobCheckpoint) -> Result<(), DirError> {
+        let p = self.checkpoint_file(&c.job_id);
+        c.write(&p).map_err(io(&p))
+    }
+
+    pub fn remove_checkpoint(&self, job_id: &str) {
+        let _ = fs::remove_file(self.checkpoint_file(job_id));
+    }
+
+    /// Loads the finished records of every point, sorted by seed, taking
+    /// those in `known` (by job index, e.g. just written) from memory; the
+    /// error lists the missing jobs.
+    pub fn load_all(
+        &self,
+        plan: &Plan,
+        mut known: std::collections::HashMap<usize, JobRecord>,
+    ) -> Result<Vec<Vec<JobRecord>>, Vec<String>> {
         let mut out: Vec<Vec<JobRecord>> = plan.points.iter().map(|_| vec![]).collect();
         let mut missing = vec![];
-        for job in &plan.jobs {
+        for (k, job) in plan.jobs.iter().enumerate() {
+            if let Some(r) = known.remove(&k) {
+                out[job.point].push(r);
+                continue;
+            }
             let p = &plan.points[job.point];
             match read_verified(&self.job_file(&job.id), &job.id, &p.params_json) {
                 Ok(r) => out[job.point].push(r),

@@ -1,17 +1,19 @@
 //! The result of one finished job, as a small self-verifying binary file
 //! `DIR/jobs/<job-id>.job`.
 //!
-//! Format (all integers little endian): the magic `GSJOB\0\0\x01`, then the
+//! Format (all integers little endian): the magic `GSJOB\0\0\x03`, then the
 //! fields of [`JobRecord`] in declaration order (`u64`, `f64` as IEEE bits, so
 //! every value including NaN round-trips bitwise; strings and vectors are a
 //! `u64` length followed by the items), then the SHA-256 of everything before
 //! it. A file is *finished* only if the magic, the checksum, the job id and the
 //! point's canonical parameters all match: a torn or foreign file is detected,
-//! deleted and its job rerun.
+//! deleted and its job rerun. Version 2 files (before `finished` and
+//! `segments`) are still read, with `finished = started + wall_seconds` and
+//! one segment.
 //!
-//! Files are written to a temporary name in the same directory, then
-//! renamed, so a crash (even SIGKILL) never leaves a file that looks
-//! finished. Job files are not fsynced one by one (on this machine that cost
+//! Files are written unnamed and linked in under their name once complete
+//! (or to a temporary name, then renamed; see [`write_atomic_parts`]), so a
+//! crash (even SIGKILL) never leaves a file that looks finished. Job files are not fsynced one by one (on this machine that cost
 //! about 5 ms per job, more than a tiny job itself): durability against a
 //! power cut comes from verification instead, since a file damaged by one
 //! fails its checksum and its job is simply recomputed.
@@ -21,7 +23,9 @@ use std::fs;
 use std::io::Write;
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"GSJOB\0\0\x02";
+const MAGIC: &[u8; 8] = b"GSJOB\0\0\x03";
+/// The previous version, without `finished` and `segments`.
+const MAGIC_V2: &[u8; 8] = b"GSJOB\0\0\x02";
 
 /// One realization with the metadata needed to verify and assemble it.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,8 +40,12 @@ pub struct JobRecord {
     pub tool: String,
     pub git_commit: String,
     pub host: String,
-    /// Unix seconds when the job started.
+    /// Unix seconds when the job started (its first segment, if it was
+    /// resumed from a checkpoint).
     pub started: f64,
+    /// Wall time of the realization: the sum over its segments, each
+    /// counted up to its last checkpoint (the one that finished: to the end).
+    /// Work a kill threw away after a checkpoint is not counted.
     pub wall_seconds: f64,
     pub time: Vec<f64>,
     /// Observables `(name, values)`, in the engine's order.
@@ -53,19 +61,24 @@ pub struct JobRecord {
     pub notes: Vec<String>,
     /// Configurations `(time, dim, positions [n * dim], active [n] as 0/1)`.
     pub snapshots: Vec<(f64, u64, Vec<f64>, Vec<u8>)>,
+    /// Unix seconds when the job finished.
+    pub finished: f64,
+    /// Processes the realization ran in: 1, plus one per resume from a checkpoint.
+    pub segments: u64,
 }
 
+/// Little-endian encoder shared by the files of this module's siblings.
 #[derive(Default)]
-struct Enc(Vec<u8>);
+pub(super) struct Enc(pub(super) Vec<u8>);
 
 impl Enc {
-    fn u(&mut self, x: u64) {
+    pub(super) fn u(&mut self, x: u64) {
         self.0.extend_from_slice(&x.to_le_bytes());
     }
-    fn f(&mut self, x: f64) {
+    pub(super) fn f(&mut self, x: f64) {
         self.u(x.to_bits());
     }
-    fn s(&mut self, s: &str) {
+    pub(super) fn s(&mut self, s: &str) {
         self.u(s.len() as u64);
         self.0.extend_from_slice(s.as_bytes());
     }
@@ -77,10 +90,30 @@ impl Enc {
     }
 }
 
-struct Dec<'a>(&'a [u8]);
+/// The contents of a sealed file (one of `magics`, the contents, the
+/// SHA-256 of both) after checking magic and checksum: which magic, and a
+/// decoder. `what` names the kind of file in the error.
+pub(super) fn unseal<'a>(
+    bytes: &'a [u8],
+    magics: &[&[u8; 8]],
+    what: &str,
+) -> Result<(usize, Dec<'a>), String> {
+    let version = magics.iter().position(|m| bytes.starts_with(*m));
+    let (Some(version), true) = (version, bytes.len() >= 8 + 32) else {
+        return Err(format!("not {what} (bad magic or too short)"));
+    };
+    let (body, sum) = bytes.split_at(bytes.len() - 32);
+    if Sha256::digest(body).as_slice() != sum {
+        return Err("checksum mismatch (torn or modified file)".into());
+    }
+    Ok((version, Dec(&body[8..])))
+}
+
+/// The decoder matching [`Enc`].
+pub(super) struct Dec<'a>(pub(super) &'a [u8]);
 
 impl Dec<'_> {
-    fn u(&mut self) -> Result<u64, String> {
+    pub(super) fn u(&mut self) -> Result<u64, String> {
         if self.0.len() < 8 {
             return Err("truncated".into());
         }
@@ -88,17 +121,17 @@ impl Dec<'_> {
         self.0 = b;
         Ok(u64::from_le_bytes(a.try_into().expect("8 bytes")))
     }
-    fn f(&mut self) -> Result<f64, String> {
+    pub(super) fn f(&mut self) -> Result<f64, String> {
         self.u().map(f64::from_bits)
     }
-    fn len(&mut self, item: usize) -> Result<usize, String> {
+    pub(super) fn len(&mut self, item: usize) -> Result<usize, String> {
         let n = self.u()? as usize;
         if n.saturating_mul(item) > self.0.len() {
             return Err("length exceeds file".into());
         }
         Ok(n)
     }
-    fn s(&mut self) -> Result<String, String> {
+    pub(super) fn s(&mut self) -> Result<String, String> {
         let n = self.len(1)?;
         let (a, b) = self.0.split_at(n);
         self.0 = b;
@@ -156,6 +189,8 @@ impl JobRecord {
             e.u(active.len() as u64);
             e.0.extend_from_slice(active);
         }
+        e.f(self.finished);
+        e.u(self.segments);
         let digest = Sha256::digest(&e.0);
         e.0.extend_from_slice(&digest);
         e.0
@@ -163,14 +198,8 @@ impl JobRecord {
 
     /// Decodes and checks magic and checksum (not the identity: see [`read_verified`]).
     pub fn decode(bytes: &[u8]) -> Result<JobRecord, String> {
-        if bytes.len() < MAGIC.len() + 32 || &bytes[..8] != MAGIC {
-            return Err("not a sweep job file (bad magic or too short)".into());
-        }
-        let (body, sum) = bytes.split_at(bytes.len() - 32);
-        if Sha256::digest(body).as_slice() != sum {
-            return Err("checksum mismatch (torn or modified file)".into());
-        }
-        let mut d = Dec(&body[8..]);
+        let (version, mut d) = unseal(bytes, &[MAGIC, MAGIC_V2], "a sweep job file")?;
+        let v2 = version == 1;
         let job_id = d.s()?;
         let point_id = d.s()?;
         let params_json = d.s()?;
@@ -214,6 +243,11 @@ impl JobRecord {
             d.0 = b;
             snapshots.push((t, dim, pos, a.to_vec()));
         }
+        let (finished, segments) = if v2 {
+            (started + wall_seconds, 1)
+        } else {
+            (d.f()?, d.u()?)
+        };
         if !d.0.is_empty() {
             return Err("trailing bytes".into());
         }
@@ -238,7 +272,25 @@ impl JobRecord {
             stop,
             notes,
             snapshots,
+            finished,
+            segments,
         })
+    }
+
+    /// Bytes held by the numeric data (series, histograms, snapshots).
+    pub fn data_bytes(&self) -> usize {
+        let series: usize = self.series.iter().map(|(_, v)| v.len()).sum();
+        let hist: usize = self
+            .histograms
+            .iter()
+            .map(|(_, e, v)| e.len() + v.iter().map(Vec::len).sum::<usize>())
+            .sum();
+        let snaps: usize = self
+            .snapshots
+            .iter()
+            .map(|(_, _, p, a)| 8 * p.len() + a.len())
+            .sum();
+        8 * (self.time.len() + series + hist) + snaps
     }
 
     /// Checks internal consistency: every series and histogram has one
@@ -290,10 +342,28 @@ impl JobRecord {
     }
 }
 
-/// Writes `bytes` to `path` atomically: temporary file in the same directory,
-/// then rename; with `durable`, also fsync of the file and the directory.
+/// Writes `bytes` to `path` atomically (see [`write_atomic_parts`]); with
+/// `durable`, also fsync of the file and the directory.
 pub fn write_atomic(path: &Path, bytes: &[u8], durable: bool) -> std::io::Result<()> {
+    write_atomic_parts(path, &[bytes], durable)
+}
+
+/// Writes the concatenation of `parts` to `path` so that the name only ever
+/// refers to the complete file. A new file is written unnamed (`O_TMPFILE`)
+/// and linked in under its name once complete: no temporary name, and about
+/// half the cost of a temporary file plus rename (measured: 28 against 57
+/// microseconds per job file on this machine's ext4). Replacing an existing
+/// file, or where the file system has no `O_TMPFILE` (NFS, or no /proc):
+/// temporary file in the same directory, then rename.
+pub fn write_atomic_parts(path: &Path, parts: &[&[u8]], durable: bool) -> std::io::Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
+    if !path.exists() {
+        match write_unnamed_then_link(dir, path, parts, durable) {
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+            Err(e) if e.raw_os_error().is_some_and(unsupported) => {}
+            r => return r,
+        }
+    }
     let tmp = dir.join(format!(
         ".{}.tmp-{}",
         path.file_name().and_then(|s| s.to_str()).unwrap_or("file"),
@@ -301,18 +371,68 @@ pub fn write_atomic(path: &Path, bytes: &[u8], durable: bool) -> std::io::Result
     ));
     {
         let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
+        for bytes in parts {
+            f.write_all(bytes)?;
+        }
         if durable {
             f.sync_all()?;
         }
     }
     fs::rename(&tmp, path)?;
+    sync_dir(dir, durable);
+    Ok(())
+}
+
+/// errno values meaning "this file system or kernel cannot do O_TMPFILE or
+/// the /proc link trick": fall back to a named temporary file.
+fn unsupported(errno: i32) -> bool {
+    use rustix::io::Errno;
+    let e = Errno::from_raw_os_error(errno);
+    [
+        Errno::OPNOTSUPP,
+        Errno::ISDIR,
+        Errno::NOENT,
+        Errno::INVAL,
+        Errno::PERM,
+        Errno::ACCESS,
+        Errno::XDEV,
+    ]
+    .contains(&e)
+}
+
+fn write_unnamed_then_link(
+    dir: &Path,
+    path: &Path,
+    parts: &[&[u8]],
+    durable: bool,
+) -> std::io::Result<()> {
+    use rustix::fs::{linkat, openat, AtFlags, Mode, OFlags, CWD};
+    use std::os::fd::AsRawFd;
+    let fd = openat(
+        CWD,
+        dir,
+        OFlags::TMPFILE | OFlags::WRONLY | OFlags::CLOEXEC,
+        Mode::from_bits_truncate(0o666),
+    )?;
+    let mut f = fs::File::from(fd);
+    for bytes in parts {
+        f.write_all(bytes)?;
+    }
+    if durable {
+        f.sync_all()?;
+    }
+    let proc = format!("/proc/self/fd/{}", f.as_raw_fd());
+    linkat(CWD, proc.as_str(), CWD, path, AtFlags::SYMLINK_FOLLOW)?;
+    sync_dir(dir, durable);
+    Ok(())
+}
+
+fn sync_dir(dir: &Path, durable: bool) {
     if durable {
         if let Ok(d) = fs::File::open(dir) {
             let _ = d.sync_all();
         }
     }
-    Ok(())
 }
 
 /// Reads a job file and verifies it belongs to `job_id` with parameters `params_json`.
@@ -358,6 +478,8 @@ mod tests {
             stop: "Completed".into(),
             notes: vec!["note".into()],
             snapshots: vec![(0.5, 2, vec![0.0, 1.0, 2.0, 3.0], vec![1, 0])],
+            finished: 2.0,
+            segments: 2,
         }
     }
 
@@ -367,6 +489,20 @@ mod tests {
         let d = JobRecord::decode(&r.encode()).unwrap();
         assert_eq!(d.series[0].1[1].to_bits(), f64::NAN.to_bits());
         assert_eq!(d.series[0].1[2].to_bits(), (-0.0f64).to_bits());
+        assert_eq!(d.encode(), r.encode());
+    }
+
+    #[test]
+    fn version_2_files_are_read() {
+        let mut r = sample();
+        let mut b = r.encode();
+        // A v2 file: no `finished` and `segments`, its own checksum.
+        b.truncate(b.len() - 32 - 16);
+        b[..8].copy_from_slice(MAGIC_V2);
+        let digest = Sha256::digest(&b);
+        b.extend_from_slice(&digest);
+        let d = JobRecord::decode(&b).unwrap();
+        (r.finished, r.segments) = (r.started + r.wall_seconds, 1);
         assert_eq!(d.encode(), r.encode());
     }
 
@@ -399,6 +535,17 @@ mod tests {
         r.histograms[0].2[2][1] = f64::INFINITY;
         let e = r.check_shapes().unwrap_err();
         assert!(e.contains("histogram P_v holds inf"), "{e}");
+    }
+
+    #[test]
+    fn atomic_write_creates_and_replaces() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x");
+        for (text, durable) in [("first", false), ("second, longer", true), ("3", false)] {
+            write_atomic_parts(&p, &[text.as_bytes(), b"!"], durable).unwrap();
+            assert_eq!(fs::read_to_string(&p).unwrap(), format!("{text}!"));
+        }
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 
     #[test]
