@@ -14,13 +14,18 @@ use engine::particles::Particles;
 use engine::random::Stream;
 use engine::spec::Restitution;
 
-fn check<const D: usize>(side: f64, n: usize, collisions: u64) {
-    let mut rng = Stream::new(2024);
+/// An elastic gas of `n` spheres at T = 1, randomly placed.
+fn elastic_gas<const D: usize>(side: f64, n: usize, seed: u64) -> Edmd<D, Smooth> {
+    let mut rng = Stream::new(seed);
     let bx = PeriodicBox::<D>::new(side);
     let pos = random_positions(&mut rng, &bx, n).unwrap();
     let vel = thermal_velocities::<D>(&mut rng, n, 1.0);
     let p = Particles::new(pos, vel, vec![]);
-    let mut sim = Edmd::new(bx, p, Smooth::new(Restitution::constant(1.0)), 0.1);
+    Edmd::new(bx, p, Smooth::new(Restitution::constant(1.0)), 0.1)
+}
+
+fn check<const D: usize>(side: f64, n: usize, collisions: u64) {
+    let mut sim = elastic_gas::<D>(side, n, 2024);
     let e0 = translational_temperature(sim.p.velocities(), n);
     let mut t = 1.0;
     let mut min_d = f64::INFINITY;
@@ -61,12 +66,7 @@ fn elastic_spheres_conserve_energy_over_a_million_collisions() {
 /// pair passes through each other after its first collision. Checked by
 /// sampling the minimum distance finely over thousands of collisions.
 fn tiny_box<const D: usize>(side: f64, n: usize) {
-    let mut rng = Stream::new(7);
-    let bx = PeriodicBox::<D>::new(side);
-    let pos = random_positions(&mut rng, &bx, n).unwrap();
-    let vel = thermal_velocities::<D>(&mut rng, n, 1.0);
-    let p = Particles::new(pos, vel, vec![]);
-    let mut sim = Edmd::new(bx, p, Smooth::new(Restitution::constant(1.0)), 0.1);
+    let mut sim = elastic_gas::<D>(side, n, 7);
     let e0 = translational_temperature(sim.p.velocities(), n);
     let mut min_d = f64::INFINITY;
     for k in 1..=20_000 {
