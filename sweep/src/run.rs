@@ -736,6 +736,7 @@ pub fn run(
                             existing,
                             log: &log,
                         };
+                        let cpu0 = provenance::thread_cpu_seconds();
                         loop {
                             let i = next.fetch_add(1, Ordering::Relaxed);
                             let Some(&k) = todo.get(i) else { break };
@@ -744,6 +745,12 @@ pub fn run(
                             if tx.send(Msg::Done { job: k, outcome }).is_err() {
                                 break;
                             }
+                        }
+                        if timing {
+                            eprintln!(
+                                "timing: worker thread CPU {:.4} s",
+                                provenance::thread_cpu_seconds() - cpu0
+                            );
                         }
                     });
                 }

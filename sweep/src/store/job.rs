@@ -340,6 +340,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8], durable: bool) -> std::io::Result
 /// temporary file in the same directory, then rename.
 pub fn write_atomic_parts(path: &Path, parts: &[&[u8]], durable: bool) -> std::io::Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
+    // linkat does not replace: an existing file (a rewritten checkpoint,
+    // `sweep.json`) goes the rename way at once, not written twice.
     if !path.exists() {
         match write_unnamed_then_link(dir, path, parts, durable) {
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
