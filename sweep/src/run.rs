@@ -7,16 +7,17 @@
 //! results over an unbounded channel, so workers never wait on the disk,
 //! writes each job file atomically (kill -9 loses at most the running jobs
 //! and the last 10 ms of results: the writer drains the channel in batches),
-//! and drives the progress display.
+//! and drives the progress display. The ensemble is assembled from the job
+//! files (or this run's records, kept in memory) in plan order, seeds
+//! ascending, so it is identical for any `--jobs`, any interruption and any
+//! sharding.
 //!
 //! **Overhead.** The summary reports the time outside the engine two ways:
 //! the share of the process's CPU time (from its start: loading, planning,
 //! hashing, scanning, writing, assembly) not spent by workers inside
 //! `engine::run_resumable`, per-thread CPU clocks, unaffected by other load;
 //! and the share of `workers x wall time` not spent in the engine, which
-//! also counts waiting (serial phases, the last jobs, a loaded machine). The ensemble is assembled from the
-//! job files in plan order, seeds ascending, so it is identical for any
-//! `--jobs`, any interruption and any sharding.
+//! also counts waiting (serial phases, the last jobs, a loaded machine).
 //!
 //! `--shard i/n` runs the jobs at positions `k` of the full job list with
 //! `k % n == i - 1` that are not finished, and never assembles (the Slurm
