@@ -117,14 +117,9 @@ pub fn cell_width<const D: usize>(density: f64, max_diameter: f64) -> f64 {
     if density.is_nan() || density <= 0.0 {
         return max_diameter;
     }
-    let phi = density * crate::spec::unit_sphere_volume(D);
-    // Enskog mean free path of unit spheres (physics.md section 8).
-    let g = crate::theory::g2(D, phi.min(0.6));
-    let free_path = if D == 2 {
-        1.0 / (2.0 * std::f64::consts::SQRT_2 * density * g)
-    } else {
-        1.0 / (std::f64::consts::SQRT_2 * std::f64::consts::PI * density * g)
-    };
+    // g2 capped at phi = 0.6: it diverges towards close packing.
+    let phi = (density * crate::spec::unit_sphere_volume(D)).min(0.6);
+    let free_path = crate::theory::mean_free_path(D, density, phi);
     let occupancy_factor = if D == 2 { 1.5 } else { 1.0 };
     let spacing = density.powf(-1.0 / D as f64);
     max_diameter.max((occupancy_factor * spacing).min(0.5 * free_path))

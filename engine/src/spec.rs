@@ -417,6 +417,13 @@ pub struct ExplosionSpec {
 }
 
 impl ExplosionSpec {
+    /// How far from the box centre a colliding particle may be before the
+    /// front counts as having reached the periodic boundary (a diameter and
+    /// a half inside L/2, so no collision across the boundary is missed).
+    pub fn boundary_distance(&self) -> f64 {
+        0.5 * self.gas.side - 1.5
+    }
+
     pub fn validate(&self) -> Vec<ParamError> {
         let mut errs = vec![];
         self.gas.validate(&mut errs);

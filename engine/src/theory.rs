@@ -19,6 +19,18 @@ pub fn collision_frequency(dim: usize, n: f64, phi: f64, temperature: f64) -> f6
     pref * n * g2(dim, phi) * (PI * temperature).sqrt()
 }
 
+/// Enskog mean free path of unit spheres (independent of T): the mean speed
+/// over [`collision_frequency`], 2D `1 / (2 sqrt(2) n g2)`, 3D
+/// `1 / (sqrt(2) pi n g2)`.
+pub fn mean_free_path(dim: usize, n: f64, phi: f64) -> f64 {
+    let g = g2(dim, phi);
+    if dim == 2 {
+        1.0 / (2.0 * std::f64::consts::SQRT_2 * n * g)
+    } else {
+        1.0 / (std::f64::consts::SQRT_2 * PI * n * g)
+    }
+}
+
 /// Sonine coefficient a2 of the homogeneous cooling state (van Noije & Ernst 1998).
 pub fn sonine_a2(dim: usize, r: f64) -> f64 {
     let d = dim as f64;
@@ -44,6 +56,20 @@ pub fn haff_temperature(t0: f64, c: f64, t: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn free_path_is_mean_speed_over_collision_frequency() {
+        // Mean speed at T = 1, unit mass: sqrt(pi / 2) in 2D, sqrt(8 / pi) in 3D.
+        for (d, speed) in [(2, (PI / 2.0).sqrt()), (3, (8.0 / PI).sqrt())] {
+            let (n, phi) = (0.3, 0.15);
+            let l = mean_free_path(d, n, phi);
+            let expected = speed / collision_frequency(d, n, phi, 1.0);
+            assert!(
+                (l - expected).abs() < 1e-12 * expected,
+                "{d}D: {l} vs {expected}"
+            );
+        }
+    }
 
     #[test]
     fn limits() {

@@ -180,12 +180,6 @@ pub struct PointBck {
     pub t_range: (f64, f64),
 }
 
-fn in_window(p: &PointData, w: (f64, f64)) -> Vec<usize> {
-    (0..p.time.len())
-        .filter(|&k| p.time[k] >= w.0 && p.time[k] <= w.1 && p.time[k] > 0.0)
-        .collect()
-}
-
 /// Fit one point; None without the observable or three samples in the window.
 pub fn fit_point(
     p: &PointData,
@@ -195,7 +189,7 @@ pub fn fit_point(
 ) -> Option<PointBck> {
     let o = p.observable(observable)?;
     let a = 0.5 * p.param_f64("dim").unwrap_or(2.0);
-    let idx = in_window(p, window);
+    let idx = crate::exponents::window_indices(&p.time, window);
     let pick = |v: &[f64]| -> (Vec<f64>, Vec<f64>) {
         idx.iter()
             .filter(|&&k| k < v.len())
@@ -213,13 +207,10 @@ pub fn fit_point(
         })
         .collect();
     let stats = |f: &dyn Fn(&BckFit) -> f64| -> (f64, f64) {
-        let n = per_seed.len();
-        if n < 2 {
+        if per_seed.len() < 2 {
             return (f(&of_mean), 0.0);
         }
-        let m = per_seed.iter().map(f).sum::<f64>() / n as f64;
-        let var = per_seed.iter().map(|x| (f(x) - m).powi(2)).sum::<f64>() / (n - 1) as f64;
-        (m, (var / n as f64).sqrt())
+        crate::exponents::seed_mean_stderr(&per_seed.iter().map(f).collect::<Vec<_>>())
     };
     let (t0, t0_err) = stats(&|f| f.t0);
     let (r0, r0_err) = stats(&|f| f.r0);

@@ -98,13 +98,27 @@ fn log_samples(time: &[f64], values: &[f64], idx: &[usize]) -> (Vec<f64>, Vec<f6
         .unzip()
 }
 
+/// Indices of the sample times t > 0 inside the window `lo..=hi`.
+pub fn window_indices(time: &[f64], window: (f64, f64)) -> Vec<usize> {
+    (0..time.len())
+        .filter(|&k| time[k] >= window.0 && time[k] <= window.1 && time[k] > 0.0)
+        .collect()
+}
+
+/// Mean of per-realization estimates and the standard error of that mean
+/// (sample variance with n - 1); at least two values.
+pub fn seed_mean_stderr(values: &[f64]) -> (f64, f64) {
+    let n = values.len();
+    let m = values.iter().sum::<f64>() / n as f64;
+    let var = values.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64;
+    (m, (var / n as f64).sqrt())
+}
+
 /// Fit one point; None when the window holds fewer than three samples or
 /// the observable is missing.
 pub fn fit_point(p: &PointData, observable: &str, window: (f64, f64)) -> Option<PointFit> {
     let o = p.observable(observable)?;
-    let idx: Vec<usize> = (0..p.time.len())
-        .filter(|&k| p.time[k] >= window.0 && p.time[k] <= window.1 && p.time[k] > 0.0)
-        .collect();
+    let idx = window_indices(&p.time, window);
     let (mx, my) = log_samples(&p.time, &o.mean, &idx);
     let (slope_mean, intercept_mean, formal) = ols(&mx, &my)?;
     let slopes: Vec<(f64, f64)> = o
@@ -119,11 +133,7 @@ pub fn fit_point(p: &PointData, observable: &str, window: (f64, f64)) -> Option<
     let (exponent, exponent_err) = match n {
         0 => (slope_mean, formal),
         1 => slopes[0],
-        _ => {
-            let m = slopes.iter().map(|s| s.0).sum::<f64>() / n as f64;
-            let var = slopes.iter().map(|s| (s.0 - m).powi(2)).sum::<f64>() / (n - 1) as f64;
-            (m, (var / n as f64).sqrt())
-        }
+        _ => seed_mean_stderr(&slopes.iter().map(|s| s.0).collect::<Vec<_>>()),
     };
     Some(PointFit {
         point: p.id.clone(),

@@ -1486,7 +1486,7 @@ fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built
         x.push("max_collisions", Scalar::U(m));
     }
     // No particle outruns v0 in a gas at rest, so v0 t_max bounds the front.
-    let limit = 0.5 * gas.side - 1.5;
+    let limit = ex.boundary_distance();
     let mut warnings = vec![];
     if ex.lambda == 0.0 && ex.v0 * grid.t_max > limit {
         warnings.push(format!(

@@ -194,7 +194,7 @@ fn run_d<const D: usize>(
         Some(c) => State::<D>::restore(spec, seed, c)?,
         None => (State::<D>::new(spec, seed)?, 0),
     };
-    let limit = 0.5 * side - 1.5;
+    let limit = spec.boundary_distance();
     st.sim.front_limit = Some((centre, limit));
     st.sim.pause_at_sync = true;
     let mut notes = vec![];
