@@ -31,6 +31,41 @@ const COLLAPSE_RATE_FACTOR: f64 = 1000.0;
 /// Collisions per particle between two checks of the collision rate.
 const RATE_WINDOW_PER_PARTICLE: u64 = 20;
 
+/// What the event loop keeps for one particle besides its kinematics, in
+/// one record: handling a particle's event then touches one or two cache
+/// lines instead of one per array (a miss each at large N).
+#[derive(Clone, Copy, Debug)]
+struct EventSlot {
+    /// Time of the collision candidate (infinity: none).
+    c_time: f64,
+    /// Time of the next cell crossing.
+    x_time: f64,
+    /// Candidate partner (`NO_PARTNER`: none).
+    c_partner: u32,
+    /// The partner's collision counter when the candidate was predicted.
+    c_count: u32,
+    /// The cell the particle is linked into.
+    cell: u32,
+    /// Previous particle in the cell's list.
+    prev: u32,
+    /// Axis and direction of the next crossing: 2 axis + (dir > 0).
+    x_code: u8,
+}
+
+impl Default for EventSlot {
+    fn default() -> Self {
+        Self {
+            c_time: f64::INFINITY,
+            x_time: f64::INFINITY,
+            c_partner: NO_PARTNER,
+            c_count: 0,
+            cell: 0,
+            prev: NIL,
+            x_code: 0,
+        }
+    }
+}
+
 /// One realization's hard-sphere dynamics.
 pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     pub bx: PeriodicBox<D>,
@@ -39,17 +74,11 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     pub law: L,
     /// Contact distance (diameter 1).
     sigma: f64,
-    cell: Vec<u32>,
+    /// First particle of each cell's list (linked through `Kinematics::link`).
     head: Vec<u32>,
-    next: Vec<u32>,
-    prev: Vec<u32>,
-    /// Collisions each particle has had (wrapping); invalidates predictions.
-    counter: Vec<u32>,
-    c_time: Vec<f64>,
-    c_partner: Vec<u32>,
-    c_count: Vec<u32>,
-    x_time: Vec<f64>,
-    x_code: Vec<u8>,
+    /// Per-particle event state (the collision counters live in
+    /// `Kinematics::stamp`, next to what a neighbour scan reads).
+    ev: Vec<EventSlot>,
     queue: EventQueue,
     /// Current time relative to `origin`.
     now: f64,
@@ -165,16 +194,8 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             p,
             law,
             sigma: 1.0,
-            cell: vec![0; n],
             head: vec![],
-            next: vec![NIL; n],
-            prev: vec![NIL; n],
-            counter: vec![0; n],
-            c_time: vec![f64::INFINITY; n],
-            c_partner: vec![NO_PARTNER; n],
-            c_count: vec![0; n],
-            x_time: vec![f64::INFINITY; n],
-            x_code: vec![0; n],
+            ev: vec![EventSlot::default(); n],
             queue: EventQueue::new(n, 0.0, 1.0),
             now: 0.0,
             origin: 0.0,
@@ -234,7 +255,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
         let mut count = vec![0u32; self.grid.count + 1];
         let cells: Vec<u32> = if keep_cells {
-            self.cell.clone()
+            self.ev.iter().map(|e| e.cell).collect()
         } else {
             self.p
                 .kin
@@ -259,20 +280,16 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         for (k, &i) in order.iter().enumerate() {
             inverse[i as usize] = k as u32;
         }
-        let by = |v: &[u32]| order.iter().map(|&i| v[i as usize]).collect::<Vec<u32>>();
-        self.counter = by(&self.counter);
-        self.c_count = by(&self.c_count);
-        self.c_partner = order
+        self.ev = order
             .iter()
-            .map(|&i| match self.c_partner[i as usize] {
-                NO_PARTNER => NO_PARTNER,
-                j => inverse[j as usize],
+            .map(|&i| {
+                let mut e = self.ev[i as usize];
+                if e.c_partner != NO_PARTNER {
+                    e.c_partner = inverse[e.c_partner as usize];
+                }
+                e
             })
             .collect();
-        self.c_time = order.iter().map(|&i| self.c_time[i as usize]).collect();
-        self.x_time = order.iter().map(|&i| self.x_time[i as usize]).collect();
-        self.x_code = order.iter().map(|&i| self.x_code[i as usize]).collect();
-        self.cell = order.iter().map(|&i| cells[i as usize]).collect();
     }
 
     /// Links every particle into its cell: recomputed from (wrapped)
@@ -281,13 +298,13 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.head = vec![NIL; self.grid.count];
         for i in 0..self.p.len() {
             let c = if keep_cells && self.grid.per_axis > 1 {
-                self.cell[i] as usize
+                self.ev[i].cell as usize
             } else {
                 let w = self.bx.wrap(&self.p.kin[i].pos);
                 self.p.kin[i].pos = w;
                 self.grid.cell_of(&w)
             };
-            self.cell[i] = c as u32;
+            self.ev[i].cell = c as u32;
             if !self.p.is_removed(i) {
                 self.link(i, c);
             }
@@ -297,25 +314,25 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     #[inline(always)]
     fn link(&mut self, i: usize, c: usize) {
         let h = self.head[c];
-        self.next[i] = h;
-        self.prev[i] = NIL;
+        self.p.kin[i].link = h;
+        self.ev[i].prev = NIL;
         if h != NIL {
-            self.prev[h as usize] = i as u32;
+            self.ev[h as usize].prev = i as u32;
         }
         self.head[c] = i as u32;
     }
 
     #[inline(always)]
     fn unlink(&mut self, i: usize) {
-        let c = self.cell[i] as usize;
-        let (p, n) = (self.prev[i], self.next[i]);
+        let c = self.ev[i].cell as usize;
+        let (p, n) = (self.ev[i].prev, self.p.kin[i].link);
         if p == NIL {
             self.head[c] = n;
         } else {
-            self.next[p as usize] = n;
+            self.p.kin[p as usize].link = n;
         }
         if n != NIL {
-            self.prev[n as usize] = p;
+            self.ev[n as usize].prev = p;
         }
     }
 
@@ -326,9 +343,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         for i in 0..n {
             if self.p.kin[i].vel == [0.0; D] || self.p.is_removed(i) {
                 // At rest: it can only be hit, and whoever moves will find it.
-                self.c_time[i] = f64::INFINITY;
-                self.c_partner[i] = NO_PARTNER;
-                self.x_time[i] = f64::INFINITY;
+                self.ev[i].c_time = f64::INFINITY;
+                self.ev[i].c_partner = NO_PARTNER;
+                self.ev[i].x_time = f64::INFINITY;
             } else {
                 self.predict_events(i);
             }
@@ -342,7 +359,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let n = self.p.len();
         let (mut sum, mut count) = (0.0, 0usize);
         for i in 0..n {
-            let t = self.c_time[i].min(self.x_time[i]);
+            let t = self.ev[i].c_time.min(self.ev[i].x_time);
             if t.is_finite() {
                 sum += t - self.now;
                 count += 1;
@@ -392,7 +409,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                     *best = (self.now + t, j);
                 }
             }
-            j = self.next[ju];
+            j = self.p.kin[ju].link;
         }
     }
 
@@ -439,14 +456,14 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             // may move together), so a prediction never misses an image.
             let vmax = self.p.kin[i].vel.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let reach = 0.25 * (1.5 * self.bx.side - 2.0 * self.max_radius);
-            self.x_time[i] = if vmax > 0.0 {
+            self.ev[i].x_time = if vmax > 0.0 {
                 self.now + reach / vmax
             } else {
                 f64::INFINITY
             };
             return;
         }
-        let cc = self.grid.coords(self.cell[i] as usize);
+        let cc = self.grid.coords(self.ev[i].cell as usize);
         let w = self.grid.width;
         let mut best = f64::INFINITY;
         let mut code = 0u8;
@@ -462,13 +479,13 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 code = (2 * k + usize::from(dir > 0)) as u8;
             }
         }
-        self.x_time[i] = self.now + best;
-        self.x_code[i] = code;
+        self.ev[i].x_time = self.now + best;
+        self.ev[i].x_code = code;
     }
 
     #[inline(always)]
     fn schedule(&mut self, i: usize) {
-        let t = self.c_time[i].min(self.x_time[i]);
+        let t = self.ev[i].c_time.min(self.ev[i].x_time);
         self.queue.set(i, t);
     }
 
@@ -487,7 +504,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         if self.grid.per_axis == 1 {
             self.scan_all(i, &ri, &mut best);
         } else {
-            let c = self.cell[i] as usize;
+            let c = self.ev[i].cell as usize;
             let grid = &self.grid;
             grid.for_each_neighbour_image(c, self.bx.side, |nc, sh| {
                 self.scan_cell(i, nc, &ri, sh, &mut best)
@@ -499,17 +516,17 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
 
     #[inline(always)]
     fn set_candidate(&mut self, i: usize, best: (f64, u32)) {
-        self.c_time[i] = best.0;
-        self.c_partner[i] = best.1;
+        self.ev[i].c_time = best.0;
+        self.ev[i].c_partner = best.1;
         if best.1 != NO_PARTNER {
-            self.c_count[i] = self.counter[best.1 as usize];
+            self.ev[i].c_count = self.p.kin[best.1 as usize].stamp;
         }
     }
 
     #[inline(always)]
     fn candidate_valid(&self, i: usize) -> bool {
-        let j = self.c_partner[i];
-        j == NO_PARTNER || self.c_count[i] == self.counter[j as usize]
+        let j = self.ev[i].c_partner;
+        j == NO_PARTNER || self.ev[i].c_count == self.p.kin[j as usize].stamp
     }
 
     fn cross(&mut self, i: usize) {
@@ -519,11 +536,11 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             return;
         }
         self.p.advance(i, self.now);
-        let code = self.x_code[i] as usize;
+        let code = self.ev[i].x_code as usize;
         let axis = code / 2;
         let dir: i32 = if code % 2 == 1 { 1 } else { -1 };
         let n = self.grid.per_axis;
-        let mut cc = self.grid.coords(self.cell[i] as usize);
+        let mut cc = self.grid.coords(self.ev[i].cell as usize);
         if dir > 0 {
             if cc[axis] == n - 1 {
                 cc[axis] = 0;
@@ -539,11 +556,11 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
         self.unlink(i);
         let nc = self.grid.index(&cc);
-        self.cell[i] = nc as u32;
+        self.ev[i].cell = nc as u32;
         self.link(i, nc);
         if self.candidate_valid(i) {
             let ri = self.p.kin[i].pos;
-            let mut best = (self.c_time[i], self.c_partner[i]);
+            let mut best = (self.ev[i].c_time, self.ev[i].c_partner);
             let grid = &self.grid;
             grid.for_each_new_neighbour_image(nc, axis, dir, self.bx.side, |c, sh| {
                 self.scan_cell(i, c, &ri, sh, &mut best)
@@ -585,8 +602,8 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             tally.add(&bi, vi);
             tally.add(&bj, vj);
         }
-        self.counter[i] = self.counter[i].wrapping_add(1);
-        self.counter[j] = self.counter[j].wrapping_add(1);
+        self.p.kin[i].stamp = self.p.kin[i].stamp.wrapping_add(1);
+        self.p.kin[j].stamp = self.p.kin[j].stamp.wrapping_add(1);
         self.collisions += 1;
         self.progress_pending += 1;
         if self.first_collision_time < 0.0 && 2 * self.collisions >= self.p.len() as u64 {
@@ -658,10 +675,10 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             self.p.active[i] = false;
         }
         self.unlink(i);
-        self.counter[i] = self.counter[i].wrapping_add(1);
-        self.c_time[i] = f64::INFINITY;
-        self.c_partner[i] = NO_PARTNER;
-        self.x_time[i] = f64::INFINITY;
+        self.p.kin[i].stamp = self.p.kin[i].stamp.wrapping_add(1);
+        self.ev[i].c_time = f64::INFINITY;
+        self.ev[i].c_partner = NO_PARTNER;
+        self.ev[i].x_time = f64::INFINITY;
         self.queue.set(i, f64::INFINITY);
     }
 
@@ -669,13 +686,13 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// as the hopping rule counts neighbours.
     pub fn surrounding(&self, i: usize, out: &mut Vec<usize>) {
         out.clear();
-        let own = self.cell[i] as usize;
+        let own = self.ev[i].cell as usize;
         self.grid.for_each_neighbour(own, |c| {
             if c != own {
                 let mut j = self.head[c];
                 while j != NIL {
                     out.push(j as usize);
-                    j = self.next[j as usize];
+                    j = self.p.kin[j as usize].link;
                 }
             }
         });
@@ -721,7 +738,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             for k in 0..c.spin.len() {
                 self.p.spin[i * s + k] = c.spin[k];
             }
-            self.counter[i] = self.counter[i].wrapping_add(1);
+            self.p.kin[i].stamp = self.p.kin[i].stamp.wrapping_add(1);
             self.collisions += 1;
             self.progress_pending += 1;
             self.alive -= 1;
@@ -734,13 +751,13 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             } else {
                 self.unlink(i);
                 let c = self.grid.cell_of(&self.p.kin[i].pos);
-                self.cell[i] = c as u32;
+                self.ev[i].cell = c as u32;
                 self.link(i, c);
             }
             // Chain aggregation: the first particle the aggregate overlaps.
             let ri = self.p.kin[i].pos;
             let mut found = None;
-            self.grid.for_each_neighbour(self.cell[i] as usize, |c| {
+            self.grid.for_each_neighbour(self.ev[i].cell as usize, |c| {
                 let mut k = self.head[c];
                 while k != NIL && found.is_none() {
                     let ku = k as usize;
@@ -751,7 +768,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                             found = Some(ku);
                         }
                     }
-                    k = self.next[ku];
+                    k = self.p.kin[ku].link;
                 }
             });
             partner = found;
@@ -840,11 +857,11 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             self.now = te;
             self.events += 1;
             self.events_since_sync += 1;
-            if self.x_time[i] <= self.c_time[i] {
+            if self.ev[i].x_time <= self.ev[i].c_time {
                 self.crossings += 1;
                 self.cross(i);
             } else if self.candidate_valid(i) {
-                let j = self.c_partner[i] as usize;
+                let j = self.ev[i].c_partner as usize;
                 self.collide(i, j)?;
                 if self.front_reached || self.aggregate_spans || self.alive <= 1 {
                     return Ok(false);
@@ -886,8 +903,8 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             self.p.kin[i].time = 0.0;
         }
         for i in 0..self.p.len() {
-            self.c_time[i] -= now;
-            self.x_time[i] -= now;
+            self.ev[i].c_time -= now;
+            self.ev[i].x_time -= now;
         }
         self.origin += now;
         self.events_since_sync = 0;
@@ -918,13 +935,15 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         debug_assert!(!self.front_reached && !self.aggregate_spans && !self.hook_due);
         w.len(self.grid.per_axis);
         self.p.save(w);
-        w.u32s(&self.cell);
-        w.u32s(&self.counter);
-        w.f64s(&self.c_time);
-        w.u32s(&self.c_partner);
-        w.u32s(&self.c_count);
-        w.f64s(&self.x_time);
-        w.u8s(&self.x_code);
+        // Array by array, as the loop once held them (the checkpoint format).
+        let field = |f: fn(&EventSlot) -> u32| self.ev.iter().map(f).collect::<Vec<u32>>();
+        w.u32s(&field(|e| e.cell));
+        w.u32s(&self.p.kin.iter().map(|k| k.stamp).collect::<Vec<u32>>());
+        w.f64s(&self.ev.iter().map(|e| e.c_time).collect::<Vec<f64>>());
+        w.u32s(&field(|e| e.c_partner));
+        w.u32s(&field(|e| e.c_count));
+        w.f64s(&self.ev.iter().map(|e| e.x_time).collect::<Vec<f64>>());
+        w.u8s(&self.ev.iter().map(|e| e.x_code).collect::<Vec<u8>>());
         for x in [
             self.origin,
             self.burst_start,
@@ -970,22 +989,31 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let grid = CellGrid::with_per_axis(bx.side, per_axis);
         let mut s = Self::unscheduled(bx, grid, Particles::<D>::restore(r)?, law);
         let n = s.len();
-        s.cell = exactly(r.u32s()?, n, "cells")?;
-        if s.cell.iter().any(|&c| c as usize >= s.grid.count) {
+        let cells = exactly(r.u32s()?, n, "cells")?;
+        if cells.iter().any(|&c| c as usize >= s.grid.count) {
             return Err(malformed("cell index"));
         }
-        s.counter = exactly(r.u32s()?, n, "counters")?;
-        s.c_time = exactly(r.f64s()?, n, "collision times")?;
-        s.c_partner = exactly(r.u32s()?, n, "partners")?;
-        if s.c_partner
-            .iter()
-            .any(|&j| j != NO_PARTNER && j as usize >= n)
-        {
+        let counters = exactly(r.u32s()?, n, "counters")?;
+        let c_time = exactly(r.f64s()?, n, "collision times")?;
+        let c_partner = exactly(r.u32s()?, n, "partners")?;
+        if c_partner.iter().any(|&j| j != NO_PARTNER && j as usize >= n) {
             return Err(malformed("partner index"));
         }
-        s.c_count = exactly(r.u32s()?, n, "partner counters")?;
-        s.x_time = exactly(r.f64s()?, n, "crossing times")?;
-        s.x_code = exactly(r.u8s()?, n, "crossing codes")?;
+        let c_count = exactly(r.u32s()?, n, "partner counters")?;
+        let x_time = exactly(r.f64s()?, n, "crossing times")?;
+        let x_code = exactly(r.u8s()?, n, "crossing codes")?;
+        for i in 0..n {
+            s.p.kin[i].stamp = counters[i];
+            s.ev[i] = EventSlot {
+                c_time: c_time[i],
+                x_time: x_time[i],
+                c_partner: c_partner[i],
+                c_count: c_count[i],
+                cell: cells[i],
+                prev: NIL,
+                x_code: x_code[i],
+            };
+        }
         for x in [
             &mut s.origin,
             &mut s.burst_start,
@@ -1014,7 +1042,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         s.head = vec![NIL; s.grid.count];
         for i in 0..n {
             if !s.p.is_removed(i) {
-                s.link(i, s.cell[i] as usize);
+                s.link(i, s.ev[i].cell as usize);
             }
         }
         s.rebuild_active_list();
@@ -1045,7 +1073,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 continue;
             }
             let ri = self.p.position_at(i, self.now);
-            self.grid.for_each_neighbour(self.cell[i] as usize, |c| {
+            self.grid.for_each_neighbour(self.ev[i].cell as usize, |c| {
                 let mut j = self.head[c];
                 while j != NIL {
                     let ju = j as usize;
@@ -1054,7 +1082,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                         let d = norm2(&self.bx.min_image(&ri, &rj)).sqrt();
                         best = best.min(d / self.contact(i, ju));
                     }
-                    j = self.next[ju];
+                    j = self.p.kin[ju].link;
                 }
             });
         }
@@ -1065,17 +1093,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     pub fn bytes_per_particle(&self) -> usize {
         let n = self.p.len().max(1);
         self.p.bytes_per_particle()
-            + (self.cell.capacity() * 4
-                + self.head.capacity() * 4
-                + self.next.capacity() * 4
-                + self.prev.capacity() * 4
-                + self.counter.capacity() * 4
-                + self.c_time.capacity() * 8
-                + self.c_partner.capacity() * 4
-                + self.c_count.capacity() * 4
-                + self.x_time.capacity() * 8
-                + self.x_code.capacity())
-                / n
+            + (self.head.capacity() * 4 + self.ev.capacity() * std::mem::size_of::<EventSlot>()) / n
             + self.queue.bytes_per_particle()
     }
 }

@@ -17,14 +17,24 @@ pub const fn spin_components(d: usize) -> usize {
     d * (d - 1) / 2
 }
 
-/// Where a particle is, when, and how fast it moves.
+/// Where a particle is, when, and how fast it moves, plus the two words of
+/// event-loop state read whenever the particle is: the next particle in its
+/// cell's list and its collision counter. Aligned to a cache line (in 3D
+/// the record is exactly 64 bytes), so that scanning a neighbour costs one
+/// line, not two or three.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
 pub struct Kinematics<const D: usize> {
     /// Position at local time `time`.
     pub pos: Vector<D>,
     /// Local time of `pos`, relative to the simulation's time origin.
     pub time: f64,
     pub vel: Vector<D>,
+    /// Next particle in the same cell (event loop; `u32::MAX`: none).
+    pub link: u32,
+    /// Collisions this particle has had, wrapping (event loop: a prediction
+    /// made with an older value is stale).
+    pub stamp: u32,
 }
 
 impl<const D: usize> Kinematics<D> {
@@ -61,6 +71,8 @@ impl<const D: usize> Particles<D> {
                 pos,
                 time: 0.0,
                 vel,
+                link: u32::MAX,
+                stamp: 0,
             })
             .collect();
         Self {
@@ -203,6 +215,8 @@ impl<const D: usize> Particles<D> {
                 pos: [0.0; D],
                 time: 0.0,
                 vel: [0.0; D],
+                link: u32::MAX,
+                stamp: 0,
             };
             for x in k.pos.iter_mut() {
                 *x = r.f64()?;
