@@ -14,6 +14,7 @@ use crate::checkpoint::{exactly, malformed, Reader, Writer};
 use crate::error::EngineError;
 use crate::events::predict::{exit_time, pair_time};
 use crate::events::{EventQueue, NO_PARTNER};
+use crate::geometry::cells::Neighbourhood;
 use crate::geometry::vector::{norm2, scale, sub, Vector};
 use crate::geometry::{CellGrid, PeriodicBox};
 use crate::laws::{CollisionLaw, Smooth};
@@ -379,37 +380,53 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     }
 
     /// Earliest collision of `i` (already advanced to `now`, at `ri`) with
-    /// the particles of cell `c`, whose periodic image is shifted by `shift`,
-    /// compared against the current best.
+    /// the particles of the cells of `nb`, compared against the current
+    /// best. At large N every cell head and every first record is a cache
+    /// miss; walking the lists cell after cell would take these misses one
+    /// after another. So the heads are read first, then the first record of
+    /// every non-empty cell is touched (independent loads the processor
+    /// overlaps), and only then are the lists walked and the pair times
+    /// computed, on records already arriving.
     #[inline(always)]
-    fn scan_cell(
-        &self,
-        i: usize,
-        c: usize,
-        ri: &Vector<D>,
-        shift: &Vector<D>,
-        best: &mut (f64, u32),
-    ) {
+    fn scan(&self, i: usize, ri: &Vector<D>, nb: &Neighbourhood<D>, best: &mut (f64, u32)) {
+        let mut cells = [(0u32, 0u8); 27];
+        let mut count = 0;
+        nb.for_each(|c, code| {
+            cells[count] = (self.head[c], code);
+            count += 1;
+        });
+        let last = self.p.kin.len() - 1;
+        let mut touched = 0u32;
+        for &(h, _) in &cells[..count] {
+            touched ^= self.p.kin[(h as usize).min(last)].link;
+        }
+        std::hint::black_box(touched);
         let vi = self.p.kin[i].vel;
-        let mut j = self.head[c];
-        while j != NIL {
-            let ju = j as usize;
-            if ju != i {
-                let kj = &self.p.kin[ju];
-                let mut dr = [0.0; D];
-                let dt = self.now - kj.time;
-                for k in 0..D {
-                    dr[k] = ri[k] - (kj.pos[k] + dt * kj.vel[k] + shift[k]);
-                }
-                let dv = sub(&vi, &kj.vel);
-                let t = pair_time(&dr, &dv, self.contact(i, ju), || {
-                    speed_scale(&vi) + speed_scale(&kj.vel)
-                });
-                if self.now + t < best.0 {
-                    *best = (self.now + t, j);
-                }
+        for &(h, code) in &cells[..count] {
+            if h == NIL {
+                continue;
             }
-            j = self.p.kin[ju].link;
+            let shift = nb.shift(code);
+            let mut j = h;
+            while j != NIL {
+                let ju = j as usize;
+                let kj = &self.p.kin[ju];
+                if ju != i {
+                    let mut dr = [0.0; D];
+                    let dt = self.now - kj.time;
+                    for k in 0..D {
+                        dr[k] = ri[k] - (kj.pos[k] + dt * kj.vel[k] + shift[k]);
+                    }
+                    let dv = sub(&vi, &kj.vel);
+                    let t = pair_time(&dr, &dv, self.contact(i, ju), || {
+                        speed_scale(&vi) + speed_scale(&kj.vel)
+                    });
+                    if self.now + t < best.0 {
+                        *best = (self.now + t, j);
+                    }
+                }
+                j = kj.link;
+            }
         }
     }
 
@@ -504,11 +521,10 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         if self.grid.per_axis == 1 {
             self.scan_all(i, &ri, &mut best);
         } else {
-            let c = self.ev[i].cell as usize;
-            let grid = &self.grid;
-            grid.for_each_neighbour_image(c, self.bx.side, |nc, sh| {
-                self.scan_cell(i, nc, &ri, sh, &mut best)
-            });
+            let nb = self
+                .grid
+                .neighbourhood(self.ev[i].cell as usize, self.bx.side);
+            self.scan(i, &ri, &nb, &mut best);
         }
         self.set_candidate(i, best);
         self.predict_crossing(i);
@@ -561,10 +577,8 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         if self.candidate_valid(i) {
             let ri = self.p.kin[i].pos;
             let mut best = (self.ev[i].c_time, self.ev[i].c_partner);
-            let grid = &self.grid;
-            grid.for_each_new_neighbour_image(nc, axis, dir, self.bx.side, |c, sh| {
-                self.scan_cell(i, c, &ri, sh, &mut best)
-            });
+            let nb = self.grid.new_slab(nc, axis, dir, self.bx.side);
+            self.scan(i, &ri, &nb, &mut best);
             self.set_candidate(i, best);
             self.predict_crossing(i);
             self.schedule(i);
@@ -996,7 +1010,10 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let counters = exactly(r.u32s()?, n, "counters")?;
         let c_time = exactly(r.f64s()?, n, "collision times")?;
         let c_partner = exactly(r.u32s()?, n, "partners")?;
-        if c_partner.iter().any(|&j| j != NO_PARTNER && j as usize >= n) {
+        if c_partner
+            .iter()
+            .any(|&j| j != NO_PARTNER && j as usize >= n)
+        {
             return Err(malformed("partner index"));
         }
         let c_count = exactly(r.u32s()?, n, "partner counters")?;

@@ -282,6 +282,83 @@ impl<const D: usize> CellGrid<D> {
     }
 }
 
+/// The cells a prediction scans, as per-axis choices: along axis k the
+/// cells `idx[k][0..extent[k]]` (strides included) with periodic image shifts
+/// `shift[k][..]`. A cell of the set is named by a code holding its choice
+/// on axis k in bits 2k..2k+2, so a candidate carries one byte instead of
+/// its shift vector.
+#[derive(Clone, Copy, Debug)]
+pub struct Neighbourhood<const D: usize> {
+    idx: [[usize; 3]; D],
+    shift: [[f64; 3]; D],
+    extent: [usize; D],
+}
+
+impl<const D: usize> Neighbourhood<D> {
+    /// Calls `f(cell, code)` for every cell of the set, in the order of
+    /// [`CellGrid::for_each_neighbour_image`] (axis 0 fastest).
+    #[inline(always)]
+    pub fn for_each(&self, mut f: impl FnMut(usize, u8)) {
+        let (idx, e) = (&self.idx, &self.extent);
+        if D == 2 {
+            for b in 0..e[1] {
+                for a in 0..e[0] {
+                    f(idx[0][a] + idx[1][b], (a | b << 2) as u8);
+                }
+            }
+        } else {
+            for c in 0..e[2] {
+                for b in 0..e[1] {
+                    for a in 0..e[0] {
+                        f(
+                            idx[0][a] + idx[1][b] + idx[2][c],
+                            (a | b << 2 | c << 4) as u8,
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// The periodic image shift of the cell named `code`.
+    #[inline(always)]
+    pub fn shift(&self, code: u8) -> Vector<D> {
+        let mut s = [0.0; D];
+        for k in 0..D {
+            s[k] = self.shift[k][((code >> (2 * k)) & 3) as usize];
+        }
+        s
+    }
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// The 3^D neighbourhood of `cell` (see [`Self::for_each_neighbour_image`]).
+    /// Requires `per_axis >= 3`.
+    #[inline(always)]
+    pub fn neighbourhood(&self, cell: usize, side: f64) -> Neighbourhood<D> {
+        let (idx, shift) = self.axis_images(cell, side);
+        Neighbourhood {
+            idx,
+            shift,
+            extent: [3; D],
+        }
+    }
+
+    /// The 3^(D-1) cells that enter the neighbourhood when a particle moves
+    /// into `new_cell` one step along `axis` in direction `dir` (see
+    /// [`Self::for_each_new_neighbour_image`]).
+    #[inline(always)]
+    pub fn new_slab(&self, new_cell: usize, axis: usize, dir: i32, side: f64) -> Neighbourhood<D> {
+        let (mut idx, mut shift) = self.axis_images(new_cell, side);
+        let far = if dir > 0 { 2 } else { 0 };
+        idx[axis][0] = idx[axis][far];
+        shift[axis][0] = shift[axis][far];
+        let mut extent = [3; D];
+        extent[axis] = 1;
+        Neighbourhood { idx, shift, extent }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -331,6 +408,30 @@ mod tests {
             slab.sort();
             slab_img.sort();
             assert_eq!(slab, slab_img);
+        }
+    }
+
+    #[test]
+    fn neighbourhoods_match_the_image_iterations() {
+        let side = 6.0;
+        let g = CellGrid::<3>::new(side, 1.0);
+        for cell in [0, 43, g.count - 1] {
+            let mut plain = vec![];
+            g.for_each_neighbour_image(cell, side, |c, s| plain.push((c, *s)));
+            let nb = g.neighbourhood(cell, side);
+            let mut coded = vec![];
+            nb.for_each(|c, code| coded.push((c, nb.shift(code))));
+            assert_eq!(plain, coded);
+            for (axis, dir) in [(0, 1), (1, -1), (2, 1)] {
+                let mut plain = vec![];
+                g.for_each_new_neighbour_image(cell, axis, dir, side, |c, s| plain.push((c, *s)));
+                let nb = g.new_slab(cell, axis, dir, side);
+                let mut coded = vec![];
+                nb.for_each(|c, code| coded.push((c, nb.shift(code))));
+                plain.sort_by_key(|p| p.0);
+                coded.sort_by_key(|p| p.0);
+                assert_eq!(plain, coded);
+            }
         }
     }
 
