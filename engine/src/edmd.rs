@@ -12,7 +12,7 @@
 
 use crate::checkpoint::{exactly, malformed, Reader, Writer};
 use crate::error::EngineError;
-use crate::events::predict::{exit_time, pair_time};
+use crate::events::predict::{pair_time, pair_time_unbranched};
 use crate::events::{EventQueue, NO_PARTNER};
 use crate::geometry::cells::Neighbourhood;
 use crate::geometry::vector::{norm2, scale, sub, Vector};
@@ -389,11 +389,14 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// computed, on records already arriving.
     #[inline(always)]
     fn scan(&self, i: usize, ri: &Vector<D>, nb: &Neighbourhood<D>, best: &mut (f64, u32)) {
+        // The non-empty cells, compacted without a branch (about two cells
+        // in three are empty at phi = 0.2: "empty?" is a coin flip).
         let mut cells = [(0u32, 0u8); 27];
         let mut count = 0;
         nb.for_each(|c, code| {
-            cells[count] = (self.head[c], code);
-            count += 1;
+            let h = self.head[c];
+            cells[count] = (h, code);
+            count += usize::from(h != NIL);
         });
         let last = self.p.kin.len() - 1;
         let mut touched = 0u32;
@@ -403,9 +406,6 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         std::hint::black_box(touched);
         let vi = self.p.kin[i].vel;
         for &(h, code) in &cells[..count] {
-            if h == NIL {
-                continue;
-            }
             let shift = nb.shift(code);
             let mut j = h;
             while j != NIL {
@@ -418,7 +418,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                         dr[k] = ri[k] - (kj.pos[k] + dt * kj.vel[k] + shift[k]);
                     }
                     let dv = sub(&vi, &kj.vel);
-                    let t = pair_time(&dr, &dv, self.contact(i, ju), || {
+                    let t = pair_time_unbranched(&dr, &dv, self.contact(i, ju), || {
                         speed_scale(&vi) + speed_scale(&kj.vel)
                     });
                     if self.now + t < best.0 {
@@ -482,19 +482,28 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
         let cc = self.grid.coords(self.ev[i].cell as usize);
         let w = self.grid.width;
+        // The earliest exit over the axes, written so that it compiles to
+        // selects: the signs of the velocity components are coin flips.
+        let k0 = &self.p.kin[i];
         let mut best = f64::INFINITY;
         let mut code = 0u8;
         for k in 0..D {
-            let (t, dir) = exit_time(
-                self.p.kin[i].pos[k],
-                self.p.kin[i].vel[k],
-                cc[k] as f64 * w,
-                w,
-            );
-            if t < best {
-                best = t;
-                code = (2 * k + usize::from(dir > 0)) as u8;
-            }
+            let (x, v) = (k0.pos[k], k0.vel[k]);
+            let lo = cc[k] as f64 * w;
+            let up = v > 0.0;
+            let edge = if up { lo + w } else { lo };
+            let t = if v == 0.0 {
+                f64::INFINITY
+            } else {
+                ((edge - x) / v).max(0.0)
+            };
+            let earlier = t < best;
+            best = if earlier { t } else { best };
+            code = if earlier {
+                (2 * k) as u8 + up as u8
+            } else {
+                code
+            };
         }
         self.ev[i].x_time = self.now + best;
         self.ev[i].x_code = code;

@@ -41,6 +41,38 @@ pub fn pair_time<const D: usize>(
     c / (-b + disc.sqrt())
 }
 
+/// [`pair_time`], equal to it bit for bit, for the inner loop of a
+/// neighbour scan: a pair apart (the common case) is decided without a
+/// data-dependent branch (whether a pair approaches, and whether it
+/// misses, are coin flips a branch predictor gets wrong half the time:
+/// about 20 mispredictions per collision, found with cachegrind's branch
+/// simulation). Pairs at or inside contact take `pair_time` itself.
+#[inline(always)]
+pub fn pair_time_unbranched<const D: usize>(
+    dr: &Vector<D>,
+    dv: &Vector<D>,
+    sigma: f64,
+    speed: impl FnOnce() -> f64,
+) -> f64 {
+    let c = dot(dr, dr) - sigma * sigma;
+    if c <= 0.0 {
+        return pair_time(dr, dv, sigma, speed);
+    }
+    let b = dot(dr, dv);
+    let dv2 = dot(dv, dv);
+    let disc = b * b - dv2 * c;
+    let t = c / (-b + disc.max(0.0).sqrt());
+    let hit = (b < 0.0) & (disc > 0.0);
+    f64::from_bits(select(hit, t.to_bits(), f64::INFINITY.to_bits()))
+}
+
+/// `a` if `cond`, else `b`, through a mask (compiles to a blend, never a branch).
+#[inline(always)]
+fn select(cond: bool, a: u64, b: u64) -> u64 {
+    let mask = (cond as u64).wrapping_neg();
+    (a & mask) | (b & !mask)
+}
+
 /// Time until a particle at coordinate `x` with velocity `v` leaves the
 /// interval `[lo, lo + width]`, and the direction (+1 or -1).
 #[inline(always)]
@@ -86,6 +118,24 @@ mod tests {
             f64::INFINITY
         );
         assert_eq!(pair_time(&d, &[-3e-10, 2.5e-6], 1.0, || 2e-3), 0.0);
+    }
+
+    /// The unbranched version agrees with `pair_time` bit for bit on random
+    /// pairs: apart, at contact, inside, approaching or not, hitting or not.
+    #[test]
+    fn unbranched_equals_pair_time() {
+        let mut rng = crate::random::Stream::new(3);
+        for _ in 0..200_000 {
+            let mut dr = [0.0; 3];
+            let mut dv = [0.0; 3];
+            for k in 0..3 {
+                dr[k] = 3.0 * (rng.uniform() - 0.5);
+                dv[k] = 2.0 * (rng.uniform() - 0.5);
+            }
+            let a = pair_time(&dr, &dv, 1.0, || 1.0);
+            let b = pair_time_unbranched(&dr, &dv, 1.0, || 1.0);
+            assert_eq!(a.to_bits(), b.to_bits(), "dr {dr:?} dv {dv:?}");
+        }
     }
 
     #[test]
