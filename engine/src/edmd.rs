@@ -276,21 +276,19 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             order[count[c as usize] as usize] = i as u32;
             count[c as usize] += 1;
         }
+        drop((cells, count));
         self.p.permute(&order);
         let mut inverse = vec![0u32; n];
         for (k, &i) in order.iter().enumerate() {
             inverse[i as usize] = k as u32;
         }
-        self.ev = order
-            .iter()
-            .map(|&i| {
-                let mut e = self.ev[i as usize];
-                if e.c_partner != NO_PARTNER {
-                    e.c_partner = inverse[e.c_partner as usize];
-                }
-                e
-            })
-            .collect();
+        let mut done = vec![false; n];
+        crate::particles::permute_in_place(&mut self.ev, &order, 1, &mut done);
+        for e in &mut self.ev {
+            if e.c_partner != NO_PARTNER {
+                e.c_partner = inverse[e.c_partner as usize];
+            }
+        }
     }
 
     /// Links every particle into its cell: recomputed from (wrapped)

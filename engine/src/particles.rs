@@ -165,29 +165,16 @@ impl<const D: usize> Particles<D> {
         (&mut ki.vel, &mut kj.vel, wi, wj)
     }
 
-    /// Reorders particles so that new particle k is old particle `order[k]`.
+    /// Reorders particles so that new particle k is old particle `order[k]`,
+    /// in place (a copy of the arrays would be the peak of the memory use).
     pub fn permute(&mut self, order: &[u32]) {
-        self.kin = order.iter().map(|&i| self.kin[i as usize]).collect();
-        if !self.active.is_empty() {
-            self.active = order.iter().map(|&i| self.active[i as usize]).collect();
-        }
-        if !self.removed.is_empty() {
-            self.removed = order.iter().map(|&i| self.removed[i as usize]).collect();
-        }
-        if !self.radius.is_empty() {
-            self.radius = order.iter().map(|&i| self.radius[i as usize]).collect();
-        }
-        if !self.mass.is_empty() {
-            self.mass = order.iter().map(|&i| self.mass[i as usize]).collect();
-        }
-        if !self.spin.is_empty() {
-            let s = spin_components(D);
-            let old = std::mem::take(&mut self.spin);
-            self.spin = order
-                .iter()
-                .flat_map(|&i| old[i as usize * s..(i as usize + 1) * s].iter().copied())
-                .collect();
-        }
+        let mut done = vec![false; order.len()];
+        permute_in_place(&mut self.kin, order, 1, &mut done);
+        permute_in_place(&mut self.active, order, 1, &mut done);
+        permute_in_place(&mut self.removed, order, 1, &mut done);
+        permute_in_place(&mut self.radius, order, 1, &mut done);
+        permute_in_place(&mut self.mass, order, 1, &mut done);
+        permute_in_place(&mut self.spin, order, spin_components(D), &mut done);
     }
 
     /// Appends every array to a checkpoint (optional arrays as they are:
@@ -254,6 +241,43 @@ impl<const D: usize> Particles<D> {
     }
 }
 
+/// Reorders `v`, made of `order.len()` chunks of `chunk` values, so that
+/// new chunk k is old chunk `order[k]` (a permutation), following its
+/// cycles: one chunk of extra memory instead of a second array. An empty
+/// `v` (an absent optional array) stays empty. `done` is scratch space of
+/// `order.len()` flags.
+pub(crate) fn permute_in_place<T: Copy>(
+    v: &mut [T],
+    order: &[u32],
+    chunk: usize,
+    done: &mut [bool],
+) {
+    if v.is_empty() {
+        return;
+    }
+    debug_assert_eq!(v.len(), order.len() * chunk);
+    done.fill(false);
+    let mut held = Vec::with_capacity(chunk);
+    for start in 0..order.len() {
+        if done[start] {
+            continue;
+        }
+        held.clear();
+        held.extend_from_slice(&v[start * chunk..(start + 1) * chunk]);
+        let mut k = start;
+        loop {
+            done[k] = true;
+            let from = order[k] as usize;
+            if from == start {
+                v[k * chunk..(k + 1) * chunk].copy_from_slice(&held);
+                break;
+            }
+            v.copy_within(from * chunk..(from + 1) * chunk, k * chunk);
+            k = from;
+        }
+    }
+}
+
 fn two_mut<T>(v: &mut [T], i: usize, j: usize) -> (&mut T, &mut T) {
     if i < j {
         let (a, b) = v.split_at_mut(j);
@@ -271,5 +295,35 @@ fn two_chunks_mut(v: &mut [f64], i: usize, j: usize, s: usize) -> (&mut [f64], &
     } else {
         let (a, b) = v.split_at_mut(i * s);
         (&mut b[..s], &mut a[j * s..(j + 1) * s])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::random::Stream;
+
+    /// In-place reordering equals gathering into a new array, for plain and
+    /// chunked arrays, on random permutations (many cycles of all lengths).
+    #[test]
+    fn in_place_permutation_equals_a_gather() {
+        let mut rng = Stream::new(5);
+        for n in [1usize, 2, 7, 100] {
+            let mut order: Vec<u32> = (0..n as u32).collect();
+            for k in (1..n).rev() {
+                order.swap(k, rng.below(k + 1));
+            }
+            let mut done = vec![false; n];
+            for chunk in [1usize, 3] {
+                let old: Vec<u32> = (0..(n * chunk) as u32).collect();
+                let expected: Vec<u32> = order
+                    .iter()
+                    .flat_map(|&i| old[i as usize * chunk..(i as usize + 1) * chunk].to_vec())
+                    .collect();
+                let mut v = old.clone();
+                permute_in_place(&mut v, &order, chunk, &mut done);
+                assert_eq!(v, expected, "n {n} chunk {chunk}");
+            }
+        }
     }
 }

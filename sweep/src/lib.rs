@@ -30,6 +30,7 @@ pub mod exponents;
 pub mod export;
 pub mod figures;
 pub mod fss;
+pub mod hugepages;
 pub mod manifest;
 pub mod memory;
 pub mod plan;

@@ -11,6 +11,10 @@ use sweep::plan::Plan;
 use sweep::run::{RunOptions, Shard, WallTime};
 use sweep::store::SweepDir;
 
+/// Huge pages for the large arrays of a realization (see the module).
+#[global_allocator]
+static ALLOCATOR: sweep::hugepages::HugePageAlloc = sweep::hugepages::HugePageAlloc;
+
 #[derive(Parser)]
 #[command(name = "sweep", version = sweep_version(), about = "Run campaigns of granular-gas simulations from JSON manifests into HDF5 ensembles")]
 struct Cli {
