@@ -404,7 +404,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         std::hint::black_box(touched);
         let vi = self.p.kin[i].vel;
         for &(h, code) in &cells[..count] {
-            let shift = nb.shift(code);
+            let shift = if nb.wraps { nb.shift(code) } else { [0.0; D] };
             let mut j = h;
             while j != NIL {
                 let ju = j as usize;

@@ -44,7 +44,8 @@ pub fn pair_time<const D: usize>(
 /// [`pair_time`], equal to it bit for bit, for the inner loop of a
 /// neighbour scan: a pair apart (the common case) is decided without a
 /// data-dependent branch (whether a pair approaches, and whether it
-/// misses, are coin flips a branch predictor gets wrong half the time:
+/// misses, are coin flips a branch predictor gets wrong half the time
+/// (the final `if` compiles to a blend):
 /// about 20 mispredictions per collision, found with cachegrind's branch
 /// simulation). Pairs at or inside contact take `pair_time` itself.
 #[inline(always)]
@@ -63,14 +64,11 @@ pub fn pair_time_unbranched<const D: usize>(
     let disc = b * b - dv2 * c;
     let t = c / (-b + disc.max(0.0).sqrt());
     let hit = (b < 0.0) & (disc > 0.0);
-    f64::from_bits(select(hit, t.to_bits(), f64::INFINITY.to_bits()))
-}
-
-/// `a` if `cond`, else `b`, through a mask (compiles to a blend, never a branch).
-#[inline(always)]
-fn select(cond: bool, a: u64, b: u64) -> u64 {
-    let mask = (cond as u64).wrapping_neg();
-    (a & mask) | (b & !mask)
+    if hit {
+        t
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// Time until a particle at coordinate `x` with velocity `v` leaves the

@@ -292,6 +292,9 @@ pub struct Neighbourhood<const D: usize> {
     idx: [[usize; 3]; D],
     shift: [[f64; 3]; D],
     extent: [usize; D],
+    /// Whether any cell of the set is across the periodic boundary (every
+    /// shift is zero otherwise: most sets, at any but the smallest N).
+    pub wraps: bool,
 }
 
 impl<const D: usize> Neighbourhood<D> {
@@ -337,10 +340,12 @@ impl<const D: usize> CellGrid<D> {
     #[inline(always)]
     pub fn neighbourhood(&self, cell: usize, side: f64) -> Neighbourhood<D> {
         let (idx, shift) = self.axis_images(cell, side);
+        let wraps = shift.iter().any(|s| s[0] != 0.0 || s[2] != 0.0);
         Neighbourhood {
             idx,
             shift,
             extent: [3; D],
+            wraps,
         }
     }
 
@@ -355,7 +360,13 @@ impl<const D: usize> CellGrid<D> {
         shift[axis][0] = shift[axis][far];
         let mut extent = [3; D];
         extent[axis] = 1;
-        Neighbourhood { idx, shift, extent }
+        let wraps = (0..D).any(|k| (0..extent[k]).any(|m| shift[k][m] != 0.0));
+        Neighbourhood {
+            idx,
+            shift,
+            extent,
+            wraps,
+        }
     }
 }
 
