@@ -878,7 +878,15 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             self.now = te;
             self.events += 1;
             self.events_since_sync += 1;
-            if self.ev[i].x_time <= self.ev[i].c_time {
+            // At large N the particle's records and its partner's are cache
+            // misses, each needed only after the previous one arrived; asking
+            // for them together overlaps the waits.
+            std::hint::black_box(self.p.kin[i].link);
+            let e = self.ev[i];
+            if e.x_time > e.c_time && e.c_partner != NO_PARTNER {
+                std::hint::black_box(self.ev[e.c_partner as usize].cell);
+            }
+            if e.x_time <= e.c_time {
                 self.crossings += 1;
                 self.cross(i);
             } else if self.candidate_valid(i) {
