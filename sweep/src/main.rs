@@ -162,6 +162,13 @@ fn main() {
 
 fn real_main() -> Result<()> {
     let started = std::time::Instant::now();
+    if std::env::var_os("SWEEP_TIMING").is_some() {
+        // What loading the process cost before `main` (exec, dynamic linking).
+        eprintln!(
+            "timing: main entered (process CPU {:.4} s)",
+            sweep::provenance::process_cpu_seconds()
+        );
+    }
     let cli = Cli::parse();
     match cli.command {
         Command::Run {

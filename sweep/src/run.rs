@@ -37,6 +37,7 @@ use crate::progress::{Counters, EtaModel, JobProgress, Reporter};
 use crate::provenance;
 use crate::store::checkpoint::JobCheckpoint;
 use crate::store::dir::{DirError, JobLeftovers, SweepDir};
+use crate::store::job::NewFiles;
 use crate::store::{write_ensemble, JobRecord};
 use engine::{Checkpoint, CheckpointSink, EngineError};
 use std::collections::{BTreeMap, HashMap, HashSet};
@@ -509,6 +510,8 @@ struct Tally {
 struct Writer<'a> {
     plan: &'a Plan,
     dir: &'a SweepDir,
+    /// `DIR/jobs/`, open for writing job files.
+    job_files: NewFiles,
     reporter: &'a mut Reporter,
     counters: &'a Counters,
     /// Jobs with a failure file from an earlier run (removed on success).
@@ -574,7 +577,7 @@ impl Writer<'_> {
                     failure: self.failed_before.contains_key(&job),
                     checkpoint: outcome.resumed || outcome.checkpoints > 0,
                 };
-                if let Err(e) = self.dir.save_job_clearing(&rec, clear) {
+                if let Err(e) = self.dir.save_job_clearing(&self.job_files, &rec, clear) {
                     t.save_err.get_or_insert(e);
                 }
                 t.ran += 1;
@@ -615,6 +618,7 @@ pub fn run(
             );
         }
     };
+    phase("planned");
     // Read-only checks first: a refused run touches nothing.
     if !opts.fresh {
         dir.check_compatible(plan)?;
@@ -708,10 +712,12 @@ pub fn run(
             .map(|&k| plan.jobs[k].id.clone())
             .collect();
         let keep = assembling;
+        let job_files = dir.job_files()?;
         let mut tally = std::thread::scope(|scope| {
             let writer = Writer {
                 plan,
                 dir,
+                job_files,
                 reporter: &mut reporter,
                 counters: counters_ref,
                 failed_before,

@@ -16,7 +16,7 @@
 //! is reliable on local file systems; on NFS it depends on the mount.
 
 use super::checkpoint::JobCheckpoint;
-use super::job::{read_verified, write_atomic, JobRecord};
+use super::job::{read_verified, write_atomic, JobRecord, NewFiles};
 use crate::plan::{Job, Plan};
 use fs2::FileExt;
 use serde::{Deserialize, Serialize};
@@ -417,14 +417,27 @@ impl SweepDir {
             failure: true,
             checkpoint: true,
         };
-        self.save_job_clearing(rec, all)
+        self.save_job_clearing(&self.job_files()?, rec, all)
     }
 
-    /// [`SweepDir::save_job`] removing only the leftovers the caller knows
-    /// may exist (saves two system calls per job in a sweep of tiny jobs).
-    pub fn save_job_clearing(&self, rec: &JobRecord, clear: JobLeftovers) -> Result<(), DirError> {
-        let p = self.job_file(&rec.job_id);
-        write_atomic(&p, &rec.encode(), false).map_err(io(&p))?;
+    /// A handle on `DIR/jobs/` for writing many job files (see [`NewFiles`]).
+    pub fn job_files(&self) -> Result<NewFiles, DirError> {
+        let d = self.jobs();
+        NewFiles::open(&d).map_err(io(&d))
+    }
+
+    /// [`SweepDir::save_job`] through the handle `files` of
+    /// [`SweepDir::job_files`], removing only the leftovers the caller knows
+    /// may exist (saves system calls per job in a sweep of tiny jobs).
+    pub fn save_job_clearing(
+        &self,
+        files: &NewFiles,
+        rec: &JobRecord,
+        clear: JobLeftovers,
+    ) -> Result<(), DirError> {
+        files
+            .write(&format!("{}.job", rec.job_id), &[&rec.encode()])
+            .map_err(|e| io(&self.job_file(&rec.job_id))(e))?;
         if clear.failure {
             let _ = fs::remove_file(self.failed_file(&rec.job_id));
         }

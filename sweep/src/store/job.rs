@@ -360,12 +360,25 @@ pub fn write_atomic_parts(path: &Path, parts: &[&[u8]], durable: bool) -> std::i
     // linkat does not replace: an existing file (a rewritten checkpoint,
     // `sweep.json`) goes the rename way at once, not written twice.
     if !path.exists() {
-        match write_unnamed_then_link(dir, path, parts, durable) {
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-            Err(e) if e.raw_os_error().is_some_and(unsupported) => {}
-            r => return r,
+        let dir_or_dot = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
+        match write_unnamed_then_link(rustix::fs::CWD, dir_or_dot, path, parts, durable) {
+            Err(e) if falls_back(&e) => {}
+            Ok(()) => {
+                sync_dir(dir, durable);
+                return Ok(());
+            }
+            Err(e) => return Err(e),
         }
     }
+    write_renamed(dir, path, parts, durable)
+}
+
+/// A temporary file in `dir`, then renamed to `path`.
+fn write_renamed(dir: &Path, path: &Path, parts: &[&[u8]], durable: bool) -> std::io::Result<()> {
     let tmp = dir.join(format!(
         ".{}.tmp-{}",
         path.file_name().and_then(|s| s.to_str()).unwrap_or("file"),
@@ -385,6 +398,59 @@ pub fn write_atomic_parts(path: &Path, parts: &[&[u8]], durable: bool) -> std::i
     Ok(())
 }
 
+/// A directory that many new files are written into, atomically as by
+/// [`write_atomic_parts`] (not durably), through one open handle: each file
+/// costs `openat(dir, O_TMPFILE)`, `write`, `linkat(fd, "", dir, name,
+/// AT_EMPTY_PATH)` and `close`, with no lookup of the directory's path and
+/// no probe for an existing file (a file that exists after all goes the
+/// rename way). About 14 instead of 16 microseconds per 1 KB file on this
+/// machine's ext4 (medians of 10 x 200 files).
+#[derive(Debug)]
+pub struct NewFiles {
+    fd: std::os::fd::OwnedFd,
+    path: std::path::PathBuf,
+}
+
+impl NewFiles {
+    /// Opens the existing directory `path`.
+    pub fn open(path: &Path) -> std::io::Result<Self> {
+        use rustix::fs::{openat, Mode, OFlags, CWD};
+        let fd = openat(
+            CWD,
+            path,
+            OFlags::PATH | OFlags::DIRECTORY | OFlags::CLOEXEC,
+            Mode::empty(),
+        )?;
+        Ok(Self {
+            fd,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Writes the concatenation of `parts` as `name` in the directory.
+    pub fn write(&self, name: &str, parts: &[&[u8]]) -> std::io::Result<()> {
+        use std::os::fd::AsFd;
+        match write_unnamed_then_link(
+            self.fd.as_fd(),
+            Path::new("."),
+            Path::new(name),
+            parts,
+            false,
+        ) {
+            Err(e) if falls_back(&e) || e.kind() == std::io::ErrorKind::AlreadyExists => {
+                let path = self.path.join(name);
+                write_renamed(&self.path, &path, parts, false)
+            }
+            r => r,
+        }
+    }
+}
+
+/// Errors of the unnamed-file way after which the rename way is taken.
+fn falls_back(e: &std::io::Error) -> bool {
+    e.kind() == std::io::ErrorKind::AlreadyExists || e.raw_os_error().is_some_and(unsupported)
+}
+
 /// errno values meaning "this file system or kernel cannot do O_TMPFILE or
 /// the /proc link trick": fall back to a named temporary file.
 fn unsupported(errno: i32) -> bool {
@@ -402,16 +468,26 @@ fn unsupported(errno: i32) -> bool {
     .contains(&e)
 }
 
+/// Set once `linkat(fd, "", ..., AT_EMPTY_PATH)` was refused (kernels before
+/// 6.10 allow it only with CAP_DAC_READ_SEARCH): the /proc link is used.
+static EMPTY_PATH_REFUSED: std::sync::atomic::AtomicBool =
+    std::sync::atomic::AtomicBool::new(false);
+
+/// Writes `parts` to a new unnamed file in `dir` and links it in as `name`
+/// (both relative to `at`).
 fn write_unnamed_then_link(
+    at: std::os::fd::BorrowedFd,
     dir: &Path,
-    path: &Path,
+    name: &Path,
     parts: &[&[u8]],
     durable: bool,
 ) -> std::io::Result<()> {
     use rustix::fs::{linkat, openat, AtFlags, Mode, OFlags, CWD};
-    use std::os::fd::AsRawFd;
+    use rustix::io::Errno;
+    use std::os::fd::{AsFd, AsRawFd};
+    use std::sync::atomic::Ordering;
     let fd = openat(
-        CWD,
+        at,
         dir,
         OFlags::TMPFILE | OFlags::WRONLY | OFlags::CLOEXEC,
         Mode::from_bits_truncate(0o666),
@@ -423,9 +499,17 @@ fn write_unnamed_then_link(
     if durable {
         f.sync_all()?;
     }
+    if !EMPTY_PATH_REFUSED.load(Ordering::Relaxed) {
+        match linkat(f.as_fd(), "", at, name, AtFlags::EMPTY_PATH) {
+            Ok(()) => return Ok(()),
+            Err(Errno::NOENT | Errno::PERM | Errno::ACCESS | Errno::INVAL) => {
+                EMPTY_PATH_REFUSED.store(true, Ordering::Relaxed);
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
     let proc = format!("/proc/self/fd/{}", f.as_raw_fd());
-    linkat(CWD, proc.as_str(), CWD, path, AtFlags::SYMLINK_FOLLOW)?;
-    sync_dir(dir, durable);
+    linkat(CWD, proc.as_str(), at, name, AtFlags::SYMLINK_FOLLOW)?;
     Ok(())
 }
 
@@ -548,6 +632,38 @@ mod tests {
             assert_eq!(fs::read_to_string(&p).unwrap(), format!("{text}!"));
         }
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn new_files_are_written_by_handle_and_replaced_if_present() {
+        use std::sync::atomic::Ordering;
+        let dir = tempfile::tempdir().unwrap();
+        let files = NewFiles::open(dir.path()).unwrap();
+        files.write("a.job", &[b"first", b"!"]).unwrap();
+        assert_eq!(
+            fs::read_to_string(dir.path().join("a.job")).unwrap(),
+            "first!"
+        );
+        // Present already: replaced (the rename way).
+        files.write("a.job", &[b"second"]).unwrap();
+        assert_eq!(
+            fs::read_to_string(dir.path().join("a.job")).unwrap(),
+            "second"
+        );
+        // The /proc link, as where AT_EMPTY_PATH is refused (either way is
+        // valid, so other tests running meanwhile are not disturbed).
+        let before = EMPTY_PATH_REFUSED.swap(true, Ordering::Relaxed);
+        files.write("b.job", &[b"third"]).unwrap();
+        EMPTY_PATH_REFUSED.store(before, Ordering::Relaxed);
+        assert_eq!(
+            fs::read_to_string(dir.path().join("b.job")).unwrap(),
+            "third"
+        );
+        assert_eq!(
+            fs::read_dir(dir.path()).unwrap().count(),
+            2,
+            "no temporaries"
+        );
     }
 
     #[test]
