@@ -356,16 +356,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8], durable: bool) -> std::io::Result
 /// file, or where the file system has no `O_TMPFILE` (NFS, or no /proc):
 /// temporary file in the same directory, then rename.
 pub fn write_atomic_parts(path: &Path, parts: &[&[u8]], durable: bool) -> std::io::Result<()> {
-    let dir = path.parent().unwrap_or(Path::new("."));
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
     // linkat does not replace: an existing file (a rewritten checkpoint,
     // `sweep.json`) goes the rename way at once, not written twice.
     if !path.exists() {
-        let dir_or_dot = if dir.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            dir
-        };
-        match write_unnamed_then_link(rustix::fs::CWD, dir_or_dot, path, parts, durable) {
+        match write_unnamed_then_link(rustix::fs::CWD, dir, path, parts, durable) {
             Err(e) if falls_back(&e) => {}
             Ok(()) => {
                 sync_dir(dir, durable);
