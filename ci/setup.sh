@@ -2,6 +2,8 @@
 # Installs what building and testing granular-sweep needs on a fresh Debian
 # machine, skipping whatever is already there. Safe to run repeatedly.
 #   libhdf5-dev  - the system HDF5 that the hdf5-metno crate links against
+#                  (its libhdf5.a, which sweep/build.rs links statically, and
+#                  the -dev packages of what the archive needs: zlib, libaec)
 #   hdf5-tools   - h5dump, for users and for inspecting files
 #   h5py (pip)   - an independent reader used by the layout test
 set -euo pipefail
