@@ -20,11 +20,11 @@ fn git(args: &[&str]) -> Option<String> {
 ///
 /// Why: Debian's `libhdf5.so` pulls in 33 further shared libraries (libcurl
 /// for the read-only S3 driver, and through it gnutls, krb5, ldap, ...), all
-/// mapped, relocated and initialised at every start of `sweep`: about 3.5 ms
-/// of CPU per process, measured, against 0.7 ms for the statically linked
-/// binary. Linked statically, only the archive members `sweep` uses come in
-/// (not the S3 driver), so the binary needs just libsz, libaec, libz and
-/// libc at run time. Same library, same version, same configuration: the
+/// mapped, relocated and initialised at every start of `sweep`: `sweep
+/// --version` took 4.1 ms of CPU (`perf stat`) against 0.75 ms statically
+/// linked. Linked statically, only the archive members `sweep` uses come in
+/// (not the S3 driver), so the binary needs just libsz, libaec, libz and the
+/// C runtime at run time. Same library, same version, same configuration: the
 /// files written are the same.
 ///
 /// How: `hdf5-metno-sys` asks for `-lhdf5` with its library directory on
