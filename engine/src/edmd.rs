@@ -402,29 +402,44 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             touched ^= self.p.kin[(h as usize).min(last)].link;
         }
         std::hint::black_box(touched);
-        let vi = self.p.kin[i].vel;
         for &(h, code) in &cells[..count] {
             let shift = if nb.wraps { nb.shift(code) } else { [0.0; D] };
-            let mut j = h;
-            while j != NIL {
-                let ju = j as usize;
-                let kj = &self.p.kin[ju];
-                if ju != i {
-                    let mut dr = [0.0; D];
-                    let dt = self.now - kj.time;
-                    for k in 0..D {
-                        dr[k] = ri[k] - (kj.pos[k] + dt * kj.vel[k] + shift[k]);
-                    }
-                    let dv = sub(&vi, &kj.vel);
-                    let t = pair_time_unbranched(&dr, &dv, self.contact(i, ju), || {
-                        speed_scale(&vi) + speed_scale(&kj.vel)
-                    });
-                    if self.now + t < best.0 {
-                        *best = (self.now + t, j);
-                    }
+            self.scan_list(i, h, ri, &shift, best);
+        }
+    }
+
+    /// Earliest collision of `i` (at `ri`) with the particles of the cell
+    /// list starting at `h`, whose periodic image is shifted by `shift`,
+    /// compared against the current best.
+    #[inline(always)]
+    fn scan_list(
+        &self,
+        i: usize,
+        h: u32,
+        ri: &Vector<D>,
+        shift: &Vector<D>,
+        best: &mut (f64, u32),
+    ) {
+        let vi = self.p.kin[i].vel;
+        let mut j = h;
+        while j != NIL {
+            let ju = j as usize;
+            let kj = &self.p.kin[ju];
+            if ju != i {
+                let mut dr = [0.0; D];
+                let dt = self.now - kj.time;
+                for k in 0..D {
+                    dr[k] = ri[k] - (kj.pos[k] + dt * kj.vel[k] + shift[k]);
                 }
-                j = kj.link;
+                let dv = sub(&vi, &kj.vel);
+                let t = pair_time_unbranched(&dr, &dv, self.contact(i, ju), || {
+                    speed_scale(&vi) + speed_scale(&kj.vel)
+                });
+                if self.now + t < best.0 {
+                    *best = (self.now + t, j);
+                }
             }
+            j = kj.link;
         }
     }
 
@@ -528,10 +543,20 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         if self.grid.per_axis == 1 {
             self.scan_all(i, &ri, &mut best);
         } else {
-            let nb = self
-                .grid
-                .neighbourhood(self.ev[i].cell as usize, self.bx.side);
-            self.scan(i, &ri, &nb, &mut best);
+            let c = self.ev[i].cell as usize;
+            if D == 2 {
+                // Nine cells (three for a crossing) are walked directly: the
+                // batching of `scan` costs more than it saves on so few
+                // (measured: 2D 8-16% faster, where crossings outnumber
+                // collisions 2.5 to 1; in 3D batching is 5-10% faster).
+                self.grid
+                    .for_each_neighbour_image(c, self.bx.side, |nc, sh| {
+                        self.scan_list(i, self.head[nc], &ri, sh, &mut best)
+                    });
+            } else {
+                let nb = self.grid.neighbourhood(c, self.bx.side);
+                self.scan(i, &ri, &nb, &mut best);
+            }
         }
         self.set_candidate(i, best);
         self.predict_crossing(i);
@@ -584,8 +609,16 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         if self.candidate_valid(i) {
             let ri = self.p.kin[i].pos;
             let mut best = (self.ev[i].c_time, self.ev[i].c_partner);
-            let nb = self.grid.new_slab(nc, axis, dir, self.bx.side);
-            self.scan(i, &ri, &nb, &mut best);
+            if D == 2 {
+                // Three cells: walked directly, as in `predict_events`.
+                self.grid
+                    .for_each_new_neighbour_image(nc, axis, dir, self.bx.side, |c, sh| {
+                        self.scan_list(i, self.head[c], &ri, sh, &mut best)
+                    });
+            } else {
+                let nb = self.grid.new_slab(nc, axis, dir, self.bx.side);
+                self.scan(i, &ri, &nb, &mut best);
+            }
             self.set_candidate(i, best);
             self.predict_crossing(i);
             self.schedule(i);
