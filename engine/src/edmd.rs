@@ -12,7 +12,7 @@
 
 use crate::checkpoint::{exactly, malformed, Reader, Writer};
 use crate::error::EngineError;
-use crate::events::predict::{pair_time, pair_time_unbranched};
+use crate::events::predict::{exit_time, pair_time, pair_time_unbranched};
 use crate::events::{EventQueue, NO_PARTNER};
 use crate::geometry::cells::Neighbourhood;
 use crate::geometry::vector::{norm2, scale, sub, Vector};
@@ -153,6 +153,11 @@ pub fn cell_width<const D: usize>(density: f64, max_diameter: f64) -> f64 {
     let occupancy_factor = if D == 2 { 1.5 } else { 1.0 };
     let spacing = density.powf(-1.0 / D as f64);
     max_diameter.max((occupancy_factor * spacing).min(0.5 * free_path))
+}
+
+/// One field of every record, as an array (checkpoints store arrays).
+fn column<S, T>(records: &[S], field: impl Fn(&S) -> T) -> Vec<T> {
+    records.iter().map(field).collect()
 }
 
 /// The largest velocity component in magnitude (a cheap speed scale).
@@ -384,7 +389,8 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// after another. So the heads are read first, then the first record of
     /// every non-empty cell is touched (independent loads the processor
     /// overlaps), and only then are the lists walked and the pair times
-    /// computed, on records already arriving.
+    /// computed, on records already arriving. Used in 3D only (see
+    /// `predict_events`).
     #[inline(always)]
     fn scan(&self, i: usize, ri: &Vector<D>, nb: &Neighbourhood<D>, best: &mut (f64, u32)) {
         // The non-empty cells, compacted without a branch (about two cells
@@ -396,10 +402,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             cells[count] = (h, code);
             count += usize::from(h != NIL);
         });
-        let last = self.p.kin.len() - 1;
         let mut touched = 0u32;
         for &(h, _) in &cells[..count] {
-            touched ^= self.p.kin[(h as usize).min(last)].link;
+            touched ^= self.p.kin[h as usize].link;
         }
         std::hint::black_box(touched);
         for &(h, code) in &cells[..count] {
@@ -495,21 +500,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
         let cc = self.grid.coords(self.ev[i].cell as usize);
         let w = self.grid.width;
-        // The earliest exit over the axes, written so that it compiles to
-        // selects: the signs of the velocity components are coin flips.
+        // The earliest exit over the axes, through selects (see `exit_time`).
         let k0 = &self.p.kin[i];
         let mut best = f64::INFINITY;
         let mut code = 0u8;
         for k in 0..D {
-            let (x, v) = (k0.pos[k], k0.vel[k]);
-            let lo = cc[k] as f64 * w;
-            let up = v > 0.0;
-            let edge = if up { lo + w } else { lo };
-            let t = if v == 0.0 {
-                f64::INFINITY
-            } else {
-                ((edge - x) / v).max(0.0)
-            };
+            let (t, up) = exit_time(k0.pos[k], k0.vel[k], cc[k] as f64 * w, w);
             let earlier = t < best;
             best = if earlier { t } else { best };
             code = if earlier {
@@ -548,7 +544,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 // Nine cells (three for a crossing) are walked directly: the
                 // batching of `scan` costs more than it saves on so few
                 // (measured: 2D 8-16% faster, where crossings outnumber
-                // collisions 2.5 to 1; in 3D batching is 5-10% faster).
+                // collisions 2.5 to 1; in 3D batching is 5-10% faster). The
+                // fixed 3 x 3 loops of `for_each_neighbour_image` also beat
+                // `Neighbourhood`'s general ones here (9% in 2D).
                 self.grid
                     .for_each_neighbour_image(c, self.bx.side, |nc, sh| {
                         self.scan_list(i, self.head[nc], &ri, sh, &mut best)
@@ -998,14 +996,14 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         w.len(self.grid.per_axis);
         self.p.save(w);
         // Array by array, as the loop once held them (the checkpoint format).
-        let field = |f: fn(&EventSlot) -> u32| self.ev.iter().map(f).collect::<Vec<u32>>();
-        w.u32s(&field(|e| e.cell));
-        w.u32s(&self.p.kin.iter().map(|k| k.stamp).collect::<Vec<u32>>());
-        w.f64s(&self.ev.iter().map(|e| e.c_time).collect::<Vec<f64>>());
-        w.u32s(&field(|e| e.c_partner));
-        w.u32s(&field(|e| e.c_count));
-        w.f64s(&self.ev.iter().map(|e| e.x_time).collect::<Vec<f64>>());
-        w.u8s(&self.ev.iter().map(|e| e.x_code).collect::<Vec<u8>>());
+        let ev = &self.ev;
+        w.u32s(&column(ev, |e| e.cell));
+        w.u32s(&column(&self.p.kin, |k| k.stamp));
+        w.f64s(&column(ev, |e| e.c_time));
+        w.u32s(&column(ev, |e| e.c_partner));
+        w.u32s(&column(ev, |e| e.c_count));
+        w.f64s(&column(ev, |e| e.x_time));
+        w.u8s(&column(ev, |e| e.x_code));
         for x in [
             self.origin,
             self.burst_start,

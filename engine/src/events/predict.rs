@@ -72,16 +72,19 @@ pub fn pair_time_unbranched<const D: usize>(
 }
 
 /// Time until a particle at coordinate `x` with velocity `v` leaves the
-/// interval `[lo, lo + width]`, and the direction (+1 or -1).
+/// interval `[lo, lo + width]`, and whether it leaves upwards. Written to
+/// compile to selects, not branches (the event loop takes the earliest over
+/// the axes, and the signs of the velocity components are coin flips).
 #[inline(always)]
-pub fn exit_time(x: f64, v: f64, lo: f64, width: f64) -> (f64, i32) {
-    if v > 0.0 {
-        (((lo + width - x) / v).max(0.0), 1)
-    } else if v < 0.0 {
-        (((lo - x) / v).max(0.0), -1)
+pub fn exit_time(x: f64, v: f64, lo: f64, width: f64) -> (f64, bool) {
+    let up = v > 0.0;
+    let edge = if up { lo + width } else { lo };
+    let t = if v == 0.0 {
+        f64::INFINITY
     } else {
-        (f64::INFINITY, 0)
-    }
+        ((edge - x) / v).max(0.0)
+    };
+    (t, up)
 }
 
 #[cfg(test)]
@@ -138,8 +141,9 @@ mod tests {
 
     #[test]
     fn exits() {
-        assert_eq!(exit_time(0.25, 0.5, 0.0, 1.0), (1.5, 1));
-        assert_eq!(exit_time(0.25, -0.5, 0.0, 1.0), (0.5, -1));
-        assert_eq!(exit_time(1.0 + 1e-17, 1.0, 0.0, 1.0), (0.0, 1));
+        assert_eq!(exit_time(0.25, 0.5, 0.0, 1.0), (1.5, true));
+        assert_eq!(exit_time(0.25, -0.5, 0.0, 1.0), (0.5, false));
+        assert_eq!(exit_time(1.0 + 1e-17, 1.0, 0.0, 1.0), (0.0, true));
+        assert_eq!(exit_time(0.25, 0.0, 0.0, 1.0).0, f64::INFINITY);
     }
 }
