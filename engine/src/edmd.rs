@@ -10,7 +10,7 @@
 //! of cells that newly became neighbours. Particles are advanced lazily: an
 //! event touches only the particles involved, never all N.
 
-use crate::checkpoint::{exactly, malformed, Reader, Writer};
+use crate::checkpoint::{exactly, malformed, Checkpoint, Reader, Writer};
 use crate::error::EngineError;
 use crate::events::predict::{exit_time, pair_time, pair_time_unbranched};
 use crate::events::{EventQueue, NO_PARTNER};
@@ -21,7 +21,7 @@ use crate::laws::{CollisionLaw, Smooth};
 use crate::observe::explosion::ScatteringTally;
 use crate::output::Progress;
 use crate::particles::Particles;
-use crate::spec::Restitution;
+use crate::spec::{Restitution, SceneSpec};
 
 const NIL: u32 = u32::MAX;
 /// Collisions within one "burst" window after which the run is declared collapsed.
@@ -1032,6 +1032,30 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let tally = self.scattering.unwrap_or_default();
         w.f64(tally.sum);
         w.u64(tally.count);
+    }
+
+    /// A checkpoint of a scene built on this loop, begun: the header
+    /// (scene, seed, time, next sample, collisions) and the loop's state.
+    /// The scene appends its own series and finishes it.
+    pub(crate) fn checkpoint_writer(&self, scene: &SceneSpec, seed: u64, next: usize) -> Writer {
+        let mut w = Writer::new(scene, seed, self.time(), next, self.collisions);
+        self.save(&mut w);
+        w
+    }
+
+    /// The loop a checkpoint begun by [`Edmd::checkpoint_writer`] holds,
+    /// the reader positioned at the scene's own part, and the next sample.
+    pub(crate) fn resume<'c>(
+        c: &'c Checkpoint,
+        scene: &SceneSpec,
+        seed: u64,
+        side: f64,
+        law: L,
+    ) -> Result<(Self, Reader<'c>, usize), EngineError> {
+        let mut r = c.payload(scene, seed)?;
+        let bx = PeriodicBox::<D>::new(side);
+        let sim = Self::restore(bx, law, &mut r)?;
+        Ok((sim, r, c.next_sample()))
     }
 
     /// The event loop [`Edmd::save`] wrote, with the cell lists linked and

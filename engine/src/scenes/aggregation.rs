@@ -6,7 +6,7 @@
 //! when one particle is left or an aggregate reaches half the box.
 
 use super::extras::ExtrasRecorder;
-use crate::checkpoint::{empty_or, exactly, offer, Checkpoint, CheckpointSink, Writer};
+use crate::checkpoint::{empty_or, exactly, offer, Checkpoint, CheckpointSink};
 use crate::edmd::Edmd;
 use crate::error::EngineError;
 use crate::geometry::vector::norm2;
@@ -109,9 +109,9 @@ impl<const D: usize> State<D> {
     }
 
     fn checkpoint(&self, spec: &AggregationSpec, seed: u64, next: usize) -> Checkpoint {
-        let whole = SceneSpec::Aggregation(*spec);
-        let mut w = Writer::new(&whole, seed, self.sim.time(), next, self.sim.collisions);
-        self.sim.save(&mut w);
+        let mut w = self
+            .sim
+            .checkpoint_writer(&SceneSpec::Aggregation(*spec), seed, next);
         for v in [&self.temp, &self.rot, &self.count, &self.mmax, &self.mmean] {
             w.f64s(v);
         }
@@ -128,10 +128,8 @@ impl<const D: usize> State<D> {
         seed: u64,
         c: Checkpoint,
     ) -> Result<(Self, usize), EngineError> {
-        let mut r = c.payload(&SceneSpec::Aggregation(*spec), seed)?;
-        let bx = PeriodicBox::<D>::new(spec.gas.side);
-        let sim = Edmd::restore(bx, law(spec), &mut r)?;
-        let next = c.next_sample();
+        let whole = SceneSpec::Aggregation(*spec);
+        let (sim, mut r, next) = Edmd::resume(&c, &whole, seed, spec.gas.side, law(spec))?;
         let s = Self {
             sim,
             temp: exactly(r.f64s()?, next, "T")?,

@@ -19,7 +19,7 @@
 //! Ambient-temperature variant (lambda > 0): the other particles move
 //! (type E); E-E collisions are elastic and "active" means type I.
 
-use crate::checkpoint::{exactly, offer, Checkpoint, CheckpointSink, Writer};
+use crate::checkpoint::{exactly, offer, Checkpoint, CheckpointSink};
 use crate::edmd::Edmd;
 use crate::error::EngineError;
 use crate::geometry::vector::{norm2, Vector};
@@ -119,9 +119,9 @@ impl<const D: usize> State<D> {
     }
 
     fn checkpoint(&self, spec: &ExplosionSpec, seed: u64, next: usize) -> Checkpoint {
-        let whole = SceneSpec::Explosion(*spec);
-        let mut w = Writer::new(&whole, seed, self.sim.time(), next, self.sim.collisions);
-        self.sim.save(&mut w);
+        let mut w = self
+            .sim
+            .checkpoint_writer(&SceneSpec::Explosion(*spec), seed, next);
         for v in &self.series {
             w.f64s(v);
         }
@@ -142,10 +142,14 @@ impl<const D: usize> State<D> {
         seed: u64,
         c: Checkpoint,
     ) -> Result<(Self, usize), EngineError> {
-        let mut r = c.payload(&SceneSpec::Explosion(*spec), seed)?;
-        let bx = PeriodicBox::<D>::new(spec.gas.side);
-        let sim = Edmd::restore(bx, Smooth::new(spec.restitution), &mut r)?;
-        let next = c.next_sample();
+        let whole = SceneSpec::Explosion(*spec);
+        let (sim, mut r, next) = Edmd::resume(
+            &c,
+            &whole,
+            seed,
+            spec.gas.side,
+            Smooth::new(spec.restitution),
+        )?;
         let mut series: [Vec<f64>; 8] = Default::default();
         for v in series.iter_mut() {
             *v = exactly(r.f64s()?, next, "explosion series")?;

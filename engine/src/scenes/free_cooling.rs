@@ -3,7 +3,7 @@
 //! sampled on the log-spaced grid.
 
 use super::extras::ExtrasRecorder;
-use crate::checkpoint::{empty_or, exactly, offer, Checkpoint, CheckpointSink, Writer};
+use crate::checkpoint::{empty_or, exactly, offer, Checkpoint, CheckpointSink};
 use crate::edmd::Edmd;
 use crate::error::EngineError;
 use crate::geometry::PeriodicBox;
@@ -102,9 +102,9 @@ impl<const D: usize, L: CollisionLaw<D>> State<D, L> {
     }
 
     fn checkpoint(&self, spec: &FreeCoolingSpec, seed: u64, next: usize) -> Checkpoint {
-        let whole = SceneSpec::FreeCooling(*spec);
-        let mut w = Writer::new(&whole, seed, self.sim.time(), next, self.sim.collisions);
-        self.sim.save(&mut w);
+        let mut w = self
+            .sim
+            .checkpoint_writer(&SceneSpec::FreeCooling(*spec), seed, next);
         w.f64s(&self.temp);
         w.f64s(&self.rot);
         w.f64s(&self.cpp);
@@ -120,10 +120,8 @@ impl<const D: usize, L: CollisionLaw<D>> State<D, L> {
         seed: u64,
         c: Checkpoint,
     ) -> Result<(Self, usize), EngineError> {
-        let mut r = c.payload(&SceneSpec::FreeCooling(*spec), seed)?;
-        let bx = PeriodicBox::<D>::new(spec.gas.side);
-        let sim = Edmd::restore(bx, law, &mut r)?;
-        let next = c.next_sample();
+        let whole = SceneSpec::FreeCooling(*spec);
+        let (sim, mut r, next) = Edmd::resume(&c, &whole, seed, spec.gas.side, law)?;
         let s = Self {
             sim,
             temp: exactly(r.f64s()?, next, "T")?,
