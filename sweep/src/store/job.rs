@@ -435,7 +435,7 @@ impl NewFiles {
             parts,
             false,
         ) {
-            Err(e) if falls_back(&e) || e.kind() == std::io::ErrorKind::AlreadyExists => {
+            Err(e) if falls_back(&e) => {
                 let path = self.path.join(name);
                 write_renamed(&self.path, &path, parts, false)
             }
