@@ -21,6 +21,7 @@ use crate::laws::{CollisionLaw, Smooth};
 use crate::observe::explosion::ScatteringTally;
 use crate::output::Progress;
 use crate::particles::Particles;
+use crate::prefetch::prefetch;
 use crate::spec::{Restitution, SceneSpec};
 
 const NIL: u32 = u32::MAX;
@@ -81,6 +82,10 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     /// `Kinematics::stamp`, next to what a neighbour scan reads).
     ev: Vec<EventSlot>,
     queue: EventQueue,
+    /// Whether the event loop prefetches the memory of upcoming events (see
+    /// [`Self::prefetch_upcoming`]): a hint that changes no result, on by
+    /// default from `PREFETCH_MIN_PARTICLES` particles.
+    pub prefetch: bool,
     /// Current time relative to `origin`.
     now: f64,
     origin: f64,
@@ -169,6 +174,15 @@ fn speed_scale<const D: usize>(v: &Vector<D>) -> f64 {
 /// Events per particle between two re-sorts of particle memory by cell.
 const RESORT_EVENTS_PER_PARTICLE: u64 = 40;
 
+/// How many events ahead each stage of [`Edmd::prefetch_upcoming`] looks.
+const RECORDS_AHEAD: usize = 3;
+const CELLS_AHEAD: usize = 2;
+const LISTS_AHEAD: usize = 1;
+/// Below this many particles the state stays in cache (measured, 3D elastic,
+/// 4 MiB L2: 7% slower with prefetching at N = 3 x 10^4, 7% faster at 10^5,
+/// 20% at 10^6), and the hints only cost instructions.
+const PREFETCH_MIN_PARTICLES: usize = 50_000;
+
 impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// Builds the calendar for particles at time 0. `time_scale` is a typical
     /// mean free time, used to recognise a collapse (collisions piling up with
@@ -203,6 +217,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             head: vec![],
             ev: vec![EventSlot::default(); n],
             queue: EventQueue::new(n, 0.0, 1.0),
+            prefetch: n >= PREFETCH_MIN_PARTICLES,
             now: 0.0,
             origin: 0.0,
             collisions: 0,
@@ -909,6 +924,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             self.now = te;
             self.events += 1;
             self.events_since_sync += 1;
+            if self.prefetch {
+                self.prefetch_upcoming();
+            }
             // At large N the particle's records and its partner's are cache
             // misses, each needed only after the previous one arrived; asking
             // for them together overlaps the waits.
@@ -945,6 +963,92 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
         self.now = t_rel;
         Ok(true)
+    }
+
+    /// Prefetches, in three stages, what the next events will read: the
+    /// records of the particle `RECORDS_AHEAD` events ahead; the cell heads
+    /// around the one `CELLS_AHEAD` ahead and its partner's records (its
+    /// record has arrived by then); the first particle of each of those
+    /// cells for the one `LISTS_AHEAD` ahead (its heads have arrived). At
+    /// large N each of these is a chain of dependent misses that would
+    /// otherwise be waited for one link after another. Only a guess (the
+    /// calendar's next entries; a new event can come first): it changes no
+    /// state, only what is in cache.
+    #[inline(always)]
+    fn prefetch_upcoming(&self) {
+        if let Some(p) = self.queue.upcoming(RECORDS_AHEAD) {
+            prefetch(&self.p.kin, p);
+            prefetch(&self.ev, p);
+        }
+        if self.grid.per_axis == 1 {
+            return;
+        }
+        let rows = self.neighbour_rows();
+        if let Some(p) = self.queue.upcoming(CELLS_AHEAD) {
+            let e = &self.ev[p];
+            let partner = if e.c_time < e.x_time {
+                e.c_partner as usize
+            } else {
+                usize::MAX
+            };
+            prefetch(&self.p.kin, partner);
+            prefetch(&self.ev, partner);
+            let c = self.upcoming_cell(p);
+            for &o in &rows[..3usize.pow(D as u32 - 1)] {
+                let s = self.row_start(c + o);
+                prefetch(&self.head, s);
+                prefetch(&self.head, s + 2);
+            }
+        }
+        if let Some(p) = self.queue.upcoming(LISTS_AHEAD) {
+            // Particles of a row of cells are (mostly) contiguous in memory
+            // after a re-sort: the row's smallest head stands for all three.
+            let c = self.upcoming_cell(p);
+            for &o in &rows[..3usize.pow(D as u32 - 1)] {
+                let s = self.row_start(c + o);
+                if let Some(&[a, b, h]) = self.head.get(s..s + 3) {
+                    prefetch(&self.p.kin, a as usize);
+                    prefetch(&self.p.kin, b as usize);
+                    prefetch(&self.p.kin, h as usize);
+                }
+            }
+        }
+    }
+
+    /// Offsets of the 3^(D-1) rows of cells (along axis 0) of a 3^D
+    /// neighbourhood from its centre cell, ignoring the periodic wrap.
+    #[inline(always)]
+    fn neighbour_rows(&self) -> [isize; 9] {
+        let n = self.grid.per_axis as isize;
+        let mut rows = [0isize; 9];
+        let mut m = 0;
+        for dz in if D == 3 { -1..=1 } else { 0..=0 } {
+            for dy in -1..=1 {
+                rows[m] = dy * n + dz * n * n;
+                m += 1;
+            }
+        }
+        rows
+    }
+
+    /// The cell whose neighbourhood `i`'s next event scans: its own, or for
+    /// a crossing the one it enters (whose new slab is outside its own
+    /// neighbourhood). Not wrapped at the periodic boundary (a hint).
+    #[inline(always)]
+    fn upcoming_cell(&self, i: usize) -> isize {
+        let e = &self.ev[i];
+        let axis = (e.x_code / 2) as u32;
+        let step = (self.grid.per_axis as isize).pow(axis);
+        let step = if e.x_code % 2 == 1 { step } else { -step };
+        e.cell as isize + if e.x_time <= e.c_time { step } else { 0 }
+    }
+
+    /// Where the row of three cells centred on cell `c` starts in `head`,
+    /// kept inside the array (a hint's address: rows across the periodic
+    /// boundary are not wrapped, just not fetched right).
+    #[inline(always)]
+    fn row_start(&self, c: isize) -> usize {
+        (c - 1).clamp(0, self.head.len() as isize - 3) as usize
     }
 
     /// Brings every particle to the current time, moves the time origin to

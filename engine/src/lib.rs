@@ -19,6 +19,7 @@
 //! * [`scenes`]: free cooling (and more), each a named scene with typed parameters.
 //! * [`theory`]: kinetic-theory predictions (Enskog, Haff, Sonine).
 //! * [`bench`]: collisions-per-second measurement.
+//! * [`prefetch`]: cache-line hints for the event loop (the engine's one `unsafe`).
 //! * [`soft`]: force-based MD of viscoelastic particles (no event queue).
 //!
 //! ```
@@ -48,6 +49,7 @@ pub mod laws;
 pub mod observe;
 pub mod output;
 pub mod particles;
+pub mod prefetch;
 pub mod random;
 pub mod scenes;
 pub mod soft;

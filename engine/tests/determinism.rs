@@ -54,3 +54,47 @@ fn extras_are_produced_only_when_asked_and_are_finite() {
         assert!(h.values.iter().flatten().all(|x| x.is_finite()));
     }
 }
+
+/// Prefetching (`Edmd::prefetch`, on by default only for large N) is a
+/// cache hint: forced on in small boxes (many cells at the periodic
+/// boundary, where its addresses are clamped) it must leave every bit of
+/// the trajectory as it was.
+#[test]
+fn prefetching_changes_no_bit() {
+    fn run<const D: usize>(n: usize, r0: f64, prefetch: bool) -> (u64, u64, Vec<u64>) {
+        use engine::geometry::PeriodicBox;
+        use engine::laws::Smooth;
+        use engine::spec::Restitution;
+        let phi = 0.2;
+        let volume = if D == 2 {
+            std::f64::consts::PI / 4.0
+        } else {
+            std::f64::consts::PI / 6.0
+        };
+        let bx = PeriodicBox::<D>::new((n as f64 * volume / phi).powf(1.0 / D as f64));
+        let mut rng = engine::random::Stream::new(7);
+        let p = engine::scenes::start::thermal_gas::<D>(&mut rng, &bx, n, phi, None, &mut vec![])
+            .unwrap();
+        let law = Smooth::new(Restitution {
+            r0,
+            delta: 1e-4,
+            sigma: f64::INFINITY,
+        });
+        let mut sim = engine::edmd::Edmd::new(bx, p, law, 1e-3);
+        assert!(!sim.prefetch, "off by default at N = {n}");
+        sim.prefetch = prefetch;
+        sim.run_until(1e9, 40 * n as u64, &engine::output::Silent)
+            .unwrap();
+        let bits = sim
+            .positions_now()
+            .iter()
+            .flatten()
+            .map(|x| x.to_bits())
+            .collect();
+        (sim.collisions, sim.events, bits)
+    }
+    for r0 in [1.0, 0.5] {
+        assert_eq!(run::<3>(2000, r0, false), run::<3>(2000, r0, true));
+        assert_eq!(run::<2>(2000, r0, false), run::<2>(2000, r0, true));
+    }
+}

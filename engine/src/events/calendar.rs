@@ -241,6 +241,16 @@ impl EventQueue {
         }
     }
 
+    /// The particle of the `k`-th entry after the top of the current
+    /// bucket (`k = 0`: the top itself, unless the small heap holds an
+    /// earlier one), if any. The entry may be dead and later events may
+    /// still come before it: a guess of what comes next, for prefetching.
+    #[inline(always)]
+    pub fn upcoming(&self, k: usize) -> Option<usize> {
+        let n = self.cur.len();
+        (k < n).then(|| particle_of(self.cur[n - 1 - k]))
+    }
+
     /// Sets particle `i`'s event time, inserting or removing (t = inf) as needed.
     #[inline]
     pub fn set(&mut self, i: usize, t: f64) {
