@@ -6,14 +6,19 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -p sweep >/dev/null 2>&1
 S=./target/release/sweep
+# Each row is run REPS times (default 3) and reports the fastest run and the
+# range: this VM's speed drifts by up to 40% with the host's load, and the
+# best of a few runs is the least disturbed.
+REPS=${REPS:-3}
 row() { # dim n r delta collisions [beta]
     local extra=""
     [ -n "${6:-}" ] && extra="--beta $6"
-    $S bench --dim "$1" --n "$2" --phi 0.2 --r "$3" --delta "$4" --collisions "$5" $extra --json |
-        python3 ci/bench_row.py
+    for _ in $(seq "$REPS"); do
+        $S bench --dim "$1" --n "$2" --phi 0.2 --r "$3" --delta "$4" --collisions "$5" $extra --json
+    done | python3 ci/bench_row.py
 }
-echo "| dim | N | r | law | collisions/s | bytes/particle (peak RSS / N) | above baseline | state bytes/particle | set-up (s) |"
-echo "|---|---|---|---|---|---|---|---|---|"
+echo "| dim | N | r | law | collisions/s (best of $REPS) | range | bytes/particle (peak RSS / N) | above baseline | state bytes/particle | set-up (s) |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
 for dim in 3 2; do
     for n in 10000 100000 1000000; do
         c=3000000; [ "$n" = 1000000 ] && c=5000000
