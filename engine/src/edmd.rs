@@ -1001,8 +1001,10 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             }
         }
         if let Some(p) = self.queue.upcoming(LISTS_AHEAD) {
-            // Particles of a row of cells are (mostly) contiguous in memory
-            // after a re-sort: the row's smallest head stands for all three.
+            // The first record of every cell (the next records of a list are
+            // mostly on the following lines after a re-sort). Prefetching the
+            // partner's neighbourhood as well cost more than it saved (it
+            // overlaps this one).
             let c = self.upcoming_cell(p);
             for &o in &rows[..3usize.pow(D as u32 - 1)] {
                 let s = self.row_start(c + o);
