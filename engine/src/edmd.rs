@@ -178,9 +178,9 @@ const RESORT_EVENTS_PER_PARTICLE: u64 = 40;
 const RECORDS_AHEAD: usize = 3;
 const CELLS_AHEAD: usize = 2;
 const LISTS_AHEAD: usize = 1;
-/// Below this many particles the state stays in cache (measured, 3D elastic,
-/// 4 MiB L2: 7% slower with prefetching at N = 3 x 10^4, 7% faster at 10^5,
-/// 20% at 10^6), and the hints only cost instructions.
+/// Below this many particles the state stays in the 4 MiB L2 and the hints
+/// only cost instructions (3D elastic, side by side: 7% slower with them at
+/// N = 3 x 10^4; 1.11x faster at 10^5, 1.42x at 10^6, see the README).
 const PREFETCH_MIN_PARTICLES: usize = 50_000;
 
 impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
