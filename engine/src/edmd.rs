@@ -54,6 +54,15 @@ struct EventSlot {
     x_code: u8,
 }
 
+impl EventSlot {
+    /// Whether the particle's next event is its crossing (ties go to the
+    /// crossing), not the collision with its candidate.
+    #[inline(always)]
+    fn crosses_first(&self) -> bool {
+        self.x_time <= self.c_time
+    }
+}
+
 impl Default for EventSlot {
     fn default() -> Self {
         Self {
@@ -932,10 +941,10 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             // for them together overlaps the waits.
             std::hint::black_box(self.p.kin[i].link);
             let e = self.ev[i];
-            if e.x_time > e.c_time && e.c_partner != NO_PARTNER {
+            if !e.crosses_first() && e.c_partner != NO_PARTNER {
                 std::hint::black_box(self.ev[e.c_partner as usize].cell);
             }
-            if e.x_time <= e.c_time {
+            if e.crosses_first() {
                 self.crossings += 1;
                 self.cross(i);
             } else if self.candidate_valid(i) {
@@ -986,16 +995,14 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let rows = self.neighbour_rows();
         if let Some(p) = self.queue.upcoming(CELLS_AHEAD) {
             let e = &self.ev[p];
-            let partner = if e.c_time < e.x_time {
-                e.c_partner as usize
-            } else {
+            let partner = if e.crosses_first() {
                 usize::MAX
+            } else {
+                e.c_partner as usize
             };
             prefetch(&self.p.kin, partner);
             prefetch(&self.ev, partner);
-            let c = self.upcoming_cell(p);
-            for &o in &rows[..3usize.pow(D as u32 - 1)] {
-                let s = self.row_start(c + o);
+            for s in self.row_starts(p, &rows) {
                 prefetch(&self.head, s);
                 prefetch(&self.head, s + 2);
             }
@@ -1005,9 +1012,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             // mostly on the following lines after a re-sort). Prefetching the
             // partner's neighbourhood as well cost more than it saved (it
             // overlaps this one).
-            let c = self.upcoming_cell(p);
-            for &o in &rows[..3usize.pow(D as u32 - 1)] {
-                let s = self.row_start(c + o);
+            for s in self.row_starts(p, &rows) {
                 if let Some(&[a, b, h]) = self.head.get(s..s + 3) {
                     prefetch(&self.p.kin, a as usize);
                     prefetch(&self.p.kin, b as usize);
@@ -1042,15 +1047,24 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let axis = (e.x_code / 2) as u32;
         let step = (self.grid.per_axis as isize).pow(axis);
         let step = if e.x_code % 2 == 1 { step } else { -step };
-        e.cell as isize + if e.x_time <= e.c_time { step } else { 0 }
+        e.cell as isize + if e.crosses_first() { step } else { 0 }
     }
 
-    /// Where the row of three cells centred on cell `c` starts in `head`,
-    /// kept inside the array (a hint's address: rows across the periodic
-    /// boundary are not wrapped, just not fetched right).
+    /// Where each row of three cells (offsets `rows`, from
+    /// [`Self::neighbour_rows`]) of the neighbourhood `i`'s next event scans
+    /// starts in `head`, kept inside the array (a hint's address: rows
+    /// across the periodic boundary are not wrapped, just not fetched right).
     #[inline(always)]
-    fn row_start(&self, c: isize) -> usize {
-        (c - 1).clamp(0, self.head.len() as isize - 3) as usize
+    fn row_starts<'a>(
+        &'a self,
+        i: usize,
+        rows: &'a [isize; 9],
+    ) -> impl Iterator<Item = usize> + 'a {
+        let c = self.upcoming_cell(i);
+        let last = self.head.len() as isize - 3;
+        rows[..3usize.pow(D as u32 - 1)]
+            .iter()
+            .map(move |&o| (c + o - 1).clamp(0, last) as usize)
     }
 
     /// Brings every particle to the current time, moves the time origin to

@@ -66,11 +66,7 @@ fn prefetching_changes_no_bit() {
         use engine::laws::Smooth;
         use engine::spec::Restitution;
         let phi = 0.2;
-        let volume = if D == 2 {
-            std::f64::consts::PI / 4.0
-        } else {
-            std::f64::consts::PI / 6.0
-        };
+        let volume = engine::spec::unit_sphere_volume(D);
         let bx = PeriodicBox::<D>::new((n as f64 * volume / phi).powf(1.0 / D as f64));
         let mut rng = engine::random::Stream::new(7);
         let p = engine::scenes::start::thermal_gas::<D>(&mut rng, &bx, n, phi, None, &mut vec![])
