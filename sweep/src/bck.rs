@@ -17,6 +17,7 @@
 //! fitted to the ensemble mean is drawn over the whole run with the ratio
 //! data / law, so one sees where the data leave it.
 
+use crate::errln;
 use crate::fss::fit::nelder_mead;
 use crate::outln;
 use crate::plot::{Curve, Figure};
@@ -350,7 +351,7 @@ pub fn run(args: &BckArgs) -> Result<()> {
         )?;
     }
     for [svg, png] in written {
-        eprintln!("{}\n{}", svg.display(), png.display());
+        errln!("{}\n{}", svg.display(), png.display());
     }
     Ok(())
 }

@@ -4,6 +4,7 @@
 //! between points. Explosion snapshots stored in the file are drawn as
 //! pictures of moving versus resting particles.
 
+use crate::errln;
 use crate::outln;
 use crate::plot::{Curve, Figure};
 use crate::store::read_ensemble;
@@ -65,7 +66,7 @@ impl Scaling {
             Some((key, e)) => match p.param_f64(key) {
                 Some(v) if v > 0.0 && v.is_finite() => v.powf(*e),
                 other => {
-                    eprintln!(
+                    errln!(
                         "sweep plot: point {} left out of the scaled plot: {key} = {} cannot scale a log axis",
                         p.id,
                         other.map_or("absent".into(), |v| v.to_string())

@@ -10,6 +10,7 @@
 //! * [`store`]: every path and HDF5 name: sweep directory, job files, the ensemble file and its reader.
 //! * [`status`]: what is done, error against run time, seeds needed for a target error.
 //! * [`stdout`]: what the binary prints on stdout ([`out!`], [`outln!`]): a closed pipe ends it quietly.
+//! * [`stderr`]: progress lines, warnings and errors ([`errln!`]): a stderr that cannot take them loses them, never the run.
 //! * [`export`]: CSV and JSON views of an ensemble file.
 //! * [`exponents`]: `sweep fit`: power-law exponents over a time window, errors from the seeds.
 //! * [`bench`]: the engine benchmark behind `sweep bench`.
@@ -41,5 +42,6 @@ pub mod provenance;
 pub mod run;
 pub mod slurm;
 pub mod status;
+pub mod stderr;
 pub mod stdout;
 pub mod store;

@@ -11,7 +11,7 @@ use sweep::manifest::Manifest;
 use sweep::plan::Plan;
 use sweep::run::{RunOptions, Shard, WallTime};
 use sweep::store::SweepDir;
-use sweep::{out, outln};
+use sweep::{errln, out, outln};
 
 /// Huge pages for the large arrays of a realization (see the module).
 #[global_allocator]
@@ -146,7 +146,7 @@ fn load(path: &Path) -> Result<(String, Plan)> {
     let m = Manifest::from_json(&text).with_context(|| format!("manifest {}", path.display()))?;
     let plan = Plan::new(&m).with_context(|| format!("manifest {}", path.display()))?;
     for w in &plan.warnings {
-        eprintln!("warning: {w}");
+        errln!("warning: {w}");
     }
     Ok((text, plan))
 }
@@ -165,7 +165,7 @@ fn main() {
             // The reader of stdout went away (`sweep ... | head`): stop quietly.
             return;
         }
-        eprintln!("Error: {e:#}");
+        errln!("Error: {e:#}");
         std::process::exit(1);
     }
 }
@@ -174,7 +174,7 @@ fn real_main() -> Result<()> {
     let started = std::time::Instant::now();
     if std::env::var_os("SWEEP_TIMING").is_some() {
         // What loading the process cost before `main` (exec, dynamic linking).
-        eprintln!(
+        errln!(
             "timing: main entered (process CPU {:.4} s)",
             sweep::provenance::process_cpu_seconds()
         );
@@ -211,7 +211,7 @@ fn real_main() -> Result<()> {
             }
             let fit = budget.parallel(opts.jobs);
             if fit < opts.jobs {
-                eprintln!(
+                errln!(
                     "sweep: running at most {fit} jobs at once instead of {}: a job needs up to {}; {}",
                     opts.jobs,
                     engine::spec::human_bytes(budget.largest),
@@ -223,7 +223,7 @@ fn real_main() -> Result<()> {
                 );
                 opts.jobs = fit;
             }
-            eprintln!(
+            errln!(
                 "sweep `{}`: {} points, {} jobs -> {}{}",
                 plan.name,
                 plan.points.len(),
@@ -234,7 +234,7 @@ fn real_main() -> Result<()> {
                     .unwrap_or_default()
             );
             let s = sweep::run::run(&plan, &text, &dir, &opts)?;
-            eprintln!(
+            errln!(
                 "sweep: {} jobs run now, {} were already finished, {} unfinished; {:.3e} collisions in {:.3} s \
                  on {} workers",
                 s.ran,
@@ -245,7 +245,7 @@ fn real_main() -> Result<()> {
                 s.workers,
             );
             if s.ran > 0 {
-                eprintln!(
+                errln!(
                     "sweep: outside the engine: {:.1}% of the CPU time ({:.3} of {:.3} s: start-up, planning, \
                      writing, assembly), {:.1}% of the workers' wall time ({:.3} s in the engine of {} x {:.3} s: \
                      also waiting)",
@@ -259,13 +259,15 @@ fn real_main() -> Result<()> {
                 );
             }
             if s.checkpoints > 0 || s.resumed > 0 {
-                eprintln!(
+                errln!(
                     "sweep: {} jobs continued from a checkpoint; {} checkpoints written in {:.3} s",
-                    s.resumed, s.checkpoints, s.checkpoint_seconds
+                    s.resumed,
+                    s.checkpoints,
+                    s.checkpoint_seconds
                 );
             }
             if let Some(p) = &s.ensemble {
-                eprintln!("sweep: wrote {}", p.display());
+                errln!("sweep: wrote {}", p.display());
             }
             if !s.failed.is_empty() {
                 bail!(
@@ -381,7 +383,7 @@ fn real_main() -> Result<()> {
             let (text, plan) = load(&manifest)?;
             let dir = out_dir(&out, &plan);
             let p = sweep::run::assemble(&plan, &text, &dir)?;
-            eprintln!("sweep: wrote {}", p.display());
+            errln!("sweep: wrote {}", p.display());
         }
     }
     Ok(())

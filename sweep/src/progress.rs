@@ -4,6 +4,7 @@
 //! otherwise. Workers only bump atomic counters; the writer thread drives
 //! the display, so reporting never slows the engine.
 
+use crate::errln;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -168,7 +169,7 @@ impl Reporter {
         if let Some(b) = &self.bar {
             b.set_message(self.bar_message());
         } else if self.last_line.elapsed() >= self.every * 6 {
-            eprintln!("{}", self.line());
+            errln!("{}", self.line());
             self.last_line = Instant::now();
         }
     }
@@ -185,7 +186,7 @@ impl Reporter {
                 self.last_message = Instant::now();
             }
         } else if self.last_line.elapsed() >= self.every || self.done == self.total {
-            eprintln!("{}", self.line());
+            errln!("{}", self.line());
             self.last_line = Instant::now();
         }
     }
@@ -194,7 +195,7 @@ impl Reporter {
     pub fn println(&self, msg: &str) {
         match &self.bar {
             Some(b) => b.println(msg),
-            None => eprintln!("{msg}"),
+            None => errln!("{msg}"),
         }
     }
 

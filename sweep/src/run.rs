@@ -32,6 +32,7 @@
 //! not verify is discarded with a log line and the job starts again.
 
 use crate::cost::{expected_collisions, scheduling_weight};
+use crate::errln;
 use crate::plan::{shard_of, Job, Plan};
 use crate::progress::{Counters, EtaModel, JobProgress, Reporter};
 use crate::provenance;
@@ -549,7 +550,7 @@ impl Writer<'_> {
         }
         self.reporter.finish();
         if self.timing {
-            eprintln!(
+            errln!(
                 "timing: writer thread CPU {:.4} s",
                 provenance::thread_cpu_seconds()
             );
@@ -611,7 +612,7 @@ pub fn run(
     let timing = std::env::var_os("SWEEP_TIMING").is_some();
     let phase = |what: &str| {
         if timing {
-            eprintln!(
+            errln!(
                 "timing: {what} at {:.4} s (process CPU {:.4} s)",
                 t_start.elapsed().as_secs_f64(),
                 provenance::process_cpu_seconds()
@@ -646,7 +647,7 @@ pub fn run(
     let scan = dir.scan(plan, opts.shard.is_none());
     phase("scanned");
     for w in &scan.warnings {
-        eprintln!("warning: {w}");
+        errln!("warning: {w}");
     }
     let mut todo: Vec<usize> = scan
         .todo
@@ -754,7 +755,7 @@ pub fn run(
                             }
                         }
                         if timing {
-                            eprintln!(
+                            errln!(
                                 "timing: worker thread CPU {:.4} s",
                                 provenance::thread_cpu_seconds() - cpu0
                             );

@@ -44,6 +44,7 @@
 //! task job lists, `DIR/jobs/` and the task logs (plus `squeue` when
 //! available): which task owns what, what finished, what failed and why.
 
+use crate::errln;
 use crate::manifest::Manifest;
 use crate::plan::{shard_of, Plan};
 use crate::store::SweepDir;
@@ -597,7 +598,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
         Manifest::from_json(&text).with_context(|| format!("manifest {}", manifest.display()))?;
     let plan = Plan::new(&m).with_context(|| format!("manifest {}", manifest.display()))?;
     for w in &plan.warnings {
-        eprintln!("warning: {w}");
+        errln!("warning: {w}");
     }
     let out = absolute(
         &args
@@ -677,7 +678,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
         }
         None => {
             if subs.submissions.iter().any(|s| s.submitted) {
-                eprintln!(
+                errln!(
                     "warning: squeue is not available, so tasks of earlier submissions that may still be \
                      queued or running cannot be excluded"
                 );
@@ -687,7 +688,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
 
     let scan = dir.scan(&plan, false);
     for w in scan.warnings.iter().take(5) {
-        eprintln!("warning: {w}");
+        errln!("warning: {w}");
     }
     let todo: Vec<usize> = scan
         .todo
@@ -698,14 +699,14 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
     let n_owned = scan.todo.len() - todo.len();
     if todo.is_empty() {
         if n_owned > 0 {
-            eprintln!(
+            errln!(
                 "sweep slurm: nothing to submit: the {n_owned} unfinished jobs all belong to tasks still \
                  queued or running (array jobs {}); see `sweep status {}`",
                 active_arrays.join(", "),
                 out.display()
             );
         } else {
-            eprintln!(
+            errln!(
                 "sweep slurm: all {} jobs are finished; nothing to submit. Assemble with: {} assemble {} --out {}",
                 plan.jobs.len(),
                 sweep_bin.display(),
@@ -784,7 +785,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
         job_id: None,
         superseded_by: None,
     });
-    eprintln!(
+    errln!(
         "sweep slurm: submission {sub_id}: {} unfinished jobs{} in {} array tasks (at most {} jobs each, shards of {n}) \
          in {} array job(s), then one assembly job",
         todo.len(),
@@ -799,29 +800,29 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
     );
 
     if !args.submit {
-        eprintln!(
+        errln!(
             "sweep slurm: scripts written to {}; submit with:",
             sd.root.display()
         );
         let mut ids = vec![];
         for (c, a) in sub.arrays.iter().enumerate() {
             if c > 0 && args.array_limit.is_some() {
-                eprintln!(
+                errln!(
                     "  A{c}=$(sbatch --parsable --dependency=afterany:$A{} {})",
                     c - 1,
                     a.script
                 );
             } else {
-                eprintln!("  A{c}=$(sbatch --parsable {})", a.script);
+                errln!("  A{c}=$(sbatch --parsable {})", a.script);
             }
             ids.push(format!("$A{c}"));
         }
-        eprintln!(
+        errln!(
             "  sbatch --dependency=afterany:{} {}",
             ids.join(":"),
             asm.display()
         );
-        eprintln!("  (or rerun with --submit, which also records the job ids for `sweep status`)");
+        errln!("  (or rerun with --submit, which also records the job ids for `sweep status`)");
         subs.format = SUBMISSIONS_FORMAT.into();
         subs.submissions.push(sub);
         write_submissions(&out, &subs)?;
@@ -896,8 +897,8 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
     subs.format = SUBMISSIONS_FORMAT.into();
     subs.submissions.push(sub);
     write_submissions(&out, &subs)?;
-    eprintln!("{summary}");
-    eprintln!(
+    errln!("{summary}");
+    errln!(
         "sweep slurm: follow with `squeue` and `sweep status {}`; logs in {}",
         out.display(),
         sd.logs().display()

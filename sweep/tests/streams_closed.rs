@@ -1,7 +1,10 @@
-//! Stdout through the real binary: when its reader goes away (`sweep check
-//! m.json | head -1`) the command stops quietly with status 0, as `ls | head`
-//! does, instead of panicking on the broken pipe; any other failure to write
-//! (a full disk) is an ordinary error naming stdout.
+//! Stdout and stderr through the real binary. When the reader of stdout
+//! goes away (`sweep check m.json | head -1`) the command stops quietly with
+//! status 0, as `ls | head` does, instead of panicking on the broken pipe;
+//! any other failure to write stdout (a full disk) is an ordinary error
+//! naming stdout. A stderr that cannot take the progress lines and warnings
+//! (closed, or full) loses them, never the run: the sweep finishes and
+//! writes its file.
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -81,4 +84,49 @@ fn another_write_error_is_reported() {
         stderr.contains("Error: cannot write to stdout: No space left on device"),
         "{stderr}"
     );
+}
+
+/// A small sweep: 2 points x 3 seeds of a tiny 2D gas, a second or so.
+fn small_sweep(dir: &Path) -> PathBuf {
+    let p = dir.join("small.json");
+    std::fs::write(
+        &p,
+        r#"{"name": "small", "scene": "free_cooling", "dim": 2, "L": 16, "phi": 0.1,
+            "r": [0.9, 0.7], "delta": 1e-4, "t_max": 100, "samples": 8, "seeds": 3}"#,
+    )
+    .unwrap();
+    p
+}
+
+/// Found with `sweep run m.json 2>&1 | head -1`: the first progress line
+/// after `head` exited panicked (status 101) before the HDF5 file was
+/// written; with stderr on a full device the sweep died before any job.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_stderr_that_cannot_be_written_does_not_stop_a_sweep() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = small_sweep(tmp.path());
+    for case in ["closed", "full"] {
+        let out = tmp.path().join(case);
+        let mut cmd = sweep();
+        cmd.arg("run").arg(&m).arg("--out").arg(&out);
+        let o = if case == "closed" {
+            let mut child = cmd
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap();
+            // Close the read end before the sweep writes anything to stderr.
+            drop(child.stderr.take());
+            child.wait_with_output().unwrap()
+        } else {
+            let full = std::fs::OpenOptions::new()
+                .write(true)
+                .open("/dev/full")
+                .unwrap();
+            cmd.stdout(Stdio::null()).stderr(full).output().unwrap()
+        };
+        assert!(o.status.success(), "stderr {case}: {:?}", o.status);
+        assert!(out.join("small.h5").is_file(), "stderr {case}: no file");
+    }
 }
