@@ -31,6 +31,15 @@ fn sweep() -> Command {
     Command::new(env!("CARGO_BIN_EXE_sweep"))
 }
 
+/// A stream on which every write fails with "No space left on device".
+#[cfg(target_os = "linux")]
+fn dev_full() -> std::fs::File {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap()
+}
+
 #[test]
 fn a_reader_that_goes_away_ends_the_command_quietly() {
     let tmp = tempfile::tempdir().unwrap();
@@ -67,14 +76,10 @@ fn a_reader_that_goes_away_ends_the_command_quietly() {
 fn another_write_error_is_reported() {
     let tmp = tempfile::tempdir().unwrap();
     let m = many_points(tmp.path());
-    let full = std::fs::OpenOptions::new()
-        .write(true)
-        .open("/dev/full")
-        .unwrap();
     let o = sweep()
         .args(["check", "--no-measure"])
         .arg(&m)
-        .stdout(full)
+        .stdout(dev_full())
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
@@ -120,11 +125,10 @@ fn a_stderr_that_cannot_be_written_does_not_stop_a_sweep() {
             drop(child.stderr.take());
             child.wait_with_output().unwrap()
         } else {
-            let full = std::fs::OpenOptions::new()
-                .write(true)
-                .open("/dev/full")
-                .unwrap();
-            cmd.stdout(Stdio::null()).stderr(full).output().unwrap()
+            cmd.stdout(Stdio::null())
+                .stderr(dev_full())
+                .output()
+                .unwrap()
         };
         assert!(o.status.success(), "stderr {case}: {:?}", o.status);
         assert!(out.join("small.h5").is_file(), "stderr {case}: no file");
