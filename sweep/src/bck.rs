@@ -17,11 +17,10 @@
 //! fitted to the ensemble mean is drawn over the whole run with the ratio
 //! data / law, so one sees where the data leave it.
 
-use crate::errln;
 use crate::fss::fit::nelder_mead;
-use crate::outln;
 use crate::plot::{Curve, Figure};
 use crate::store::{read_ensemble, PointData};
+use crate::{errln, outln};
 use anyhow::{bail, Context, Result};
 use std::path::PathBuf;
 

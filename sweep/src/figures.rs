@@ -4,10 +4,9 @@
 //! between points. Explosion snapshots stored in the file are drawn as
 //! pictures of moving versus resting particles.
 
-use crate::errln;
-use crate::outln;
 use crate::plot::{Curve, Figure};
 use crate::store::read_ensemble;
+use crate::{errln, outln};
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeSet;
 use std::path::PathBuf;
