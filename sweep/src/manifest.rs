@@ -459,6 +459,20 @@ impl fmt::Display for Problem {
     }
 }
 
+impl Problem {
+    /// The keys this problem is about (an unknown key's suggestion too).
+    fn keys(&self) -> Vec<String> {
+        match self {
+            Problem::Syntax { .. } => vec![],
+            Problem::UnknownKey {
+                key, suggestion, ..
+            } => std::iter::once(key).chain(suggestion).cloned().collect(),
+            Problem::WrongScene { key, .. } => vec![key.clone()],
+            Problem::Missing { field, .. } | Problem::Value { field, .. } => vec![field.clone()],
+        }
+    }
+}
+
 fn known_keys() -> Vec<&'static str> {
     STRUCTURAL
         .iter()
@@ -551,9 +565,27 @@ pub struct Manifest {
 }
 
 impl Manifest {
-    /// Both phases at once.
+    /// Both phases at once. When the first phase refuses the manifest, the
+    /// second still checks what the first left standing, and its problems
+    /// are added, except those about a key the first phase already named
+    /// (a key of the wrong type is not also reported missing).
     pub fn from_json(text: &str) -> Result<Manifest, ManifestError> {
-        RawManifest::parse(text)?.expand()
+        match RawManifest::parse_provisional(text) {
+            Ok(raw) => raw.expand(),
+            Err((mut refused, Some(raw))) => {
+                if let Err(more) = raw.expand() {
+                    let named: Vec<String> =
+                        refused.problems.iter().flat_map(Problem::keys).collect();
+                    refused.problems.extend(
+                        more.problems
+                            .into_iter()
+                            .filter(|p| !p.keys().iter().any(|k| named.contains(k))),
+                    );
+                }
+                Err(refused)
+            }
+            Err((refused, None)) => Err(refused),
+        }
     }
 }
 
@@ -703,28 +735,36 @@ fn scalar_of(key: &Key, v: &Value) -> Result<Scalar, String> {
 impl RawManifest {
     /// Phase 1: JSON syntax, shape, keys and types.
     pub fn parse(text: &str) -> Result<RawManifest, ManifestError> {
+        Self::parse_provisional(text).map_err(|(e, _)| e)
+    }
+
+    /// [`Self::parse`]; a refusal also carries, when the scene is known, the
+    /// manifest without its faulty parts (no name, no seeds, no key that
+    /// failed), which phase 2 can still check for ranges, so that one run of
+    /// `sweep check` lists every problem rather than the first phase's.
+    fn parse_provisional(text: &str) -> Result<RawManifest, (ManifestError, Option<RawManifest>)> {
         let parsed = serde_json::from_str(text).or_else(|e| match mark_non_finite_literals(text) {
             Some(marked) => serde_json::from_str(&marked).map_err(|_| e),
             None => Err(e),
         });
-        let doc: Value = parsed.map_err(|e| ManifestError {
-            problems: vec![Problem::Syntax {
+        let doc: Value = parsed.map_err(|e| {
+            let problems = vec![Problem::Syntax {
                 line: e.line(),
                 column: e.column(),
                 message: strip_position(&e.to_string()),
-            }],
+            }];
+            (ManifestError { problems }, None)
         })?;
         let mut problems = vec![];
         let Value::Object(top) = doc else {
-            return Err(ManifestError {
-                problems: vec![Problem::Value {
-                    field: "manifest".into(),
-                    value: json_repr(&doc),
-                    allowed: "a JSON object {\"name\": ..., \"scene\": ..., ...}".into(),
-                    location: String::new(),
-                    points: 1,
-                }],
-            });
+            let problems = vec![Problem::Value {
+                field: "manifest".into(),
+                value: json_repr(&doc),
+                allowed: "a JSON object {\"name\": ..., \"scene\": ..., ...}".into(),
+                location: String::new(),
+                points: 1,
+            }];
+            return Err((ManifestError { problems }, None));
         };
 
         let name = match top.get("name") {
@@ -883,14 +923,14 @@ impl RawManifest {
             }),
         }
 
-        if problems.is_empty() {
-            Ok(RawManifest {
-                name,
-                scene: scene.expect("scene checked"),
-                sources,
-            })
-        } else {
-            Err(ManifestError { problems })
+        let raw = scene.filter(|s| s.implemented()).map(|scene| RawManifest {
+            name,
+            scene,
+            sources,
+        });
+        match raw {
+            Some(raw) if problems.is_empty() => Ok(raw),
+            raw => Err((ManifestError { problems }, raw)),
         }
     }
 
@@ -1793,6 +1833,36 @@ mod tests {
         );
         assert!(p.iter().any(|m| m.starts_with("r = 1.5")));
         assert!(p.iter().any(|m| m.starts_with("delta = -1")));
+    }
+
+    /// Found with a manifest holding `seeds: 0` and `t_max: -1`: the first
+    /// phase refused the seeds and the range of t_max went unreported, so a
+    /// user fixed one problem per run while the message said "1 problem".
+    #[test]
+    fn first_phase_problems_do_not_hide_range_problems() {
+        let p = problems(
+            r#"{"name": "a/b", "scene": "free_cooling", "dim": 4, "L": 10, "phi": 0.1, "r": 0.5, "sigm": 2, "t_max": -1, "seeds": 0}"#,
+        );
+        assert_eq!(p.len(), 5, "{p:?}");
+        for start in [
+            "name = ",
+            "unknown key `sigm`",
+            "seeds = 0",
+            "dim = 4",
+            "t_max = -1",
+        ] {
+            assert!(p.iter().any(|m| m.starts_with(start)), "{start}: {p:?}");
+        }
+        // A key refused in the first phase is not reported again by the
+        // second (a value of the wrong type is not also "missing").
+        let p = problems(
+            r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": 10, "phi": "x", "r": 0.5, "t_max": 1, "seeds": 1}"#,
+        );
+        assert_eq!(p.len(), 1, "{p:?}");
+        let p = problems(
+            r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": 10, "ph": 0.1, "r": 0.5, "t_max": 1, "seeds": 1}"#,
+        );
+        assert_eq!(p.len(), 1, "{p:?}");
     }
 
     #[test]
