@@ -1,6 +1,6 @@
 //! Error bars of the collapse: they shrink as realizations are added
 //! (about 1/sqrt(n_seeds)), fixing one exponent works, and data without
-//! stored realizations fall back to a parametric bootstrap.
+//! stored realizations (or only two) fall back to a parametric bootstrap.
 
 use sweep::fss::synthetic::{generate, SyntheticSpec};
 use sweep::fss::{analyse, AnalysisOptions, CollapseOptions};
@@ -124,6 +124,21 @@ fn without_realizations_the_bootstrap_is_parametric() {
     assert_eq!(r.bootstrap, "parametric");
     assert!(r.theta_err > 0.0 && r.theta_err.is_finite());
     assert!((r.theta - 1.0).abs() < 0.05);
+}
+
+/// Two realizations per size: a bootstrap over realizations would only
+/// draw the pair again (or one of them twice, with zero standard error,
+/// which fails), so its errors were zero; the parametric one is used.
+#[test]
+fn with_two_realizations_the_bootstrap_is_parametric() {
+    let mut spec = SyntheticSpec::new(1.0, 1.5);
+    spec.n_seeds = 2;
+    let r = analyse(&generate(&spec), &opts(50)).unwrap();
+    assert_eq!(r.bootstrap, "parametric");
+    assert_eq!(r.n_bootstrap_failed, 0);
+    for (v, e) in [(r.theta, r.theta_err), (r.z, r.z_err)] {
+        assert!(e > 1e-4 * v && e < 0.5 * v, "{v} ± {e}");
+    }
 }
 
 #[test]

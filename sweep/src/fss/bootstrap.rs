@@ -8,11 +8,15 @@
 //! standard deviation of the replicate estimates. The power-law windows are
 //! kept fixed across replicates. Replicate r uses a Xoshiro256++ generator
 //! seeded with `seed + r` (SplitMix64-expanded), so the result does not
-//! depend on the number of threads. When a size has fewer than two stored
+//! depend on the number of threads. When a size has fewer than three stored
 //! realizations the bootstrap is parametric: each mean is redrawn as
 //! mean + stderr * N(0, 1) independently at every time, which ignores the
 //! correlation between times (errors then tend to be too small; the report
-//! says which kind was used).
+//! says which kind was used). With two realizations, drawing them with
+//! replacement gives back the pair itself or one realization twice, whose
+//! standard error is zero and whose collapse fails: the errors came only
+//! from copies of the data and were zero (found with two seeds: "z = 1.1103
+//! ± 0.0000000000", 148 of 200 replicates failed).
 
 use rand_core::{RngCore, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -245,7 +249,7 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
     let late = late_power_law(&curves, opt.theta, opt.z, windows.late.0, windows.late.1);
 
     // Bootstrap.
-    let parametric = series.iter().any(|s| s.realizations.len() < 2);
+    let parametric = series.iter().any(|s| s.realizations.len() < 3);
     let kind = if opts.n_bootstrap == 0 {
         "none"
     } else if parametric {
