@@ -101,6 +101,14 @@ pub fn bck_radius(t: f64, t0: f64, r0: f64, a: f64) -> f64 {
     r0 * 0.5 * (lo + hi)
 }
 
+/// Below this largest R / R0 of the window the data do not define R0: the
+/// law then differs from its early (elastic-blast) limit by under about 3 %
+/// in R (`t / t0 = (R/R0)^{a+1} / (a+1) (1 + (a+1)/(a+2) R/R0 + ...)`), the
+/// scatter of measured fronts, and least squares slide along the valley
+/// `t0 R0^{-(a+1)}` = const (found: per-seed fits of elastic blasts at
+/// R0 ~ 10^15, whose mean and error were printed as results).
+pub const MIN_R_OVER_R0: f64 = 0.1;
+
 /// One fit of the law.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct BckFit {
@@ -108,6 +116,12 @@ pub struct BckFit {
     pub r0: f64,
     /// Root-mean-square residual of ln R over the window.
     pub rms_log: f64,
+    /// Whether the window reaches R / R0 >= [`MIN_R_OVER_R0`], so that R0
+    /// (and t0) are defined; otherwise only `early_amplitude` is.
+    pub determined: bool,
+    /// K = R0^{a+1} / t0 (a = D/2), what the early law R^{a+1} = (a+1) K t
+    /// depends on: defined whether or not R0 is.
+    pub early_amplitude: f64,
 }
 
 /// Least squares of ln R over (ln t0, ln R0) for samples with t, R > 0;
@@ -157,6 +171,8 @@ pub fn fit_bck(time: &[f64], radius: &[f64], a: f64) -> Option<BckFit> {
         t0: p[0].exp(),
         r0: p[1].exp(),
         rms_log,
+        determined: lr_max - p[1] >= MIN_R_OVER_R0.ln(),
+        early_amplitude: ((a + 1.0) * p[1] - p[0]).exp(),
     })
 }
 
@@ -165,12 +181,21 @@ pub fn fit_bck(time: &[f64], radius: &[f64], a: f64) -> Option<BckFit> {
 pub struct PointBck {
     pub point: String,
     pub params: serde_json::Value,
-    /// Mean of the per-realization t0 and R0, with standard errors.
+    /// Mean of the per-realization t0 and R0 over the realizations whose
+    /// fit determines them, with standard errors (NaN with fewer than two;
+    /// t0 and R0 are then those of the mean curve, or NaN if it does not
+    /// determine them either).
     pub t0: f64,
     pub t0_err: f64,
     pub r0: f64,
     pub r0_err: f64,
+    /// Realizations fitted (whether or not their fit determines R0).
     pub realizations: usize,
+    /// Of those, the ones whose window stays below R / R0 = `MIN_R_OVER_R0`.
+    pub undetermined: usize,
+    /// Mean and standard error of the per-realization K = R0^{D/2+1} / t0.
+    pub early_amplitude: f64,
+    pub early_amplitude_err: f64,
     /// The fit to the ensemble mean (drawn in the figure).
     pub of_mean: BckFit,
     /// First sample after the window where |R / R_BCK - 1| > tolerance
@@ -207,14 +232,19 @@ pub fn fit_point(
             fit_bck(&t, &r, a)
         })
         .collect();
-    let stats = |f: &dyn Fn(&BckFit) -> f64| -> (f64, f64) {
-        if per_seed.len() < 2 {
-            return (f(&of_mean), 0.0);
+    let determined: Vec<&BckFit> = per_seed.iter().filter(|f| f.determined).collect();
+    let stats = |fits: &[&BckFit], f: &dyn Fn(&BckFit) -> f64, fallback: f64| -> (f64, f64) {
+        if fits.len() < 2 {
+            return (fallback, f64::NAN);
         }
-        crate::exponents::seed_mean_stderr(&per_seed.iter().map(f).collect::<Vec<_>>())
+        crate::exponents::seed_mean_stderr(&fits.iter().map(|x| f(x)).collect::<Vec<_>>())
     };
-    let (t0, t0_err) = stats(&|f| f.t0);
-    let (r0, r0_err) = stats(&|f| f.r0);
+    let mean_or_nan = |v: f64| if of_mean.determined { v } else { f64::NAN };
+    let (t0, t0_err) = stats(&determined, &|f| f.t0, mean_or_nan(of_mean.t0));
+    let (r0, r0_err) = stats(&determined, &|f| f.r0, mean_or_nan(of_mean.r0));
+    let all: Vec<&BckFit> = per_seed.iter().collect();
+    let (early_amplitude, early_amplitude_err) =
+        stats(&all, &|f| f.early_amplitude, of_mean.early_amplitude);
     let ratio = |k: usize| o.mean[k] / bck_radius(p.time[k], of_mean.t0, of_mean.r0, a);
     let departs_at = (0..p.time.len())
         .filter(|&k| p.time[k] > window.1 && o.mean[k].is_finite())
@@ -229,6 +259,9 @@ pub fn fit_point(
         r0,
         r0_err,
         realizations: per_seed.len(),
+        undetermined: per_seed.len() - determined.len(),
+        early_amplitude,
+        early_amplitude_err,
         of_mean,
         departs_at,
         ratio_at_end: ratio(last),
@@ -295,7 +328,14 @@ pub fn run(args: &BckArgs) -> Result<()> {
             .curve(Curve::new(labels[*k].clone(), t.clone(), y.clone()).err(e.clone()))
             .curve(
                 Curve::new(
-                    format!("BCK: t0 = {:.3}, R0 = {:.2}", f.of_mean.t0, f.of_mean.r0),
+                    if f.of_mean.determined {
+                        format!("BCK: t0 = {:.3}, R0 = {:.2}", f.of_mean.t0, f.of_mean.r0)
+                    } else {
+                        format!(
+                            "BCK early law: K = {:.3} (R0 undetermined)",
+                            f.of_mean.early_amplitude
+                        )
+                    },
                     t.clone(),
                     model.clone(),
                 )
@@ -322,6 +362,13 @@ pub fn run(args: &BckArgs) -> Result<()> {
         args.window.0,
         args.window.1
     )?;
+    let pm = |v: f64, e: f64, d: usize| {
+        if e.is_finite() {
+            format!("{v:.d$} +- {e:.d$}")
+        } else {
+            format!("{v:.d$} (no error: fewer than 2 realizations)")
+        }
+    };
     for (k, f) in &fits {
         let depart = match f.departs_at {
             Some(t) => format!(
@@ -333,21 +380,40 @@ pub fn run(args: &BckArgs) -> Result<()> {
             }
             None => "within tolerance after the window".into(),
         };
-        outln!(
-            "  {}  {:<32} t0 = {:.4} +- {:.4}  R0 = {:.3} +- {:.3}  (mean curve: t0 {:.4}, R0 {:.3}, rms ln R {:.4}; \
-             {} realizations); {depart}; R / R_BCK = {:.3} at the end",
-            f.point,
-            labels[*k],
-            f.t0,
-            f.t0_err,
-            f.r0,
-            f.r0_err,
-            f.of_mean.t0,
-            f.of_mean.r0,
-            f.of_mean.rms_log,
-            f.realizations,
-            f.ratio_at_end
-        )?;
+        let skipped = if f.undetermined > 0 {
+            format!(
+                ", {} of them left out: R0 undetermined in their window",
+                f.undetermined
+            )
+        } else {
+            String::new()
+        };
+        if f.of_mean.determined && f.r0.is_finite() {
+            outln!(
+                "  {}  {:<32} t0 = {}  R0 = {}  (mean curve: t0 {:.4}, R0 {:.3}, rms ln R {:.4}; \
+                 {} realizations{skipped}); {depart}; R / R_BCK = {:.3} at the end",
+                f.point,
+                labels[*k],
+                pm(f.t0, f.t0_err, 4),
+                pm(f.r0, f.r0_err, 3),
+                f.of_mean.t0,
+                f.of_mean.r0,
+                f.of_mean.rms_log,
+                f.realizations,
+                f.ratio_at_end
+            )?;
+        } else {
+            outln!(
+                "  {}  {:<32} R0 not determined: the window stays where R / R0 < {MIN_R_OVER_R0} \
+                 (the early law R^(D/2+1) = (D/2+1) K t, which fixes only K = R0^(D/2+1) / t0 = {}; \
+                 rms ln R {:.4}; {} realizations); a window reaching later times defines R0",
+                f.point,
+                labels[*k],
+                pm(f.early_amplitude, f.early_amplitude_err, 4),
+                f.of_mean.rms_log,
+                f.realizations,
+            )?;
+        }
     }
     for [svg, png] in written {
         errln!("{}\n{}", svg.display(), png.display());
@@ -391,6 +457,32 @@ mod tests {
             assert!((f.r0 / r0 - 1.0).abs() < 0.03, "{f:?}");
             assert!(f.rms_log < 0.01, "{f:?}");
         }
+    }
+
+    /// Data in the early regime only (R << R0): the fit cannot define R0
+    /// and says so; K = R0^{a+1} / t0 is still recovered.
+    #[test]
+    fn early_data_leave_r0_undetermined_but_fix_k() {
+        let a = 1.0;
+        let (t0, r0) = (1e6, 1e3);
+        let t: Vec<f64> = (0..30).map(|k| 10f64.powf(0.1 * k as f64)).collect();
+        let r: Vec<f64> = t
+            .iter()
+            .enumerate()
+            .map(|(k, &t)| bck_radius(t, t0, r0, a) * (1.0 + 0.005 * ((k * 7919) as f64).sin()))
+            .collect();
+        let f = fit_bck(&t, &r, a).unwrap();
+        assert!(!f.determined, "{f:?}");
+        let k = r0.powf(a + 1.0) / t0;
+        assert!(
+            (f.early_amplitude / k - 1.0).abs() < 0.03,
+            "{f:?} vs K = {k}"
+        );
+        // The synthetic data of `recovers_t0_and_r0_from_synthetic_data` reach
+        // the crossover: determined there.
+        let t: Vec<f64> = (0..40).map(|k| 10f64.powf(-1.0 + 0.1 * k as f64)).collect();
+        let r: Vec<f64> = t.iter().map(|&t| bck_radius(t, 0.7, 12.0, a)).collect();
+        assert!(fit_bck(&t, &r, a).unwrap().determined);
     }
 
     #[test]
