@@ -210,10 +210,12 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         fig = fig.log_y();
     }
     let mut drawn = 0;
+    let mut unscalable = 0;
     let scale = args.scaling()?;
     for (p, label) in ens.points.iter().zip(labels) {
         let Some(o) = p.observable(obs) else { continue };
         let Some((sx, sy_exp)) = scale.factors(p) else {
+            unscalable += 1;
             continue;
         };
         // t = 0 has no place on a log axis; non-finite entries (not reached) are dropped.
@@ -254,6 +256,12 @@ pub fn run(args: &PlotArgs) -> Result<()> {
             }
         }
         drawn += 1;
+    }
+    if drawn == 0 && unscalable > 0 {
+        bail!(
+            "nothing to draw: every point of {} with observable {obs} was left out of the scaled plot (see above)",
+            args.file.display()
+        );
     }
     if drawn == 0 {
         let available: BTreeSet<&str> = ens

@@ -1,0 +1,77 @@
+//! What the analysis commands say about data they cannot use: an elastic
+//! blast whose fit window never reaches the BCK crossover, and a scaled plot
+//! every point of which has to be left out.
+
+use assert_cmd::Command;
+use std::path::Path;
+
+fn sweep() -> Command {
+    Command::cargo_bin("sweep").unwrap()
+}
+
+/// A tiny 2D explosion ensemble: elastic and r = 0.5, lambda = 0.
+fn explosion(dir: &Path) -> std::path::PathBuf {
+    let m = dir.join("ex.json");
+    std::fs::write(
+        &m,
+        r#"{"name": "ex", "scene": "explosion", "L": 60, "r": [1.0, 0.5], "t_max": 200, "samples": 20, "t_first": 0.5, "seeds": 3}"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = sweep()
+        .args(["run", m.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out.join("ex.h5")
+}
+
+/// Found with this ensemble: the elastic blast follows the early law
+/// R^2 ~ K t over the whole window, so the fit slid to R0 ~ 10^15 and
+/// t0 ~ 10^31, printed as results (and its legend made the figure fail).
+#[test]
+fn bck_says_when_r0_is_not_determined() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = explosion(tmp.path());
+    let o = sweep()
+        .args(["bck", file.to_str().unwrap(), "--window", "1:100"])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let elastic = out.lines().find(|l| l.contains("r = 1 ")).unwrap();
+    assert!(elastic.contains("R0 not determined"), "{out}");
+    // K of the early law: R^2 = 2 K t, R ~ 12 at t ~ 30 gives K ~ 2.
+    let k: f64 = elastic.split("K = R0^(D/2+1) / t0 = ").nth(1).unwrap()[..6]
+        .trim()
+        .parse()
+        .unwrap();
+    assert!(k > 0.5 && k < 10.0, "K = {k}: {elastic}");
+    let inelastic = out.lines().find(|l| l.contains("r = 0.5")).unwrap();
+    assert!(inelastic.contains("R0 = "), "{out}");
+}
+
+#[test]
+fn a_scaled_plot_with_nothing_left_says_why() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = explosion(tmp.path());
+    let o = sweep()
+        .args([
+            "plot",
+            file.to_str().unwrap(),
+            "--observable",
+            "R",
+            "--scale-x",
+            "lambda^1.5",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("lambda = 0 cannot scale a log axis"), "{err}");
+    // Not "no point has observable R; it has: {.., "R", ..}".
+    assert!(
+        err.contains("nothing to draw") && !err.contains("it has"),
+        "{err}"
+    );
+}
