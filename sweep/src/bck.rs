@@ -442,17 +442,19 @@ mod tests {
         assert!((bck_integral(r / 3.0, 1.5) * 2.0 / 123.0 - 1.0).abs() < 1e-12);
     }
 
+    /// The law at times `t` with 0.5 % multiplicative noise, deterministic.
+    fn noisy_radius(t: &[f64], t0: f64, r0: f64, a: f64) -> Vec<f64> {
+        t.iter()
+            .enumerate()
+            .map(|(k, &t)| bck_radius(t, t0, r0, a) * (1.0 + 0.005 * ((k * 7919) as f64).sin()))
+            .collect()
+    }
+
     #[test]
     fn recovers_t0_and_r0_from_synthetic_data() {
         for (a, t0, r0) in [(1.0, 0.7, 12.0), (1.5, 3.0, 5.0)] {
             let t: Vec<f64> = (0..40).map(|k| 10f64.powf(-1.0 + 0.1 * k as f64)).collect();
-            // 0.5 % multiplicative noise, deterministic.
-            let r: Vec<f64> = t
-                .iter()
-                .enumerate()
-                .map(|(k, &t)| bck_radius(t, t0, r0, a) * (1.0 + 0.005 * ((k * 7919) as f64).sin()))
-                .collect();
-            let f = fit_bck(&t, &r, a).unwrap();
+            let f = fit_bck(&t, &noisy_radius(&t, t0, r0, a), a).unwrap();
             assert!((f.t0 / t0 - 1.0).abs() < 0.03, "{f:?}");
             assert!((f.r0 / r0 - 1.0).abs() < 0.03, "{f:?}");
             assert!(f.rms_log < 0.01, "{f:?}");
@@ -466,12 +468,7 @@ mod tests {
         let a = 1.0;
         let (t0, r0) = (1e6, 1e3);
         let t: Vec<f64> = (0..30).map(|k| 10f64.powf(0.1 * k as f64)).collect();
-        let r: Vec<f64> = t
-            .iter()
-            .enumerate()
-            .map(|(k, &t)| bck_radius(t, t0, r0, a) * (1.0 + 0.005 * ((k * 7919) as f64).sin()))
-            .collect();
-        let f = fit_bck(&t, &r, a).unwrap();
+        let f = fit_bck(&t, &noisy_radius(&t, t0, r0, a), a).unwrap();
         assert!(!f.determined, "{f:?}");
         let k = r0.powf(a + 1.0) / t0;
         assert!(
