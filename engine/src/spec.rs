@@ -560,8 +560,19 @@ impl SceneSpec {
 }
 
 impl SceneSpec {
+    /// What a realization's cost is counted in: "collisions" (event-driven
+    /// scenes) or "particle steps" (force-based MD).
+    pub fn work_unit(&self) -> &'static str {
+        match self {
+            SceneSpec::ViscoelasticExplosion(_) => "particle steps",
+            _ => "collisions",
+        }
+    }
+
     /// Kinetic-theory estimate of the number of collisions a realization
-    /// makes (Enskog rate integrated along Haff's law), for cost estimates.
+    /// makes (Enskog rate integrated along Haff's law), for cost estimates;
+    /// for force-based MD the work in particle steps instead (see
+    /// [`Self::work_unit`]).
     pub fn expected_collisions(&self) -> f64 {
         match self {
             SceneSpec::FreeCooling(s) => {
@@ -603,8 +614,8 @@ impl SceneSpec {
                 );
                 front + 0.5 * n * omega * s.grid.t_max
             }
-            // Not collisions but force steps: steps times particles, the unit of cost here.
-            SceneSpec::ViscoelasticExplosion(s) => (s.grid.t_max / s.h) * s.n_particles() as f64,
+            // Not collisions but particle steps (`work_unit`).
+            SceneSpec::ViscoelasticExplosion(s) => s.expected_particle_steps(),
         }
     }
 }

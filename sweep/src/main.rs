@@ -419,6 +419,10 @@ fn measure_rate(plan: &Plan) -> Option<f64> {
 
 /// Assumed collision rate when not measured (one core of the reference machine).
 const ASSUMED_RATE: f64 = 1.0e6;
+/// Assumed rate of force-based MD, particle steps per second (one core of
+/// the reference machine: 2D about 4e7, 3D about 2e7, measured on explosions
+/// whose particles were nearly all moving).
+const ASSUMED_PARTICLE_STEP_RATE: f64 = 2.0e7;
 
 fn print_check(
     plan: &Plan,
@@ -426,7 +430,14 @@ fn print_check(
     budget: &sweep::memory::Budget,
     json: bool,
 ) -> Result<()> {
-    let r = rate.unwrap_or(ASSUMED_RATE);
+    // One scene per manifest, so one unit of work.
+    let unit = plan.points[0].spec.work_unit();
+    let collisions = unit == "collisions";
+    let r = rate.unwrap_or(if collisions {
+        ASSUMED_RATE
+    } else {
+        ASSUMED_PARTICLE_STEP_RATE
+    });
     let mut total_coll = 0.0;
     let mut rows = vec![];
     for p in &plan.points {
@@ -437,19 +448,25 @@ fn print_check(
     let cpu = total_coll / r;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     if json {
+        let (work_key, rate_key) = if collisions {
+            ("expected_collisions", "collisions_per_second")
+        } else {
+            ("expected_particle_steps", "particle_steps_per_second")
+        };
         let v = serde_json::json!({
             "name": plan.name,
             "scene": plan.scene.name(),
             "points": rows.iter().map(|(p, c)| serde_json::json!({
                 "id": p.id, "params": serde_json::from_str::<serde_json::Value>(&p.params_json).unwrap_or_default(),
-                "N": p.n_particles, "seeds": p.seeds, "expected_collisions": c,
+                "N": p.n_particles, "seeds": p.seeds, work_key: c,
                 "memory_bytes": p.spec.estimated_bytes(),
             })).collect::<Vec<_>>(),
             "memory_bytes_largest_job": budget.largest,
             "memory_bytes_available": budget.available.as_ref().map(|a| a.bytes),
             "jobs": plan.jobs.len(),
-            "expected_collisions": total_coll,
-            "collisions_per_second": r,
+            "work_unit": unit,
+            work_key: total_coll,
+            rate_key: r,
             "rate_measured": rate.is_some(),
             "cpu_seconds": cpu,
             "warnings": plan.warnings,
@@ -477,7 +494,11 @@ fn print_check(
         "point",
         "N",
         "seeds",
-        "collisions/rlz"
+        if collisions {
+            "collisions/rlz"
+        } else {
+            "particle steps/rlz"
+        }
     )?;
     for (p, c) in &rows {
         outln!(
@@ -490,18 +511,29 @@ fn print_check(
         )?;
     }
     outln!(
-        "estimated cost: {:.2e} collisions at {:.2e} collisions/s ({}) = {} CPU, about {} on {} cores",
+        "estimated cost: {:.2e} {unit} at {:.2e} {unit}/s ({}) = {} CPU, about {} on {} cores",
         total_coll,
         r,
-        if rate.is_some() { "measured on a short run" } else { "assumed" },
+        if rate.is_some() {
+            "measured on a short run"
+        } else {
+            "assumed"
+        },
         sweep::cost::human_seconds(cpu),
         sweep::cost::human_seconds(cpu / cores as f64),
         cores
     )?;
     outln!("{}", budget.describe())?;
-    outln!(
-        "  (kinetic theory without clustering: clustered gases collide far more; measured 50x more at \
-         L = 200, r = 0.6, t = 1e4 in 2D. `sweep status DIR` extrapolates from finished jobs.)"
-    )?;
+    if collisions {
+        outln!(
+            "  (kinetic theory without clustering: clustered gases collide far more; measured 50x more at \
+             L = 200, r = 0.6, t = 1e4 in 2D. `sweep status DIR` extrapolates from finished jobs.)"
+        )?;
+    } else {
+        outln!(
+            "  (an upper bound: every particle within v0 t_max of the impulse moving at every step, \
+             plus the set-up; particles at rest cost nothing. `sweep status DIR` extrapolates from finished jobs.)"
+        )?;
+    }
     Ok(())
 }

@@ -110,6 +110,25 @@ impl ViscoelasticSpec {
         }
     }
 
+    /// Work of one realization in particle steps, for cost estimates: the
+    /// steps times an upper bound of the particles set moving (those within
+    /// v0 t_max of the impulse; the front is slower than v0, and particles at
+    /// rest cost nothing per step), plus the set-up (random insertion, first
+    /// neighbour list), measured at about 30 particle steps per particle.
+    /// Measured against it (this project's machine): 2D N = 229 to t = 20,
+    /// 0.012 s (estimate 0.016 s at 2e7 steps/s); 2D N = 572 958 to t = 20,
+    /// 0.71 s (0.87 s); 3D N = 3056 to t = 500, all but 500 moving, 9.8 s
+    /// (15 s). Without the bound, N steps per step gave 20 min for the 0.71 s.
+    pub fn expected_particle_steps(&self) -> f64 {
+        const SETUP_STEPS_PER_PARTICLE: f64 = 30.0;
+        let n = self.n_particles() as f64;
+        let density = n / self.side.powi(self.dim as i32);
+        let reach = self.v0 * self.grid.t_max;
+        let ball = particle_volume(self.dim) * reach.powi(self.dim as i32);
+        let moving = n.min(self.n_impulse() as f64 + density * ball);
+        (self.grid.t_max / self.h) * moving + SETUP_STEPS_PER_PARTICLE * n
+    }
+
     /// Number of impulse particles (2D: 4, 3D: 6).
     pub fn n_impulse(&self) -> usize {
         2 * self.dim
@@ -283,6 +302,26 @@ mod tests {
                 samples: 10,
             },
         )
+    }
+
+    /// The cost estimate counts only the particles the blast can have
+    /// reached: in a large box and a short run far fewer than N per step
+    /// (found: `sweep check` gave 20 min for a run of 0.7 s); once v0 t_max
+    /// spans the box, all N.
+    #[test]
+    fn expected_work_counts_the_particles_the_blast_can_reach() {
+        let mut s = spec();
+        s.side = 3000.0;
+        s.grid.t_max = 20.0;
+        let (n, steps) = (s.n_particles() as f64, 20.0 / s.h);
+        let w = s.expected_particle_steps();
+        assert!(w < 0.01 * steps * n, "{w} vs {}", steps * n);
+        // The impulse particles and the set-up at least.
+        assert!(w >= steps * s.n_impulse() as f64 + 30.0 * n);
+        let mut s = spec();
+        s.grid.t_max = 1000.0;
+        let n = s.n_particles() as f64;
+        assert_eq!(s.expected_particle_steps(), 1000.0 / s.h * n + 30.0 * n);
     }
 
     #[test]
