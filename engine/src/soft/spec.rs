@@ -118,7 +118,8 @@ impl ViscoelasticSpec {
     /// Measured against it (this project's machine): 2D N = 229 to t = 20,
     /// 0.012 s (estimate 0.016 s at 2e7 steps/s); 2D N = 572 958 to t = 20,
     /// 0.71 s (0.87 s); 3D N = 3056 to t = 500, all but 500 moving, 9.8 s
-    /// (15 s). Without the bound, N steps per step gave 20 min for the 0.71 s.
+    /// (15 s). Without the bound (N particle steps per step) `sweep check` said
+    /// 38 min of CPU for the 0.71 s run.
     pub fn expected_particle_steps(&self) -> f64 {
         const SETUP_STEPS_PER_PARTICLE: f64 = 30.0;
         let n = self.n_particles() as f64;
@@ -306,7 +307,7 @@ mod tests {
 
     /// The cost estimate counts only the particles the blast can have
     /// reached: in a large box and a short run far fewer than N per step
-    /// (found: `sweep check` gave 20 min for a run of 0.7 s); once v0 t_max
+    /// (found: `sweep check` gave 38 min for a run of 0.7 s); once v0 t_max
     /// spans the box, all N.
     #[test]
     fn expected_work_counts_the_particles_the_blast_can_reach() {
