@@ -254,14 +254,21 @@ pub fn render(r: &StatusReport) -> String {
                 .iter()
                 .map(|(t, _)| format!("t={t:<10.4e}"))
                 .collect();
-            let _ = writeln!(s, "  {:<26}{}", "relative stderr", head.join("  "));
+            // As wide as the longest name, plus a space (explosions have
+            // `collisions_per_active_per_R`, 27 characters).
+            let w = p
+                .errors
+                .iter()
+                .map(|o| o.observable.len() + 1)
+                .fold(26, usize::max);
+            let _ = writeln!(s, "  {:<w$}{}", "relative stderr", head.join("  "));
             for o in &p.errors {
                 let cells: Vec<String> = o
                     .rel_err
                     .iter()
                     .map(|(_, e)| format!("{:<12}", fmt_err(*e)))
                     .collect();
-                let _ = writeln!(s, "  {:<26}{}", o.observable, cells.join("  "));
+                let _ = writeln!(s, "  {:<w$}{}", o.observable, cells.join("  "));
             }
         }
         if let Some(t) = r.target_error {

@@ -1,6 +1,7 @@
 //! What the analysis commands say about data they cannot use: an elastic
-//! blast whose fit window never reaches the BCK crossover, and a scaled plot
-//! every point of which has to be left out.
+//! blast whose fit window never reaches the BCK crossover, a scaled plot
+//! every point of which has to be left out; and the status table of an
+//! explosion.
 
 use assert_cmd::Command;
 use std::path::Path;
@@ -74,4 +75,23 @@ fn a_scaled_plot_with_nothing_left_says_why() {
         err.contains("nothing to draw") && !err.contains("it has"),
         "{err}"
     );
+}
+
+/// The status table's name column fits the longest observable name
+/// (`collisions_per_active_per_R` ran into its first value).
+#[test]
+fn status_columns_fit_the_longest_observable_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = explosion(tmp.path());
+    let o = sweep()
+        .args(["status", file.parent().unwrap().to_str().unwrap()])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let line = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("collisions_per_active_per_R"))
+        .unwrap_or_else(|| panic!("{out}"));
+    assert!(line.contains("collisions_per_active_per_R "), "{line}");
 }
