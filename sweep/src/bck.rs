@@ -366,7 +366,7 @@ pub fn run(args: &BckArgs) -> Result<()> {
         if e.is_finite() {
             format!("{v:.d$} +- {e:.d$}")
         } else {
-            format!("{v:.d$} (no error: fewer than 2 realizations)")
+            format!("{v:.d$} (no error: fewer than 2 realizations determine it)")
         }
     };
     for (k, f) in &fits {
@@ -406,12 +406,14 @@ pub fn run(args: &BckArgs) -> Result<()> {
             outln!(
                 "  {}  {:<32} R0 not determined: the window stays where R / R0 < {MIN_R_OVER_R0} \
                  (the early law R^(D/2+1) = (D/2+1) K t, which fixes only K = R0^(D/2+1) / t0 = {}; \
-                 rms ln R {:.4}; {} realizations); a window reaching later times defines R0",
+                 rms ln R {:.4}; {} realizations); a window reaching later times defines R0; \
+                 {depart}; R / R_BCK = {:.3} at the end",
                 f.point,
                 labels[*k],
                 pm(f.early_amplitude, f.early_amplitude_err, 4),
                 f.of_mean.rms_log,
                 f.realizations,
+                f.ratio_at_end
             )?;
         }
     }
