@@ -819,6 +819,13 @@ fn assemble_locked(
 /// `sweep assemble`: builds the ensemble from finished job files (e.g. after
 /// a sharded run). Refuses if any job is unfinished.
 pub fn assemble(plan: &Plan, manifest_text: &str, dir: &SweepDir) -> Result<PathBuf, RunError> {
+    if !dir.root.is_dir() {
+        // Found: "/x/.lock: No such file or directory" was all it said.
+        return Err(RunError::Assemble(format!(
+            "{} does not exist: nothing of this sweep was run there (give the --out of `sweep run`, or run it first)",
+            dir.root.display()
+        )));
+    }
     dir.check_compatible(plan)?;
     let _lock = dir.lock_exclusive("sweep assemble")?;
     dir.write_record(plan, manifest_text)?;

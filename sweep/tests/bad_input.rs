@@ -101,3 +101,31 @@ fn missing_manifest_file_is_a_clear_error() {
         "{e}"
     );
 }
+
+/// `sweep assemble` into a directory that was never run said only
+/// "DIR/.lock: No such file or directory".
+#[test]
+fn assemble_from_a_missing_directory_says_so() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = tmp.path().join("m.json");
+    std::fs::write(
+        &m,
+        r#"{"name": "m", "scene": "free_cooling", "dim": 2, "L": 10, "phi": 0.1, "r": 0.9, "t_max": 1, "seeds": 1}"#,
+    )
+    .unwrap();
+    let dir = tmp.path().join("never_run");
+    let o = Command::cargo_bin("sweep")
+        .unwrap()
+        .args([
+            "assemble",
+            m.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("does not exist") && !e.contains(".lock"), "{e}");
+    assert!(!dir.exists(), "assemble created {}", dir.display());
+}
