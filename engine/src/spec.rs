@@ -569,11 +569,11 @@ impl SceneSpec {
         }
     }
 
-    /// Kinetic-theory estimate of the number of collisions a realization
-    /// makes (Enskog rate integrated along Haff's law), for cost estimates;
-    /// for force-based MD the work in particle steps instead (see
-    /// [`Self::work_unit`]).
-    pub fn expected_collisions(&self) -> f64 {
+    /// Estimated work of one realization, in [`Self::work_unit`], for cost
+    /// estimates: for event-driven scenes the number of collisions (free
+    /// cooling: the Enskog rate integrated along Haff's law), for
+    /// force-based MD the particle steps.
+    pub fn expected_work(&self) -> f64 {
         match self {
             SceneSpec::FreeCooling(s) => {
                 let g = &s.gas;

@@ -1,16 +1,18 @@
 //! Cost estimates for `sweep check` and for scheduling big jobs first.
 //!
-//! The collision count comes from the engine's kinetic-theory estimate
-//! (`SceneSpec::expected_collisions`: the Enskog rate integrated along Haff's
-//! law), capped by `max_collisions`. With a cut-off `delta` the true count is
+//! The work comes from the engine's estimate (`SceneSpec::expected_work`,
+//! in `SceneSpec::work_unit`); for free cooling it is the collision count
+//! of kinetic theory (the Enskog rate integrated along Haff's law), capped
+//! by `max_collisions`. With a cut-off `delta` the true count is
 //! higher at late times (cooling stops once the thermal speed reaches delta)
 //! and clustering makes it lower; it is an order-of-magnitude estimate.
 
 use engine::spec::SceneSpec;
 
-/// Expected total number of binary collisions of one realization.
-pub fn expected_collisions(spec: &SceneSpec) -> f64 {
-    let e = spec.expected_collisions();
+/// Expected work of one realization in the scene's `work_unit`: binary
+/// collisions, or particle steps for force-based MD.
+pub fn expected_work(spec: &SceneSpec) -> f64 {
+    let e = spec.expected_work();
     match spec {
         SceneSpec::FreeCooling(fc) => match fc.max_collisions {
             Some(m) => e.min(m as f64),
@@ -23,7 +25,7 @@ pub fn expected_collisions(spec: &SceneSpec) -> f64 {
 /// Scheduling weight of a job: for free cooling the collision count of the
 /// same gas without dissipation (N omega_E t_max / 2), an upper bound that
 /// ranks big and long jobs first whatever their restitution; otherwise the
-/// expected collisions.
+/// expected work.
 pub fn scheduling_weight(spec: &SceneSpec) -> f64 {
     match spec {
         SceneSpec::FreeCooling(fc) => {
@@ -36,7 +38,7 @@ pub fn scheduling_weight(spec: &SceneSpec) -> f64 {
                 None => w,
             }
         }
-        other => expected_collisions(other),
+        other => expected_work(other),
     }
 }
 
@@ -86,15 +88,15 @@ mod tests {
 
     #[test]
     fn elastic_is_linear_in_time_and_capped() {
-        let e1 = expected_collisions(&spec(1.0, 0.0, 10.0));
-        let e2 = expected_collisions(&spec(1.0, 0.0, 20.0));
+        let e1 = expected_work(&spec(1.0, 0.0, 10.0));
+        let e2 = expected_work(&spec(1.0, 0.0, 20.0));
         assert!((e2 / e1 - 2.0).abs() < 1e-9);
-        assert!(expected_collisions(&spec(0.5, 0.0, 20.0)) < e2);
+        assert!(expected_work(&spec(0.5, 0.0, 20.0)) < e2);
         let SceneSpec::FreeCooling(mut fc) = spec(1.0, 0.0, 20.0) else {
             unreachable!()
         };
         fc.max_collisions = Some(10);
-        assert_eq!(expected_collisions(&SceneSpec::FreeCooling(fc)), 10.0);
+        assert_eq!(expected_work(&SceneSpec::FreeCooling(fc)), 10.0);
         assert_eq!(human_seconds(30.0), "30 s");
         assert_eq!(human_seconds(7200.0), "2.0 h");
     }

@@ -441,7 +441,7 @@ fn print_check(
     let mut total_coll = 0.0;
     let mut rows = vec![];
     for p in &plan.points {
-        let c = sweep::cost::expected_collisions(&p.spec);
+        let c = sweep::cost::expected_work(&p.spec);
         total_coll += c * p.seeds.len() as f64;
         rows.push((p, c));
     }

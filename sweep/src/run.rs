@@ -31,7 +31,7 @@
 //! continues from it, whether or not this run checkpoints; one that does
 //! not verify is discarded with a log line and the job starts again.
 
-use crate::cost::{expected_collisions, scheduling_weight};
+use crate::cost::{expected_work, scheduling_weight};
 use crate::errln;
 use crate::plan::{shard_of, Job, Plan};
 use crate::progress::{Counters, EtaModel, JobProgress, Reporter};
@@ -661,12 +661,8 @@ pub fn run(
     // Longest first, so fewer workers idle at the end: by the cost the point
     // would have without cooling (kinetic-theory estimates of cooling gases
     // miss clustering, which can raise the real count 50-fold), then by the
-    // expected collisions. Ties keep plan order (the sort is stable).
-    let cost: Vec<f64> = plan
-        .points
-        .iter()
-        .map(|p| expected_collisions(&p.spec))
-        .collect();
+    // expected work. Ties keep plan order (the sort is stable).
+    let cost: Vec<f64> = plan.points.iter().map(|p| expected_work(&p.spec)).collect();
     let weight: Vec<f64> = plan
         .points
         .iter()
