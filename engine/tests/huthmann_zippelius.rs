@@ -1,22 +1,44 @@
-//! Homogeneous cooling of dilute rough disks follows the Huthmann-Zippelius
-//! equations (Huthmann & Zippelius, Phys. Rev. E 56, R6275 (1997);
-//! physics.md section 8), integrated here with RK4:
-//!   dT'/dtau = -A T'^{3/2} + B T'^{1/2} K',  dK'/dtau = 2B T'^{3/2} - 2C T'^{1/2} K',
-//! tau = G sqrt(T0) t, G = 4 n sqrt(pi) g2. Checked for beta > 0 and < 0,
-//! from equipartition and from K(0) = 0. A sign error in the torque or a
-//! wrong eta changes K by tens of percent.
+//! Homogeneous cooling of dilute rough disks and spheres follows the
+//! Huthmann-Zippelius equations (Huthmann & Zippelius, Phys. Rev. E 56,
+//! R6275 (1997); Luding, Huthmann, McNamara & Zippelius, Phys. Rev. E 58,
+//! 3416 (1998); physics.md section 8), integrated here with RK4:
+//!   dT'/dtau = -A T'^{3/2} + B T'^{1/2} K',  dK'/dtau = k (B T'^{3/2} - C T'^{1/2} K'),
+//! with eta = q(1+beta)/(2q+2), T' = T/T(0), K' = K/T(0), tau = G sqrt(T0) t.
+//! 2D: A = (1-r^2)/4 + eta(1-eta)/2, B = eta^2/(2q), C = eta/(2q) (1-eta/q),
+//!     k = 2, G = 4 sqrt(pi) n g2.
+//! 3D: A = (1-r^2)/4 + eta(1-eta),   B = eta^2/q,     C = eta/q (1-eta/q),
+//!     k = 1, G = (16/3) sqrt(pi) n g2.
+//! (The 3D form follows from the same Maxwellian average as the 2D one: a
+//! collision changes the energies by 4[B K - A T] and 4[B T - C K] with
+//! two tangential directions instead of one, against 3/2 T and 3/2 K per
+//! particle; at r = beta = 1 it conserves T + K, as it must.)
+//!
+//! Checked for beta > 0 and < 0, from equipartition and from K(0) = 0, at
+//! every sample up to tau = 15, each against the ensemble's standard error.
+//! The theory assumes Maxwellian, uncorrelated velocities and spins; the
+//! simulations leave it steadily by up to 1.1% in T and 2.5% in K by tau =
+//! 15 (64 seeds, 2026-12-13: T runs high, as the smooth gas's negative
+//! Sonine coefficient at r = 0.9 would make it). Hence the systematic
+//! allowance: 1.5% in T, 3% in K. Bugs it catches, from the same equations:
+//! the moment of inertia of a disk used for a sphere (or back) moves T by
+//! 2.5-7.5% or K by 4-12%; beta 10% off moves K by 6-7%; a sign error in
+//! the torque or a factor 2 in the collision rate by tens of percent.
 
 mod common;
 use common::*;
 
-fn hz(r: f64, beta: f64, q: f64, k0: f64, taus: &[f64]) -> Vec<(f64, f64)> {
+/// RK4 solution of the Huthmann-Zippelius equations at the given `taus`.
+fn hz(dim: usize, r: f64, beta: f64, q: f64, k0: f64, taus: &[f64]) -> Vec<(f64, f64)> {
     let eta = q * (1.0 + beta) / (2.0 * q + 2.0);
-    let a = (1.0 - r * r) / 4.0 + eta * (1.0 - eta) / 2.0;
-    let b = eta * eta / (2.0 * q);
-    let c = eta / (2.0 * q) * (1.0 - eta / q);
+    // Share of the tangential exchange in the energy balance, and the ratio
+    // of translational to rotational degrees of freedom.
+    let (w, kf) = if dim == 2 { (0.5, 2.0) } else { (1.0, 1.0) };
+    let a = (1.0 - r * r) / 4.0 + w * eta * (1.0 - eta);
+    let b = w * eta * eta / q;
+    let c = w * eta / q * (1.0 - eta / q);
     let f = |t: f64, k: f64| {
         let s = t.max(0.0).sqrt();
-        (-a * t * s + b * s * k, 2.0 * b * t * s - 2.0 * c * s * k)
+        (-a * t * s + b * s * k, kf * (b * t * s - c * s * k))
     };
     let (mut t, mut k, mut tau) = (1.0, k0, 0.0);
     let mut out = vec![];
@@ -36,58 +58,102 @@ fn hz(r: f64, beta: f64, q: f64, k0: f64, taus: &[f64]) -> Vec<(f64, f64)> {
     out
 }
 
-fn check(beta: f64, k0: f64) {
-    let (phi, r, q, n) = (0.02, 0.9, 0.5, 2000);
-    let side = side_for(2, n, phi);
-    let probe = rough(2, side, phi, r, beta, k0, 1.0, 2);
+/// Mean and standard error over the realizations of one series, per sample.
+fn mean_and_stderr(runs: &[engine::Realization], name: &str) -> Vec<(f64, f64)> {
+    let n = runs.len() as f64;
+    (0..runs[0].time.len())
+        .map(|k| {
+            let v: Vec<f64> = runs.iter().map(|r| r.series(name).unwrap()[k]).collect();
+            let m = v.iter().sum::<f64>() / n;
+            let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+            (m, (var / n).sqrt())
+        })
+        .collect()
+}
+
+fn check(dim: usize, beta: f64, k0: f64) {
+    // Dilute enough to stay homogeneous to tau = 15 at r = 0.9 (2000
+    // particles; the box is 14 free paths wide in 2D, 8 in 3D).
+    let (phi, r, n) = (if dim == 2 { 0.02 } else { 0.05 }, 0.9, 2000);
+    let side = side_for(dim, n, phi);
+    let probe = rough(dim, side, phi, r, beta, k0, 1.0, 2);
     let engine::SceneSpec::FreeCooling(fc) = probe else {
         unreachable!()
     };
-    let g = 4.0
+    let engine::spec::LawSpec::Rough { q, .. } = fc.law else {
+        unreachable!()
+    };
+    let prefactor = if dim == 2 { 4.0 } else { 16.0 / 3.0 };
+    let g = prefactor
         * fc.gas.number_density()
         * std::f64::consts::PI.sqrt()
-        * engine::theory::g2(2, fc.gas.realised_phi());
+        * engine::theory::g2(dim, fc.gas.realised_phi());
     let tau_end = 15.0;
-    let spec = rough(2, side, phi, r, beta, k0, tau_end / g, 10);
-    let (t, temp) = ensemble(&spec, 0..8, "T");
-    let (_, rot) = ensemble(&spec, 0..8, "K");
-    let taus: Vec<f64> = t.iter().map(|x| x * g).collect();
-    let theory = hz(r, beta, q, k0, &taus);
+    let spec = rough(dim, side, phi, r, beta, k0, tau_end / g, 10);
+    let runs: Vec<_> = (0..64)
+        .map(|s| engine::run(&spec, s, &engine::output::Silent).expect("run"))
+        .collect();
+    let (temp, rot) = (mean_and_stderr(&runs, "T"), mean_and_stderr(&runs, "K"));
+    let taus: Vec<f64> = runs[0].time.iter().map(|x| x * g).collect();
+    let theory = hz(dim, r, beta, q, k0, &taus);
     let mut worst: f64 = 0.0;
     for (k, &(th_t, th_k)) in theory.iter().enumerate() {
-        let dt = (temp[k] - th_t) / th_t;
-        // K is compared relative to the total energy scale where K itself is small (K(0) = 0).
-        let dk = (rot[k] - th_k) / th_k.max(0.2 * th_t);
+        let ((t, t_err), (rk, k_err)) = (temp[k], rot[k]);
+        // K is compared relative to the total energy scale where K itself
+        // is small (K(0) = 0).
+        let k_scale = th_k.max(0.2 * th_t);
+        let (dt, dk) = ((t - th_t) / th_t, (rk - th_k) / k_scale);
         worst = worst.max(dt.abs()).max(dk.abs());
         assert!(
-            dt.abs() < 0.03 && dk.abs() < 0.04,
-            "beta={beta} K0={k0} tau={:.2}: T {:.4} vs HZ {:.4}, K {:.4} vs HZ {:.4}",
+            (t - th_t).abs() < 0.015 * th_t + 4.0 * t_err
+                && (rk - th_k).abs() < 0.03 * k_scale + 4.0 * k_err,
+            "{dim}D beta={beta} K0={k0} tau={:.2}: T {t:.4} ± {t_err:.4} vs HZ {th_t:.4}, \
+             K {rk:.4} ± {k_err:.4} vs HZ {th_k:.4}",
             taus[k],
-            temp[k],
-            th_t,
-            rot[k],
-            th_k
         );
     }
-    eprintln!("beta={beta} K0={k0}: worst deviation {:.2}%", 100.0 * worst);
+    eprintln!(
+        "{dim}D beta={beta} K0={k0}: worst deviation {:.2}%",
+        100.0 * worst
+    );
 }
 
 #[test]
 fn rough_disks_beta_positive_from_equipartition() {
-    check(0.5, 1.0);
+    check(2, 0.5, 1.0);
 }
 
 #[test]
 fn rough_disks_beta_negative_from_equipartition() {
-    check(-0.5, 1.0);
+    check(2, -0.5, 1.0);
 }
 
 #[test]
 fn rough_disks_beta_positive_from_no_rotation() {
-    check(0.5, 0.0);
+    check(2, 0.5, 0.0);
 }
 
 #[test]
 fn rough_disks_beta_negative_from_no_rotation() {
-    check(-0.5, 0.0);
+    check(2, -0.5, 0.0);
+}
+
+#[test]
+fn rough_spheres_beta_positive_from_equipartition() {
+    check(3, 0.5, 1.0);
+}
+
+#[test]
+fn rough_spheres_beta_negative_from_equipartition() {
+    check(3, -0.5, 1.0);
+}
+
+#[test]
+fn rough_spheres_beta_positive_from_no_rotation() {
+    check(3, 0.5, 0.0);
+}
+
+#[test]
+fn rough_spheres_beta_negative_from_no_rotation() {
+    check(3, -0.5, 0.0);
 }
