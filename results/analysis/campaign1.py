@@ -264,6 +264,56 @@ def rough_hz():
     print("[rough_hz]", json.dumps(OUT["rough_hz"], indent=1))
 
 
+def rough_hz_size():
+    """K/T against HZ in fixed tau windows, for two box sizes and two densities."""
+    f = open_study("campaign_rough_hz_size")
+    if f is None:
+        return
+    windows = [(50.0, 150.0), (400.0, 559.0)]
+    rows = []
+    fig, ax = plt.subplots(1, 3, figsize=(14, 4.2), sharey=False)
+    betas = sorted({attr(g, "beta") for _, g in points(f)})
+    for pid, g in points(f):
+        r, beta, q, k0 = attr(g, "r"), attr(g, "beta"), attr(g, "q"), attr(g, "K0")
+        side, n_part = attr(g, "L"), attr(g, "N")
+        n = n_part / side**2
+        phi = n * math.pi / 4
+        G = 4 * n * math.sqrt(math.pi) * g2(2, phi)
+        free_path = 1 / (2 * math.sqrt(2) * n * g2(2, phi))
+        tau = g["time"][:] * G
+        th = hz_curves(r, beta, q, k0, tau)
+        ratio = g["K_over_T/realizations"][:]
+        row = {"beta": beta, "L": side, "phi": phi, "N": n_part, "L_over_free_path": side / free_path,
+               "seeds": int(ratio.shape[0])}
+        for lo, hi in windows:
+            mask = (tau >= lo) & (tau <= hi)
+            m, e, _ = window_mean(ratio, mask)
+            hz = float(np.mean(th[mask, 1] / th[mask, 0]))
+            row[f"tau {lo:g}-{hi:g}"] = {"K_over_T": m, "err": e, "hz": hz,
+                                         "deviation_percent": 100 * (m / hz - 1),
+                                         "sigma": (m - hz) / e}
+        rows.append(row)
+        a = ax[betas.index(beta)]
+        label = f"L = {side:g}, phi = {phi:.3g} (N = {n_part}, L/lambda = {side / free_path:.0f})"
+        a.semilogx(tau[1:], g["K_over_T/mean"][1:] / (th[1:, 1] / th[1:, 0]), "-", lw=1, label=label)
+    # The Boltzmann equation's own plateau, from results/analysis/dsmc_rough_disks.py.
+    dsmc_path = os.path.join(FIG, "dsmc_rough_disks.json")
+    dsmc = json.load(open(dsmc_path))["points"] if os.path.exists(dsmc_path) else []
+    for a, beta in zip(ax, betas):
+        a.axhline(1, color="k", lw=0.6)
+        for p in dsmc:
+            if p["beta"] == beta:
+                a.axhline(p["K_over_T"] / p["hz_fixed_point"], color="k", ls="--", lw=0.8,
+                          label="DSMC (homogeneous Boltzmann), plateau")
+        a.set_xlabel("tau = G t"), a.set_title(f"beta = {beta}")
+        a.set_ylim(0.85, 1.05)
+    ax[0].set_ylabel("(K/T) / (K/T)_HZ")
+    ax[0].legend(fontsize=7)
+    save(fig, "campaign1_rough_hz_size.png")
+    OUT["rough_hz_size"] = {"points": rows, "cpu_seconds": cpu_seconds(f)}
+    print("[rough_hz_size]", json.dumps(OUT["rough_hz_size"], indent=1))
+
+
 def aggregation(name, dim):
     """Ballistic aggregation: exponents of T (and K with rotation) against phi.
     Mean field (Carnevale, Pomeau & Young, PRL 64, 2913 (1990)): the energy
@@ -389,6 +439,7 @@ STUDIES = {
     "haff_2d": haff_2d,
     "sonine": sonine,
     "rough_hz": rough_hz,
+    "rough_hz_size": rough_hz_size,
     "aggregation_3d": lambda: aggregation("campaign_aggregation_3d", 3),
     "aggregation_2d": lambda: aggregation("campaign_aggregation_2d", 2),
     "clusters_velocities": clusters_velocities,
