@@ -288,13 +288,19 @@ pub fn run(args: &BckArgs) -> Result<()> {
             fit_point(p, &args.observable, args.window, args.tolerance).map(|f| (*k, f))
         })
         .collect();
-    if fits.is_empty() {
+    if chosen.is_empty() {
         bail!(
-            "no chosen point of {} has {} with at least 3 samples in t = {}..{}",
+            "no point of {} has an id starting with {}",
             args.file.display(),
-            args.observable,
-            args.window.0,
-            args.window.1
+            args.point.join(" or ")
+        );
+    }
+    if fits.is_empty() {
+        let points: Vec<&PointData> = chosen.iter().map(|(_, p)| *p).collect();
+        bail!(
+            "nothing to fit in {}: {}",
+            args.file.display(),
+            crate::exponents::no_fit_reason(&points, &args.observable, args.window)
         );
     }
     let obs = &args.observable;

@@ -106,6 +106,64 @@ pub fn window_indices(time: &[f64], window: (f64, f64)) -> Vec<usize> {
         .collect()
 }
 
+/// Why no point of `points` could be fitted: the observable is missing
+/// everywhere (and which ones there are), or the window misses the times
+/// it was sampled at, or its samples there are not positive.
+pub fn no_fit_reason(points: &[&PointData], observable: &str, window: (f64, f64)) -> String {
+    let (lo, hi) = window;
+    let with: Vec<&PointData> = points
+        .iter()
+        .copied()
+        .filter(|p| p.observable(observable).is_some())
+        .collect();
+    if with.is_empty() {
+        let available: std::collections::BTreeSet<&str> = points
+            .iter()
+            .flat_map(|p| p.observables.iter().map(|o| o.name.as_str()))
+            .collect();
+        let available: Vec<&str> = available.into_iter().collect();
+        return format!(
+            "no point has observable {observable}; they have: {}",
+            available.join(", ")
+        );
+    }
+    let sampled = with
+        .iter()
+        .flat_map(|p| p.time.iter().copied().filter(|&t| t > 0.0))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+            (a.min(t), b.max(t))
+        });
+    let most_in_window = with
+        .iter()
+        .map(|p| window_indices(&p.time, window).len())
+        .max()
+        .unwrap_or(0);
+    if most_in_window < 3 {
+        format!(
+            "{observable} is sampled at t = {}..{}; no point has 3 sample times in t = {lo}..{hi} \
+             (at most {most_in_window})",
+            four_digits(sampled.0),
+            four_digits(sampled.1)
+        )
+    } else {
+        format!(
+            "no point has 3 positive, finite values of {observable} in t = {lo}..{hi} \
+             (a power law is fitted to logarithms)"
+        )
+    }
+}
+
+/// `x` > 0 to four significant digits, without trailing zeros.
+fn four_digits(x: f64) -> String {
+    let decimals = (3 - x.log10().floor() as i64).clamp(0, 12) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 /// Mean of per-realization estimates and the standard error of that mean
 /// (sample variance with n - 1); at least two values.
 pub fn seed_mean_stderr(values: &[f64]) -> (f64, f64) {
@@ -158,12 +216,11 @@ pub fn run(args: &FitArgs) -> Result<()> {
         .filter_map(|p| fit_point(p, &args.observable, args.window))
         .collect();
     if fits.is_empty() {
+        let points: Vec<&PointData> = ens.points.iter().collect();
         bail!(
-            "no point of {} has observable {} with at least 3 samples in t = {}..{}",
+            "nothing to fit in {}: {}",
             args.file.display(),
-            args.observable,
-            args.window.0,
-            args.window.1
+            no_fit_reason(&points, &args.observable, args.window)
         );
     }
     if args.json {

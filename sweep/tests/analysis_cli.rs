@@ -1,7 +1,8 @@
 //! What the analysis commands say about data they cannot use: an elastic
 //! blast whose fit window never reaches the BCK crossover, a scaled plot
-//! every point of which has to be left out; and the status table of an
-//! explosion.
+//! every point of which has to be left out, a fit of an observable that is
+//! not there or of a window after the last sample; and the status table of
+//! an explosion.
 
 use assert_cmd::Command;
 use std::path::Path;
@@ -94,4 +95,37 @@ fn status_columns_fit_the_longest_observable_name() {
         .find(|l| l.trim_start().starts_with("collisions_per_active_per_R"))
         .unwrap_or_else(|| panic!("{out}"));
     assert!(line.contains("collisions_per_active_per_R "), "{line}");
+}
+
+/// Found with a smooth free-cooling file (the same holds here): `fit --observable K` and a
+/// window after the last sample both said "no point has observable ... with
+/// at least 3 samples in t = ...", which hid whether the observable exists.
+#[test]
+fn fit_and_bck_say_why_nothing_could_be_fitted() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = explosion(tmp.path());
+    let file = file.to_str().unwrap();
+    let stderr = |args: &[&str]| {
+        let o = sweep().args(args).output().unwrap();
+        assert!(!o.status.success());
+        String::from_utf8_lossy(&o.stderr).to_string()
+    };
+    let missing = stderr(&["fit", file, "--observable", "K", "--window", "1:100"]);
+    assert!(
+        missing.contains("no point has observable K; they have: ") && missing.contains("R, "),
+        "{missing}"
+    );
+    let late = stderr(&["fit", file, "--observable", "R", "--window", "500:1000"]);
+    assert!(
+        late.contains("R is sampled at t = 0.5..")
+            && late.contains("; no point has 3 sample times in t = 500..1000"),
+        "{late}"
+    );
+    let late = stderr(&["bck", file, "--window", "500:1000"]);
+    assert!(late.contains("R is sampled at t = 0.5.."), "{late}");
+    let none = stderr(&["bck", file, "--window", "1:100", "--point", "zzz"]);
+    assert!(
+        none.contains("no point of") && none.contains("zzz"),
+        "{none}"
+    );
 }
