@@ -571,24 +571,40 @@ impl SceneSpec {
 
     /// Estimated work of one realization, in [`Self::work_unit`], for cost
     /// estimates: for event-driven scenes the number of collisions (free
-    /// cooling: the Enskog rate integrated along Haff's law), for
-    /// force-based MD the particle steps.
+    /// cooling: the Enskog rate integrated along Haff's law, or for rough
+    /// particles along the Huthmann-Zippelius equations), for force-based
+    /// MD the particle steps.
     pub fn expected_work(&self) -> f64 {
         match self {
             SceneSpec::FreeCooling(s) => {
                 let g = &s.gas;
                 let (n, phi) = (g.number_density(), g.realised_phi());
                 let omega0 = crate::theory::collision_frequency(g.dim, n, phi, 1.0);
-                let r = match s.law {
-                    LawSpec::Smooth(r) => r.r0,
-                    LawSpec::Rough { restitution, .. } => restitution.r0,
-                };
-                let c = crate::theory::haff_rate(g.dim, n, phi, r);
                 let t = s.grid.t_max;
-                let per_particle = if c * t < 1e-9 {
-                    omega0 * t
-                } else {
-                    omega0 * (2.0 / c) * (1.0 + 0.5 * c * t).ln()
+                let per_particle = match s.law {
+                    LawSpec::Smooth(r) => {
+                        let c = crate::theory::haff_rate(g.dim, n, phi, r.r0);
+                        if c * t < 1e-9 {
+                            omega0 * t
+                        } else {
+                            omega0 * (2.0 / c) * (1.0 + 0.5 * c * t).ln()
+                        }
+                    }
+                    // Rough particles also cool through the tangential
+                    // channel: Haff's law at r0 alone overestimated the
+                    // count 3-4x at r0 = 0.99 (study 2b of results/README.md).
+                    LawSpec::Rough {
+                        restitution,
+                        beta,
+                        q,
+                    } => crate::theory::hz_collisions_per_particle(
+                        g.dim,
+                        n,
+                        phi,
+                        (restitution.r0, beta, q),
+                        s.k0.unwrap_or(1.0),
+                        t,
+                    ),
                 };
                 0.5 * g.n_particles() as f64 * per_particle
             }

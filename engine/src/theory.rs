@@ -53,6 +53,66 @@ pub fn haff_temperature(t0: f64, c: f64, t: f64) -> f64 {
     t0 / (1.0 + 0.5 * c * t0.sqrt() * t).powi(2)
 }
 
+/// Huthmann-Zippelius cooling of rough particles (physics.md section 8;
+/// the 3D form is derived in `tests/huthmann_zippelius.rs`): the
+/// coefficients of dT/dtau = -A T^{3/2} + B T^{1/2} K and
+/// dK/dtau = k (B T^{3/2} - C T^{1/2} K), with tau = G sqrt(T0) t, as
+/// (A, B, C, k, G / (n g2)).
+pub fn hz_coefficients(dim: usize, r: f64, beta: f64, q: f64) -> (f64, f64, f64, f64, f64) {
+    let eta = q * (1.0 + beta) / (2.0 * q + 2.0);
+    // Share of the tangential exchange in the energy balance, and the ratio
+    // of translational to rotational degrees of freedom.
+    let (w, k, g) = if dim == 2 {
+        (0.5, 2.0, 4.0 * PI.sqrt())
+    } else {
+        (1.0, 1.0, 16.0 / 3.0 * PI.sqrt())
+    };
+    let a = (1.0 - r * r) / 4.0 + w * eta * (1.0 - eta);
+    let b = w * eta * eta / q;
+    let c = w * eta / q * (1.0 - eta / q);
+    (a, b, c, k, g)
+}
+
+/// Collisions per particle of a dilute rough gas cooling from T(0) = 1,
+/// K(0) = `k0` to time `t`, along the Huthmann-Zippelius equations: the
+/// Enskog rate omega_E(T) integrated over time (RK4 in tau, steps growing
+/// with tau, about 2000 in all).
+pub fn hz_collisions_per_particle(
+    dim: usize,
+    n: f64,
+    phi: f64,
+    law: (f64, f64, f64),
+    k0: f64,
+    t: f64,
+) -> f64 {
+    let (r, beta, q) = law;
+    let (a, b, c, kf, g) = hz_coefficients(dim, r, beta, q);
+    let tau_end = g * n * g2(dim, phi) * t;
+    // d(temperature, rotation, collisions per particle)/dtau; the last is
+    // omega_E(T) dt/dtau = (omega_E(1) / G) sqrt(T).
+    let per_tau = collision_frequency(dim, n, phi, 1.0) / (g * n * g2(dim, phi));
+    let f = |y: [f64; 3]| {
+        let s = y[0].max(0.0).sqrt();
+        [
+            -a * y[0] * s + b * s * y[1],
+            kf * (b * y[0] * s - c * s * y[1]),
+            per_tau * s,
+        ]
+    };
+    let (mut y, mut tau) = ([1.0, k0, 0.0], 0.0);
+    while tau < tau_end {
+        let h = (0.01 * tau.max(1.0)).min(tau_end - tau);
+        let step = |y: [f64; 3], d: [f64; 3], s: f64| std::array::from_fn(|i| y[i] + s * d[i]);
+        let k1 = f(y);
+        let k2 = f(step(y, k1, 0.5 * h));
+        let k3 = f(step(y, k2, 0.5 * h));
+        let k4 = f(step(y, k3, h));
+        y = std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        tau += h;
+    }
+    y[2]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -79,5 +139,31 @@ mod tests {
         // van Noije & Ernst: a2 is small and negative near r = 0.9 in 3D? it is
         // positive for r < 1/sqrt(2) and negative above.
         assert!(sonine_a2(3, 0.9) < 0.0 && sonine_a2(3, 0.5) > 0.0);
+    }
+
+    #[test]
+    fn hz_collisions_reduce_to_haff_for_smooth_particles_and_fall_with_roughness() {
+        let (n, phi) = (0.0255, 0.02);
+        // beta = -1: eta = 0, so HZ is Haff's law without the Sonine term.
+        for dim in [2, 3] {
+            let c = haff_rate(dim, n, phi, 0.9) / (1.0 + 3.0 * sonine_a2(dim, 0.9) / 16.0);
+            let t = 2000.0;
+            let haff = collision_frequency(dim, n, phi, 1.0) * (2.0 / c) * (1.0 + 0.5 * c * t).ln();
+            let hz = hz_collisions_per_particle(dim, n, phi, (0.9, -1.0, 0.4), 1.0, t);
+            assert!((hz / haff - 1.0).abs() < 1e-4, "{dim}D: {hz} vs {haff}");
+        }
+        // Rough disks at r = 0.99 cool through the tangential channel: far
+        // fewer collisions than Haff's law at r = 0.99 gives (measured:
+        // 46-61 per particle at N = 2000, phi = 0.02, t = 2912; results/README.md
+        // study 2b).
+        let n = 2000.0 / 280.25f64.powi(2);
+        let phi = n * PI / 4.0;
+        for (beta, measured) in [(-0.5, 60.7), (0.0, 46.2), (0.5, 49.5)] {
+            let hz = hz_collisions_per_particle(2, n, phi, (0.99, beta, 0.5), 1.0, 2912.0);
+            assert!(
+                (hz / measured - 1.0).abs() < 0.02,
+                "beta {beta}: {hz} vs measured {measured}"
+            );
+        }
     }
 }

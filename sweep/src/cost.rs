@@ -2,10 +2,12 @@
 //!
 //! The work comes from the engine's estimate (`SceneSpec::expected_work`,
 //! in `SceneSpec::work_unit`); for free cooling it is the collision count
-//! of kinetic theory (the Enskog rate integrated along Haff's law), capped
-//! by `max_collisions`. With a cut-off `delta` the true count is
-//! higher at late times (cooling stops once the thermal speed reaches delta)
-//! and clustering makes it lower; it is an order-of-magnitude estimate.
+//! of kinetic theory (the Enskog rate integrated along Haff's law, or along
+//! the Huthmann-Zippelius equations for rough particles: within 1% of the
+//! measured count for dilute rough disks), capped by `max_collisions`. With
+//! a cut-off `delta` the true count is higher at late times (cooling stops
+//! once the thermal speed reaches delta) and clustering changes it; outside
+//! the homogeneous regime it is an order-of-magnitude estimate.
 
 use engine::spec::SceneSpec;
 
