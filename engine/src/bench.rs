@@ -17,6 +17,9 @@ pub struct BenchReport {
     pub side: f64,
     pub setup_seconds: f64,
     pub seconds: f64,
+    /// One synchronisation after the run (advance every particle, re-sort
+    /// memory, rebuild the calendar): what a run pays at each sample time.
+    pub sync_seconds: f64,
     pub collisions: u64,
     pub events: u64,
     pub crossings: u64,
@@ -107,11 +110,15 @@ fn go<const D: usize, L: CollisionLaw<D>>(
         }
     }
     let seconds = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    sim.synchronise(&Silent);
+    let sync_seconds = t1.elapsed().as_secs_f64();
     Ok(BenchReport {
         n,
         side,
         setup_seconds,
         seconds,
+        sync_seconds,
         collisions: sim.collisions,
         events: sim.events,
         crossings: sim.crossings,

@@ -389,9 +389,31 @@ fn real_main() -> Result<()> {
     Ok(())
 }
 
-/// Collision rate measured on a short run (at most 2e5 collisions, set-up
-/// included) of one free-cooling point, or None (other scenes, engine error).
-fn measure_rate(plan: &Plan) -> Option<f64> {
+/// What a short benchmark of one free-cooling point measured (`engine::bench`,
+/// 2e5 collisions): the collision rate without the set-up, and what a job
+/// pays besides its collisions, per particle: building the initial state,
+/// and a synchronisation at each sample time. Timing set-up and collisions
+/// together on so short a run made the rate 5-9x too low for N ~ 2e5
+/// (found with 3D rough spheres, N = 190 986).
+#[derive(Clone, Copy, Debug)]
+struct Calibration {
+    rate: f64,
+    setup_per_particle: f64,
+    sync_per_particle: f64,
+}
+
+impl Calibration {
+    /// CPU seconds a job of point `p` spends outside its collisions.
+    fn overhead(&self, p: &sweep::plan::Point) -> f64 {
+        let samples = match &p.spec {
+            engine::SceneSpec::FreeCooling(fc) => fc.grid.samples as f64,
+            _ => 0.0,
+        };
+        p.n_particles as f64 * (self.setup_per_particle + samples * self.sync_per_particle)
+    }
+}
+
+fn measure_rate(plan: &Plan) -> Option<Calibration> {
     // The largest free-cooling point that sets up quickly (N <= 2e5), else the smallest.
     let fc_points = || {
         plan.points
@@ -402,19 +424,16 @@ fn measure_rate(plan: &Plan) -> Option<f64> {
         .filter(|p| p.n_particles <= 200_000)
         .max_by_key(|p| p.n_particles)
         .or_else(|| fc_points().min_by_key(|p| p.n_particles))?;
-    let engine::SceneSpec::FreeCooling(mut fc) = p.spec else {
+    let engine::SceneSpec::FreeCooling(fc) = p.spec else {
         return None;
     };
-    fc.max_collisions = Some(200_000);
-    let t0 = std::time::Instant::now();
-    let r = engine::run(
-        &engine::SceneSpec::FreeCooling(fc),
-        1,
-        &engine::output::Silent,
-    )
-    .ok()?;
-    let s = t0.elapsed().as_secs_f64();
-    (r.collisions > 1000 && s > 0.0).then(|| r.collisions as f64 / s)
+    let n = fc.gas.n_particles();
+    let rep = engine::bench::run(fc.gas.dim, n, fc.gas.phi, fc.law, 200_000).ok()?;
+    (rep.collisions > 1000 && rep.seconds > 0.0).then(|| Calibration {
+        rate: rep.collisions_per_second(),
+        setup_per_particle: rep.setup_seconds / n as f64,
+        sync_per_particle: rep.sync_seconds / n as f64,
+    })
 }
 
 /// Assumed collision rate when not measured (one core of the reference machine).
@@ -426,26 +445,31 @@ const ASSUMED_PARTICLE_STEP_RATE: f64 = 2.0e7;
 
 fn print_check(
     plan: &Plan,
-    rate: Option<f64>,
+    calibration: Option<Calibration>,
     budget: &sweep::memory::Budget,
     json: bool,
 ) -> Result<()> {
     // One scene per manifest, so one unit of work.
     let unit = plan.points[0].spec.work_unit();
     let collisions = unit == "collisions";
+    let rate = calibration.map(|c| c.rate);
     let r = rate.unwrap_or(if collisions {
         ASSUMED_RATE
     } else {
         ASSUMED_PARTICLE_STEP_RATE
     });
     let mut total_coll = 0.0;
+    let mut overhead = 0.0;
     let mut rows = vec![];
     for p in &plan.points {
         let c = sweep::cost::expected_work(&p.spec);
         total_coll += c * p.seeds.len() as f64;
+        if let Some(cal) = calibration {
+            overhead += cal.overhead(p) * p.seeds.len() as f64;
+        }
         rows.push((p, c));
     }
-    let cpu = total_coll / r;
+    let cpu = total_coll / r + overhead;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     if json {
         let (work_key, rate_key) = if collisions {
@@ -468,6 +492,7 @@ fn print_check(
             work_key: total_coll,
             rate_key: r,
             "rate_measured": rate.is_some(),
+            "setup_and_sample_cpu_seconds": overhead,
             "cpu_seconds": cpu,
             "warnings": plan.warnings,
         });
@@ -510,8 +535,16 @@ fn print_check(
             p.label(&varying)
         )?;
     }
+    let overhead_text = if calibration.is_some() {
+        format!(
+            " + {} of set-up and sample times",
+            sweep::cost::human_seconds(overhead)
+        )
+    } else {
+        String::new()
+    };
     outln!(
-        "estimated cost: {:.2e} {unit} at {:.2e} {unit}/s ({}) = {} CPU, about {} on {} cores",
+        "estimated cost: {:.2e} {unit} at {:.2e} {unit}/s ({}){overhead_text} = {} CPU, about {} on {} cores",
         total_coll,
         r,
         if rate.is_some() {

@@ -1,0 +1,42 @@
+//! `sweep check` prices a job as its collisions at the measured rate plus
+//! its set-up and sample times. Found with 3D rough spheres at N = 190 986:
+//! timing set-up and 2e5 collisions together made the rate 9x too low, so a
+//! run to t = 5 was estimated at 54 s of CPU; it took 9.8 s.
+
+use assert_cmd::Command;
+
+fn check_json(manifest: &str, extra: &[&str]) -> serde_json::Value {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.json");
+    std::fs::write(&m, manifest).unwrap();
+    let o = Command::cargo_bin("sweep")
+        .unwrap()
+        .args(["check", m.to_str().unwrap(), "--json"])
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn short_runs_are_priced_by_their_set_up() {
+    // 2e4 spheres to t = 0.001: a few hundred collisions, 100 samples.
+    let m = r#"{"name": "c", "scene": "free_cooling", "dim": 3, "L": 47, "phi": 0.2,
+                "r": 0.9, "delta": 1e-4, "beta": 0.5, "seeds": 2, "t_max": 0.001}"#;
+    let v = check_json(m, &[]);
+    let num = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    let (work, rate, overhead, cpu) = (
+        num("expected_collisions"),
+        num("collisions_per_second"),
+        num("setup_and_sample_cpu_seconds"),
+        num("cpu_seconds"),
+    );
+    assert!(v["rate_measured"].as_bool().unwrap());
+    assert!((cpu - (work / rate + overhead)).abs() <= 1e-9 * cpu, "{v}");
+    // The collisions are a small part of such a job.
+    assert!(overhead > 10.0 * work / rate, "{v}");
+    // Without a measurement nothing is known of the set-up.
+    let v = check_json(m, &["--no-measure"]);
+    assert_eq!(v["setup_and_sample_cpu_seconds"].as_f64(), Some(0.0), "{v}");
+}
