@@ -1,7 +1,7 @@
 //! `sweep check` prices a job as its collisions at the measured rate plus
 //! its set-up and sample times. Found with 3D rough spheres at N = 190 986:
-//! timing set-up and 2e5 collisions together made the rate 9x too low, so a
-//! run to t = 5 was estimated at 54 s of CPU; it took 9.8 s.
+//! timing set-up and 2e5 collisions together made the rate 4-9x too low, so
+//! a run to t = 5 was estimated at 36 s of CPU; it took 9.8 s.
 
 use assert_cmd::Command;
 
