@@ -393,7 +393,7 @@ fn real_main() -> Result<()> {
 /// 2e5 collisions): the collision rate without the set-up, and what a job
 /// pays besides its collisions, per particle: building the initial state,
 /// and a synchronisation at each sample time. Timing set-up and collisions
-/// together on so short a run made the rate 5-9x too low for N ~ 2e5
+/// together on so short a run made the rate 4-9x too low for N ~ 2e5
 /// (found with 3D rough spheres, N = 190 986).
 #[derive(Clone, Copy, Debug)]
 struct Calibration {
