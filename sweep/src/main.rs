@@ -392,14 +392,14 @@ fn real_main() -> Result<()> {
 /// What a short benchmark of one free-cooling point measured (`engine::bench`,
 /// 2e5 collisions): the collision rate without the set-up, and what a job
 /// pays besides its collisions, per particle: building the initial state,
-/// and a synchronisation at each sample time. Timing set-up and collisions
+/// and at each sample time a synchronisation and the observables. Timing set-up and collisions
 /// together on so short a run made the rate 4-9x too low for N ~ 2e5
 /// (found with 3D rough spheres, N = 190 986).
 #[derive(Clone, Copy, Debug)]
 struct Calibration {
     rate: f64,
     setup_per_particle: f64,
-    sync_per_particle: f64,
+    sample_per_particle: f64,
 }
 
 impl Calibration {
@@ -409,7 +409,7 @@ impl Calibration {
             engine::SceneSpec::FreeCooling(fc) => fc.grid.samples as f64,
             _ => 0.0,
         };
-        p.n_particles as f64 * (self.setup_per_particle + samples * self.sync_per_particle)
+        p.n_particles as f64 * (self.setup_per_particle + samples * self.sample_per_particle)
     }
 }
 
@@ -427,12 +427,41 @@ fn measure_rate(plan: &Plan) -> Option<Calibration> {
     let engine::SceneSpec::FreeCooling(fc) = p.spec else {
         return None;
     };
-    let n = fc.gas.n_particles();
-    let rep = engine::bench::run(fc.gas.dim, n, fc.gas.phi, fc.law, 200_000).ok()?;
+    let n = fc.gas.n_particles() as f64;
+    let rep = engine::bench::run(
+        fc.gas.dim,
+        fc.gas.n_particles(),
+        fc.gas.phi,
+        fc.law,
+        200_000,
+    )
+    .ok()?;
+    // The point itself run to t = 1e-9 with 1 and with 11 samples: its
+    // set-up, and what a sample costs with the point's observables (cluster
+    // statistics, velocity distributions: O(N) each, found 2.5x over the
+    // rest of a 2D run of 10^6 disks).
+    let fixed = |samples: usize| -> Option<f64> {
+        let mut s = fc;
+        s.grid = engine::spec::SampleGrid {
+            t_max: 1e-9,
+            t_first: 1e-10,
+            samples,
+        };
+        let t0 = std::time::Instant::now();
+        engine::run(
+            &engine::SceneSpec::FreeCooling(s),
+            1,
+            &engine::output::Silent,
+        )
+        .ok()?;
+        Some(t0.elapsed().as_secs_f64())
+    };
+    let (one, eleven) = (fixed(1)?, fixed(11)?);
+    let per_sample = ((eleven - one) / 10.0).max(rep.sync_seconds);
     (rep.collisions > 1000 && rep.seconds > 0.0).then(|| Calibration {
         rate: rep.collisions_per_second(),
-        setup_per_particle: rep.setup_seconds / n as f64,
-        sync_per_particle: rep.sync_seconds / n as f64,
+        setup_per_particle: one / n,
+        sample_per_particle: per_sample / n,
     })
 }
 
