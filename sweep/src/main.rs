@@ -586,16 +586,25 @@ fn print_check(
         cores
     )?;
     outln!("{}", budget.describe())?;
-    if collisions {
-        outln!(
-            "  (kinetic theory without clustering: clustered gases collide far more; measured 50x more at \
-             L = 200, r = 0.6, t = 1e4 in 2D. `sweep status DIR` extrapolates from finished jobs.)"
-        )?;
-    } else {
-        outln!(
-            "  (an upper bound: every particle within v0 t_max of the impulse moving at every step, \
-             plus the set-up; particles at rest cost nothing. `sweep status DIR` extrapolates from finished jobs.)"
-        )?;
-    }
+    // How far each scene's count can be trusted (measured where stated).
+    let note = match plan.scene {
+        sweep::manifest::Scene::FreeCooling => {
+            "kinetic theory without clustering: clustered gases collide far more; measured 50x more at \
+             L = 200, r = 0.6, t = 1e4 in 2D"
+        }
+        sweep::manifest::Scene::Aggregation => {
+            "one merge per collision, N - 1 at most; measured 1.012e4 for two realizations of N = 5093"
+        }
+        sweep::manifest::Scene::Explosion => {
+            "a rough upper estimate: about 10 collisions for every particle the front can reach, plus the \
+             ambient gas at lambda > 0 (whose region cooled by the blast collides more than this counts); \
+             measured 4x fewer at r = 0.1, 10x fewer at r = 0.5 (2D, L = 100, t = 500)"
+        }
+        sweep::manifest::Scene::ViscoelasticExplosion => {
+            "an upper bound: every particle within v0 t_max of the impulse moving at every step, \
+             plus the set-up; particles at rest cost nothing"
+        }
+    };
+    outln!("  ({note}. `sweep status DIR` extrapolates from finished jobs.)")?;
     Ok(())
 }
