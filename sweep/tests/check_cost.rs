@@ -1,5 +1,6 @@
 //! `sweep check` prices a job as its collisions at the measured rate plus
-//! its set-up and sample times. Found with 3D rough spheres at N = 190 986:
+//! its set-up and sample times, and says under the cost how far the scene's
+//! collision count holds. Found with 3D rough spheres at N = 190 986:
 //! timing set-up and 2e5 collisions together made the rate 4-9x too low, so
 //! a run to t = 5 was estimated at 36 s of CPU; it took 9.8 s.
 
@@ -39,4 +40,44 @@ fn short_runs_are_priced_by_their_set_up() {
     // Without a measurement nothing is known of the set-up.
     let v = check_json(m, &["--no-measure"]);
     assert_eq!(v["setup_and_sample_cpu_seconds"].as_f64(), Some(0.0), "{v}");
+}
+
+/// Found with a 2D explosion: the note under the cost spoke of clustered
+/// free-cooling gases, whatever the scene.
+#[test]
+fn the_note_under_the_cost_is_the_scenes_own() {
+    let dir = tempfile::tempdir().unwrap();
+    for (scene, manifest, expected) in [
+        (
+            "explosion",
+            r#"{"name": "e", "scene": "explosion", "L": 40, "r": 0.5, "t_max": 10, "seeds": 1}"#,
+            "the front can reach",
+        ),
+        (
+            "aggregation",
+            r#"{"name": "a", "scene": "aggregation", "dim": 2, "L": 40, "phi": 0.1, "t_max": 10, "seeds": 1}"#,
+            "N - 1 at most",
+        ),
+        (
+            "free_cooling",
+            r#"{"name": "f", "scene": "free_cooling", "dim": 2, "L": 40, "phi": 0.1, "r": 0.9, "t_max": 10, "seeds": 1}"#,
+            "clustered gases collide far more",
+        ),
+    ] {
+        let m = dir.path().join(format!("{scene}.json"));
+        std::fs::write(&m, manifest).unwrap();
+        let o = Command::cargo_bin("sweep")
+            .unwrap()
+            .args(["check", m.to_str().unwrap(), "--no-measure"])
+            .output()
+            .unwrap();
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success() && out.contains(expected),
+            "{scene}: {out}"
+        );
+        if scene != "free_cooling" {
+            assert!(!out.contains("clustered"), "{scene}: {out}");
+        }
+    }
 }
