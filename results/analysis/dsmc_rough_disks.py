@@ -15,8 +15,10 @@ plateau of K/T.
 
     python3 results/analysis/dsmc_rough_disks.py [beta ...]
 
-writes results/figures/dsmc_rough_disks.json. Needs numpy. About 90 s per
-beta for 2 x 10^5 particles and 200 collisions per particle.
+writes results/figures/dsmc_rough_disks.json: per beta the plateau (mean
+over 80-200 collisions per particle) of three independent runs, their mean
+and standard error. Needs numpy. About 110 s of CPU per run (2 x 10^5
+particles, 200 collisions per particle), two runs at a time.
 """
 
 import json
@@ -79,22 +81,36 @@ def hz_ratio(r, beta, q):
     return (-(2 * c - a) + math.sqrt((2 * c - a) ** 2 + 8 * b * b)) / (2 * b)
 
 
+def plateau(beta, seed, r=0.99):
+    """K/T averaged over 80-200 collisions per particle, and per window."""
+    start = time.process_time()
+    h = run(r, beta, seed=seed)
+    windows = {}
+    for lo, hi in [(40, 80), (80, 120), (120, 160), (160, 200)]:
+        m = (h[:, 0] >= lo) & (h[:, 0] < hi)
+        windows[f"{lo}-{hi}"] = float(np.mean(h[m, 2] / h[m, 1]))
+    m = (h[:, 0] >= 80) & (h[:, 0] < 200)
+    return float(np.mean(h[m, 2] / h[m, 1])), windows, time.process_time() - start
+
+
 if __name__ == "__main__":
-    r = 0.99
+    import multiprocessing
+
+    r, seeds = 0.99, [1, 2, 3]
     betas = [float(b) for b in sys.argv[1:]] or [-0.5, 0.0, 0.5]
-    out = {"r": r, "q": 0.5, "n": 200_000, "points": []}
+    tasks = [(beta, seed) for beta in betas for seed in seeds]
+    with multiprocessing.Pool(2) as pool:
+        results = pool.starmap(plateau, tasks)
+    out = {"r": r, "q": 0.5, "n": 200_000, "seeds": seeds, "points": []}
     for beta in betas:
-        start = time.process_time()
-        h = run(r, beta)
-        windows = {}
-        for lo, hi in [(40, 80), (80, 120), (120, 160), (160, 200)]:
-            m = (h[:, 0] >= lo) & (h[:, 0] < hi)
-            windows[f"{lo}-{hi}"] = float(np.mean(h[m, 2] / h[m, 1]))
-        plateau = (h[:, 0] >= 80) & (h[:, 0] < 200)
-        ratio = float(np.mean(h[plateau, 2] / h[plateau, 1]))
+        rows = [res for (b, _), res in zip(tasks, results) if b == beta]
+        values = np.array([x[0] for x in rows])
+        ratio, err = float(values.mean()), float(values.std(ddof=1) / math.sqrt(len(values)))
         hz = hz_ratio(r, beta, 0.5)
-        point = {"beta": beta, "K_over_T": ratio, "windows": windows, "hz_fixed_point": hz,
-                 "deviation_percent": 100 * (ratio / hz - 1), "cpu_seconds": time.process_time() - start}
+        point = {"beta": beta, "K_over_T": ratio, "err": err, "per_seed": values.tolist(),
+                 "windows_seed_1": rows[0][1], "hz_fixed_point": hz,
+                 "deviation_percent": 100 * (ratio / hz - 1), "err_percent": 100 * err / hz,
+                 "cpu_seconds": sum(x[2] for x in rows)}
         print(json.dumps(point))
         out["points"].append(point)
     path = os.path.join(ROOT, "results", "figures", "dsmc_rough_disks.json")

@@ -288,7 +288,7 @@ pub fn run(args: &BckArgs) -> Result<()> {
             fit_point(p, &args.observable, args.window, args.tolerance).map(|f| (*k, f))
         })
         .collect();
-    if chosen.is_empty() {
+    if chosen.is_empty() && !args.point.is_empty() {
         bail!(
             "no point of {} has an id starting with {}",
             args.file.display(),

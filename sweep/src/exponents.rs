@@ -111,6 +111,9 @@ pub fn window_indices(time: &[f64], window: (f64, f64)) -> Vec<usize> {
 /// it was sampled at, or its samples there are not positive.
 pub fn no_fit_reason(points: &[&PointData], observable: &str, window: (f64, f64)) -> String {
     let (lo, hi) = window;
+    if points.is_empty() {
+        return "it holds no points".into();
+    }
     let with: Vec<&PointData> = points
         .iter()
         .copied()
@@ -130,9 +133,12 @@ pub fn no_fit_reason(points: &[&PointData], observable: &str, window: (f64, f64)
     let sampled = with
         .iter()
         .flat_map(|p| p.time.iter().copied().filter(|&t| t > 0.0))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
-            (a.min(t), b.max(t))
+        .fold(None, |r: Option<(f64, f64)>, t| {
+            Some(r.map_or((t, t), |(a, b)| (a.min(t), b.max(t))))
         });
+    let Some((first, last)) = sampled else {
+        return format!("{observable} has no sample at t > 0");
+    };
     let most_in_window = with
         .iter()
         .map(|p| window_indices(&p.time, window).len())
@@ -142,20 +148,21 @@ pub fn no_fit_reason(points: &[&PointData], observable: &str, window: (f64, f64)
         format!(
             "{observable} is sampled at t = {}..{}; no point has 3 sample times in t = {lo}..{hi} \
              (at most {most_in_window})",
-            four_digits(sampled.0),
-            four_digits(sampled.1)
+            four_digits(first),
+            four_digits(last)
         )
     } else {
-        format!(
-            "no point has 3 positive, finite values of {observable} in t = {lo}..{hi} \
-             (a power law is fitted to logarithms)"
-        )
+        format!("no point has 3 positive, finite values of {observable} in t = {lo}..{hi}")
     }
 }
 
-/// `x` > 0 to four significant digits, without trailing zeros.
+/// A sample time (> 0) to four significant digits: fixed-point without
+/// trailing zeros from 1e-4 to 1e6, else in exponent form.
 fn four_digits(x: f64) -> String {
-    let decimals = (3 - x.log10().floor() as i64).clamp(0, 12) as usize;
+    if !(1e-4..1e6).contains(&x) {
+        return format!("{x:.3e}");
+    }
+    let decimals = (3 - x.log10().floor() as i64).clamp(0, 7) as usize;
     let s = format!("{x:.decimals$}");
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -254,6 +261,16 @@ mod tests {
     use super::*;
     use crate::store::Observable;
     use std::collections::BTreeMap;
+
+    #[test]
+    fn sample_times_in_four_digits() {
+        assert_eq!(four_digits(0.077546), "0.07755");
+        assert_eq!(four_digits(200.0), "200");
+        assert_eq!(four_digits(145.93), "145.9");
+        assert_eq!(four_digits(123_456.0), "123456");
+        assert_eq!(four_digits(1e20), "1.000e20");
+        assert_eq!(four_digits(3.2e-7), "3.200e-7");
+    }
 
     fn point(realizations: Vec<Vec<f64>>, time: Vec<f64>) -> PointData {
         let n_t = time.len();
