@@ -152,6 +152,21 @@ mod tests {
             let hz = hz_collisions_per_particle(dim, n, phi, (0.9, -1.0, 0.4), 1.0, t);
             assert!((hz / haff - 1.0).abs() < 1e-4, "{dim}D: {hz} vs {haff}");
         }
+        // r = beta = 1 conserves T + K, and from K(0) = T(0) nothing is
+        // exchanged: the count is omega_E(1) t in 2D and 3D for any q (the
+        // integration and its normalisation; the coefficients themselves
+        // are checked against simulations in tests/huthmann_zippelius.rs).
+        for dim in [2, 3] {
+            for q in [0.1, 0.4, 0.5, 2.0 / 3.0] {
+                let t = 500.0;
+                let hz = hz_collisions_per_particle(dim, n, phi, (1.0, 1.0, q), 1.0, t);
+                let exact = collision_frequency(dim, n, phi, 1.0) * t;
+                assert!(
+                    (hz / exact - 1.0).abs() < 1e-9,
+                    "{dim}D q {q}: {hz} vs {exact}"
+                );
+            }
+        }
         // Rough disks at r = 0.99 cool through the tangential channel: far
         // fewer collisions than Haff's law at r = 0.99 gives (measured:
         // 46-61 per particle at N = 2000, phi = 0.02, t = 2912; results/README.md

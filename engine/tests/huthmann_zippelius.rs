@@ -27,15 +27,11 @@
 mod common;
 use common::*;
 
-/// RK4 solution of the Huthmann-Zippelius equations at the given `taus`.
+/// RK4 solution of the Huthmann-Zippelius equations at the given `taus`,
+/// with the coefficients the cost estimate uses too
+/// (`engine::theory::hz_coefficients`, checked here against the simulations).
 fn hz(dim: usize, r: f64, beta: f64, q: f64, k0: f64, taus: &[f64]) -> Vec<(f64, f64)> {
-    let eta = q * (1.0 + beta) / (2.0 * q + 2.0);
-    // Share of the tangential exchange in the energy balance, and the ratio
-    // of translational to rotational degrees of freedom.
-    let (w, kf) = if dim == 2 { (0.5, 2.0) } else { (1.0, 1.0) };
-    let a = (1.0 - r * r) / 4.0 + w * eta * (1.0 - eta);
-    let b = w * eta * eta / q;
-    let c = w * eta / q * (1.0 - eta / q);
+    let (a, b, c, kf, _) = engine::theory::hz_coefficients(dim, r, beta, q);
     let f = |t: f64, k: f64| {
         let s = t.max(0.0).sqrt();
         (-a * t * s + b * s * k, kf * (b * t * s - c * s * k))
@@ -73,7 +69,7 @@ fn mean_and_stderr(runs: &[engine::Realization], name: &str) -> Vec<(f64, f64)> 
 
 fn check(dim: usize, beta: f64, k0: f64) {
     // Dilute enough to stay homogeneous to tau = 15 at r = 0.9 (2000
-    // particles; the box is 14 free paths wide in 2D, 8 in 3D).
+    // particles; the box is 21 Enskog free paths wide in 2D, 13 in 3D).
     let (phi, r, n) = (if dim == 2 { 0.02 } else { 0.05 }, 0.9, 2000);
     let side = side_for(dim, n, phi);
     let probe = rough(dim, side, phi, r, beta, k0, 1.0, 2);
@@ -83,11 +79,9 @@ fn check(dim: usize, beta: f64, k0: f64) {
     let engine::spec::LawSpec::Rough { q, .. } = fc.law else {
         unreachable!()
     };
-    let prefactor = if dim == 2 { 4.0 } else { 16.0 / 3.0 };
-    let g = prefactor
-        * fc.gas.number_density()
-        * std::f64::consts::PI.sqrt()
-        * engine::theory::g2(dim, fc.gas.realised_phi());
+    // G = 4 sqrt(pi) n g2 (2D), (16/3) sqrt(pi) n g2 (3D).
+    let prefactor = engine::theory::hz_coefficients(dim, r, beta, q).4;
+    let g = prefactor * fc.gas.number_density() * engine::theory::g2(dim, fc.gas.realised_phi());
     let tau_end = 15.0;
     let spec = rough(dim, side, phi, r, beta, k0, tau_end / g, 10);
     let runs: Vec<_> = (0..64)
