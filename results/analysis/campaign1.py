@@ -306,7 +306,7 @@ def rough_hz_size():
                 a.axhline(p["K_over_T"] / p["hz_fixed_point"], color="k", ls="--", lw=0.8,
                           label="DSMC (homogeneous Boltzmann), plateau")
         a.set_xlabel("tau = G t"), a.set_title(f"beta = {beta}")
-        a.set_ylim(0.85, 1.05)
+        a.set_ylim(0.8, 1.05)
     ax[0].set_ylabel("(K/T) / (K/T)_HZ")
     ax[0].legend(fontsize=7)
     save(fig, "campaign1_rough_hz_size.png")
