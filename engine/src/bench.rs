@@ -7,7 +7,8 @@ use crate::geometry::PeriodicBox;
 use crate::laws::{CollisionLaw, Rough, Smooth};
 use crate::output::Silent;
 use crate::random::Stream;
-use crate::spec::{unit_sphere_volume, GasSpec, LawSpec};
+use crate::scenes::extras::ExtrasRecorder;
+use crate::spec::{unit_sphere_volume, Extras, GasSpec, LawSpec};
 use std::time::Instant;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -17,9 +18,10 @@ pub struct BenchReport {
     pub side: f64,
     pub setup_seconds: f64,
     pub seconds: f64,
-    /// One synchronisation after the run (advance every particle, re-sort
-    /// memory, rebuild the calendar): what a run pays at each sample time.
-    pub sync_seconds: f64,
+    /// One sample time after the run: a synchronisation (advance every
+    /// particle, re-sort memory, rebuild the calendar) and the extras asked
+    /// for (see [`run_with_extras`]).
+    pub sample_seconds: f64,
     pub collisions: u64,
     pub events: u64,
     pub crossings: u64,
@@ -40,6 +42,19 @@ pub fn run(
     law: LawSpec,
     collisions: u64,
 ) -> Result<BenchReport, EngineError> {
+    run_with_extras(dim, n, phi, law, collisions, Extras::default())
+}
+
+/// [`run`], with `sample_seconds` also timing the optional observables
+/// `extras` once on the final state (`sweep check` prices sample times so).
+pub fn run_with_extras(
+    dim: usize,
+    n: usize,
+    phi: f64,
+    law: LawSpec,
+    collisions: u64,
+    extras: Extras,
+) -> Result<BenchReport, EngineError> {
     let side = (n as f64 * unit_sphere_volume(dim) / phi).powf(1.0 / dim as f64);
     let mut errs = vec![];
     GasSpec { dim, side, phi }.validate(&mut errs);
@@ -47,7 +62,9 @@ pub fn run(
         return Err(errs.into());
     }
     match (dim, law) {
-        (2, LawSpec::Smooth(r)) => go::<2, _>(side, n, phi, Smooth::new(r), None, collisions),
+        (2, LawSpec::Smooth(r)) => {
+            go::<2, _>(side, n, phi, Smooth::new(r), None, collisions, extras)
+        }
         (
             2,
             LawSpec::Rough {
@@ -62,8 +79,11 @@ pub fn run(
             Rough::new(restitution, beta, q),
             Some(q),
             collisions,
+            extras,
         ),
-        (_, LawSpec::Smooth(r)) => go::<3, _>(side, n, phi, Smooth::new(r), None, collisions),
+        (_, LawSpec::Smooth(r)) => {
+            go::<3, _>(side, n, phi, Smooth::new(r), None, collisions, extras)
+        }
         (
             _,
             LawSpec::Rough {
@@ -78,6 +98,7 @@ pub fn run(
             Rough::new(restitution, beta, q),
             Some(q),
             collisions,
+            extras,
         ),
     }
 }
@@ -89,6 +110,7 @@ fn go<const D: usize, L: CollisionLaw<D>>(
     law: L,
     q: Option<f64>,
     collisions: u64,
+    extras: Extras,
 ) -> Result<BenchReport, EngineError> {
     let start = Instant::now();
     let mut rng = Stream::new(12345);
@@ -112,13 +134,23 @@ fn go<const D: usize, L: CollisionLaw<D>>(
     let seconds = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     sim.synchronise(&Silent);
-    let sync_seconds = t1.elapsed().as_secs_f64();
+    if extras.clusters || extras.velocity_distribution {
+        let mut rec = ExtrasRecorder::new(extras, n);
+        let pos = if rec.needs_positions() {
+            sim.positions_now()
+        } else {
+            vec![]
+        };
+        let vel: Vec<_> = sim.p.velocities().copied().collect();
+        rec.record(side, &pos, &vel);
+    }
+    let sample_seconds = t1.elapsed().as_secs_f64();
     Ok(BenchReport {
         n,
         side,
         setup_seconds,
         seconds,
-        sync_seconds,
+        sample_seconds,
         collisions: sim.collisions,
         events: sim.events,
         crossings: sim.crossings,

@@ -389,27 +389,43 @@ fn real_main() -> Result<()> {
     Ok(())
 }
 
-/// What a short benchmark of one free-cooling point measured (`engine::bench`,
-/// 2e5 collisions): the collision rate without the set-up, and what a job
-/// pays besides its collisions, per particle: building the initial state,
-/// and at each sample time a synchronisation and the observables. Timing set-up and collisions
-/// together on so short a run made the rate 4-9x too low for N ~ 2e5
-/// (found with 3D rough spheres, N = 190 986).
+/// What a short benchmark of one free-cooling point measured
+/// (`engine::bench`, 2e5 collisions): the collision rate without the
+/// set-up, and per particle what a job pays besides its collisions: random
+/// insertion, and at each sample time a synchronisation and the optional
+/// observables. Timing set-up and collisions together on so short a run
+/// made the rate 4-9x too low for N ~ 2e5 (found with 3D rough spheres,
+/// N = 190 986).
 #[derive(Clone, Copy, Debug)]
 struct Calibration {
     rate: f64,
-    setup_per_particle: f64,
+    insertion_per_particle: f64,
     sample_per_particle: f64,
 }
 
 impl Calibration {
-    /// CPU seconds a job of point `p` spends outside its collisions.
+    /// CPU seconds a job of point `p` spends outside its collisions: its
+    /// set-up (insertion, or above the insertion limit a lattice melted by
+    /// elastic collisions, at the measured rate) and its sample times.
     fn overhead(&self, p: &sweep::plan::Point) -> f64 {
-        let samples = match &p.spec {
-            engine::SceneSpec::FreeCooling(fc) => fc.grid.samples as f64,
-            _ => 0.0,
+        let engine::SceneSpec::FreeCooling(fc) = &p.spec else {
+            return 0.0;
         };
-        p.n_particles as f64 * (self.setup_per_particle + samples * self.sample_per_particle)
+        let n = p.n_particles as f64;
+        n * (self.insertion_per_particle + fc.grid.samples as f64 * self.sample_per_particle)
+            + melting_collisions(&fc.gas) / self.rate
+    }
+}
+
+/// Elastic collisions the set-up spends melting a lattice (0 below the
+/// insertion limit, where particles are inserted at random).
+fn melting_collisions(gas: &engine::spec::GasSpec) -> f64 {
+    if gas.phi > engine::init::insertion_limit(gas.dim) {
+        (engine::scenes::start::EQUILIBRATION_COLLISIONS_PER_PARTICLE * gas.n_particles() as u64)
+            as f64
+            / 2.0
+    } else {
+        0.0
     }
 }
 
@@ -427,41 +443,18 @@ fn measure_rate(plan: &Plan) -> Option<Calibration> {
     let engine::SceneSpec::FreeCooling(fc) = p.spec else {
         return None;
     };
-    let n = fc.gas.n_particles() as f64;
-    let rep = engine::bench::run(
-        fc.gas.dim,
-        fc.gas.n_particles(),
-        fc.gas.phi,
-        fc.law,
-        200_000,
-    )
-    .ok()?;
-    // The point itself run to t = 1e-9 with 1 and with 11 samples: its
-    // set-up, and what a sample costs with the point's observables (cluster
-    // statistics, velocity distributions: O(N) each, found 2.5x over the
-    // rest of a 2D run of 10^6 disks).
-    let fixed = |samples: usize| -> Option<f64> {
-        let mut s = fc;
-        s.grid = engine::spec::SampleGrid {
-            t_max: 1e-9,
-            t_first: 1e-10,
-            samples,
-        };
-        let t0 = std::time::Instant::now();
-        engine::run(
-            &engine::SceneSpec::FreeCooling(s),
-            1,
-            &engine::output::Silent,
-        )
+    let n = fc.gas.n_particles();
+    let rep = engine::bench::run_with_extras(fc.gas.dim, n, fc.gas.phi, fc.law, 200_000, fc.extras)
         .ok()?;
-        Some(t0.elapsed().as_secs_f64())
-    };
-    let (one, eleven) = (fixed(1)?, fixed(11)?);
-    let per_sample = ((eleven - one) / 10.0).max(rep.sync_seconds);
-    (rep.collisions > 1000 && rep.seconds > 0.0).then(|| Calibration {
-        rate: rep.collisions_per_second(),
-        setup_per_particle: one / n,
-        sample_per_particle: per_sample / n,
+    if !(rep.collisions > 1000 && rep.seconds > 0.0) {
+        return None;
+    }
+    let rate = rep.collisions_per_second();
+    let insertion = (rep.setup_seconds - melting_collisions(&fc.gas) / rate).max(0.0);
+    Some(Calibration {
+        rate,
+        insertion_per_particle: insertion / n as f64,
+        sample_per_particle: rep.sample_seconds / n as f64,
     })
 }
 
@@ -577,7 +570,7 @@ fn print_check(
         total_coll,
         r,
         if rate.is_some() {
-            "measured on a short run"
+            "measured by a short benchmark"
         } else {
             "assumed"
         },

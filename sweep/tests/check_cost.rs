@@ -22,7 +22,7 @@ fn check_json(manifest: &str, extra: &[&str]) -> serde_json::Value {
 
 #[test]
 fn short_runs_are_priced_by_their_set_up() {
-    // 2e4 spheres to t = 0.001: a few hundred collisions, 100 samples.
+    // 39 657 spheres to t = 0.001: about 90 collisions, 100 samples.
     let m = r#"{"name": "c", "scene": "free_cooling", "dim": 3, "L": 47, "phi": 0.2,
                 "r": 0.9, "delta": 1e-4, "beta": 0.5, "seeds": 2, "t_max": 0.001}"#;
     let v = check_json(m, &[]);
@@ -37,6 +37,32 @@ fn short_runs_are_priced_by_their_set_up() {
     assert!((cpu - (work / rate + overhead)).abs() <= 1e-9 * cpu, "{v}");
     // The collisions are a small part of such a job.
     assert!(overhead > 10.0 * work / rate, "{v}");
+    // The rate is that of `sweep bench` for the same gas, set-up excluded
+    // (timed with its set-up it came out 4-9x lower; a factor 3 leaves room
+    // for the host's drift between the two measurements).
+    let o = Command::cargo_bin("sweep")
+        .unwrap()
+        .args([
+            "bench", "--dim", "3", "--n", "39657", "--phi", "0.2", "--r", "0.9",
+        ])
+        .args([
+            "--delta",
+            "1e-4",
+            "--beta",
+            "0.5",
+            "--collisions",
+            "200000",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bench: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let bench_rate = bench["collisions_per_second"].as_f64().unwrap();
+    assert!(
+        rate > bench_rate / 3.0 && rate < 3.0 * bench_rate,
+        "check {rate}, bench {bench_rate}"
+    );
     // Without a measurement nothing is known of the set-up.
     let v = check_json(m, &["--no-measure"]);
     assert_eq!(v["setup_and_sample_cpu_seconds"].as_f64(), Some(0.0), "{v}");

@@ -17,10 +17,14 @@ fn every_shipped_manifest_passes_check() {
     assert!(manifests.len() >= 10, "found only {manifests:?}");
     let mut refused = vec![];
     for m in &manifests {
+        // Without the benchmark (it is not what is checked here), and with
+        // the machine's own memory, not a limit set for another purpose.
         let out = Command::cargo_bin("sweep")
             .unwrap()
             .arg("check")
             .arg(m)
+            .arg("--no-measure")
+            .env_remove("SWEEP_MEMORY")
             .output()
             .unwrap();
         if !out.status.success() {
