@@ -1,8 +1,8 @@
 //! What the analysis commands say about data they cannot use: an elastic
 //! blast whose fit window never reaches the BCK crossover, a scaled plot
 //! every point of which has to be left out, a fit of an observable that is
-//! not there or of a window after the last sample; and the status table of
-//! an explosion.
+//! not there or of a window after the last sample, a collapse whose z is
+//! at the edge of its search range; and the status table of an explosion.
 
 use assert_cmd::Command;
 use std::path::Path;
@@ -127,5 +127,40 @@ fn fit_and_bck_say_why_nothing_could_be_fitted() {
     assert!(
         none.contains("no point of") && none.contains("zzz"),
         "{none}"
+    );
+}
+
+/// Found with two small boxes cooled to t = 200, long before any
+/// crossover: `collapse` printed "z 0.100 ± 0.017" like a result, and only
+/// its last lines warned that 0.1 is the bottom of the search range.
+#[test]
+fn collapse_marks_an_exponent_at_the_edge_of_its_range() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = tmp.path().join("fc.json");
+    std::fs::write(
+        &m,
+        r#"{"name": "fc", "scene": "free_cooling", "dim": 2, "L": [20, 30], "phi": 0.2, "r": 0.8, "delta": 1e-4, "seeds": 4, "t_max": 200}"#,
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = sweep()
+        .args(["run", m.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = sweep()
+        .args(["collapse", out.join("fc.h5").to_str().unwrap()])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let z = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("z "))
+        .unwrap();
+    assert!(z.contains("AT THE EDGE of the search range"), "{text}");
+    assert!(
+        text.contains("is at the edge of the search range [0.1, 6]"),
+        "{text}"
     );
 }

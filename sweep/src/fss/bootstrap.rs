@@ -94,6 +94,10 @@ pub struct CollapseResult {
     pub z_interval: Option<(f64, f64)>,
     pub fixed_theta: bool,
     pub fixed_z: bool,
+    /// The optimum lies at the edge of the search range (a warning says why
+    /// that matters; the table marks the value itself).
+    pub theta_at_edge: bool,
+    pub z_at_edge: bool,
     /// The x window over which S was measured (where the curves overlap).
     pub x_window: (f64, f64),
     /// The z at which the x window selected the points (see
@@ -335,15 +339,16 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
     let z_window_spread = spread(&|v| v.z, opt.z);
 
     let mut warnings = Vec::new();
-    if c.fix_z.is_none() && (opt.z < c.z_range.0 * 1.02 || opt.z > c.z_range.1 / 1.02) {
+    let z_at_edge = c.fix_z.is_none() && (opt.z < c.z_range.0 * 1.02 || opt.z > c.z_range.1 / 1.02);
+    let theta_at_edge = c.fix_theta.is_none()
+        && (opt.theta < c.theta_range.0 + 0.02 || opt.theta > c.theta_range.1 - 0.02);
+    if z_at_edge {
         warnings.push(format!(
             "z = {:.4} is at the edge of the search range [{}, {}]: the x window may not contain the crossover (where S depends on z), or the range is too narrow",
             opt.z, c.z_range.0, c.z_range.1
         ));
     }
-    if c.fix_theta.is_none()
-        && (opt.theta < c.theta_range.0 + 0.02 || opt.theta > c.theta_range.1 - 0.02)
-    {
+    if theta_at_edge {
         warnings.push(format!(
             "theta = {:.4} is at the edge of the search range [{}, {}]",
             opt.theta, c.theta_range.0, c.theta_range.1
@@ -386,6 +391,8 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
         },
         fixed_theta: c.fix_theta.is_some(),
         fixed_z: c.fix_z.is_some(),
+        theta_at_edge,
+        z_at_edge,
         x_window: (wa, wb),
         window_z: opt.window_z,
         t_window: (c.t_min, c.t_max),

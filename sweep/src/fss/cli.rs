@@ -324,6 +324,15 @@ fn fmt_x(v: f64) -> String {
     }
 }
 
+/// The mark of an exponent found at the edge of its search range.
+fn edge(at_edge: bool) -> String {
+    if at_edge {
+        "AT THE EDGE of the search range: not a result (see warning)".into()
+    } else {
+        String::new()
+    }
+}
+
 /// The short human-readable table.
 pub fn render_text(reports: &[GroupReport]) -> String {
     let mut s = String::new();
@@ -378,7 +387,11 @@ pub fn render_text(reports: &[GroupReport]) -> String {
                 } else {
                     fmt_err(c.theta, c.theta_err)
                 },
-                boot.clone(),
+                if c.theta_at_edge {
+                    format!("{boot}; {}", edge(true))
+                } else {
+                    boot.clone()
+                },
             ),
             (
                 "z".into(),
@@ -387,7 +400,7 @@ pub fn render_text(reports: &[GroupReport]) -> String {
                 } else {
                     fmt_err(c.z, c.z_err)
                 },
-                String::new(),
+                edge(c.z_at_edge),
             ),
             (
                 "quality S".into(),
