@@ -11,21 +11,27 @@ fn sweep() -> Command {
     Command::cargo_bin("sweep").unwrap()
 }
 
-/// A tiny 2D explosion ensemble: elastic and r = 0.5, lambda = 0.
-fn explosion(dir: &Path) -> std::path::PathBuf {
-    let m = dir.join("ex.json");
-    std::fs::write(
-        &m,
-        r#"{"name": "ex", "scene": "explosion", "L": 60, "r": [1.0, 0.5], "t_max": 200, "samples": 20, "t_first": 0.5, "seeds": 3}"#,
-    )
-    .unwrap();
+/// Runs the manifest `json` (whose name is `name`) into `dir/out` and
+/// returns its ensemble file.
+fn ensemble(dir: &Path, name: &str, json: &str) -> std::path::PathBuf {
+    let m = dir.join(format!("{name}.json"));
+    std::fs::write(&m, json).unwrap();
     let out = dir.join("out");
     let o = sweep()
         .args(["run", m.to_str().unwrap(), "--out", out.to_str().unwrap()])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    out.join("ex.h5")
+    out.join(format!("{name}.h5"))
+}
+
+/// A tiny 2D explosion ensemble: elastic and r = 0.5, lambda = 0.
+fn explosion(dir: &Path) -> std::path::PathBuf {
+    ensemble(
+        dir,
+        "ex",
+        r#"{"name": "ex", "scene": "explosion", "L": 60, "r": [1.0, 0.5], "t_max": 200, "samples": 20, "t_first": 0.5, "seeds": 3}"#,
+    )
 }
 
 /// Found with this ensemble: the elastic blast follows the early law
@@ -136,20 +142,13 @@ fn fit_and_bck_say_why_nothing_could_be_fitted() {
 #[test]
 fn collapse_marks_an_exponent_at_the_edge_of_its_range() {
     let tmp = tempfile::tempdir().unwrap();
-    let m = tmp.path().join("fc.json");
-    std::fs::write(
-        &m,
+    let file = ensemble(
+        tmp.path(),
+        "fc",
         r#"{"name": "fc", "scene": "free_cooling", "dim": 2, "L": [20, 30], "phi": 0.2, "r": 0.8, "delta": 1e-4, "seeds": 4, "t_max": 200}"#,
-    )
-    .unwrap();
-    let out = tmp.path().join("out");
+    );
     let o = sweep()
-        .args(["run", m.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = sweep()
-        .args(["collapse", out.join("fc.h5").to_str().unwrap()])
+        .args(["collapse", file.to_str().unwrap()])
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&o.stdout);
