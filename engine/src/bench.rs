@@ -134,16 +134,7 @@ fn go<const D: usize, L: CollisionLaw<D>>(
     let seconds = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     sim.synchronise(&Silent);
-    if extras.clusters || extras.velocity_distribution {
-        let mut rec = ExtrasRecorder::new(extras, n);
-        let pos = if rec.needs_positions() {
-            sim.positions_now()
-        } else {
-            vec![]
-        };
-        let vel: Vec<_> = sim.p.velocities().copied().collect();
-        rec.record(side, &pos, &vel);
-    }
+    ExtrasRecorder::new(extras, n).record_from(side, &sim);
     let sample_seconds = t1.elapsed().as_secs_f64();
     Ok(BenchReport {
         n,

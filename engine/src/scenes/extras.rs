@@ -56,6 +56,25 @@ impl ExtrasRecorder {
         self.want.clusters
     }
 
+    /// Records a sample of `sim` at its current time: nothing (and nothing
+    /// gathered) when no extra was asked for.
+    pub fn record_from<const D: usize, L: crate::laws::CollisionLaw<D>>(
+        &mut self,
+        side: f64,
+        sim: &crate::edmd::Edmd<D, L>,
+    ) {
+        if !(self.want.clusters || self.want.velocity_distribution) {
+            return;
+        }
+        let pos = if self.needs_positions() {
+            sim.positions_now()
+        } else {
+            vec![]
+        };
+        let vel: Vec<_> = sim.p.velocities().copied().collect();
+        self.record(side, &pos, &vel);
+    }
+
     pub fn record<const D: usize>(&mut self, side: f64, pos: &[Vector<D>], vel: &[Vector<D>]) {
         if self.want.clusters {
             let list = cluster_list(side, pos);

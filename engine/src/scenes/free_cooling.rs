@@ -190,15 +190,7 @@ impl Run<'_> {
                 st.rot.push(rotational_temperature(&sim.p.spin, D, q, n));
             }
             st.cpp.push(2.0 * sim.collisions as f64 / n as f64);
-            if spec.extras.clusters || spec.extras.velocity_distribution {
-                let pos = if st.extras.needs_positions() {
-                    sim.positions_now()
-                } else {
-                    vec![]
-                };
-                let vel: Vec<_> = sim.p.velocities().copied().collect();
-                st.extras.record(spec.gas.side, &pos, &vel);
-            }
+            st.extras.record_from(spec.gas.side, sim);
             if stop == StopReason::Completed && k + 1 < times.len() {
                 offer(sink, || st.checkpoint(spec, seed, k + 1));
             }
