@@ -421,9 +421,7 @@ impl Calibration {
 /// insertion limit, where particles are inserted at random).
 fn melting_collisions(gas: &engine::spec::GasSpec) -> f64 {
     if gas.phi > engine::init::insertion_limit(gas.dim) {
-        (engine::scenes::start::EQUILIBRATION_COLLISIONS_PER_PARTICLE * gas.n_particles() as u64)
-            as f64
-            / 2.0
+        engine::scenes::start::lattice_melting_collisions(gas.n_particles()) as f64
     } else {
         0.0
     }

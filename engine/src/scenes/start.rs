@@ -18,6 +18,12 @@ use crate::spec::Restitution;
 /// Elastic collisions per particle used to melt a lattice start.
 pub const EQUILIBRATION_COLLISIONS_PER_PARTICLE: u64 = 20;
 
+/// Elastic collisions a lattice start of `n` particles is melted by (what
+/// `sweep check` prices for points above the insertion limit).
+pub fn lattice_melting_collisions(n: usize) -> u64 {
+    EQUILIBRATION_COLLISIONS_PER_PARTICLE * n as u64 / 2
+}
+
 /// A thermal gas of `n` unit spheres at volume fraction `phi`: positions as
 /// [`positions`], Gaussian velocities at T = 1 and, with `spin = Some((q, K0))`,
 /// Gaussian angular velocities at rotational temperature K0.
@@ -57,7 +63,7 @@ pub fn positions<const D: usize>(
     let vel = thermal_velocities::<D>(rng, n, 1.0);
     let p = Particles::new(pos, vel, vec![]);
     let mut sim = Edmd::new(*bx, p, Smooth::new(Restitution::constant(1.0)), 1.0);
-    let target = EQUILIBRATION_COLLISIONS_PER_PARTICLE * n as u64 / 2;
+    let target = lattice_melting_collisions(n);
     let mut t = 1.0;
     while sim.collisions < target {
         sim.run_until(t, target, &Silent)?;
