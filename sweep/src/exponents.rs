@@ -120,11 +120,9 @@ pub fn no_fit_reason(points: &[&PointData], observable: &str, window: (f64, f64)
         .filter(|p| p.observable(observable).is_some())
         .collect();
     if with.is_empty() {
-        let available: std::collections::BTreeSet<&str> = points
-            .iter()
-            .flat_map(|p| p.observables.iter().map(|o| o.name.as_str()))
+        let available: Vec<&str> = crate::store::observable_names(points.iter().copied())
+            .into_iter()
             .collect();
-        let available: Vec<&str> = available.into_iter().collect();
         return format!(
             "no point has observable {observable}; they have: {}",
             available.join(", ")

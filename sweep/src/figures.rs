@@ -264,11 +264,7 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         );
     }
     if drawn == 0 {
-        let available: BTreeSet<&str> = ens
-            .points
-            .iter()
-            .flat_map(|p| p.observables.iter().map(|o| o.name.as_str()))
-            .collect();
+        let available = crate::store::observable_names(&ens.points);
         bail!(
             "no point of {} has observable {obs}; it has: {available:?}",
             args.file.display()

@@ -488,6 +488,17 @@ impl PointData {
     }
 }
 
+/// The names of the observables any of `points` holds, sorted (for
+/// messages that say what a file has instead of what was asked for).
+pub fn observable_names<'a>(
+    points: impl IntoIterator<Item = &'a PointData>,
+) -> std::collections::BTreeSet<&'a str> {
+    points
+        .into_iter()
+        .flat_map(|p| p.observables.iter().map(|o| o.name.as_str()))
+        .collect()
+}
+
 /// An ensemble file read back.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ensemble {

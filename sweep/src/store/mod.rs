@@ -85,7 +85,8 @@ pub mod job;
 
 pub use dir::SweepDir;
 pub use h5::{
-    read_ensemble, write_ensemble, Ensemble, HistogramData, Observable, PointData, SnapshotData,
+    observable_names, read_ensemble, write_ensemble, Ensemble, HistogramData, Observable,
+    PointData, SnapshotData,
 };
 pub use job::JobRecord;
 
