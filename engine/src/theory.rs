@@ -87,10 +87,11 @@ pub fn hz_collisions_per_particle(
 ) -> f64 {
     let (r, beta, q) = law;
     let (a, b, c, kf, g) = hz_coefficients(dim, r, beta, q);
-    let tau_end = g * n * g2(dim, phi) * t;
+    let g = g * n * g2(dim, phi);
+    let tau_end = g * t;
     // d(temperature, rotation, collisions per particle)/dtau; the last is
     // omega_E(T) dt/dtau = (omega_E(1) / G) sqrt(T).
-    let per_tau = collision_frequency(dim, n, phi, 1.0) / (g * n * g2(dim, phi));
+    let per_tau = collision_frequency(dim, n, phi, 1.0) / g;
     let f = |y: [f64; 3]| {
         let s = y[0].max(0.0).sqrt();
         [
