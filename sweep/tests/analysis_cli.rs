@@ -11,17 +11,27 @@ fn sweep() -> Command {
     Command::cargo_bin("sweep").unwrap()
 }
 
+/// Standard output of `sweep args`, which must succeed.
+fn succeeds(args: &[&str]) -> String {
+    let o = sweep().args(args).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).to_string()
+}
+
+/// Standard error of `sweep args`, which must fail.
+fn fails(args: &[&str]) -> String {
+    let o = sweep().args(args).output().unwrap();
+    assert!(!o.status.success());
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
 /// Runs the manifest `json` (whose name is `name`) into `dir/out` and
 /// returns its ensemble file.
 fn ensemble(dir: &Path, name: &str, json: &str) -> std::path::PathBuf {
     let m = dir.join(format!("{name}.json"));
     std::fs::write(&m, json).unwrap();
     let out = dir.join("out");
-    let o = sweep()
-        .args(["run", m.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(&["run", m.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     out.join(format!("{name}.h5"))
 }
 
@@ -41,12 +51,7 @@ fn explosion(dir: &Path) -> std::path::PathBuf {
 fn bck_says_when_r0_is_not_determined() {
     let tmp = tempfile::tempdir().unwrap();
     let file = explosion(tmp.path());
-    let o = sweep()
-        .args(["bck", file.to_str().unwrap(), "--window", "1:100"])
-        .output()
-        .unwrap();
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = succeeds(&["bck", file.to_str().unwrap(), "--window", "1:100"]);
     let elastic = out.lines().find(|l| l.contains("r = 1 ")).unwrap();
     assert!(elastic.contains("R0 not determined"), "{out}");
     // K of the early law: R^2 = 2 K t, R ~ 12 at t ~ 30 gives K ~ 2.
@@ -63,19 +68,14 @@ fn bck_says_when_r0_is_not_determined() {
 fn a_scaled_plot_with_nothing_left_says_why() {
     let tmp = tempfile::tempdir().unwrap();
     let file = explosion(tmp.path());
-    let o = sweep()
-        .args([
-            "plot",
-            file.to_str().unwrap(),
-            "--observable",
-            "R",
-            "--scale-x",
-            "lambda^1.5",
-        ])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success());
+    let err = fails(&[
+        "plot",
+        file.to_str().unwrap(),
+        "--observable",
+        "R",
+        "--scale-x",
+        "lambda^1.5",
+    ]);
     assert!(err.contains("lambda = 0 cannot scale a log axis"), "{err}");
     // Not "no point has observable R; it has: {.., "R", ..}".
     assert!(
@@ -90,12 +90,7 @@ fn a_scaled_plot_with_nothing_left_says_why() {
 fn status_columns_fit_the_longest_observable_name() {
     let tmp = tempfile::tempdir().unwrap();
     let file = explosion(tmp.path());
-    let o = sweep()
-        .args(["status", file.parent().unwrap().to_str().unwrap()])
-        .output()
-        .unwrap();
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = succeeds(&["status", file.parent().unwrap().to_str().unwrap()]);
     let line = out
         .lines()
         .find(|l| l.trim_start().starts_with("collisions_per_active_per_R"))
@@ -111,25 +106,20 @@ fn fit_and_bck_say_why_nothing_could_be_fitted() {
     let tmp = tempfile::tempdir().unwrap();
     let file = explosion(tmp.path());
     let file = file.to_str().unwrap();
-    let stderr = |args: &[&str]| {
-        let o = sweep().args(args).output().unwrap();
-        assert!(!o.status.success());
-        String::from_utf8_lossy(&o.stderr).to_string()
-    };
-    let missing = stderr(&["fit", file, "--observable", "K", "--window", "1:100"]);
+    let missing = fails(&["fit", file, "--observable", "K", "--window", "1:100"]);
     assert!(
         missing.contains("no point has observable K; they have: ") && missing.contains("R, "),
         "{missing}"
     );
-    let late = stderr(&["fit", file, "--observable", "R", "--window", "500:1000"]);
+    let late = fails(&["fit", file, "--observable", "R", "--window", "500:1000"]);
     assert!(
         late.contains("R is sampled at t = 0.5..")
             && late.contains("; no point has 3 sample times in t = 500..1000"),
         "{late}"
     );
-    let late = stderr(&["bck", file, "--window", "500:1000"]);
+    let late = fails(&["bck", file, "--window", "500:1000"]);
     assert!(late.contains("R is sampled at t = 0.5.."), "{late}");
-    let none = stderr(&["bck", file, "--window", "1:100", "--point", "zzz"]);
+    let none = fails(&["bck", file, "--window", "1:100", "--point", "zzz"]);
     assert!(
         none.contains("no point of") && none.contains("zzz"),
         "{none}"
@@ -147,12 +137,7 @@ fn collapse_marks_an_exponent_at_the_edge_of_its_range() {
         "fc",
         r#"{"name": "fc", "scene": "free_cooling", "dim": 2, "L": [20, 30], "phi": 0.2, "r": 0.8, "delta": 1e-4, "seeds": 4, "t_max": 200}"#,
     );
-    let o = sweep()
-        .args(["collapse", file.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = succeeds(&["collapse", file.to_str().unwrap()]);
     let z = text
         .lines()
         .find(|l| l.trim_start().starts_with("z "))
