@@ -29,6 +29,8 @@ import time
 
 import numpy as np
 
+from theory import hz_ratio
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
@@ -70,15 +72,6 @@ def run(r, beta, q=0.5, n=200_000, coll_per_particle=200, seed=1):
         coll += int(hit.sum())
         hist.append((2 * coll / n, (v**2).sum(axis=1).mean() / 2, (inertia * w**2).mean()))
     return np.array(hist)
-
-
-def hz_ratio(r, beta, q):
-    """Fixed point of K/T of the Huthmann-Zippelius equations (2D)."""
-    eta = q * (1 + beta) / (2 * q + 2)
-    a = (1 - r * r) / 4 + eta * (1 - eta) / 2
-    b = eta * eta / (2 * q)
-    c = eta / (2 * q) * (1 - eta / q)
-    return (-(2 * c - a) + math.sqrt((2 * c - a) ** 2 + 8 * b * b)) / (2 * b)
 
 
 def plateau(beta, seed, r=0.99):
