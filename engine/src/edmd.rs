@@ -419,29 +419,59 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     fn scan(&self, i: usize, ri: &Vector<D>, nb: &Neighbourhood<D>, best: &mut (f64, u32)) {
         // The non-empty cells, compacted without a branch (about two cells
         // in three are empty at phi = 0.2: "empty?" is a coin flip).
-        let mut cells = [(0u32, 0u8); 27];
+        // (32 slots and a masked index: no bounds check per cell.)
+        let mut cells = [(0u32, 0u8); 32];
         let mut count = 0;
         nb.for_each(|c, code| {
             let h = self.head[c];
-            cells[count] = (h, code);
+            cells[count & 31] = (h, code);
             count += usize::from(h != NIL);
         });
-        let mut touched = 0u32;
-        for &(h, _) in &cells[..count] {
-            touched ^= self.p.kin[h as usize].link;
+        if self.prefetch {
+            let mut touched = 0u32;
+            for &(h, _) in &cells[..count] {
+                touched ^= self.p.kin[h as usize].link;
+            }
+            std::hint::black_box(touched);
         }
-        std::hint::black_box(touched);
-        for &(h, code) in &cells[..count] {
-            let shift = if nb.wraps { nb.shift(code) } else { [0.0; D] };
-            self.scan_list(i, h, ri, &shift, best);
+        if nb.wraps {
+            for &(h, code) in &cells[..count] {
+                self.scan_list::<true>(i, h, ri, &nb.shift(code), best);
+            }
+        } else {
+            for &(h, _) in &cells[..count] {
+                self.scan_list::<false>(i, h, ri, &[0.0; D], best);
+            }
         }
     }
 
     /// Earliest collision of `i` (at `ri`) with the particles of the cell
     /// list starting at `h`, whose periodic image is shifted by `shift`,
     /// compared against the current best.
+    /// Without `WRAPS` the shift is zero and not added (the same values:
+    /// adding +0.0 changes at most the sign of a zero, which no pair time
+    /// depends on).
     #[inline(always)]
-    fn scan_list(
+    fn scan_list<const WRAPS: bool>(
+        &self,
+        i: usize,
+        h: u32,
+        ri: &Vector<D>,
+        shift: &Vector<D>,
+        best: &mut (f64, u32),
+    ) {
+        // Equal spheres (no radii stored) decided once per list, not per pair.
+        if self.p.radius.is_empty() {
+            self.scan_list_as::<true, WRAPS>(i, h, ri, shift, best)
+        } else {
+            self.scan_list_as::<false, WRAPS>(i, h, ri, shift, best)
+        }
+    }
+
+    /// [`Self::scan_list`] with the contact distance of equal spheres
+    /// (`EQUAL`) or from the radii.
+    #[inline(always)]
+    fn scan_list_as<const EQUAL: bool, const WRAPS: bool>(
         &self,
         i: usize,
         h: u32,
@@ -458,10 +488,15 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 let mut dr = [0.0; D];
                 let dt = self.now - kj.time;
                 for k in 0..D {
-                    dr[k] = ri[k] - (kj.pos[k] + dt * kj.vel[k] + shift[k]);
+                    let x = kj.pos[k] + dt * kj.vel[k];
+                    dr[k] = ri[k] - if WRAPS { x + shift[k] } else { x };
                 }
                 let dv = sub(&vi, &kj.vel);
-                let contact = self.contact(i, ju);
+                let contact = if EQUAL {
+                    self.sigma
+                } else {
+                    self.p.radius[i] + self.p.radius[ju]
+                };
                 let speed = || speed_scale(&vi) + speed_scale(&kj.vel);
                 // The same time bit for bit either way. Branch-free pays in
                 // 3D (branchy is 11% slower, r = 0.1, N = 10^4) but not in
@@ -584,7 +619,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 // `Neighbourhood`'s general ones here (9% in 2D).
                 self.grid
                     .for_each_neighbour_image(c, self.bx.side, |nc, sh| {
-                        self.scan_list(i, self.head[nc], &ri, sh, &mut best)
+                        self.scan_list::<true>(i, self.head[nc], &ri, sh, &mut best)
                     });
             } else {
                 let nb = self.grid.neighbourhood(c, self.bx.side);
@@ -646,7 +681,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 // Three cells: walked directly, as in `predict_events`.
                 self.grid
                     .for_each_new_neighbour_image(nc, axis, dir, self.bx.side, |c, sh| {
-                        self.scan_list(i, self.head[c], &ri, sh, &mut best)
+                        self.scan_list::<true>(i, self.head[c], &ri, sh, &mut best)
                     });
             } else {
                 let nb = self.grid.new_slab(nc, axis, dir, self.bx.side);
