@@ -85,6 +85,17 @@ pub enum LawSpec {
     },
 }
 
+impl LawSpec {
+    /// Whether collisions exchange energy with rotation: rough with
+    /// beta > -1. At beta = -1 the tangential impulse vanishes (the rough
+    /// law is then the smooth one bit for bit, `tests/rough_collision_law.rs`)
+    /// and every spin keeps its initial value, so K(t) = K0 for ever: such a
+    /// gas runs as smooth particles, without spin arrays and without K(t).
+    pub fn couples_rotation(&self) -> bool {
+        matches!(self, LawSpec::Rough { beta, .. } if *beta != -1.0)
+    }
+}
+
 /// The common setting: N equal spheres of diameter 1 in a periodic box.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GasSpec {
@@ -642,7 +653,7 @@ impl SceneSpec {
         use memory::*;
         match self {
             SceneSpec::FreeCooling(s) => {
-                let spin = matches!(s.law, LawSpec::Rough { .. });
+                let spin = s.law.couples_rotation();
                 hard_sphere_bytes(
                     &s.gas,
                     if spin { SPIN } else { 0.0 } + extras_bytes(&s.extras),

@@ -1,8 +1,8 @@
 //! Rough spheres and disks in a full simulation: with r = 1 and beta = +1
-//! or -1 the total (translational + rotational) energy is conserved to
-//! round-off (physics.md section 3); energy per particle is
-//! (D/2) T + ((2D-3)/2) K. With beta = -1 the spins never change. With
-//! 0 < r < 1 energy decreases monotonically.
+//! the total (translational + rotational) energy is conserved to round-off
+//! (physics.md section 3); energy per particle is (D/2) T + ((2D-3)/2) K.
+//! With beta = -1 the spins never change, and the scene runs the smooth
+//! gas. With 0 < r < 1 energy decreases monotonically.
 
 mod common;
 use common::*;
@@ -18,33 +18,52 @@ fn run(dim: usize, r: f64, beta: f64) -> engine::Realization {
 }
 
 #[test]
-fn elastic_rough_and_smooth_limits_conserve_total_energy() {
+fn elastic_perfectly_rough_gas_conserves_total_energy() {
     for dim in [2, 3] {
-        for beta in [-1.0, 1.0] {
-            let out = run(dim, 1.0, beta);
-            assert!(
-                out.collisions > 100_000,
-                "only {} collisions",
-                out.collisions
-            );
-            let (t, k) = (out.series("T").unwrap(), out.series("K").unwrap());
-            let e0 = energy(dim, t[0], k[0]);
-            for (ti, ki) in t.iter().zip(k) {
-                let e = energy(dim, *ti, *ki);
-                assert!(
-                    ((e - e0) / e0).abs() < 1e-10,
-                    "D={dim} beta={beta}: energy {e} vs {e0}"
-                );
-            }
-            if beta == -1.0 {
-                assert!(
-                    k.iter().all(|x| (x - k[0]).abs() < 1e-12 * k[0]),
-                    "spins changed for beta = -1"
-                );
-            } else {
-                // Perfectly rough: energy flows between T and K but the total holds.
-                assert!(t.iter().any(|x| (x - t[0]).abs() > 1e-3));
-            }
+        let out = run(dim, 1.0, 1.0);
+        assert!(
+            out.collisions > 100_000,
+            "only {} collisions",
+            out.collisions
+        );
+        let (t, k) = (out.series("T").unwrap(), out.series("K").unwrap());
+        let e0 = energy(dim, t[0], k[0]);
+        for (ti, ki) in t.iter().zip(k) {
+            let e = energy(dim, *ti, *ki);
+            assert!(((e - e0) / e0).abs() < 1e-10, "D={dim}: energy {e} vs {e0}");
+        }
+        // Energy flows between T and K but the total holds.
+        assert!(t.iter().any(|x| (x - t[0]).abs() > 1e-3));
+    }
+}
+
+/// beta = -1 leaves every spin as it was (the law is then the smooth one bit
+/// for bit, `rough_collision_law.rs`), so K = K0 is constant: the scene runs
+/// the smooth gas, stores neither K nor K_over_T, and says why.
+#[test]
+fn beta_minus_one_runs_as_the_smooth_gas() {
+    for (dim, r) in [(2, 1.0), (3, 1.0), (2, 0.7), (3, 0.7)] {
+        let side = side_for(dim, 1500, 0.25);
+        let rough_gas = rough(dim, side, 0.25, r, -1.0, 1.0, 50.0, 12);
+        let out = engine::run(&rough_gas, 3, &engine::output::Silent).unwrap();
+        let smooth_gas = smooth(dim, side, 0.25, r, 0.0, 50.0, 12);
+        let plain = engine::run(&smooth_gas, 3, &engine::output::Silent).unwrap();
+        assert!(
+            out.collisions > 10_000,
+            "only {} collisions",
+            out.collisions
+        );
+        assert_eq!(out.series("T"), plain.series("T"), "D={dim} r={r}");
+        assert_eq!(out.collisions, plain.collisions);
+        assert!(out.series("K").is_none() && out.series("K_over_T").is_none());
+        assert!(
+            out.notes.iter().any(|n| n.contains("beta = -1")),
+            "{:?}",
+            out.notes
+        );
+        if r == 1.0 {
+            let t = out.series("T").unwrap();
+            assert!(t.iter().all(|x| (x - 1.0).abs() < 1e-10), "D={dim}: {t:?}");
         }
     }
 }

@@ -11,8 +11,8 @@
 //! is reported beside it (it differs from the mean slope when realizations
 //! scatter strongly, e.g. in clustered gases).
 
-use crate::outln;
 use crate::store::{read_ensemble, PointData};
+use crate::{errln, outln};
 use anyhow::{bail, Context, Result};
 use std::path::PathBuf;
 
@@ -231,6 +231,10 @@ pub fn run(args: &FitArgs) -> Result<()> {
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&fits)?)?;
         return Ok(());
+    }
+    let points: Vec<&PointData> = ens.points.iter().collect();
+    if let Some(note) = crate::store::missing_at_some(&points, &args.observable) {
+        errln!("note: {note}");
     }
     let labels = crate::figures::point_labels(&ens.points);
     outln!(

@@ -5,7 +5,7 @@
 //! pictures of moving versus resting particles.
 
 use crate::plot::{Curve, Figure};
-use crate::store::read_ensemble;
+use crate::store::{read_ensemble, PointData};
 use crate::{errln, outln};
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeSet;
@@ -208,6 +208,10 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         .log_x();
     if !args.lin_y {
         fig = fig.log_y();
+    }
+    let points: Vec<&PointData> = ens.points.iter().collect();
+    if let Some(note) = crate::store::missing_at_some(&points, obs) {
+        errln!("note: {note}");
     }
     let mut drawn = 0;
     let mut unscalable = 0;

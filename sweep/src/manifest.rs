@@ -194,7 +194,7 @@ pub const KEYS: &[Key] = &[
         name: "beta",
         kind: Kind::Float,
         scenes: &[FC],
-        doc: "tangential restitution -1..=1; giving it makes particles rough",
+        doc: "tangential restitution -1..=1; giving it makes particles rough (-1: spins never change, run as smooth, no K stored)",
     },
     Key {
         name: "q",
@@ -1343,6 +1343,14 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
             "delta = 0 with r = {r0} < 1: inelastic collapse possible (the run may stop with an error); \
              set delta, e.g. \"delta\": 1e-4, so slow collisions are elastic"
         ));
+    }
+
+    if matches!(law, LawSpec::Rough { .. }) && !law.couples_rotation() {
+        warnings.push(
+            "beta = -1: the tangential impulse vanishes and every spin keeps its initial value \
+             (K = K0 for ever); this point runs as smooth particles and stores no K or K_over_T"
+                .into(),
+        );
     }
 
     // Effective parameters, in KEYS order: what the point id hashes.

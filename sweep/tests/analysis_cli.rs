@@ -2,7 +2,8 @@
 //! blast whose fit window never reaches the BCK crossover, a scaled plot
 //! every point of which has to be left out, a fit of an observable that is
 //! not there or of a window after the last sample, a collapse whose z is
-//! at the edge of its search range; and the status table of an explosion.
+//! at the edge of its search range, points that do not store an observable
+//! (beta = -1: no K); and the status table of an explosion.
 
 use assert_cmd::Command;
 use std::path::Path;
@@ -147,4 +148,53 @@ fn collapse_marks_an_exponent_at_the_edge_of_its_range() {
         text.contains("is at the edge of the search range [0.1, 6]"),
         "{text}"
     );
+}
+
+/// beta = -1 is the smooth limit (spins never change, K = K0): that point
+/// stores no K, `check` warns before the run, and fit and plot, which
+/// leave it out, say so with the point's note.
+#[test]
+fn fit_and_plot_say_which_points_store_no_k() {
+    let tmp = tempfile::tempdir().unwrap();
+    let json = r#"{"name": "bm", "scene": "free_cooling", "dim": 2, "L": 30, "phi": 0.1, "r": 0.9,
+        "delta": 1e-4, "beta": [-1, 0], "t_max": 20, "samples": 10, "seeds": 2}"#;
+    let m = tmp.path().join("bm.json");
+    std::fs::write(&m, json).unwrap();
+    let check = sweep()
+        .args(["check", m.to_str().unwrap(), "--no-measure"])
+        .output()
+        .unwrap();
+    let warned = String::from_utf8_lossy(&check.stderr).to_string();
+    assert!(
+        warned.contains("beta = -1") && warned.contains("stores no K"),
+        "{warned}"
+    );
+    let file = ensemble(tmp.path(), "bm", json);
+    let file = file.to_str().unwrap();
+    let plots = tmp.path().join("plots");
+    for args in [
+        vec!["fit", file, "--observable", "K", "--window", "1:20"],
+        vec![
+            "plot",
+            file,
+            "--observable",
+            "K",
+            "--plot-dir",
+            plots.to_str().unwrap(),
+        ],
+    ] {
+        let o = sweep().args(&args).output().unwrap();
+        assert!(o.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("K is not stored at 1 of 2 points") && err.contains("beta = -1: rotation"),
+            "{args:?}: {err}"
+        );
+    }
+    // T is stored at both: no note.
+    let o = sweep()
+        .args(["fit", file, "--window", "1:20"])
+        .output()
+        .unwrap();
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("not stored"));
 }

@@ -29,6 +29,13 @@ pub fn run(
     };
     // dim is 2 or 3 (validated): everything that is not 2D runs in 3D.
     match (spec.gas.dim, spec.law) {
+        // beta = -1: rotation never changes (see `LawSpec::couples_rotation`).
+        (2, LawSpec::Rough { restitution, .. }) if !spec.law.couples_rotation() => {
+            go.with::<2, _>(Smooth::new(restitution), None, sink)
+        }
+        (_, LawSpec::Rough { restitution, .. }) if !spec.law.couples_rotation() => {
+            go.with::<3, _>(Smooth::new(restitution), None, sink)
+        }
         (2, LawSpec::Smooth(r)) => go.with::<2, _>(Smooth::new(r), None, sink),
         (
             2,
@@ -85,6 +92,15 @@ impl<const D: usize, L: CollisionLaw<D>> State<D, L> {
                 "delta = 0 with r < 1: inelastic collapse is possible and would stop the run"
                     .into(),
             );
+        }
+        if let LawSpec::Rough { .. } = spec.law {
+            if !spec.law.couples_rotation() {
+                notes.push(
+                    "beta = -1: rotation is decoupled (K = K0 for ever), run as smooth particles; \
+                     K and K_over_T are not stored"
+                        .into(),
+                );
+            }
         }
         let spin = q
             .filter(|_| L::NEEDS_SPIN)

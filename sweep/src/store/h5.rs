@@ -499,6 +499,37 @@ pub fn observable_names<'a>(
         .collect()
 }
 
+/// When some but not all of `points` lack `observable`: which, and why
+/// (their notes), for commands that then skip them (plot, fit). A scene
+/// stores only what varies: a rough gas with beta = -1 keeps K = K0 and
+/// has no K.
+pub fn missing_at_some(points: &[&PointData], observable: &str) -> Option<String> {
+    let missing: Vec<&PointData> = points
+        .iter()
+        .copied()
+        .filter(|p| p.observable(observable).is_none())
+        .collect();
+    if missing.is_empty() || missing.len() == points.len() {
+        return None;
+    }
+    let which: Vec<String> = missing
+        .iter()
+        .map(|p| {
+            if p.notes.is_empty() {
+                p.id.clone()
+            } else {
+                format!("{} ({})", p.id, p.notes)
+            }
+        })
+        .collect();
+    Some(format!(
+        "{observable} is not stored at {} of {} points, left out: {}",
+        missing.len(),
+        points.len(),
+        which.join("; ")
+    ))
+}
+
 /// An ensemble file read back.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ensemble {

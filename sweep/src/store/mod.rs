@@ -85,8 +85,8 @@ pub mod job;
 
 pub use dir::SweepDir;
 pub use h5::{
-    observable_names, read_ensemble, write_ensemble, Ensemble, HistogramData, Observable,
-    PointData, SnapshotData,
+    missing_at_some, observable_names, read_ensemble, write_ensemble, Ensemble, HistogramData,
+    Observable, PointData, SnapshotData,
 };
 pub use job::JobRecord;
 
