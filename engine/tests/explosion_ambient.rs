@@ -21,18 +21,25 @@ fn spec(r: f64, lambda: f64, t_max: f64, snapshots: usize) -> SceneSpec {
 #[test]
 fn ambient_gas_has_its_temperature_and_elastic_runs_conserve_energy() {
     let lambda = 0.3;
-    let out = engine::run(&spec(1.0, lambda, 50.0, 0), 5, &engine::output::Silent).unwrap();
-    let e = out.series("E").unwrap();
-    let n_ambient = (out.n_particles - 4) as f64;
+    // E(0), before any collision, is the same start whatever r.
+    let inelastic = engine::run(&spec(0.5, lambda, 1.0, 0), 5, &engine::output::Silent).unwrap();
+    let e = inelastic.series("E").unwrap();
+    let n_ambient = (inelastic.n_particles - 4) as f64;
     let expected = 2.0 + 0.5 * n_ambient * lambda * lambda;
     assert!(
         (e[0] - expected).abs() < 1e-9 * expected,
         "E(0) = {} vs {expected}",
         e[0]
     );
+    // r = 1: E is constant, not stored, and watched (a drift beyond 1e-9
+    // relative would be noted as a bug).
+    let out = engine::run(&spec(1.0, lambda, 50.0, 0), 5, &engine::output::Silent).unwrap();
+    assert!(out.series("E").is_none());
+    assert!(out.notes.iter().any(|n| n.contains("E(t) is constant")));
     assert!(
-        e.iter().all(|x| (x - e[0]).abs() < 1e-9 * e[0]),
-        "energy not conserved: {e:?}"
+        !out.notes.iter().any(|n| n.contains("drifted")),
+        "{:?}",
+        out.notes
     );
     let na = out.series("Na").unwrap();
     assert!(na.windows(2).all(|w| w[1] >= w[0]));

@@ -336,6 +336,15 @@ fn rough_beta_plus_and_minus_one_conserve_total_energy() {
     for p in &o.ensemble("rough").points {
         let d = p.param_f64("dim").unwrap();
         let beta = p.param_f64("beta").unwrap();
+        if beta == -1.0 {
+            // Spins never change: run as smooth particles, no K stored; the
+            // translational energy alone is conserved.
+            assert!(p.observable("K").is_none() && p.notes.contains("beta = -1"));
+            let t = series(p, "T");
+            let dev = max_relative_deviation(t, t[0][0]);
+            assert!(dev < 1e-10, "beta -1: T drifted by {dev}");
+            continue;
+        }
         let (t, k) = (series(p, "T"), series(p, "K"));
         // Energy per particle: D/2 T + (2D - 3)/2 K (physics.md section 7).
         let e: Vec<Vec<f64>> = t

@@ -94,12 +94,19 @@ for pid in ids:
         fail(f"{pid}/seeds not ascending")
     expected = {
         "free_cooling": ["T", "collisions_per_particle"],
-        "explosion": ["R", "Na", "E", "Pr"],
+        "explosion": ["R", "Na", "Pr"],
         "aggregation": ["T", "S"],
         "viscoelastic_explosion": ["R", "Na", "E", "Pr"],
     }[scene]
     if "K" in g and scene == "aggregation" and not g.attrs["rotation"]:
         fail(f"{pid}: K stored for aggregation without rotation")
+    if scene == "free_cooling" and "beta" in g.attrs and g.attrs["beta"] == -1.0 and "K" in g:
+        fail(f"{pid}: K stored for beta = -1, where it is constant")
+    if scene == "explosion":
+        # E(t) is constant (not stored) when every collision is elastic and nobody hops.
+        constant_e = g.attrs["r"] == 1.0 and "kappa" not in g.attrs
+        if constant_e == ("E" in g):
+            fail(f"{pid}: E {'stored' if constant_e else 'missing'} with r = {g.attrs['r']}")
     for obs in expected:
         if obs not in g:
             fail(f"{pid}/{obs} missing for scene {scene}")

@@ -302,10 +302,18 @@ fn run_d<const D: usize>(
             name: "Na".into(),
             values: na,
         },
-        Series {
+    ];
+    if conserves_energy(spec) {
+        // Constant: not stored, but still watched (a drift would be a bug).
+        notes.push(ELASTIC_NOTE.into());
+        notes.extend(energy_drift_note(&en));
+    } else {
+        series.push(Series {
             name: "E".into(),
             values: en,
-        },
+        });
+    }
+    series.extend([
         Series {
             name: "Pr".into(),
             values: pr,
@@ -322,7 +330,7 @@ fn run_d<const D: usize>(
             name: "scattering_angle".into(),
             values: angle,
         },
-    ];
+    ]);
     if spec.kappa.is_some() {
         series.push(Series {
             name: "hopped".into(),
@@ -340,6 +348,37 @@ fn run_d<const D: usize>(
         initial_collision_time: tau::<D>(spec),
         stop,
         notes,
+    })
+}
+
+/// Whether the kinetic energy E(t) is constant: every collision elastic
+/// (r0 = 1; ambient pairs always are) and nobody leaves (no hopping).
+fn conserves_energy(spec: &ExplosionSpec) -> bool {
+    spec.restitution.r0 == 1.0 && spec.kappa.is_none()
+}
+
+/// Why an elastic explosion has no E series.
+pub const ELASTIC_NOTE: &str =
+    "every collision is elastic and no particle leaves: E(t) is constant and not stored";
+
+/// Relative drift of a conserved energy beyond which round-off cannot be
+/// the cause (it stays below 1e-12 over 10^7 collisions).
+const ENERGY_DRIFT_LIMIT: f64 = 1e-9;
+
+/// A note when the energy `en` (one value per sample) that the dynamics
+/// conserves drifted by more than round-off: a bug to report.
+fn energy_drift_note(en: &[f64]) -> Option<String> {
+    let e0 = *en.first()?;
+    let (k, drift) = en
+        .iter()
+        .map(|e| ((e - e0) / e0).abs())
+        .enumerate()
+        .fold((0, 0.0), |b, (k, d)| if d > b.1 { (k, d) } else { b });
+    (drift > ENERGY_DRIFT_LIMIT).then(|| {
+        format!(
+            "BUG: the energy of this elastic explosion drifted by {drift:.3e} (relative) by \
+             sample {k}; every collision conserves it. Please report it with the manifest and seed"
+        )
     })
 }
 
@@ -383,4 +422,22 @@ fn hop<const D: usize>(
         sim.remove(i);
     }
     leaving.len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn energy_drift_beyond_round_off_is_reported() {
+        let steady = [2.0, 2.0 + 4e-15, 2.0 - 2e-14, 2.0];
+        assert_eq!(energy_drift_note(&steady), None);
+        let drifting = [2.0, 2.0, 2.0 + 1e-8, 2.0 - 4e-6];
+        let note = energy_drift_note(&drifting).unwrap();
+        assert!(
+            note.contains("2.000e-6") && note.contains("sample 3"),
+            "{note}"
+        );
+        assert_eq!(energy_drift_note(&[]), None);
+    }
 }
