@@ -31,16 +31,9 @@ fn ambient_gas_has_its_temperature_and_elastic_runs_conserve_energy() {
         "E(0) = {} vs {expected}",
         e[0]
     );
-    // r = 1: E is constant, not stored, and watched (a drift beyond 1e-9
-    // relative would be noted as a bug).
+    // r = 1: E is constant, not stored, and watched.
     let out = engine::run(&spec(1.0, lambda, 50.0, 0), 5, &engine::output::Silent).unwrap();
-    assert!(out.series("E").is_none());
-    assert!(out.notes.iter().any(|n| n.contains("E(t) is constant")));
-    assert!(
-        !out.notes.iter().any(|n| n.contains("drifted")),
-        "{:?}",
-        out.notes
-    );
+    common::assert_energy_watched(&out);
     let na = out.series("Na").unwrap();
     assert!(na.windows(2).all(|w| w[1] >= w[0]));
     assert!(

@@ -66,15 +66,7 @@ fn elastic_explosion_conserves_energy_and_grows_as_t_to_the_half() {
     let spec = explosion(600.0, 1.0, 5000.0);
     let (a, err) = fitted_exponent(&spec, 2, 500.0, 5000.0, |out| {
         assert_eq!(out.stop, engine::output::StopReason::Completed);
-        // E is constant here, so not stored; the scene still watches it and
-        // notes a drift beyond 1e-9 (relative) as a bug.
-        assert!(out.series("E").is_none());
-        assert!(out.notes.iter().any(|n| n.contains("E(t) is constant")));
-        assert!(
-            !out.notes.iter().any(|n| n.contains("drifted")),
-            "{:?}",
-            out.notes
-        );
+        common::assert_energy_watched(out);
     });
     eprintln!("elastic 2D explosion: R ~ t^{a:.3} +- {err:.3}");
     assert!(
