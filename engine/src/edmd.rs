@@ -551,9 +551,10 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
     }
 
-    /// The next cell-crossing of `i` (already advanced to `now`).
+    /// The next cell-crossing of `i` (already advanced to `now`), whose cell
+    /// has coordinates `cc`.
     #[inline(always)]
-    fn predict_crossing(&mut self, i: usize) {
+    fn predict_crossing(&mut self, i: usize, cc: &[usize; D]) {
         if self.grid.per_axis == 1 {
             // One cell: no crossings, but a re-prediction once `i` has moved
             // a quarter of the distance (1.5 L - contact) per axis that any
@@ -568,7 +569,6 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             };
             return;
         }
-        let cc = self.grid.coords(self.ev[i].cell as usize);
         let w = self.grid.width;
         // The earliest exit over the axes, through selects (see `exit_time`).
         let k0 = &self.p.kin[i];
@@ -606,10 +606,11 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.p.advance(i, self.now);
         let ri = self.p.kin[i].pos;
         let mut best = (f64::INFINITY, NO_PARTNER);
+        // Decoded once, for the neighbourhood and the crossing.
+        let cc = self.grid.coords(self.ev[i].cell as usize);
         if self.grid.per_axis == 1 {
             self.scan_all(i, &ri, &mut best);
         } else {
-            let c = self.ev[i].cell as usize;
             if D == 2 {
                 // Nine cells (three for a crossing) are walked directly: the
                 // batching of `scan` costs more than it saves on so few
@@ -618,16 +619,16 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 // fixed 3 x 3 loops of `for_each_neighbour_image` also beat
                 // `Neighbourhood`'s general ones here (9% in 2D).
                 self.grid
-                    .for_each_neighbour_image(c, self.bx.side, |nc, sh| {
+                    .for_each_neighbour_image(&cc, self.bx.side, |nc, sh| {
                         self.scan_list::<true>(i, self.head[nc], &ri, sh, &mut best)
                     });
             } else {
-                let nb = self.grid.neighbourhood(c, self.bx.side);
+                let nb = self.grid.neighbourhood(&cc, self.bx.side);
                 self.scan(i, &ri, &nb, &mut best);
             }
         }
         self.set_candidate(i, best);
-        self.predict_crossing(i);
+        self.predict_crossing(i, &cc);
     }
 
     #[inline(always)]
@@ -680,15 +681,15 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             if D == 2 {
                 // Three cells: walked directly, as in `predict_events`.
                 self.grid
-                    .for_each_new_neighbour_image(nc, axis, dir, self.bx.side, |c, sh| {
+                    .for_each_new_neighbour_image(&cc, axis, dir, self.bx.side, |c, sh| {
                         self.scan_list::<true>(i, self.head[c], &ri, sh, &mut best)
                     });
             } else {
-                let nb = self.grid.new_slab(nc, axis, dir, self.bx.side);
+                let nb = self.grid.new_slab(&cc, axis, dir, self.bx.side);
                 self.scan(i, &ri, &nb, &mut best);
             }
             self.set_candidate(i, best);
-            self.predict_crossing(i);
+            self.predict_crossing(i, &cc);
             self.schedule(i);
         } else {
             self.predict_full(i);

@@ -66,7 +66,7 @@ pub fn random_positions_around<const D: usize>(
             pos.iter().all(|p| norm2(&bx.min_image(&x, p)) >= 1.0)
         } else {
             let mut ok = true;
-            grid.for_each_neighbour_image(grid.cell_of(&x), bx.side, |nc, sh| {
+            grid.for_each_neighbour_image(&grid.coords_of(&x), bx.side, |nc, sh| {
                 let mut j = head[nc];
                 while ok && j != NONE {
                     let p = &pos[j as usize];

@@ -174,17 +174,17 @@ impl<const D: usize> CellGrid<D> {
 impl<const D: usize> CellGrid<D> {
     /// Per-axis neighbour cell offsets (already multiplied by the axis
     /// stride) and the periodic image shift that brings a particle of that
-    /// cell next to one in `cell`: (lo, same, hi).
+    /// cell next to one in the cell at coordinates `cc`: (lo, same, hi).
+    /// Takes coordinates, not an index: the event loop decodes a cell once
+    /// per event (integer divisions) and reuses it for the crossing.
     #[inline(always)]
-    fn axis_images(&self, cell: usize, side: f64) -> ([[usize; 3]; D], [[f64; 3]; D]) {
+    fn axis_images(&self, cc: &[usize; D], side: f64) -> ([[usize; 3]; D], [[f64; 3]; D]) {
         let n = self.per_axis;
         let mut idx = [[0usize; 3]; D];
         let mut sh = [[0.0f64; 3]; D];
-        let mut rest = cell;
         let mut stride = 1;
         for k in 0..D {
-            let ck = rest % n;
-            rest /= n;
+            let ck = cc[k];
             let (lo, slo) = if ck == 0 {
                 (n - 1, -side)
             } else {
@@ -202,17 +202,17 @@ impl<const D: usize> CellGrid<D> {
         (idx, sh)
     }
 
-    /// Calls `f(cell, shift)` for the 3^D neighbourhood of `cell`, where
-    /// `shift` is the periodic image shift to add to the positions of that
-    /// cell's particles. Requires `per_axis >= 3`.
+    /// Calls `f(cell, shift)` for the 3^D neighbourhood of the cell at
+    /// coordinates `cc`, where `shift` is the periodic image shift to add to
+    /// the positions of that cell's particles. Requires `per_axis >= 3`.
     #[inline(always)]
     pub fn for_each_neighbour_image(
         &self,
-        cell: usize,
+        cc: &[usize; D],
         side: f64,
         mut f: impl FnMut(usize, &[f64; D]),
     ) {
-        let (idx, sh) = self.axis_images(cell, side);
+        let (idx, sh) = self.axis_images(cc, side);
         if D == 2 {
             for b in 0..3 {
                 for a in 0..3 {
@@ -238,19 +238,19 @@ impl<const D: usize> CellGrid<D> {
     }
 
     /// Calls `f(cell, shift)` for the 3^(D-1) cells that enter the
-    /// neighbourhood when a particle moves into `new_cell` one step along
-    /// `axis` in direction `dir` (+1 or -1), with the periodic image shift of
-    /// each (as in [`Self::for_each_neighbour_image`]).
+    /// neighbourhood when a particle moves into the cell at coordinates `cc`
+    /// one step along `axis` in direction `dir` (+1 or -1), with the periodic
+    /// image shift of each (as in [`Self::for_each_neighbour_image`]).
     #[inline(always)]
     pub fn for_each_new_neighbour_image(
         &self,
-        new_cell: usize,
+        cc: &[usize; D],
         axis: usize,
         dir: i32,
         side: f64,
         mut f: impl FnMut(usize, &[f64; D]),
     ) {
-        let (mut idx, mut sh) = self.axis_images(new_cell, side);
+        let (mut idx, mut sh) = self.axis_images(cc, side);
         let far = if dir > 0 { 2 } else { 0 };
         idx[axis] = [idx[axis][far]; 3];
         sh[axis] = [sh[axis][far]; 3];
@@ -338,8 +338,8 @@ impl<const D: usize> CellGrid<D> {
     /// The 3^D neighbourhood of `cell` (see [`Self::for_each_neighbour_image`]).
     /// Requires `per_axis >= 3`.
     #[inline(always)]
-    pub fn neighbourhood(&self, cell: usize, side: f64) -> Neighbourhood<D> {
-        let (idx, shift) = self.axis_images(cell, side);
+    pub fn neighbourhood(&self, cc: &[usize; D], side: f64) -> Neighbourhood<D> {
+        let (idx, shift) = self.axis_images(cc, side);
         let wraps = shift.iter().any(|s| s[0] != 0.0 || s[2] != 0.0);
         Neighbourhood {
             idx,
@@ -353,8 +353,8 @@ impl<const D: usize> CellGrid<D> {
     /// into `new_cell` one step along `axis` in direction `dir` (see
     /// [`Self::for_each_new_neighbour_image`]).
     #[inline(always)]
-    pub fn new_slab(&self, new_cell: usize, axis: usize, dir: i32, side: f64) -> Neighbourhood<D> {
-        let (mut idx, mut shift) = self.axis_images(new_cell, side);
+    pub fn new_slab(&self, cc: &[usize; D], axis: usize, dir: i32, side: f64) -> Neighbourhood<D> {
+        let (mut idx, mut shift) = self.axis_images(cc, side);
         let far = if dir > 0 { 2 } else { 0 };
         idx[axis][0] = idx[axis][far];
         shift[axis][0] = shift[axis][far];
@@ -396,7 +396,7 @@ mod tests {
             let mut plain = vec![];
             g.for_each_neighbour(cell, |c| plain.push(c));
             let mut img = vec![];
-            g.for_each_neighbour_image(cell, 5.0, |c, s| {
+            g.for_each_neighbour_image(&g.coords(cell), 5.0, |c, s| {
                 // A particle at the centre of c, shifted, is within 1.5 cells of the centre of `cell`.
                 let (a, b) = (g.coords(cell), g.coords(c));
                 for k in 0..3 {
@@ -411,7 +411,7 @@ mod tests {
             let mut slab = vec![];
             g.for_each_new_neighbour(cell, 1, -1, |c| slab.push(c));
             let mut slab_img = vec![];
-            g.for_each_new_neighbour_image(cell, 1, -1, 5.0, |c, s| {
+            g.for_each_new_neighbour_image(&g.coords(cell), 1, -1, 5.0, |c, s| {
                 let (a, b) = (g.coords(cell), g.coords(c));
                 assert!(((b[1] as f64 - a[1] as f64) * g.width + s[1] + g.width).abs() < 1e-12);
                 slab_img.push(c)
@@ -428,15 +428,17 @@ mod tests {
         let g = CellGrid::<3>::new(side, 1.0);
         for cell in [0, 43, g.count - 1] {
             let mut plain = vec![];
-            g.for_each_neighbour_image(cell, side, |c, s| plain.push((c, *s)));
-            let nb = g.neighbourhood(cell, side);
+            g.for_each_neighbour_image(&g.coords(cell), side, |c, s| plain.push((c, *s)));
+            let nb = g.neighbourhood(&g.coords(cell), side);
             let mut coded = vec![];
             nb.for_each(|c, code| coded.push((c, nb.shift(code))));
             assert_eq!(plain, coded);
             for (axis, dir) in [(0, 1), (1, -1), (2, 1)] {
                 let mut plain = vec![];
-                g.for_each_new_neighbour_image(cell, axis, dir, side, |c, s| plain.push((c, *s)));
-                let nb = g.new_slab(cell, axis, dir, side);
+                g.for_each_new_neighbour_image(&g.coords(cell), axis, dir, side, |c, s| {
+                    plain.push((c, *s))
+                });
+                let nb = g.new_slab(&g.coords(cell), axis, dir, side);
                 let mut coded = vec![];
                 nb.for_each(|c, code| coded.push((c, nb.shift(code))));
                 plain.sort_by_key(|p| p.0);
