@@ -137,11 +137,20 @@ impl<const D: usize, L: CollisionLaw<D>> State<D, L> {
         c: Checkpoint,
     ) -> Result<(Self, usize), EngineError> {
         let whole = SceneSpec::FreeCooling(*spec);
-        let (sim, mut r, next) = Edmd::resume(&c, &whole, seed, spec.gas.side, law)?;
+        let (mut sim, mut r, next) = Edmd::resume(&c, &whole, seed, spec.gas.side, law)?;
+        let temp = exactly(r.f64s()?, next, "T")?;
+        let mut rot = empty_or(r.f64s()?, next, "K")?;
+        if !L::NEEDS_SPIN {
+            // A beta = -1 checkpoint of a build that ran it with the rough
+            // law (before session 9): the same trajectory bit for bit, but
+            // its spins and K are no longer kept.
+            sim.p.spin = vec![];
+            rot.clear();
+        }
         let s = Self {
             sim,
-            temp: exactly(r.f64s()?, next, "T")?,
-            rot: empty_or(r.f64s()?, next, "K")?,
+            temp,
+            rot,
             cpp: exactly(r.f64s()?, next, "collisions per particle")?,
             extras: ExtrasRecorder::restore(spec.extras, spec.gas.n_particles(), &mut r)?,
             notes: r.strs()?,
@@ -264,5 +273,72 @@ impl Run<'_> {
             stop,
             notes,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::checkpoint::NoCheckpoints;
+    use crate::output::Silent;
+    use crate::spec::{Extras, GasSpec, Restitution, SampleGrid};
+
+    /// Keeps the checkpoint offered at the `k`-th safe point.
+    struct At(usize, Option<Checkpoint>);
+    impl CheckpointSink for At {
+        fn due(&mut self) -> bool {
+            self.0 = self.0.saturating_sub(1);
+            self.0 == 0 && self.1.is_none()
+        }
+        fn save(&mut self, c: Checkpoint) {
+            self.1 = Some(c);
+        }
+    }
+
+    /// Builds before session 9 ran beta = -1 with the rough law and saved
+    /// its spins and K: such a checkpoint resumes into the smooth run of
+    /// this build and ends exactly where a fresh run does.
+    #[test]
+    fn a_rough_law_checkpoint_of_beta_minus_one_resumes_as_smooth() {
+        let restitution = Restitution::constant(0.8);
+        let spec = FreeCoolingSpec {
+            gas: GasSpec {
+                dim: 2,
+                side: 30.0,
+                phi: 0.2,
+            },
+            law: LawSpec::Rough {
+                restitution,
+                beta: -1.0,
+                q: 0.5,
+            },
+            k0: None,
+            grid: SampleGrid {
+                t_max: 20.0,
+                t_first: 0.1,
+                samples: 12,
+            },
+            max_collisions: None,
+            extras: Extras::default(),
+        };
+        let go = |resume| Run {
+            spec: &spec,
+            seed: 7,
+            progress: &Silent,
+            resume,
+        };
+        let mut old = At(6, None);
+        let rough = go(None).with::<2, _>(Rough::new(restitution, -1.0, 0.5), Some(0.5), &mut old);
+        assert!(rough.unwrap().series.iter().any(|s| s.name == "K"));
+        let c = old.1.expect("a checkpoint");
+        let fresh = run(&spec, 7, &Silent, None, &mut NoCheckpoints).unwrap();
+        // Twice: the resumed run's own checkpoints must be valid too.
+        let mut again = At(2, None);
+        let resumed = run(&spec, 7, &Silent, Some(c), &mut again).unwrap();
+        assert_eq!(resumed.series("T"), fresh.series("T"));
+        assert!(resumed.series("K").is_none());
+        assert!(again.1.is_some());
+        let twice = run(&spec, 7, &Silent, again.1, &mut NoCheckpoints).unwrap();
+        assert_eq!(twice.series("T"), fresh.series("T"));
     }
 }

@@ -237,9 +237,34 @@ fn write_file(
         kit.attr_str(&g, names::PARAMS_JSON, &p.params_json)?;
         kit.attr_u64(&g, names::N_REALIZATIONS, recs.len() as u64)?;
         kit.attr_u64(&g, names::INDEX, i as u64)?;
+        // Observables every realization has; job files of builds that
+        // stored more (E of elastic explosions, K at beta = -1, before
+        // session 9) must not block the ensemble: the rest is left out, and
+        // said so.
+        let common: Vec<&str> = recs.first().map_or(vec![], |r0| {
+            r0.series
+                .iter()
+                .map(|(n, _)| n.as_str())
+                .filter(|n| recs.iter().all(|r| r.series.iter().any(|(m, _)| m == n)))
+                .collect()
+        });
+        let mut dropped: Vec<&str> = recs
+            .iter()
+            .flat_map(|r| r.series.iter().map(|(n, _)| n.as_str()))
+            .filter(|n| !common.contains(n))
+            .collect();
+        dropped.sort_unstable();
+        dropped.dedup();
+        let dropped_note = (!dropped.is_empty()).then(|| {
+            format!(
+                "{} stored by only some realizations (job files of different builds?): left out",
+                dropped.join(", ")
+            )
+        });
         let mut notes: Vec<&str> = recs
             .iter()
             .flat_map(|r| r.notes.iter().map(String::as_str))
+            .chain(dropped_note.as_deref())
             .collect();
         notes.sort_unstable();
         notes.dedup();
@@ -301,7 +326,7 @@ fn write_file(
         let wall: Vec<f64> = recs.iter().map(|r| r.wall_seconds).collect();
         kit.ds_f64(&g, names::WALL_SECONDS, &[recs.len()], &wall)?;
 
-        for (name, _) in &first.series {
+        for name in &common {
             let rows: Vec<&[f64]> = recs
                 .iter()
                 .map(|r| {
