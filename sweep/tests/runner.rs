@@ -564,3 +564,38 @@ fn ragged_histograms_of_early_stopping_realizations_are_assembled() {
         .chain(h.mean.iter().flatten())
         .all(|x| x.is_finite()));
 }
+
+/// Builds before session 9 stored E for elastic explosions (and K at
+/// beta = -1). A sweep whose job files come from both must still assemble:
+/// the observable not every realization has is left out, and the point's
+/// notes say so.
+#[test]
+fn job_files_of_a_build_that_stored_more_still_assemble() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = write_manifest(
+        tmp.path(),
+        "el.json",
+        r#"{"name": "el", "scene": "explosion", "L": 40, "r": 1.0, "t_max": 50, "samples": 10, "seeds": 2}"#,
+    );
+    let out = tmp.path().join("el");
+    run_ok(&["run", s(&m), "--out", s(&out)]);
+    let job = fs::read_dir(out.join("jobs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "job"))
+        .unwrap();
+    let mut rec = JobRecord::decode(&fs::read(&job).unwrap()).unwrap();
+    assert!(rec.series.iter().all(|(n, _)| n != "E"));
+    let n_t = rec.time.len();
+    rec.series.insert(2, ("E".into(), vec![2.0; n_t]));
+    fs::write(&job, rec.encode()).unwrap();
+    run_ok(&["assemble", s(&m), "--out", s(&out)]);
+    let e = read_ensemble(&out.join("el.h5")).unwrap();
+    let p = &e.points[0];
+    assert!(p.observable("E").is_none() && p.observable("R").is_some());
+    assert!(
+        p.notes.contains("E stored by only some realizations"),
+        "{}",
+        p.notes
+    );
+}
