@@ -61,7 +61,8 @@ pub fn run_with_extras(
     if !errs.is_empty() {
         return Err(errs.into());
     }
-    match (dim, law) {
+    // What a scene would run (beta = -1: the smooth law, without spins).
+    match (dim, law.as_run()) {
         (2, LawSpec::Smooth(r)) => {
             go::<2, _>(side, n, phi, Smooth::new(r), None, collisions, extras)
         }

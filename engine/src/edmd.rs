@@ -191,6 +191,11 @@ const LISTS_AHEAD: usize = 1;
 /// only cost instructions (3D elastic, side by side: 7% slower with them at
 /// N = 3 x 10^4; 1.11x faster at 10^5, 1.42x at 10^6, see the README).
 const PREFETCH_MIN_PARTICLES: usize = 50_000;
+/// Below this many particles (about 3.6 MB of state: the 4 MiB L2) the
+/// scan's touch of each cell's first record only costs instructions (side
+/// by side, 3D elastic: without it 1% faster at N = 2 x 10^4 and 6% at 10^4,
+/// 1% slower at 3 x 10^4 and 4 x 10^4).
+const TOUCH_MIN_PARTICLES: usize = 25_000;
 
 impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// Builds the calendar for particles at time 0. `time_scale` is a typical
@@ -410,11 +415,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// the particles of the cells of `nb`, compared against the current
     /// best. At large N every cell head and every first record is a cache
     /// miss; walking the lists cell after cell would take these misses one
-    /// after another. So the heads are read first, then the first record of
-    /// every non-empty cell is touched (independent loads the processor
-    /// overlaps), and only then are the lists walked and the pair times
-    /// computed, on records already arriving. Used in 3D only (see
-    /// `predict_events`).
+    /// after another. So the heads are read first, then (from
+    /// `TOUCH_MIN_PARTICLES` on, where the state outgrows the L2 cache) the
+    /// first record of every non-empty cell is touched (independent loads
+    /// the processor overlaps), and only then are the lists walked and the
+    /// pair times computed, on records already arriving. Used in 3D only
+    /// (see `predict_events`).
     #[inline(always)]
     fn scan(&self, i: usize, ri: &Vector<D>, nb: &Neighbourhood<D>, best: &mut (f64, u32)) {
         // The non-empty cells, compacted without a branch (about two cells
@@ -427,7 +433,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             cells[count & 31] = (h, code);
             count += usize::from(h != NIL);
         });
-        if self.prefetch {
+        if self.p.len() >= TOUCH_MIN_PARTICLES {
             let mut touched = 0u32;
             for &(h, _) in &cells[..count] {
                 touched ^= self.p.kin[h as usize].link;

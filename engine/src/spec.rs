@@ -94,6 +94,17 @@ impl LawSpec {
     pub fn couples_rotation(&self) -> bool {
         matches!(self, LawSpec::Rough { beta, .. } if *beta != -1.0)
     }
+
+    /// The law a run uses: rough particles at beta = -1 move as smooth ones
+    /// (see [`Self::couples_rotation`]), and are run (and benchmarked) so.
+    pub fn as_run(&self) -> LawSpec {
+        match *self {
+            LawSpec::Rough { restitution, .. } if !self.couples_rotation() => {
+                LawSpec::Smooth(restitution)
+            }
+            law => law,
+        }
+    }
 }
 
 /// The common setting: N equal spheres of diameter 1 in a periodic box.

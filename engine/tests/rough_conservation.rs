@@ -78,3 +78,67 @@ fn inelastic_rough_gas_loses_energy_monotonically() {
         assert!(e.last().unwrap() < &(0.5 * e[0]));
     }
 }
+
+/// The rough law at beta = -1 in a whole gas (not only pair by pair, as in
+/// `rough_collision_law.rs`): the same trajectory as the smooth law bit for
+/// bit, in 2D and 3D, and every spin unchanged. This is what lets the scene
+/// run beta = -1 as smooth particles.
+#[test]
+fn rough_law_at_beta_minus_one_moves_a_gas_as_the_smooth_law() {
+    fn check<const D: usize>(q: f64) {
+        use engine::edmd::Edmd;
+        use engine::geometry::PeriodicBox;
+        use engine::laws::{Rough, Smooth};
+        use engine::particles::Particles;
+        use engine::spec::Restitution;
+        let side = side_for(D, 2000, 0.2);
+        let bx = PeriodicBox::<D>::new(side);
+        let mut rng = engine::random::Stream::new(11);
+        let pos = engine::init::random_positions::<D>(&mut rng, &bx, 2000).unwrap();
+        let vel = engine::init::thermal_velocities::<D>(&mut rng, 2000, 1.0);
+        let comps = if D == 2 { 1 } else { 3 };
+        let spin = engine::init::thermal_spins(&mut rng, 2000, comps, q, 1.0);
+        let r = Restitution {
+            r0: 0.7,
+            delta: 1e-4,
+            sigma: 2.0,
+        };
+        let mut smooth = Edmd::new(
+            bx,
+            Particles::new(pos.clone(), vel.clone(), vec![]),
+            Smooth::new(r),
+            0.3,
+        );
+        let mut rough = Edmd::new(
+            bx,
+            Particles::new(pos, vel, spin.clone()),
+            Rough::new(r, -1.0, q),
+            0.3,
+        );
+        for t in [0.5, 3.0, 40.0] {
+            smooth
+                .run_until(t, u64::MAX, &engine::output::Silent)
+                .unwrap();
+            rough
+                .run_until(t, u64::MAX, &engine::output::Silent)
+                .unwrap();
+            let a: Vec<_> = smooth.p.velocities().collect();
+            let b: Vec<_> = rough.p.velocities().collect();
+            assert_eq!(a, b, "D={D}: velocities differ by t = {t}");
+            assert_eq!(smooth.collisions, rough.collisions);
+        }
+        assert!(rough.collisions > 10_000, "{} collisions", rough.collisions);
+        // The loop keeps memory sorted by cell: compare the spins as a set.
+        let sorted = |w: &[f64]| {
+            let mut c: Vec<Vec<u64>> = w
+                .chunks(comps)
+                .map(|x| x.iter().map(|v| v.to_bits()).collect())
+                .collect();
+            c.sort_unstable();
+            c
+        };
+        assert_eq!(sorted(&rough.p.spin), sorted(&spin), "D={D}: spins changed");
+    }
+    check::<2>(0.5);
+    check::<3>(0.4);
+}

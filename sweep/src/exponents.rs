@@ -123,8 +123,20 @@ pub fn no_fit_reason(points: &[&PointData], observable: &str, window: (f64, f64)
         let available: Vec<&str> = crate::store::observable_names(points.iter().copied())
             .into_iter()
             .collect();
+        let mut notes: Vec<&str> = points
+            .iter()
+            .map(|p| p.notes.as_str())
+            .filter(|n| !n.is_empty())
+            .collect();
+        notes.sort_unstable();
+        notes.dedup();
+        let why = if notes.is_empty() {
+            String::new()
+        } else {
+            format!(" (their notes: {})", notes.join("; "))
+        };
         return format!(
-            "no point has observable {observable}; they have: {}",
+            "no point has observable {observable}; they have: {}{why}",
             available.join(", ")
         );
     }
@@ -228,13 +240,13 @@ pub fn run(args: &FitArgs) -> Result<()> {
             no_fit_reason(&points, &args.observable, args.window)
         );
     }
-    if args.json {
-        outln!("{}", serde_json::to_string_pretty(&fits)?)?;
-        return Ok(());
-    }
     let points: Vec<&PointData> = ens.points.iter().collect();
     if let Some(note) = crate::store::missing_at_some(&points, &args.observable) {
         errln!("note: {note}");
+    }
+    if args.json {
+        outln!("{}", serde_json::to_string_pretty(&fits)?)?;
+        return Ok(());
     }
     let labels = crate::figures::point_labels(&ens.points);
     outln!(

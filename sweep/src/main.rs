@@ -109,8 +109,9 @@ enum Command {
         r: f64,
         #[arg(long, default_value_t = 0.0)]
         delta: f64,
-        /// Tangential restitution: rough particles (q = 1/2 in 2D, 2/5 in 3D).
-        #[arg(long)]
+        /// Tangential restitution: rough particles (q = 1/2 in 2D, 2/5 in 3D;
+        /// -1 runs as smooth, as a scene would).
+        #[arg(long, allow_negative_numbers = true)]
         beta: Option<f64>,
         #[arg(long, default_value_t = 1_000_000)]
         collisions: u64,

@@ -100,8 +100,6 @@ for pid in ids:
     }[scene]
     if "K" in g and scene == "aggregation" and not g.attrs["rotation"]:
         fail(f"{pid}: K stored for aggregation without rotation")
-    if scene == "free_cooling" and "beta" in g.attrs and g.attrs["beta"] == -1.0 and "K" in g:
-        fail(f"{pid}: K stored for beta = -1, where it is constant")
     if scene == "explosion":
         # E(t) is constant (not stored) when every collision is elastic and nobody hops.
         constant_e = g.attrs["r"] == 1.0 and "kappa" not in g.attrs

@@ -3,8 +3,9 @@
 //! nothing: they have no events of their own and are only found by the
 //! moving particles that hit them. A particle is active once it has
 //! collided (the impulse particles from t = 0). Observables: R (mean
-//! distance of the active particles from their centre of mass), Na, E,
-//! Pr (radial momentum about the impulse point), collisions per active
+//! distance of the active particles from their centre of mass), Na, E
+//! (where it changes: not with r = 1 and no hopping, where it is only
+//! watched), Pr (radial momentum about the impulse point), collisions per active
 //! particle, and collisions per active particle per unit front distance
 //! (the former over R: the front has travelled R; in a power-law regime
 //! R ~ t^a, C ~ t^c this is a/c times the differential rate
@@ -363,7 +364,7 @@ pub const ELASTIC_NOTE: &str =
 
 /// Relative drift of a conserved energy beyond which round-off cannot be
 /// the cause (it stays below 1e-12 over 10^7 collisions).
-const ENERGY_DRIFT_LIMIT: f64 = 1e-9;
+const ENERGY_DRIFT_LIMIT: f64 = 1e-10;
 
 /// A note when the energy `en` (one value per sample) that the dynamics
 /// conserves drifted by more than round-off: a bug to report.

@@ -28,14 +28,8 @@ pub fn run(
         resume,
     };
     // dim is 2 or 3 (validated): everything that is not 2D runs in 3D.
-    match (spec.gas.dim, spec.law) {
-        // beta = -1: rotation never changes (see `LawSpec::couples_rotation`).
-        (2, LawSpec::Rough { restitution, .. }) if !spec.law.couples_rotation() => {
-            go.with::<2, _>(Smooth::new(restitution), None, sink)
-        }
-        (_, LawSpec::Rough { restitution, .. }) if !spec.law.couples_rotation() => {
-            go.with::<3, _>(Smooth::new(restitution), None, sink)
-        }
+    // beta = -1 runs as smooth particles (see `LawSpec::couples_rotation`).
+    match (spec.gas.dim, spec.law.as_run()) {
         (2, LawSpec::Smooth(r)) => go.with::<2, _>(Smooth::new(r), None, sink),
         (
             2,

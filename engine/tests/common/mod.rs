@@ -111,7 +111,7 @@ pub fn grid(t_first: f64, t_max: f64, samples: usize) -> SampleGrid {
 }
 
 /// An explosion whose energy is conserved (r = 1, no hopping) stores no E:
-/// the scene watches it instead and notes a drift beyond 1e-9 (relative).
+/// the scene watches it instead and notes a drift beyond 1e-10 (relative).
 pub fn assert_energy_watched(out: &engine::Realization) {
     assert!(out.series("E").is_none());
     assert!(out.notes.iter().any(|n| n.contains("E(t) is constant")));
