@@ -79,7 +79,11 @@ enum Command {
     },
     /// What is done and left, error against run time, seeds for a target error.
     Status {
+        /// The sweep's directory, or its manifest (then the directory is
+        /// --out, default results/<name>/, as for `run`).
         dir: PathBuf,
+        #[command(flatten)]
+        out: OutArg,
         /// Relative standard error to reach, e.g. 0.01.
         #[arg(long)]
         target_error: Option<f64>,
@@ -299,9 +303,22 @@ fn real_main() -> Result<()> {
         }
         Command::Status {
             dir,
+            out,
             target_error,
             json,
         } => {
+            let dir = if dir.is_file() {
+                let (_, plan) = load(&dir)?;
+                out_dir(&out, &plan).root
+            } else if out.out.is_some() {
+                bail!(
+                    "--out goes with a manifest: `sweep status MANIFEST --out DIR` or `sweep status DIR` \
+                     ({} is not a file)",
+                    dir.display()
+                );
+            } else {
+                dir
+            };
             if let Some(t) = target_error {
                 if !(t > 0.0 && t < 1.0) {
                     bail!("--target-error {t}: give a relative error between 0 and 1, e.g. 0.01");

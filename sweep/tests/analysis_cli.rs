@@ -97,6 +97,13 @@ fn status_columns_fit_the_longest_observable_name() {
         .find(|l| l.trim_start().starts_with("collisions_per_active_per_R"))
         .unwrap_or_else(|| panic!("{out}"));
     assert!(line.contains("collisions_per_active_per_R "), "{line}");
+    // Like `run`, `status` takes the manifest and --out as well as the directory.
+    let dir = file.parent().unwrap().to_str().unwrap();
+    let manifest = tmp.path().join("ex.json");
+    let by_manifest = succeeds(&["status", manifest.to_str().unwrap(), "--out", dir]);
+    assert_eq!(by_manifest, out);
+    let err = fails(&["status", dir, "--out", dir]);
+    assert!(err.contains("--out goes with a manifest"), "{err}");
 }
 
 /// Found with a smooth free-cooling file (the same holds here): `fit --observable K` and a
