@@ -44,10 +44,15 @@ pub fn scheduling_weight(spec: &SceneSpec) -> f64 {
     }
 }
 
-/// Human-readable duration: `45 s`, `12 min`, `3.2 h`, `5.1 days`.
+/// Human-readable duration: `0.3 s`, `45 s`, `12 min`, `3.2 h`, `5.1 days`
+/// (tenths below 10 s, so that a small sweep does not read "0 s").
 pub fn human_seconds(s: f64) -> String {
     if !s.is_finite() {
         "unknown".into()
+    } else if s <= 0.0 {
+        "0 s".into()
+    } else if s < 9.95 {
+        format!("{s:.1} s")
     } else if s < 90.0 {
         // `+ 0.0` turns -0 (an empty sum of nothing) into 0.
         format!("{:.0} s", s.max(0.0) + 0.0)
@@ -109,7 +114,10 @@ mod human_tests {
     #[test]
     fn no_negative_zero_seconds() {
         assert_eq!(super::human_seconds(-0.0), "0 s");
-        assert_eq!(super::human_seconds(0.4), "0 s");
+        assert_eq!(super::human_seconds(0.0), "0 s");
+        assert_eq!(super::human_seconds(0.4), "0.4 s");
+        assert_eq!(super::human_seconds(9.94), "9.9 s");
+        assert_eq!(super::human_seconds(9.96), "10 s");
         assert_eq!(super::human_seconds(120.0), "2 min");
     }
 }
