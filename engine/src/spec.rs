@@ -95,11 +95,17 @@ impl LawSpec {
         matches!(self, LawSpec::Rough { beta, .. } if *beta != -1.0)
     }
 
+    /// Rough particles whose rotation is decoupled (beta = -1): asked for as
+    /// rough, run as smooth (what the run's note and `check` say).
+    pub fn rotation_decoupled(&self) -> bool {
+        matches!(self, LawSpec::Rough { .. }) && !self.couples_rotation()
+    }
+
     /// The law a run uses: rough particles at beta = -1 move as smooth ones
     /// (see [`Self::couples_rotation`]), and are run (and benchmarked) so.
     pub fn as_run(&self) -> LawSpec {
         match *self {
-            LawSpec::Rough { restitution, .. } if !self.couples_rotation() => {
+            LawSpec::Rough { restitution, .. } if self.rotation_decoupled() => {
                 LawSpec::Smooth(restitution)
             }
             law => law,

@@ -1345,7 +1345,7 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
         ));
     }
 
-    if matches!(law, LawSpec::Rough { .. }) && !law.couples_rotation() {
+    if law.rotation_decoupled() {
         warnings.push(
             "beta = -1: the tangential impulse vanishes and every spin keeps its initial value \
              (K = K0 for ever); this point runs as smooth particles and stores no K or K_over_T"

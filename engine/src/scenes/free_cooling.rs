@@ -87,14 +87,12 @@ impl<const D: usize, L: CollisionLaw<D>> State<D, L> {
                     .into(),
             );
         }
-        if let LawSpec::Rough { .. } = spec.law {
-            if !spec.law.couples_rotation() {
-                notes.push(
-                    "beta = -1: rotation is decoupled (K = K0 for ever), run as smooth particles; \
-                     K and K_over_T are not stored"
-                        .into(),
-                );
-            }
+        if spec.law.rotation_decoupled() {
+            notes.push(
+                "beta = -1: rotation is decoupled (K = K0 for ever), run as smooth particles; \
+                 K and K_over_T are not stored"
+                    .into(),
+            );
         }
         let spin = q
             .filter(|_| L::NEEDS_SPIN)
