@@ -232,15 +232,14 @@ pub fn run(args: &FitArgs) -> Result<()> {
         .iter()
         .filter_map(|p| fit_point(p, &args.observable, args.window))
         .collect();
+    let points: Vec<&PointData> = ens.points.iter().collect();
     if fits.is_empty() {
-        let points: Vec<&PointData> = ens.points.iter().collect();
         bail!(
             "nothing to fit in {}: {}",
             args.file.display(),
             no_fit_reason(&points, &args.observable, args.window)
         );
     }
-    let points: Vec<&PointData> = ens.points.iter().collect();
     if let Some(note) = crate::store::missing_at_some(&points, &args.observable) {
         errln!("note: {note}");
     }

@@ -363,7 +363,8 @@ pub const ELASTIC_NOTE: &str =
     "every collision is elastic and no particle leaves: E(t) is constant and not stored";
 
 /// Relative drift of a conserved energy beyond which round-off cannot be
-/// the cause (it stays below 1e-12 over 10^7 collisions).
+/// the cause (measured: 2.3e-15 in the elastic explosion tests; a random
+/// walk of 1e-16 per collision reaches about 3e-12 after 10^9).
 const ENERGY_DRIFT_LIMIT: f64 = 1e-10;
 
 /// A note when the energy `en` (one value per sample) that the dynamics
