@@ -452,6 +452,13 @@ impl ExplosionSpec {
         0.5 * self.gas.side - 1.5
     }
 
+    /// Whether the kinetic energy E(t) is constant: every collision elastic
+    /// (r0 = 1; ambient pairs always are) and nobody leaves (no hopping).
+    /// The scene then stores no E, and `check` says so.
+    pub fn conserves_energy(&self) -> bool {
+        self.restitution.r0 == 1.0 && self.kappa.is_none()
+    }
+
     pub fn validate(&self) -> Vec<ParamError> {
         let mut errs = vec![];
         self.gas.validate(&mut errs);

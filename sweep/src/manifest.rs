@@ -1545,6 +1545,13 @@ fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built
             ex.v0 * grid.t_max
         ));
     }
+    if ex.conserves_energy() {
+        warnings.push(
+            "explosion with r = 1 and no kappa: every collision is elastic and no particle leaves, \
+             so E(t) is constant; it is checked for drift but not stored"
+                .into(),
+        );
+    }
     Ok((spec, x.params, warnings))
 }
 
@@ -1703,6 +1710,23 @@ mod tests {
                 .any(|m| m.contains("`beta` is not a parameter of scene explosion")),
             "{p:?}"
         );
+    }
+
+    /// E(t) is stored only where it can change: `check` says so for
+    /// r = 1 without hopping, and only there.
+    #[test]
+    fn elastic_explosion_warns_that_e_is_not_stored() {
+        let warned = |extra: &str| {
+            let m = Manifest::from_json(&format!(
+                r#"{{"name": "e", "scene": "explosion", "L": 30, "t_max": 10, "seeds": 1{extra}}}"#
+            ))
+            .unwrap();
+            m.warnings.iter().any(|w| w.contains("E(t) is constant"))
+        };
+        assert!(warned(r#", "r": 1"#));
+        assert!(warned(r#", "r": 1, "lambda": 0.5"#));
+        assert!(!warned(r#", "r": 0.99"#));
+        assert!(!warned(r#", "r": 1, "kappa": 0.3"#));
     }
 
     #[test]

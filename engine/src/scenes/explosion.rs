@@ -304,7 +304,7 @@ fn run_d<const D: usize>(
             values: na,
         },
     ];
-    if conserves_energy(spec) {
+    if spec.conserves_energy() {
         // Constant: not stored, but still watched (a drift would be a bug).
         notes.push(ELASTIC_NOTE.into());
         notes.extend(energy_drift_note(&en));
@@ -350,12 +350,6 @@ fn run_d<const D: usize>(
         stop,
         notes,
     })
-}
-
-/// Whether the kinetic energy E(t) is constant: every collision elastic
-/// (r0 = 1; ambient pairs always are) and nobody leaves (no hopping).
-fn conserves_energy(spec: &ExplosionSpec) -> bool {
-    spec.restitution.r0 == 1.0 && spec.kappa.is_none()
 }
 
 /// Why an elastic explosion has no E series.
