@@ -426,6 +426,24 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         // The non-empty cells, compacted without a branch (about two cells
         // in three are empty at phi = 0.2: "empty?" is a coin flip).
         // (32 slots and a masked index: no bounds check per cell.)
+        if nb.in_rows_of_three() {
+            // Most sets: no shifts, and the heads of a row are adjacent, read
+            // as one slice (one bounds check per row, no per-cell codes).
+            let mut heads = [NIL; 32];
+            let mut count = 0;
+            nb.for_each_row(|first| {
+                let row: &[u32; 3] = self.head[first..first + 3].try_into().unwrap();
+                for &h in row {
+                    heads[count & 31] = h;
+                    count += usize::from(h != NIL);
+                }
+            });
+            self.touch_first_records(heads[..count].iter().copied());
+            for &h in &heads[..count] {
+                self.scan_list::<false>(i, h, ri, &[0.0; D], best);
+            }
+            return;
+        }
         let mut cells = [(0u32, 0u8); 32];
         let mut count = 0;
         nb.for_each(|c, code| {
@@ -433,13 +451,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             cells[count & 31] = (h, code);
             count += usize::from(h != NIL);
         });
-        if self.p.len() >= TOUCH_MIN_PARTICLES {
-            let mut touched = 0u32;
-            for &(h, _) in &cells[..count] {
-                touched ^= self.p.kin[h as usize].link;
-            }
-            std::hint::black_box(touched);
-        }
+        self.touch_first_records(cells[..count].iter().map(|&(h, _)| h));
         if nb.wraps {
             for &(h, code) in &cells[..count] {
                 self.scan_list::<true>(i, h, ri, &nb.shift(code), best);
@@ -448,6 +460,19 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             for &(h, _) in &cells[..count] {
                 self.scan_list::<false>(i, h, ri, &[0.0; D], best);
             }
+        }
+    }
+
+    /// From `TOUCH_MIN_PARTICLES` on, a load of the first record of each
+    /// list in `heads` (independent loads whose misses overlap; see `scan`).
+    #[inline(always)]
+    fn touch_first_records(&self, heads: impl Iterator<Item = u32>) {
+        if self.p.len() >= TOUCH_MIN_PARTICLES {
+            let mut touched = 0u32;
+            for h in heads {
+                touched ^= self.p.kin[h as usize].link;
+            }
+            std::hint::black_box(touched);
         }
     }
 

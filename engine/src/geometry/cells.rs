@@ -324,6 +324,33 @@ impl<const D: usize> Neighbourhood<D> {
     }
 
     /// The periodic image shift of the cell named `code`.
+    /// Whether the set is rows of three consecutive cells (along axis 0, the
+    /// fastest index) with no periodic image among them: then
+    /// [`Self::for_each_row`] names it by the rows' first cells.
+    #[inline(always)]
+    pub fn in_rows_of_three(&self) -> bool {
+        !self.wraps && self.extent[0] == 3
+    }
+
+    /// The first cell of every row of three, in the order of
+    /// [`Self::for_each`] (valid when [`Self::in_rows_of_three`]).
+    #[inline(always)]
+    pub fn for_each_row(&self, mut f: impl FnMut(usize)) {
+        debug_assert!(self.in_rows_of_three());
+        let (idx, e) = (&self.idx, &self.extent);
+        if D == 2 {
+            for b in 0..e[1] {
+                f(idx[0][0] + idx[1][b]);
+            }
+        } else {
+            for c in 0..e[2] {
+                for b in 0..e[1] {
+                    f(idx[0][0] + idx[1][b] + idx[2][c]);
+                }
+            }
+        }
+    }
+
     #[inline(always)]
     pub fn shift(&self, code: u8) -> Vector<D> {
         let mut s = [0.0; D];
