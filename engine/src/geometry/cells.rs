@@ -475,6 +475,49 @@ mod tests {
         }
     }
 
+    /// The rows of three name the same cells in the same order as the
+    /// per-cell iteration (the scan keeps the first of equal times, so the
+    /// order is part of the result), wherever they apply: every set without
+    /// an image except slabs across axis 0; sets with an image never use them.
+    #[test]
+    fn rows_of_three_are_the_cells_in_order() {
+        fn check<const D: usize>(side: f64) {
+            let g = CellGrid::<D>::new(side, 1.0);
+            let (mut full, mut slabs) = (0, 0);
+            for cell in 0..g.count {
+                let cc = g.coords(cell);
+                let mut sets = vec![(g.neighbourhood(&cc, side), true)];
+                for axis in 0..D {
+                    for dir in [-1, 1] {
+                        sets.push((g.new_slab(&cc, axis, dir, side), false));
+                    }
+                }
+                for (nb, is_full) in sets {
+                    let mut cells = vec![];
+                    nb.for_each(|c, _| cells.push(c));
+                    if !nb.in_rows_of_three() {
+                        continue;
+                    }
+                    assert!(!nb.wraps);
+                    let mut rows = vec![];
+                    nb.for_each_row(|first| rows.extend(first..first + 3));
+                    assert_eq!(rows, cells, "cell {cell}");
+                    if is_full {
+                        full += 1;
+                    } else {
+                        slabs += 1;
+                    }
+                }
+            }
+            // Interior cells: (n - 2)^D full sets, and slabs along D - 1 axes.
+            let inner = (g.per_axis - 2).pow(D as u32);
+            assert_eq!(full, inner);
+            assert!(slabs >= 2 * (D - 1) * inner, "{slabs}");
+        }
+        check::<2>(7.0);
+        check::<3>(6.0);
+    }
+
     #[test]
     fn dilute_grids_have_a_bounded_number_of_cells() {
         // Dense: the diameter decides (10^3 cells for 1000 particles).
