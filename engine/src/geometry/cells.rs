@@ -323,7 +323,6 @@ impl<const D: usize> Neighbourhood<D> {
         }
     }
 
-    /// The periodic image shift of the cell named `code`.
     /// Whether the set is rows of three consecutive cells (along axis 0, the
     /// fastest index) with no periodic image among them: then
     /// [`Self::for_each_row`] names it by the rows' first cells.
@@ -351,6 +350,7 @@ impl<const D: usize> Neighbourhood<D> {
         }
     }
 
+    /// The periodic image shift of the cell named `code`.
     #[inline(always)]
     pub fn shift(&self, code: u8) -> Vector<D> {
         let mut s = [0.0; D];
