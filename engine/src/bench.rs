@@ -104,6 +104,14 @@ pub fn run_with_extras(
     }
 }
 
+/// A bench stops (with fewer collisions than asked for) once it has handled
+/// this many events per collision asked for; a gas makes 2-3. A small
+/// dissipative gas can freeze: found with 330 rough spheres (beta = 0.5,
+/// phi = 0.1), whose temperature fell to 1e-33 while nearly every event
+/// became a cell crossing, so the doubling of `t` never reached 2e5
+/// collisions and `sweep check` hung.
+pub const MAX_EVENTS_PER_COLLISION: u64 = 20;
+
 fn go<const D: usize, L: CollisionLaw<D>>(
     side: f64,
     n: usize,
@@ -123,7 +131,8 @@ fn go<const D: usize, L: CollisionLaw<D>>(
     let setup_seconds = start.elapsed().as_secs_f64();
     let t0 = Instant::now();
     let mut t = 1.0;
-    while sim.collisions < collisions {
+    let max_events = MAX_EVENTS_PER_COLLISION * collisions.max(1000);
+    while sim.collisions < collisions && sim.events < max_events {
         if !sim.run_until(t, collisions, &Silent)? {
             break;
         }
@@ -148,4 +157,44 @@ fn go<const D: usize, L: CollisionLaw<D>>(
         crossings: sim.crossings,
         state_bytes_per_particle: sim.bytes_per_particle(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::Restitution;
+
+    /// A small rough gas that cools for ever (T ~ 1e-33 long before 2e5
+    /// collisions; only free flights are left) ends the bench at the event
+    /// limit with the collisions it made, instead of doubling `t` for ever.
+    #[test]
+    fn a_freezing_gas_stops_at_the_event_limit() {
+        let law = LawSpec::Rough {
+            restitution: Restitution {
+                r0: 1.0,
+                delta: 0.0,
+                sigma: f64::INFINITY,
+            },
+            beta: 0.5,
+            q: 0.5,
+        };
+        let asked = 200_000;
+        let rep = run(2, 200, 0.1, law, asked).unwrap();
+        assert!(rep.collisions > 1000 && rep.collisions < asked, "{rep:?}");
+        let limit = MAX_EVENTS_PER_COLLISION * asked;
+        assert!(rep.events >= limit && rep.events < 3 * limit, "{rep:?}");
+    }
+
+    /// A thermal gas makes its collisions well within the limit.
+    #[test]
+    fn a_thermal_gas_makes_every_collision_asked_for() {
+        let law = LawSpec::Smooth(Restitution {
+            r0: 0.9,
+            delta: 1e-4,
+            sigma: f64::INFINITY,
+        });
+        let rep = run(3, 2000, 0.2, law, 50_000).unwrap();
+        assert_eq!(rep.collisions, 50_000);
+        assert!(rep.events < 4 * rep.collisions, "{rep:?}");
+    }
 }

@@ -366,6 +366,17 @@ fn real_main() -> Result<()> {
             json,
         } => {
             let b = sweep::bench::run(dim, n, phi, r, delta, beta, collisions)?;
+            if b.collisions < collisions {
+                errln!(
+                    "sweep bench: stopped after {} events with {} of the {} collisions asked for \
+                     (at most {} events per collision): this gas freezes or clusters, so its rate is \
+                     that of a cooling state, not of a thermal gas",
+                    b.events,
+                    b.collisions,
+                    collisions,
+                    engine::bench::MAX_EVENTS_PER_COLLISION
+                );
+            }
             if json {
                 outln!("{}", serde_json::to_string_pretty(&b)?)?;
             } else {
