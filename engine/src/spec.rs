@@ -410,6 +410,7 @@ impl FreeCoolingSpec {
         }
         validate_k0(self.k0, &mut errs);
         self.grid.validate(&mut errs);
+        validate_max_collisions(self.max_collisions, &mut errs);
         errs
     }
 }
@@ -510,6 +511,7 @@ impl ExplosionSpec {
         check_snapshots(self.snapshots, &mut errs);
         self.restitution.validate(&mut errs);
         self.grid.validate(&mut errs);
+        validate_max_collisions(self.max_collisions, &mut errs);
         errs
     }
 }
@@ -538,7 +540,19 @@ impl AggregationSpec {
         validate_q(self.q, &mut errs);
         validate_k0(self.k0, &mut errs);
         self.grid.validate(&mut errs);
+        validate_max_collisions(self.max_collisions, &mut errs);
         errs
+    }
+}
+
+/// An optional collision budget of a realization: zero would run nothing.
+fn validate_max_collisions(m: Option<u64>, errs: &mut Vec<ParamError>) {
+    if m == Some(0) {
+        errs.push(ParamError::new(
+            "max_collisions",
+            0,
+            "max_collisions >= 1 (leave it out for no limit)",
+        ));
     }
 }
 

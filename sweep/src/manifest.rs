@@ -218,13 +218,13 @@ pub const KEYS: &[Key] = &[
         name: "v0",
         kind: Kind::Float,
         scenes: &[EX, VE],
-        doc: "speed of the impulse particles",
+        doc: "speed of the impulse particles; default 1",
     },
     Key {
         name: "lambda",
         kind: Kind::Float,
         scenes: &[EX],
-        doc: "ambient thermal speed / v0 (0 = gas at rest)",
+        doc: "ambient thermal speed / v0; default 0 (gas at rest)",
     },
     Key {
         name: "kappa",
@@ -236,31 +236,31 @@ pub const KEYS: &[Key] = &[
         name: "n_check",
         kind: Kind::Count,
         scenes: &[EX],
-        doc: "collisions between hopping checks",
+        doc: "collisions between hopping checks (only with kappa); default 100",
     },
     Key {
         name: "rho",
         kind: Kind::Float,
         scenes: &[VE],
-        doc: "elastic constant of the Hertz force",
+        doc: "elastic constant of the Hertz force; default 1e4",
     },
     Key {
         name: "A",
         kind: Kind::Float,
         scenes: &[VE],
-        doc: "dissipative constant (time)",
+        doc: "dissipative constant (time); default 0.028",
     },
     Key {
         name: "h",
         kind: Kind::Float,
         scenes: &[VE],
-        doc: "integration time step",
+        doc: "integration time step; default 0.005",
     },
     Key {
         name: "integrator",
         kind: Kind::Choice(&["rk4", "verlet"]),
         scenes: &[VE],
-        doc: "integration scheme",
+        doc: "integration scheme; default \"rk4\"",
     },
     Key {
         name: "snapshots",
@@ -278,7 +278,7 @@ pub const KEYS: &[Key] = &[
         name: "t_first",
         kind: Kind::Float,
         scenes: &[FC, AG, EX, VE],
-        doc: "first non-zero sample time, 0 < t_first <= t_max; default min(0.1 Enskog mean free time, t_max/1000)",
+        doc: "first non-zero sample time, 0 < t_first <= t_max; default min(0.1 Enskog mean free time, t_max/1000) in free cooling, t_max/1000 in the other scenes",
     },
     Key {
         name: "samples",
@@ -296,7 +296,7 @@ pub const KEYS: &[Key] = &[
         name: "clusters",
         kind: Kind::Bool,
         scenes: &[FC, AG],
-        doc: "record cluster statistics; default false",
+        doc: "record cluster statistics (free cooling; an aggregating gas always stores its aggregates' mass distribution instead); default false",
     },
     Key {
         name: "velocity_distribution",
@@ -628,6 +628,60 @@ pub fn suggest(unknown: &str) -> Option<String> {
 /// manifest string holds).
 const OVERFLOW_MARK: char = '\u{1}';
 
+/// A JSON document walked only to refuse an object holding one key twice
+/// (`"L": 20, ..., "L": 30` would otherwise silently mean 30).
+struct NoDuplicateKeys;
+
+impl<'de> serde::Deserialize<'de> for NoDuplicateKeys {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(NoDuplicateKeysVisitor)
+    }
+}
+
+struct NoDuplicateKeysVisitor;
+
+impl<'de> serde::de::Visitor<'de> for NoDuplicateKeysVisitor {
+    type Value = NoDuplicateKeys;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, _: bool) -> Result<Self::Value, E> {
+        Ok(NoDuplicateKeys)
+    }
+    fn visit_i64<E>(self, _: i64) -> Result<Self::Value, E> {
+        Ok(NoDuplicateKeys)
+    }
+    fn visit_u64<E>(self, _: u64) -> Result<Self::Value, E> {
+        Ok(NoDuplicateKeys)
+    }
+    fn visit_f64<E>(self, _: f64) -> Result<Self::Value, E> {
+        Ok(NoDuplicateKeys)
+    }
+    fn visit_str<E>(self, _: &str) -> Result<Self::Value, E> {
+        Ok(NoDuplicateKeys)
+    }
+    fn visit_unit<E>(self) -> Result<Self::Value, E> {
+        Ok(NoDuplicateKeys)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut a: A) -> Result<Self::Value, A::Error> {
+        while a.next_element::<NoDuplicateKeys>()?.is_some() {}
+        Ok(NoDuplicateKeys)
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut a: A) -> Result<Self::Value, A::Error> {
+        let mut seen = std::collections::BTreeSet::new();
+        while let Some(k) = a.next_key::<String>()? {
+            if !seen.insert(k.clone()) {
+                return Err(serde::de::Error::custom(format!(
+                    "key `{k}` appears twice in one object; give it once (a list makes a grid)"
+                )));
+            }
+            a.next_value::<NoDuplicateKeys>()?;
+        }
+        Ok(NoDuplicateKeys)
+    }
+}
+
 /// serde_json refuses a literal like `1e999` (beyond the largest f64,
 /// 1.8e308), `NaN` or `Infinity` as a syntax error that names no key. After
 /// such an error the text is retried with those literals rewritten as marked
@@ -746,6 +800,11 @@ impl RawManifest {
         let parsed = serde_json::from_str(text).or_else(|e| match mark_non_finite_literals(text) {
             Some(marked) => serde_json::from_str(&marked).map_err(|_| e),
             None => Err(e),
+        });
+        // serde_json keeps the last of a key given twice; refuse it instead.
+        let parsed = parsed.and_then(|doc: Value| {
+            let marked = mark_non_finite_literals(text);
+            serde_json::from_str::<NoDuplicateKeys>(marked.as_deref().unwrap_or(text)).map(|_| doc)
         });
         let doc: Value = parsed.map_err(|e| {
             let problems = vec![Problem::Syntax {
@@ -1545,6 +1604,9 @@ fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built
             ex.v0 * grid.t_max
         ));
     }
+    if ex.kappa.is_none() && x.given("n_check") {
+        warnings.push("explosion: `n_check` (collisions between hopping checks) has no effect without `kappa`".into());
+    }
     if ex.conserves_energy() {
         warnings.push(
             "explosion with r = 1 and no kappa: every collision is elastic and no particle leaves, \
@@ -1614,7 +1676,20 @@ fn build_aggregation(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bui
         "velocity_distribution",
         Scalar::B(ag.extras.velocity_distribution),
     );
-    Ok((spec, x.params, vec![]))
+    let mut warnings = vec![];
+    if ag.extras.clusters {
+        warnings.push(
+            "aggregation with \"clusters\": true: the clusters of an aggregating gas are its aggregates, \
+             whose mass distribution is always stored; the free-cooling cluster statistics are not recorded"
+                .into(),
+        );
+    }
+    if !rotation && x.given("q") {
+        warnings.push(
+            "aggregation: `q` (moment of inertia) has no effect without \"rotation\": true".into(),
+        );
+    }
+    Ok((spec, x.params, warnings))
 }
 
 /// Viscoelastic explosion (force-based MD): keys -> `ViscoelasticSpec` with
@@ -1727,6 +1802,70 @@ mod tests {
         assert!(warned(r#", "r": 1, "lambda": 0.5"#));
         assert!(!warned(r#", "r": 0.99"#));
         assert!(!warned(r#", "r": 1, "kappa": 0.3"#));
+    }
+
+    /// A key given twice in one object is refused (serde_json would keep
+    /// the last silently), at the top level and inside `points`.
+    #[test]
+    fn duplicate_keys_are_refused() {
+        let p = problems(
+            r#"{"name": "d", "scene": "free_cooling", "dim": 2, "L": 20, "phi": 0.1, "r": 0.9,
+                "L": 30, "t_max": 10, "seeds": 1}"#,
+        );
+        assert!(
+            p.len() == 1 && p[0].contains("key `L` appears twice"),
+            "{p:?}"
+        );
+        let p = problems(
+            r#"{"name": "d", "scene": "free_cooling", "dim": 2, "L": 20, "phi": 0.1, "r": 0.9,
+                "t_max": 10, "seeds": 1, "points": [{"r": 0.5, "r": 0.6}]}"#,
+        );
+        assert!(
+            p.len() == 1 && p[0].contains("key `r` appears twice"),
+            "{p:?}"
+        );
+        // The same key in two objects is fine.
+        assert!(problems(
+            r#"{"name": "d", "scene": "free_cooling", "dim": 2, "L": 20, "phi": 0.1, "r": 0.9,
+                "t_max": 10, "seeds": 1, "points": [{"r": 0.5}, {"r": 0.6}]}"#
+        )
+        .is_empty());
+    }
+
+    /// A collision budget of zero would run nothing: refused in every scene
+    /// that has one.
+    #[test]
+    fn zero_max_collisions_is_refused() {
+        for scene in [
+            r#""scene": "free_cooling", "dim": 2, "phi": 0.1, "r": 0.9"#,
+            r#""scene": "explosion", "r": 0.5"#,
+            r#""scene": "aggregation", "dim": 2, "phi": 0.1"#,
+        ] {
+            let p = problems(&format!(
+                r#"{{"name": "z", {scene}, "L": 30, "t_max": 10, "seeds": 1, "max_collisions": 0}}"#
+            ));
+            assert!(
+                p.len() == 1 && p[0].contains("max_collisions >= 1"),
+                "{scene}: {p:?}"
+            );
+        }
+    }
+
+    /// Keys that a scene accepts but that change nothing in the given
+    /// combination are named in a warning.
+    #[test]
+    fn keys_without_effect_warn() {
+        let warnings = |text: &str| Manifest::from_json(text).unwrap().warnings;
+        let ag = r#""name": "a", "scene": "aggregation", "dim": 2, "L": 20, "phi": 0.1, "t_max": 10, "seeds": 1"#;
+        let w = warnings(&format!(r#"{{{ag}, "clusters": true}}"#));
+        assert!(w.iter().any(|w| w.contains("mass distribution")), "{w:?}");
+        let w = warnings(&format!(r#"{{{ag}, "q": 0.3}}"#));
+        assert!(w.iter().any(|w| w.contains("`q`")), "{w:?}");
+        assert!(warnings(&format!(r#"{{{ag}, "q": 0.3, "rotation": true}}"#)).is_empty());
+        let ex = r#""name": "e", "scene": "explosion", "L": 30, "r": 0.5, "t_max": 10, "seeds": 1"#;
+        let w = warnings(&format!(r#"{{{ex}, "n_check": 50}}"#));
+        assert!(w.iter().any(|w| w.contains("`n_check`")), "{w:?}");
+        assert!(warnings(&format!(r#"{{{ex}, "n_check": 50, "kappa": 0.3}}"#)).is_empty());
     }
 
     #[test]
