@@ -54,6 +54,10 @@ pub struct PointFit {
     /// Standard error of that mean (NaN-free: 0 is never claimed; with one
     /// realization this is the formal OLS error, which ignores correlations).
     pub exponent_err: f64,
+    /// Whether `exponent_err` comes from the scatter of two or more seeds;
+    /// false: the formal OLS error of one curve, far too small (see the
+    /// module doc), shown so but not to be published.
+    pub error_from_seeds: bool,
     /// Slope of ln(mean y) against ln t over the same samples.
     pub exponent_of_mean: f64,
     /// Realizations that had at least three usable samples in the window.
@@ -216,6 +220,7 @@ pub fn fit_point(p: &PointData, observable: &str, window: (f64, f64)) -> Option<
         params: serde_json::to_value(&p.params).unwrap_or_default(),
         exponent,
         exponent_err,
+        error_from_seeds: n >= 2,
         exponent_of_mean: slope_mean,
         realizations: n,
         samples: idx.len(),
@@ -262,8 +267,20 @@ pub fn run(args: &FitArgs) -> Result<()> {
             .position(|p| p.id == f.point)
             .map_or("", |k| labels[k].as_str());
         outln!(
-            "  {}  {label:<40} a = {:.4} +- {:.4}  (slope of mean {:.4}; {} realizations, {} samples)",
-            f.point, f.exponent, f.exponent_err, f.exponent_of_mean, f.realizations, f.samples
+            "  {}  {label:<40} a = {:.4} +- {:.4}{}  (slope of mean {:.4}; {} realizations, {} samples)",
+            f.point,
+            f.exponent,
+            f.exponent_err,
+            if f.error_from_seeds { "" } else { "*" },
+            f.exponent_of_mean,
+            f.realizations,
+            f.samples
+        )?;
+    }
+    if fits.iter().any(|f| !f.error_from_seeds) {
+        outln!(
+            "  * fewer than two realizations: the error is the formal least-squares error of one curve, \
+             which ignores that its samples are correlated (far too small); run more seeds for an error bar"
         )?;
     }
     Ok(())
@@ -314,6 +331,14 @@ mod tests {
         assert!((f.exponent_err - 0.05).abs() < 1e-12, "{f:?}");
         assert!(f.t_range.0 >= 10.0 && f.t_range.1 <= 1e4);
         assert_eq!(f.realizations, 2);
+        assert!(f.error_from_seeds);
+        // One realization: its formal error, flagged as such.
+        let p = point(vec![r(0.3, 2.0)], time.clone());
+        let f = fit_point(&p, "R", (10.0, 1e4)).unwrap();
+        assert!(
+            (f.exponent - 0.3).abs() < 1e-12 && !f.error_from_seeds,
+            "{f:?}"
+        );
     }
 
     #[test]

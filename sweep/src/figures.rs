@@ -249,10 +249,18 @@ pub fn run(args: &PlotArgs) -> Result<()> {
                 // y t^b = A t^(a+b) and x = s t  =>  y' = A s^-(a+b) x^(a+b).
                 let a = f.exponent_of_mean + sy_exp;
                 fig = fig.power_law(
-                    format!(
-                        "fit {colour}: a = {:.3} +- {:.3} ({} seeds)",
-                        f.exponent, f.exponent_err, f.realizations
-                    ),
+                    if f.error_from_seeds {
+                        format!(
+                            "fit {colour}: a = {:.3} +- {:.3} ({} seeds)",
+                            f.exponent, f.exponent_err, f.realizations
+                        )
+                    } else {
+                        // One curve's formal error is no error bar (see `exponents`).
+                        format!(
+                            "fit {colour}: a = {:.3} ({} seed, no error bar)",
+                            f.exponent, f.realizations
+                        )
+                    },
                     f.prefactor_of_mean * sx.powf(-a),
                     a,
                     (f.t_range.0 * sx, f.t_range.1 * sx),
