@@ -124,6 +124,15 @@ pub fn no_fit_reason(points: &[&PointData], observable: &str, window: (f64, f64)
         .filter(|p| p.observable(observable).is_some())
         .collect();
     if with.is_empty() {
+        if points
+            .iter()
+            .any(|p| p.histograms.iter().any(|h| h.name == observable))
+        {
+            return format!(
+                "{observable} is a histogram per sample time (a distribution, not a time series): \
+                 fit a series such as its moments instead (`kurtosis`, `a2`), or read it with `sweep export FILE --json`"
+            );
+        }
         let available: Vec<&str> = crate::store::observable_names(points.iter().copied())
             .into_iter()
             .collect();
