@@ -616,9 +616,11 @@ fn print_check(
             "one merge per collision, N - 1 at most; measured 1.012e4 for two realizations of N = 5093"
         }
         sweep::manifest::Scene::Explosion => {
-            "a rough upper estimate: about 10 collisions for every particle the front can reach, plus the \
-             ambient gas at lambda > 0 (whose region cooled by the blast collides more than this counts); \
-             measured 4x fewer at r = 0.1, 10x fewer at r = 0.5 (2D, L = 100, t = 500)"
+            "a rough estimate: about 10 collisions for every particle the front can reach, plus the \
+             ambient gas's elastic collisions at lambda > 0. In a gas at rest it is an upper one (measured \
+             4x fewer at r = 0.1, 10x fewer at r = 0.5; 2D, L = 100, t = 500); at lambda > 0 the region the \
+             blast made inelastic clusters and collides far more than this counts (measured 100x more at \
+             lambda = 0.1, r = 0.1; 2D, L = 150, t = 1000, where lambda = 0.03 came out about right)"
         }
         sweep::manifest::Scene::ViscoelasticExplosion => {
             "an upper bound: every particle within v0 t_max of the impulse moving at every step, \

@@ -84,6 +84,8 @@ pub struct Reporter {
     bar: Option<ProgressBar>,
     total: usize,
     done: usize,
+    /// Of `done`, the jobs that ended in an error.
+    failed: usize,
     eta: EtaModel,
     start: Instant,
     last_line: Instant,
@@ -112,6 +114,7 @@ impl Reporter {
             bar,
             total,
             done: 0,
+            failed: 0,
             eta,
             start: now,
             last_line: now,
@@ -141,10 +144,22 @@ impl Reporter {
         }
     }
 
+    /// ", k failed" once a job has failed.
+    fn failures(&self) -> String {
+        match self.failed {
+            0 => String::new(),
+            k => format!(" ({k} failed)"),
+        }
+    }
+
     fn bar_message(&self) -> String {
         let avg = self.coll as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
         format!(
-            "{:.3e} collisions/s, elapsed {}{}",
+            "{}{:.3e} collisions/s, elapsed {}{}",
+            match self.failed {
+                0 => String::new(),
+                k => format!("{k} failed, "),
+            },
             if self.rate > 0.0 { self.rate } else { avg },
             crate::cost::human_seconds(self.start.elapsed().as_secs_f64()),
             self.eta()
@@ -155,9 +170,10 @@ impl Reporter {
         let el = self.start.elapsed().as_secs_f64();
         let eta = self.eta();
         format!(
-            "sweep: {}/{} jobs done, {:.3e} collisions/s (average), elapsed {}{eta}",
+            "sweep: {}/{} jobs done{}, {:.3e} collisions/s (average), elapsed {}{eta}",
             self.done,
             self.total,
+            self.failures(),
             self.coll as f64 / el.max(1e-9),
             crate::cost::human_seconds(el)
         )
@@ -174,9 +190,11 @@ impl Reporter {
         }
     }
 
-    /// One job of `point` finished after `seconds` in the engine.
-    pub fn job_done(&mut self, c: &Counters, point: usize, seconds: f64) {
+    /// One job of `point` finished (`ok`: without an error) after
+    /// `seconds` in the engine.
+    pub fn job_done(&mut self, c: &Counters, point: usize, seconds: f64, ok: bool) {
         self.done += 1;
+        self.failed += usize::from(!ok);
         self.eta.done(point, seconds);
         self.update_rate(c);
         if let Some(b) = &self.bar {

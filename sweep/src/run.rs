@@ -572,6 +572,7 @@ impl Writer<'_> {
         t.checkpoint_seconds += outcome.checkpoint_seconds;
         t.checkpoints += outcome.checkpoints;
         t.resumed += usize::from(outcome.resumed);
+        let ok = outcome.result.is_ok();
         match outcome.result {
             Ok(rec) => {
                 let clear = JobLeftovers {
@@ -597,7 +598,7 @@ impl Writer<'_> {
             }
         }
         self.reporter
-            .job_done(self.counters, j.point, outcome.engine_seconds);
+            .job_done(self.counters, j.point, outcome.engine_seconds, ok);
     }
 }
 
