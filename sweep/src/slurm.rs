@@ -14,6 +14,10 @@
 //! DIR/slurm/logs/assemble-<sub>-<j>.out output of the assembly job
 //! ```
 //!
+//! It also writes the directory's record (`DIR/sweep.json`,
+//! `DIR/manifest.json`) as `sweep run` does, so `sweep status DIR` works
+//! while every task is still queued.
+//!
 //! **How tasks know their jobs.** Array task `a` runs
 //! `sweep run FROZEN_MANIFEST --out DIR --shard s/n --no-assemble` with the
 //! shard `s` looked up in a table written into the script. The runner's
@@ -715,6 +719,17 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
             );
         }
         return Ok(());
+    }
+
+    // The record `sweep run` writes (DIR/sweep.json, DIR/manifest.json), so
+    // that `sweep status DIR` works while every task is still queued. Under
+    // the directory's shared lock: beside running shards, never beside a
+    // full run or an assembly.
+    dir.create()?;
+    {
+        let _dir_lock = dir.lock_shared()?;
+        dir.check_compatible(&plan)?; // again, now that we hold the lock
+        dir.write_record(&plan, &text)?;
     }
 
     let (n, shards) = choose_shards(&todo, args.pack, &forbidden);

@@ -144,3 +144,76 @@ fn bad_options_refused() {
         assert!(e.contains(expect), "{args:?}: {e}");
     }
 }
+
+/// Right after `sweep slurm` (nothing run yet), `sweep status DIR` works: it
+/// reads the record `sweep slurm` wrote, shows 0 of 6 done and the cluster
+/// view. The array tasks accept that record, and an edited manifest is still
+/// refused once results exist.
+#[test]
+fn status_right_after_slurm() {
+    let tmp = tempfile::tempdir().unwrap();
+    let manifest = tmp.path().join("tiny.json");
+    fs::write(&manifest, TINY).unwrap();
+    let out = tmp.path().join("cluster");
+    slurm(&[
+        manifest.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--pack",
+        "2",
+    ])
+    .unwrap();
+    let status = |args: &[&str]| {
+        std::process::Command::new(sweep_bin())
+            .arg("status")
+            .arg(&out)
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let o = status(&[]);
+    let text = String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{text}");
+    assert!(text.contains("0/6 realizations done, 6 left"), "{text}");
+    assert!(text.contains("ensemble file not yet written"), "{text}");
+    assert!(text.contains("scripts only, not submitted"), "{text}");
+    let o = status(&["--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["finished"], 0);
+    assert_eq!(v["planned"], 6);
+
+    // An array task (shard 1 of 3, two jobs) accepts the record.
+    let s = &sweep::slurm::read_submissions(&out).unwrap().submissions[0];
+    let o = std::process::Command::new("bash")
+        .arg(&s.arrays[0].script)
+        .env("SLURM_ARRAY_TASK_ID", "0")
+        .env("SLURM_ARRAY_JOB_ID", "0")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "{text}");
+    assert!(text.contains("2 jobs run now"), "{text}");
+    let o = status(&[]);
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(text.contains("2/6 realizations done"), "{text}");
+
+    // Editing the manifest so that finished results change meaning is refused.
+    let edited = tmp.path().join("edited.json");
+    fs::write(&edited, TINY.replace("\"t_max\":2", "\"t_max\":3")).unwrap();
+    let o = std::process::Command::new(sweep_bin())
+        .arg("run")
+        .arg(&edited)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!o.status.success(), "{text}");
+    assert!(text.contains("the manifest changed"), "{text}");
+    let e = format!(
+        "{:#}",
+        slurm(&[edited.to_str().unwrap(), "--out", out.to_str().unwrap()]).unwrap_err()
+    );
+    assert!(e.contains("the manifest changed"), "{e}");
+}

@@ -196,6 +196,20 @@ impl SweepDir {
         Ok(DirLock { _files: vec![f] })
     }
 
+    /// Shared lock alone: for writers of the record that may run beside
+    /// shards but not beside a full run or an assembly (`sweep slurm`).
+    pub fn lock_shared(&self) -> Result<DirLock, DirError> {
+        let p = self.lock_path();
+        let mut f = self.open_lock(&p)?;
+        if FileExt::try_lock_shared(&f).is_err() {
+            return Err(DirError::Locked {
+                dir: self.root.display().to_string(),
+                holder: Self::holder(&mut f),
+            });
+        }
+        Ok(DirLock { _files: vec![f] })
+    }
+
     /// Shared lock plus an exclusive per-shard lock for `run --shard i/n`.
     pub fn lock_shard(&self, what: &str, i: usize, n: usize) -> Result<DirLock, DirError> {
         let p = self.lock_path();
