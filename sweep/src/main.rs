@@ -84,9 +84,12 @@ enum Command {
         dir: PathBuf,
         #[command(flatten)]
         out: OutArg,
-        /// Relative standard error to reach, e.g. 0.01.
+        /// Relative standard error to reach, e.g. 0.01 (of one observable, see --observable).
         #[arg(long)]
         target_error: Option<f64>,
+        /// The observable of --target-error (default: T where stored, else R).
+        #[arg(long, requires = "target_error", value_name = "NAME")]
+        observable: Option<String>,
         #[arg(long)]
         json: bool,
     },
@@ -305,6 +308,7 @@ fn real_main() -> Result<()> {
             dir,
             out,
             target_error,
+            observable,
             json,
         } => {
             let dir = if dir.is_file() {
@@ -324,8 +328,9 @@ fn real_main() -> Result<()> {
                     bail!("--target-error {t}: give a relative error between 0 and 1, e.g. 0.01");
                 }
             }
-            let r = sweep::status::status(&SweepDir::new(&dir), target_error)
-                .map_err(anyhow::Error::msg)?;
+            let r =
+                sweep::status::status(&SweepDir::new(&dir), target_error, observable.as_deref())
+                    .map_err(anyhow::Error::msg)?;
             if json {
                 outln!("{}", serde_json::to_string_pretty(&r)?)?;
             } else {
@@ -346,6 +351,9 @@ fn real_main() -> Result<()> {
                     "{}: no such file (give an ensemble file DIR/<name>.h5)",
                     file.display()
                 );
+            }
+            if let Some(w) = sweep::status::stale_warning(&file) {
+                errln!("{w}");
             }
             let e = sweep::store::read_ensemble(&file)?;
             let pts = sweep::export::select(&e, point.as_deref()).map_err(anyhow::Error::msg)?;

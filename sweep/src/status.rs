@@ -4,16 +4,25 @@
 //! spent, and the relative standard error (stderr / |mean|) of each
 //! observable at a few sample times (a quarter, half, three quarters of the
 //! log-spaced grid and the last time). With `--target-error e` it also
-//! prints the number of seeds needed so that every shown relative error
-//! reaches e, assuming stderr ~ 1/sqrt(n): n_needed = ceil(n (err/e)^2).
+//! prints the number of seeds needed so that the relative error of one
+//! observable (`--observable`, default `T` where stored, else `R`) reaches e
+//! at every shown time, assuming stderr ~ 1/sqrt(n):
+//! n_needed = ceil(n (err/e)^2). One observable, not all: those that sit
+//! near zero (a2, the kurtosis of an explosion) have huge relative errors
+//! and would ask for tens of thousands of seeds.
+//!
+//! It also says whether the ensemble file holds every finished realization
+//! (it does not after `run --no-assemble`, shards or failed jobs of an
+//! extended sweep), and [`stale_warning`] lets the analysis commands say so.
 //!
 //! Reads only: safe while a run is going (it sees the jobs finished so far).
 
 use crate::manifest::Manifest;
 use crate::plan::Plan;
-use crate::store::{mean_stderr_count, SweepDir};
+use crate::store::{ensemble_seeds, mean_stderr_count, SweepDir};
 use serde::Serialize;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet, HashSet};
+use std::path::Path;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct ObsError {
@@ -55,7 +64,21 @@ pub struct StatusReport {
     /// Points with unfinished realizations but none finished (no measured cost yet).
     pub points_without_estimate: usize,
     pub ensemble_exists: bool,
+    /// Realizations the ensemble file holds (`None`: no file, or unreadable).
+    pub ensemble_realizations: Option<usize>,
+    /// Finished realizations (job files) the ensemble file lacks (0 without a file).
+    pub ensemble_missing: usize,
+    /// Whether the ensemble file holds every finished realization (false
+    /// also when it cannot be read; `None`: no file).
+    pub ensemble_up_to_date: Option<bool>,
+    /// Why the file could not be read, if it could not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ensemble_error: Option<String>,
+    /// The command that brings the ensemble file up to date, when it is not.
+    pub ensemble_update: Option<String>,
     pub target_error: Option<f64>,
+    /// The observable the seeds for the target error are estimated for.
+    pub target_observable: Option<String>,
     pub points: Vec<PointStatus>,
     pub failures: Vec<String>,
 }
@@ -74,7 +97,110 @@ fn shown_indices(n_t: usize) -> Vec<usize> {
     v
 }
 
-pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, String> {
+/// Observables tried in turn for the target error when `--observable` is
+/// not given: the temperature of free cooling and aggregation, the radius of
+/// an explosion.
+pub const DEFAULT_TARGET_OBSERVABLES: [&str; 2] = ["T", "R"];
+
+/// How an ensemble file compares with the finished job files.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EnsembleCheck {
+    /// Realizations the file holds.
+    pub held: usize,
+    /// Finished realizations of the plan the file lacks.
+    pub missing: usize,
+}
+
+/// Compares the seeds `held` per point id (from [`ensemble_seeds`]) with the
+/// finished jobs (indices into `plan.jobs`).
+pub fn compare_ensemble(
+    plan: &Plan,
+    finished: &[usize],
+    held: &BTreeMap<String, Vec<u64>>,
+) -> EnsembleCheck {
+    let missing = finished
+        .iter()
+        .filter(|&&k| {
+            let j = &plan.jobs[k];
+            held.get(&plan.points[j.point].id)
+                .is_none_or(|seeds| seeds.binary_search(&j.seed).is_err())
+        })
+        .count();
+    EnsembleCheck {
+        held: held.values().map(Vec::len).sum(),
+        missing,
+    }
+}
+
+/// A path as a shell word (quoted when it holds anything unusual).
+fn shell_word(p: &Path) -> String {
+    let t = p.display().to_string();
+    if !t.is_empty()
+        && t.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "/._-+=:,@".contains(c))
+    {
+        t
+    } else {
+        format!("'{}'", t.replace('\'', "'\\''"))
+    }
+}
+
+/// The command that brings the ensemble file of `dir` up to date:
+/// `sweep assemble` once every job is finished (it refuses otherwise), else
+/// `sweep run`, which runs the rest and then assembles.
+fn update_command(dir: &SweepDir, all_finished: bool) -> String {
+    format!(
+        "sweep {} {} --out {}",
+        if all_finished { "assemble" } else { "run" },
+        shell_word(&dir.manifest_copy()),
+        shell_word(&dir.root)
+    )
+}
+
+/// For `fit`, `plot`, `bck`, `collapse`, `export`: when `file` is the
+/// ensemble file `DIR/<name>.h5` of a sweep directory (per
+/// `DIR/manifest.json`) and `DIR/jobs/` holds finished realizations the file
+/// lacks, a warning saying so and how to update it. Cheap: it plans the
+/// manifest, lists `DIR/jobs/` and reads only the seeds of the file (job
+/// files are written complete or not at all, so their presence is enough).
+/// `None` when the file is up to date or is not a sweep directory's
+/// ensemble (copied or renamed files are not guessed at).
+pub fn stale_warning(file: &Path) -> Option<String> {
+    let dir = SweepDir::new(file.parent()?);
+    let text = std::fs::read_to_string(dir.manifest_copy()).ok()?;
+    let plan = Plan::new(&Manifest::from_json(&text).ok()?).ok()?;
+    if dir.ensemble(&plan.name).file_name() != file.file_name() {
+        return None;
+    }
+    let held = ensemble_seeds(file).ok()?;
+    let listing: HashSet<String> = std::fs::read_dir(dir.jobs())
+        .ok()?
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    let finished: Vec<usize> = (0..plan.jobs.len())
+        .filter(|&k| listing.contains(&format!("{}.job", plan.jobs[k].id)))
+        .collect();
+    let c = compare_ensemble(&plan, &finished, &held);
+    (c.missing > 0).then(|| {
+        format!(
+            "warning: {} is out of date: it holds {} realizations, but {} more have finished in {} \
+             (`sweep status {}`); update it with `{}`",
+            file.display(),
+            c.held,
+            c.missing,
+            dir.jobs().display(),
+            shell_word(&dir.root),
+            update_command(&dir, finished.len() == plan.jobs.len())
+        )
+    })
+}
+
+pub fn status(
+    dir: &SweepDir,
+    target: Option<f64>,
+    observable: Option<&str>,
+) -> Result<StatusReport, String> {
     let text = std::fs::read_to_string(dir.manifest_copy()).map_err(|e| {
         format!(
             "{}: {e} (is {} a sweep directory?)",
@@ -116,7 +242,6 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
         recs.sort_by_key(|r| r.seed);
         let label = p.label(if varying.is_empty() { &all } else { &varying });
         let mut errors = vec![];
-        let mut needed: Option<u64> = None;
         if let Some(first) = recs.iter().max_by_key(|r| r.time.len()) {
             let idx = shown_indices(first.time.len());
             for (name, _) in &first.series {
@@ -141,35 +266,90 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
                         (first.time[i], e)
                     })
                     .collect();
-                if let Some(t) = target {
-                    for (_, e) in &rel {
-                        if let Some(e) = e {
-                            let n = ((recs.len() as f64) * (e / t).powi(2)).ceil().max(2.0) as u64;
-                            needed = Some(needed.map_or(n, |m| m.max(n)));
-                        }
-                    }
-                }
                 errors.push(ObsError {
                     observable: name.clone(),
                     rel_err: rel,
                 });
             }
         }
+        // An empty sum of f64 is -0.0: start from +0.0.
+        let cpu: f64 = recs.iter().fold(0.0, |a, r| a + r.wall_seconds);
         points.push(PointStatus {
             id: p.id.clone(),
             label,
             finished: recs.len(),
             planned: jobs.len(),
             failed: jobs.iter().filter(|k| scan.failed.contains_key(k)).count(),
-            cpu_seconds: recs.iter().map(|r| r.wall_seconds).sum(),
-            cpu_seconds_left: (!recs.is_empty()).then(|| {
-                recs.iter().map(|r| r.wall_seconds).sum::<f64>() / recs.len() as f64
-                    * (jobs.len() - recs.len()) as f64
-            }),
+            cpu_seconds: cpu,
+            cpu_seconds_left: (!recs.is_empty())
+                .then(|| cpu / recs.len() as f64 * (jobs.len() - recs.len()) as f64),
             collisions: recs.iter().map(|r| r.collisions).sum(),
             errors,
-            seeds_needed: needed,
+            seeds_needed: None,
         });
+    }
+
+    // The observable of the target error: as asked, else T, else R, else
+    // the first one stored.
+    let stored: Vec<&str> = {
+        let mut v: Vec<&str> = vec![];
+        for p in &points {
+            for o in &p.errors {
+                if !v.contains(&o.observable.as_str()) {
+                    v.push(&o.observable);
+                }
+            }
+        }
+        v
+    };
+    let target_observable: Option<String> = match observable {
+        Some(name) => {
+            if !stored.is_empty() && !stored.contains(&name) {
+                return Err(format!(
+                    "--observable {name}: no finished realization of this sweep has it; they have: {}",
+                    stored.join(", ")
+                ));
+            }
+            Some(name.to_string())
+        }
+        None => DEFAULT_TARGET_OBSERVABLES
+            .iter()
+            .find(|n| stored.contains(n))
+            .or(stored.first())
+            .map(|n| n.to_string()),
+    };
+    if let (Some(t), Some(name)) = (target, &target_observable) {
+        for p in &mut points {
+            let n_r = p.finished;
+            let Some(o) = p.errors.iter().find(|o| &o.observable == name) else {
+                continue;
+            };
+            p.seeds_needed = o
+                .rel_err
+                .iter()
+                .filter_map(|(_, e)| *e)
+                .map(|e| ((n_r as f64) * (e / t).powi(2)).ceil().max(2.0) as u64)
+                .max();
+        }
+    }
+
+    let all_finished = scan.finished.len() == plan.jobs.len();
+    let ens_path = dir.ensemble(&plan.name);
+    let ensemble_exists = ens_path.exists();
+    let (mut realizations, mut missing, mut up_to_date, mut ens_error) = (None, 0, None, None);
+    if ensemble_exists {
+        match ensemble_seeds(&ens_path) {
+            Ok(held) => {
+                let c = compare_ensemble(&plan, &scan.finished, &held);
+                realizations = Some(c.held);
+                missing = c.missing;
+                up_to_date = Some(c.missing == 0);
+            }
+            Err(e) => {
+                up_to_date = Some(false);
+                ens_error = Some(e.to_string());
+            }
+        }
     }
     Ok(StatusReport {
         name: plan.name.clone(),
@@ -178,14 +358,23 @@ pub fn status(dir: &SweepDir, target: Option<f64>) -> Result<StatusReport, Strin
         planned: plan.jobs.len(),
         failed: scan.failed.len(),
         checkpointed: scan.checkpointed.len(),
-        cpu_seconds: points.iter().map(|p| p.cpu_seconds).sum(),
-        cpu_seconds_left: points.iter().filter_map(|p| p.cpu_seconds_left).sum(),
+        cpu_seconds: points.iter().fold(0.0, |a, p| a + p.cpu_seconds),
+        cpu_seconds_left: points
+            .iter()
+            .filter_map(|p| p.cpu_seconds_left)
+            .fold(0.0, |a, x| a + x),
         points_without_estimate: points
             .iter()
             .filter(|p| p.cpu_seconds_left.is_none())
             .count(),
-        ensemble_exists: dir.ensemble(&plan.name).exists(),
+        ensemble_exists,
+        ensemble_realizations: realizations,
+        ensemble_missing: missing,
+        ensemble_update: (up_to_date == Some(false)).then(|| update_command(dir, all_finished)),
+        ensemble_up_to_date: up_to_date,
+        ensemble_error: ens_error,
         target_error: target,
+        target_observable: target.and(target_observable),
         points,
         failures: scan.failed.values().take(10).cloned().collect(),
     })
@@ -230,8 +419,35 @@ pub fn render(r: &StatusReport) -> String {
         } else {
             String::new()
         },
-        if r.ensemble_exists { "written" } else { "not yet written" }
+        match (r.ensemble_up_to_date, &r.ensemble_error) {
+            (None, _) => "not yet written".to_string(),
+            (Some(true), _) => "written".to_string(),
+            (Some(false), Some(e)) => format!("unreadable ({e})"),
+            (Some(false), None) => format!(
+                "OUT OF DATE: it holds {} realizations and lacks {} finished ones",
+                r.ensemble_realizations.unwrap_or(0),
+                r.ensemble_missing
+            ),
+        }
     );
+    if let Some(cmd) = &r.ensemble_update {
+        let _ = writeln!(
+            s,
+            "  update the ensemble file with `{cmd}`{}",
+            if r.finished < r.planned {
+                " (it runs the unfinished jobs, then assembles; `sweep assemble` needs every job finished)"
+            } else {
+                ""
+            }
+        );
+    }
+    if let (Some(t), Some(o)) = (r.target_error, &r.target_observable) {
+        let _ = writeln!(
+            s,
+            "  target error {:.2}% of {o} at every time shown (choose with --observable)",
+            100.0 * t
+        );
+    }
     for p in &r.points {
         let _ = writeln!(
             s,
@@ -272,19 +488,35 @@ pub fn render(r: &StatusReport) -> String {
             }
         }
         if let Some(t) = r.target_error {
+            let obs = r.target_observable.as_deref().unwrap_or("-");
+            let stored = p.errors.iter().any(|o| o.observable == obs);
             match p.seeds_needed {
                 Some(n) => {
                     let more = n.saturating_sub(p.finished as u64);
                     let _ = writeln!(
                         s,
-                        "  target {:.2}%: about {n} seeds in total ({more} more)",
+                        "  target {:.2}% of {obs}: about {n} seeds in total ({more} more)",
+                        100.0 * t
+                    );
+                }
+                None if p.finished >= 2 && !stored => {
+                    let _ = writeln!(
+                        s,
+                        "  target {:.2}% of {obs}: this point does not store {obs}",
+                        100.0 * t
+                    );
+                }
+                None if p.finished >= 2 => {
+                    let _ = writeln!(
+                        s,
+                        "  target {:.2}% of {obs}: relative error undefined at every time shown (mean 0, or fewer than 2 realizations reach it)",
                         100.0 * t
                     );
                 }
                 None => {
                     let _ = writeln!(
                         s,
-                        "  target {:.2}%: needs at least 2 finished realizations to estimate",
+                        "  target {:.2}% of {obs}: needs at least 2 finished realizations to estimate",
                         100.0 * t
                     );
                 }

@@ -182,6 +182,10 @@ fn status_right_after_slurm() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["finished"], 0);
     assert_eq!(v["planned"], 6);
+    // Points not started spent 0.0 CPU seconds, not -0.0 (an empty f64 sum).
+    let raw = String::from_utf8_lossy(&o.stdout);
+    assert!(!raw.contains("-0.0"), "{raw}");
+    assert_eq!(v["points"][0]["cpu_seconds"].as_f64().unwrap().to_bits(), 0);
 
     // An array task (shard 1 of 3, two jobs) accepts the record.
     let s = &sweep::slurm::read_submissions(&out).unwrap().submissions[0];

@@ -593,6 +593,28 @@ fn split(flat: Vec<f64>, row: usize) -> Vec<Vec<f64>> {
     flat.chunks(row).map(<[f64]>::to_vec).collect()
 }
 
+/// The seeds each point of an ensemble file holds (`/points/<id>/seeds`,
+/// ascending), read without the data: cheap enough to compare a file with
+/// the job files of its directory.
+pub fn ensemble_seeds(path: &Path) -> Result<BTreeMap<String, Vec<u64>>, StoreError> {
+    let read = || -> h5::Result<BTreeMap<String, Vec<u64>>> {
+        let f = h5::File::open(path)?;
+        let pts = f.group(POINTS)?;
+        let mut out = BTreeMap::new();
+        for id in pts.member_names()? {
+            let g = pts.group(&id)?;
+            let seeds = if g.link_exists(names::SEEDS) {
+                g.dataset(names::SEEDS)?.read_raw()?
+            } else {
+                vec![]
+            };
+            out.insert(id, seeds);
+        }
+        Ok(out)
+    };
+    read().map_err(|e| err(path, e))
+}
+
 /// Reads an ensemble file written by [`write_ensemble`].
 pub fn read_ensemble(path: &Path) -> Result<Ensemble, StoreError> {
     read_file(path).map_err(|e| err(path, e))

@@ -85,8 +85,8 @@ pub mod job;
 
 pub use dir::SweepDir;
 pub use h5::{
-    missing_at_some, observable_names, read_ensemble, write_ensemble, Ensemble, HistogramData,
-    Observable, PointData, SnapshotData,
+    ensemble_seeds, missing_at_some, observable_names, read_ensemble, write_ensemble, Ensemble,
+    HistogramData, Observable, PointData, SnapshotData,
 };
 pub use job::JobRecord;
 

@@ -1,0 +1,243 @@
+//! `sweep status`: whether the ensemble file holds every finished
+//! realization (and the warning of the analysis commands when it does not),
+//! and the observable of the `--target-error` estimate.
+
+use assert_cmd::Command;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// 6 tiny jobs (2 points x 3 seeds).
+const TINY: &str = r#"{
+  "name": "st", "scene": "free_cooling", "dim": 2, "L": 12, "phi": 0.15,
+  "r": [0.9, 0.7], "delta": 1e-4, "t_max": 30, "samples": 12, "seeds": 3
+}"#;
+
+fn sweep() -> Command {
+    Command::cargo_bin("sweep").unwrap()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// (stdout, stderr) of `sweep args`, which must succeed.
+fn ok(args: &[&str]) -> (String, String) {
+    let o = sweep().args(args).output().unwrap();
+    let (out, err) = (
+        String::from_utf8_lossy(&o.stdout).to_string(),
+        String::from_utf8_lossy(&o.stderr).to_string(),
+    );
+    assert!(o.status.success(), "sweep {args:?} failed:\n{err}");
+    (out, err)
+}
+
+fn manifest(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    fs::write(&p, text).unwrap();
+    p
+}
+
+fn status_json(out: &Path, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["status", s(out), "--json"];
+    args.extend_from_slice(extra);
+    serde_json::from_str(&ok(&args).0).unwrap()
+}
+
+/// Found: after an assembled run, the same manifest with more seeds and
+/// `--no-assemble` left status saying "ensemble file written" while the file
+/// held the old realizations, and fit/plot read it without a word.
+#[test]
+fn stale_ensemble_file_is_reported_until_assembled() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m3 = manifest(tmp.path(), "st.json", TINY);
+    let out = tmp.path().join("out");
+    let h5 = out.join("st.h5");
+    ok(&["run", s(&m3), "--out", s(&out), "--jobs", "2"]);
+    let (text, _) = ok(&["status", s(&out)]);
+    assert!(
+        text.contains("6/6 realizations done") && text.contains("ensemble file written"),
+        "{text}"
+    );
+    let fit = ["fit", s(&h5), "--observable", "T", "--window", "1:30"];
+    assert!(!ok(&fit).1.contains("out of date"));
+
+    // More seeds, not assembled: 10 done, the file holds 6.
+    let m5 = manifest(
+        tmp.path(),
+        "st5.json",
+        &TINY.replace("\"seeds\": 3", "\"seeds\": 5"),
+    );
+    ok(&[
+        "run",
+        s(&m5),
+        "--out",
+        s(&out),
+        "--jobs",
+        "2",
+        "--no-assemble",
+    ]);
+    let (text, _) = ok(&["status", s(&out)]);
+    assert!(text.contains("10/10 realizations done"), "{text}");
+    assert!(!text.contains("ensemble file written"), "{text}");
+    assert!(
+        text.contains(
+            "ensemble file OUT OF DATE: it holds 6 realizations and lacks 4 finished ones"
+        ),
+        "{text}"
+    );
+    let v = status_json(&out, &[]);
+    assert_eq!(v["ensemble_exists"], true);
+    assert_eq!(v["ensemble_up_to_date"], false);
+    assert_eq!(v["ensemble_realizations"], 6);
+    assert_eq!(v["ensemble_missing"], 4);
+    let cmd = v["ensemble_update"].as_str().unwrap().to_string();
+    assert!(cmd.starts_with("sweep assemble "), "{cmd}");
+    assert!(
+        text.contains(&format!("update the ensemble file with `{cmd}`")),
+        "{text}"
+    );
+    // The analysis commands warn (and still work).
+    let (_, err) = ok(&fit);
+    assert!(
+        err.contains("is out of date: it holds 6 realizations, but 4 more have finished")
+            && err.contains(&cmd),
+        "{err}"
+    );
+    let (_, err) = ok(&["export", s(&h5), "--csv"]);
+    assert!(err.contains("is out of date"), "{err}");
+
+    // The command status gives brings it up to date.
+    let words: Vec<&str> = cmd.split_whitespace().collect();
+    assert_eq!(words[0], "sweep");
+    ok(&words[1..]);
+    let (text, _) = ok(&["status", s(&out)]);
+    assert!(text.contains("ensemble file written"), "{text}");
+    let v = status_json(&out, &[]);
+    assert_eq!(v["ensemble_up_to_date"], true);
+    assert_eq!(v["ensemble_realizations"], 10);
+    assert_eq!(v["ensemble_missing"], 0);
+    assert!(v["ensemble_update"].is_null());
+    assert!(!ok(&fit).1.contains("out of date"));
+
+    // A shard of a further extension: not everything is finished, so the
+    // update is `sweep run` (`sweep assemble` would refuse).
+    let m7 = manifest(
+        tmp.path(),
+        "st7.json",
+        &TINY.replace("\"seeds\": 3", "\"seeds\": 7"),
+    );
+    ok(&["run", s(&m7), "--out", s(&out), "--shard", "1/2"]);
+    let v = status_json(&out, &[]);
+    assert_eq!(v["ensemble_up_to_date"], false);
+    let cmd = v["ensemble_update"].as_str().unwrap();
+    assert!(cmd.starts_with("sweep run "), "{cmd}");
+    let (text, _) = ok(&["status", s(&out)]);
+    assert!(
+        text.contains("`sweep assemble` needs every job finished"),
+        "{text}"
+    );
+}
+
+/// `ceil(n (e_max / target)^2)` (at least 2) over the relative errors of
+/// `obs` in a point of `status --json`.
+fn expected_seeds(point: &serde_json::Value, obs: &str, target: f64) -> u64 {
+    let n = point["finished"].as_f64().unwrap();
+    let o = point["errors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["observable"] == obs)
+        .unwrap_or_else(|| panic!("no {obs} in {point}"));
+    let e = o["rel_err"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|te| te[1].as_f64())
+        .fold(0.0, f64::max);
+    (n * (e / target).powi(2)).ceil().max(2.0) as u64
+}
+
+/// Found: the estimate took the largest relative error of every observable,
+/// so observables near zero (an explosion's kurtosis) asked for ~22 000
+/// seeds where T needed a few dozen. Now it is one observable, T by default.
+#[test]
+fn target_error_is_for_one_observable() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = manifest(tmp.path(), "st.json", TINY);
+    let out = tmp.path().join("out");
+    ok(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
+
+    let v = status_json(&out, &["--target-error", "0.01"]);
+    assert_eq!(v["target_observable"], "T");
+    for p in v["points"].as_array().unwrap() {
+        assert_eq!(p["seeds_needed"], expected_seeds(p, "T", 0.01), "{p}");
+    }
+    let (text, _) = ok(&["status", s(&out), "--target-error", "0.01"]);
+    assert!(
+        text.contains("target error 1.00% of T at every time shown"),
+        "{text}"
+    );
+    assert!(text.contains("target 1.00% of T: about "), "{text}");
+
+    let other = "collisions_per_particle";
+    let v = status_json(&out, &["--target-error", "0.01", "--observable", other]);
+    assert_eq!(v["target_observable"], other);
+    for p in v["points"].as_array().unwrap() {
+        assert_eq!(p["seeds_needed"], expected_seeds(p, other, 0.01), "{p}");
+    }
+    let (text, _) = ok(&[
+        "status",
+        s(&out),
+        "--target-error",
+        "0.01",
+        "--observable",
+        other,
+    ]);
+    assert!(
+        text.contains(&format!("target 1.00% of {other}: about ")),
+        "{text}"
+    );
+    // Without a target there is no target observable.
+    assert!(status_json(&out, &[])["target_observable"].is_null());
+
+    let o = sweep()
+        .args([
+            "status",
+            s(&out),
+            "--target-error",
+            "0.01",
+            "--observable",
+            "Q",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("--observable Q: no finished realization of this sweep has it; they have: T"),
+        "{err}"
+    );
+    let o = sweep()
+        .args(["status", s(&out), "--observable", "T"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--target-error"));
+}
+
+/// Explosions store no T: the default is the radius R.
+#[test]
+fn target_error_of_an_explosion_is_for_r() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = manifest(
+        tmp.path(),
+        "ex.json",
+        r#"{"name": "ex", "scene": "explosion", "L": 40, "r": 0.5, "t_max": 50, "samples": 10, "t_first": 0.5, "seeds": 3}"#,
+    );
+    let out = tmp.path().join("out");
+    ok(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
+    let v = status_json(&out, &["--target-error", "0.05"]);
+    assert_eq!(v["target_observable"], "R");
+    let p = &v["points"][0];
+    assert_eq!(p["seeds_needed"], expected_seeds(p, "R", 0.05), "{p}");
+}
