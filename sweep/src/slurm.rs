@@ -574,6 +574,41 @@ fn is_active(state: &str) -> bool {
     )
 }
 
+/// The sbatch options every script sets itself, by long and short name,
+/// with what to use instead: given again through `--sbatch-arg`, one of the
+/// two lines would silently win.
+const RESERVED_SBATCH: &[(&str, &str, &str)] = &[
+    (
+        "--array",
+        "-a",
+        "use --pack, --array-limit and --max-array-size",
+    ),
+    ("--job-name", "-J", "named sweep-<manifest name>"),
+    ("--output", "-o", "logs go to DIR/slurm/logs"),
+    ("--chdir", "-D", "tasks run in DIR"),
+    ("--ntasks", "-n", "one task per array element"),
+    ("--cpus-per-task", "-c", "use --cpus-per-task"),
+    (
+        "--dependency",
+        "-d",
+        "the assembly job depends on the array",
+    ),
+    ("--partition", "-p", "use --partition"),
+    ("--time", "-t", "use --time"),
+    ("--mem", "", "use --mem"),
+];
+
+/// `(option, what to use instead)` when `arg` sets an option of
+/// [`RESERVED_SBATCH`].
+fn reserved_sbatch_option(arg: &str) -> Option<(&'static str, &'static str)> {
+    let name = arg.split('=').next().unwrap_or(arg);
+    RESERVED_SBATCH.iter().find_map(|&(long, short, instead)| {
+        let hit =
+            name == long || (!short.is_empty() && !arg.starts_with("--") && arg.starts_with(short));
+        hit.then_some((long, instead))
+    })
+}
+
 /// `sweep slurm`: writes the scripts of a new submission for the unfinished
 /// jobs of the manifest and, with `--submit`, submits them.
 pub fn run(args: &SlurmArgs) -> Result<()> {
@@ -588,6 +623,11 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
     }
     if args.max_array_size == Some(0) {
         bail!("--max-array-size 0: give at least 1");
+    }
+    for a in &args.sbatch_args {
+        if let Some((opt, instead)) = reserved_sbatch_option(a) {
+            bail!("--sbatch-arg {a:?}: `sweep slurm` writes {opt} itself ({instead})");
+        }
     }
     if let Some(t) = &args.time {
         check_time(t)?;
@@ -1203,6 +1243,24 @@ mod tests {
         fs::write(&p, "# header\nabc-1\n\n  abc-2 \n").unwrap();
         assert_eq!(read_job_list(&p).unwrap(), vec!["abc-1", "abc-2"]);
         fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn sbatch_args_that_the_scripts_set_are_named() {
+        assert_eq!(
+            reserved_sbatch_option("--array=0-9").map(|r| r.0),
+            Some("--array")
+        );
+        assert_eq!(
+            reserved_sbatch_option("-a0-9").map(|r| r.0),
+            Some("--array")
+        );
+        assert_eq!(reserved_sbatch_option("-t").map(|r| r.0), Some("--time"));
+        assert_eq!(reserved_sbatch_option("--mem").map(|r| r.0), Some("--mem"));
+        assert_eq!(reserved_sbatch_option("--mem-per-cpu=2G"), None);
+        assert_eq!(reserved_sbatch_option("--account=p42"), None);
+        assert_eq!(reserved_sbatch_option("--qos=long"), None);
+        assert_eq!(reserved_sbatch_option("--time-min=10"), None);
     }
 
     #[test]
