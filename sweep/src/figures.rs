@@ -129,7 +129,8 @@ impl PlotArgs {
 }
 
 /// Where the figures of `file` go (`plot_dir`, created if needed, or the
-/// file's directory) and the stem of their names (the file's).
+/// file's directory) and the stem of their names (the file's, see
+/// [`ensemble_stem`]).
 pub fn figure_place(
     file: &std::path::Path,
     plot_dir: Option<&std::path::Path>,
@@ -139,12 +140,29 @@ pub fn figure_place(
         None => file.parent().map(|p| p.to_path_buf()).unwrap_or_default(),
     };
     std::fs::create_dir_all(&dir)?;
-    let stem = file
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or("ensemble")
-        .to_string();
+    let stem = ensemble_stem(file).unwrap_or_else(|| "ensemble".into());
     Ok((dir, stem))
+}
+
+/// The name of an ensemble file without its `.h5` (or `.hdf5`, `.hdf`):
+/// `fc.r0.9` for `fc.r0.9.h5`. Any other dot is part of the name (unlike
+/// `Path::file_stem`, which gives `fc.r0` for files `fc.r0.8` and `fc.r0.9`
+/// alike, so that their figures would overwrite each other). None without a
+/// file name.
+pub fn ensemble_stem(file: &std::path::Path) -> Option<String> {
+    let name = file.file_name()?.to_string_lossy().into_owned();
+    let stem = match name.rsplit_once('.') {
+        Some((stem, ext))
+            if !stem.is_empty()
+                && ["h5", "hdf5", "hdf"]
+                    .iter()
+                    .any(|e| ext.eq_ignore_ascii_case(e)) =>
+        {
+            stem.to_string()
+        }
+        _ => name,
+    };
+    Some(stem)
 }
 
 /// One legend label per point, naming the parameters that differ between
@@ -382,6 +400,16 @@ mod tests {
             .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
             .collect();
         PointData::new("p".into(), params, "{}".into(), 10, String::new())
+    }
+
+    #[test]
+    fn ensemble_stems_keep_dots_of_the_name() {
+        let s = |p: &str| super::ensemble_stem(std::path::Path::new(p));
+        assert_eq!(s("out/fc.r0.9.h5").as_deref(), Some("fc.r0.9"));
+        assert_eq!(s("res.HDF5").as_deref(), Some("res"));
+        assert_eq!(s("a/fc.r0.9").as_deref(), Some("fc.r0.9"));
+        assert_eq!(s(".h5").as_deref(), Some(".h5"));
+        assert_eq!(s("/"), None);
     }
 
     #[test]

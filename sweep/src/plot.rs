@@ -255,9 +255,9 @@ impl Figure {
         self
     }
 
-    /// Write `<path>.svg` and `<path>.png` (any extension on `path` is
-    /// replaced) and return their paths, SVG first. Creates the parent
-    /// directory if needed.
+    /// Write `<path>.svg` and `<path>.png` (see [`figure_paths`]: a dot in
+    /// the name is kept) and return their paths, SVG first. Creates the
+    /// parent directory if needed.
     pub fn save(&self, path_without_ext: impl AsRef<Path>) -> Result<[PathBuf; 2], PlotError> {
         let base = path_without_ext.as_ref();
         if let Some(dir) = base.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -266,8 +266,7 @@ impl Figure {
                 source,
             })?;
         }
-        let svg = base.with_extension("svg");
-        let png = base.with_extension("png");
+        let [svg, png] = figure_paths(base);
         let scene = self.prepare()?;
         {
             let root = SVGBackend::new(&svg, self.size).into_drawing_area();
@@ -1295,6 +1294,25 @@ impl Scene {
     }
 }
 
+/// The files [`Figure::save`] writes for `base`: `<base>.svg` and
+/// `<base>.png`, the extension appended to the whole file name. Unlike
+/// `Path::with_extension`, which replaces whatever follows the last dot,
+/// this keeps names such as `res_T_r=0.6_raw` or `fc.r0.9_T` whole (only a
+/// trailing `.svg` or `.png` on `base` is dropped first).
+pub fn figure_paths(base: &Path) -> [PathBuf; 2] {
+    let base = match base.extension().and_then(|e| e.to_str()) {
+        Some("svg" | "png") => base.with_extension(""),
+        _ => base.to_path_buf(),
+    };
+    let with = |ext: &str| {
+        let mut name = base.clone().into_os_string();
+        name.push(".");
+        name.push(ext);
+        PathBuf::from(name)
+    };
+    [with("svg"), with("png")]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1376,6 +1394,23 @@ mod tests {
         let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
         assert_eq!((w, h), (1600, 1200));
         let _ = std::fs::remove_dir_all(dir);
+    }
+
+    /// `Path::with_extension` made `res_T_r=0.6_raw` into `res_T_r=0.png`
+    /// and `fc.r0.9_T` into `fc.r0.png`: figures of different groups,
+    /// observables and kinds overwrote each other.
+    #[test]
+    fn figure_paths_keep_every_dot_of_the_name() {
+        let p = |s: &str| figure_paths(Path::new(s)).map(|p| p.to_string_lossy().into_owned());
+        assert_eq!(
+            p("out/res_T_r=0.6_raw"),
+            ["out/res_T_r=0.6_raw.svg", "out/res_T_r=0.6_raw.png"]
+        );
+        assert_eq!(p("fc.r0.9"), ["fc.r0.9.svg", "fc.r0.9.png"]);
+        assert_eq!(p("fc.r0.9_T"), ["fc.r0.9_T.svg", "fc.r0.9_T.png"]);
+        assert_eq!(p("v1.2/fig"), ["v1.2/fig.svg", "v1.2/fig.png"]);
+        assert_eq!(p("fig.png"), ["fig.svg", "fig.png"]);
+        assert_eq!(p("a.b.svg"), ["a.b.svg", "a.b.png"]);
     }
 
     #[test]

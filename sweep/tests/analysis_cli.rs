@@ -205,3 +205,23 @@ fn fit_and_plot_say_which_points_store_no_k() {
         .unwrap();
     assert!(!String::from_utf8_lossy(&o.stderr).contains("not stored"));
 }
+
+/// `bck` writes its fit and its ratio under the whole file name: for
+/// `e.x.h5` both were `e.{svg,png}`, the ratio overwriting the fit.
+#[test]
+fn bck_figures_of_a_dotted_name_are_distinct() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = ensemble(
+        tmp.path(),
+        "e.x",
+        r#"{"name": "e.x", "scene": "explosion", "L": 60, "r": [1.0, 0.5], "t_max": 200, "samples": 20, "t_first": 0.5, "seeds": 3}"#,
+    );
+    succeeds(&["bck", file.to_str().unwrap(), "--window", "1:100"]);
+    let dir = file.parent().unwrap();
+    for name in ["e.x_R_bck", "e.x_R_bck_ratio"] {
+        for ext in ["svg", "png"] {
+            let p = dir.join(format!("{name}.{ext}"));
+            assert!(p.exists(), "{} missing", p.display());
+        }
+    }
+}

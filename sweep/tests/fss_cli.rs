@@ -235,3 +235,37 @@ fn another_parameter_can_play_the_size() {
         Default::default()
     );
 }
+
+/// Found with `--group-by r` on a file with r = 0.6 and 0.9: the six plots
+/// of each group were all written to `res_T_r=0.{svg,png}` (the extension
+/// replaced everything after the last dot), each overwriting the last.
+#[test]
+fn group_by_values_and_file_names_with_dots_keep_every_plot() {
+    let dir = tmp("dots");
+    let a = dir.join("fc.r0.9.h5");
+    let b = dir.join("fc.r0.8.h5");
+    ensemble(&a, 1.0, 1.5, "0.9", 7);
+    ensemble(&b, 0.8, 1.5, "0.8", 8);
+    let mut args = CollapseArgs::new(vec![a, b]);
+    args.n_bootstrap = 0;
+    args.group_by = vec!["r0".into()];
+    let reports = execute(&args).unwrap();
+    assert_eq!(reports.len(), 2);
+    let plots: Vec<&PathBuf> = reports.iter().flat_map(|r| &r.plots).collect();
+    let distinct: std::collections::BTreeSet<_> = plots.iter().collect();
+    assert_eq!(distinct.len(), 12, "{plots:?}");
+    for r0 in ["0.8", "0.9"] {
+        for kind in ["raw", "collapse", "quality"] {
+            for ext in ["svg", "png"] {
+                let p = dir.join(format!("fc.r0.9_T_r0={r0}_{kind}.{ext}"));
+                assert!(p.exists(), "{} missing; written: {plots:?}", p.display());
+                assert!(
+                    plots.contains(&&p),
+                    "{} not reported: {plots:?}",
+                    p.display()
+                );
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -498,10 +498,7 @@ fn plot_base(args: &CollapseArgs, g: &Group) -> PathBuf {
         .plot_dir
         .clone()
         .unwrap_or_else(|| first.parent().map(Path::to_path_buf).unwrap_or_default());
-    let stem = first
-        .file_stem()
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or_else(|| "collapse".into());
+    let stem = crate::figures::ensemble_stem(first).unwrap_or_else(|| "collapse".into());
     let mut name = format!("{stem}_{}", args.observable);
     for (k, v) in &g.key {
         name.push('_');
