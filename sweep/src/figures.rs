@@ -28,7 +28,8 @@ pub struct PlotArgs {
     /// Linear y axis instead of logarithmic.
     #[arg(long)]
     pub lin_y: bool,
-    /// Also draw the stored snapshots (explosions): moving versus resting particles, PNG only.
+    /// Also draw the stored snapshots (explosions): moving versus resting particles, PNG only,
+    /// `<stem>_snapshot_p<k>_t<time>.png`. 2D only: 3D snapshots are counted on stderr.
     #[arg(long)]
     pub snapshots: bool,
     /// With --snapshots: draw only the square around the disturbance (the
@@ -297,61 +298,131 @@ pub fn run(args: &PlotArgs) -> Result<()> {
     let [svg, png] = fig.save(dir.join(format!("{stem}_{obs}{suffix}")))?;
     outln!("{}\n{}", svg.display(), png.display())?;
     if args.snapshots {
-        for (k, p) in ens.points.iter().enumerate() {
-            // The first realization of each point: one picture per stored time.
-            let Some(seed) = p.snapshots.first().map(|s| s.seed) else {
-                continue;
-            };
-            for snap in p.snapshots.iter().filter(|s| s.seed == seed && s.dim == 2) {
-                let side = p.param_f64("L").unwrap_or(1.0);
-                let (lo, hi) = if args.snapshot_zoom {
-                    snapshot_window(side, &snap.positions, &snap.active)
-                } else {
-                    (0.0, side)
-                };
-                let inside = |v: f64| (lo..=hi).contains(&v);
-                // Markers about as large as particles at the scale drawn.
-                let scale = (300.0 / (hi - lo)).clamp(0.2, 1.0);
-                let (mut rx, mut ry, mut mx, mut my) = (vec![], vec![], vec![], vec![]);
-                for (i, a) in snap.active.iter().enumerate() {
-                    let (x, y) = (snap.positions[2 * i], snap.positions[2 * i + 1]);
-                    if !(inside(x) && inside(y)) {
-                        continue;
-                    }
-                    if *a {
-                        mx.push(x);
-                        my.push(y);
-                    } else {
-                        rx.push(x);
-                        ry.push(y);
-                    }
-                }
-                let fig = Figure::new(format!(
-                    "{}, point {k}, seed {seed}: t = {:.4}",
-                    ens.name, snap.time
-                ))
-                .x_label("x")
-                .y_label("y")
-                .x_range(lo, hi)
-                .y_range(lo, hi)
-                .size(900, 700)
-                .curve(
-                    Curve::new(format!("resting ({})", rx.len()), rx, ry)
-                        .markers_only()
-                        .marker_scale(scale),
-                )
-                .curve(
-                    Curve::new(format!("moving ({})", mx.len()), mx, my)
-                        .markers_only()
-                        .marker_scale(scale),
-                );
-                let path = dir.join(format!("{stem}_snapshot_p{k}_t{:.0}.png", snap.time));
-                fig.save_png(&path)?;
-                outln!("{}", path.display())?;
-            }
-        }
+        draw_snapshots(args, &ens, &dir, &stem)?;
     }
     Ok(())
+}
+
+/// `--snapshots`: one PNG per stored time of the first realization of every
+/// 2D point, `<stem>_snapshot_p<k>_t<time>.png` (see
+/// [`snapshot_time_labels`]); what is not drawn is said on stderr.
+fn draw_snapshots(
+    args: &PlotArgs,
+    ens: &crate::store::Ensemble,
+    dir: &std::path::Path,
+    stem: &str,
+) -> Result<()> {
+    if ens.points.iter().all(|p| p.snapshots.is_empty()) {
+        errln!(
+            "note: --snapshots: {} stores no snapshots (manifest key `snapshots`, explosions only)",
+            args.file.display()
+        );
+        return Ok(());
+    }
+    let (mut not_drawn, mut dims) = (0, BTreeSet::new());
+    for (k, p) in ens.points.iter().enumerate() {
+        // The first realization of each point: one picture per stored time.
+        let Some(seed) = p.snapshots.first().map(|s| s.seed) else {
+            continue;
+        };
+        let first: Vec<_> = p.snapshots.iter().filter(|s| s.seed == seed).collect();
+        let times: Vec<f64> = first.iter().map(|s| s.time).collect();
+        let labels = snapshot_time_labels(&times);
+        for (snap, label) in first.into_iter().zip(labels) {
+            if snap.dim != 2 {
+                not_drawn += 1;
+                dims.insert(snap.dim);
+                continue;
+            }
+            let side = p.param_f64("L").unwrap_or(1.0);
+            let (lo, hi) = if args.snapshot_zoom {
+                snapshot_window(side, &snap.positions, &snap.active)
+            } else {
+                (0.0, side)
+            };
+            let inside = |v: f64| (lo..=hi).contains(&v);
+            // Markers about as large as particles at the scale drawn.
+            let scale = (300.0 / (hi - lo)).clamp(0.2, 1.0);
+            let (mut rx, mut ry, mut mx, mut my) = (vec![], vec![], vec![], vec![]);
+            for (i, a) in snap.active.iter().enumerate() {
+                let (x, y) = (snap.positions[2 * i], snap.positions[2 * i + 1]);
+                if !(inside(x) && inside(y)) {
+                    continue;
+                }
+                if *a {
+                    mx.push(x);
+                    my.push(y);
+                } else {
+                    rx.push(x);
+                    ry.push(y);
+                }
+            }
+            let fig = Figure::new(format!(
+                "{}, point {k}, seed {seed}: t = {:.4}",
+                ens.name, snap.time
+            ))
+            .x_label("x")
+            .y_label("y")
+            .x_range(lo, hi)
+            .y_range(lo, hi)
+            .size(900, 700)
+            .curve(
+                Curve::new(format!("resting ({})", rx.len()), rx, ry)
+                    .markers_only()
+                    .marker_scale(scale),
+            )
+            .curve(
+                Curve::new(format!("moving ({})", mx.len()), mx, my)
+                    .markers_only()
+                    .marker_scale(scale),
+            );
+            let path = dir.join(format!("{stem}_snapshot_p{k}_t{label}.png"));
+            fig.save_png(&path)?;
+            outln!("{}", path.display())?;
+        }
+    }
+    if not_drawn > 0 {
+        let dims: Vec<String> = dims.iter().map(|d| format!("{d}D")).collect();
+        errln!(
+            "note: {not_drawn} snapshot{} of {} points {} not drawn (only 2D ones are); \
+             they are stored in {} under /points/<id>/snapshots/seed_<s>/<kkkk>/ \
+             (attribute time, datasets positions [n, D] and active [n]), \
+             which `sweep export` does not include",
+            if not_drawn == 1 { "" } else { "s" },
+            dims.join("/"),
+            if not_drawn == 1 { "is" } else { "are" },
+            args.file.display()
+        );
+    }
+    Ok(())
+}
+
+/// File-name labels of the times of one realization's snapshots: three
+/// significant digits (`0.0120`, `0.218`, `4.00`; whole numbers from 100 on,
+/// `1858`, `10000`), more where three would give two snapshots the same
+/// label, and the index appended if even 17 do not tell them apart.
+pub fn snapshot_time_labels(times: &[f64]) -> Vec<String> {
+    for digits in 3..=17 {
+        let labels: Vec<String> = times.iter().map(|&t| significant(t, digits)).collect();
+        if labels.iter().collect::<BTreeSet<_>>().len() == labels.len() {
+            return labels;
+        }
+    }
+    times
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| format!("{}_{k}", significant(t, 3)))
+        .collect()
+}
+
+/// `t` with `digits` significant digits in fixed notation (no exponent:
+/// names that read as times).
+fn significant(t: f64, digits: i32) -> String {
+    if t == 0.0 || !t.is_finite() {
+        return format!("{t}");
+    }
+    let decimals = (digits - 1 - t.abs().log10().floor() as i32).clamp(0, 40) as usize;
+    format!("{t:.decimals$}")
 }
 
 /// The square `[lo, hi]^2` around the box centre (the impulse point) that
@@ -410,6 +481,23 @@ mod tests {
         assert_eq!(s("a/fc.r0.9").as_deref(), Some("fc.r0.9"));
         assert_eq!(s(".h5").as_deref(), Some(".h5"));
         assert_eq!(s("/"), None);
+    }
+
+    /// `t{:.0}` named the snapshots at t = 0.012, 0.051 and 0.218 all
+    /// `..._t0.png`: two of the three were lost.
+    #[test]
+    fn snapshot_labels_tell_every_time_apart() {
+        let l = |t: &[f64]| super::snapshot_time_labels(t);
+        assert_eq!(
+            l(&[0.012, 0.0512, 0.2181, 0.93, 4.0]),
+            ["0.0120", "0.0512", "0.218", "0.930", "4.00"]
+        );
+        // The names of the campaigns' snapshots stay what they were.
+        assert_eq!(l(&[1858.4, 10000.0, 100000.0]), ["1858", "10000", "100000"]);
+        // Close times get more digits, equal ones their index.
+        assert_eq!(l(&[1.001, 1.002]), ["1.001", "1.002"]);
+        assert_eq!(l(&[2.0, 2.0]), ["2.00_0", "2.00_1"]);
+        assert_eq!(l(&[0.0, 1e-7]), ["0", "0.000000100"]);
     }
 
     #[test]

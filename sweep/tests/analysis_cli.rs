@@ -206,6 +206,85 @@ fn fit_and_plot_say_which_points_store_no_k() {
     assert!(!String::from_utf8_lossy(&o.stderr).contains("not stored"));
 }
 
+/// The figures of `sweep plot` under their names: found with a manifest
+/// named `fc.r0.9`, whose plots of T and of collisions_per_particle both
+/// became `fc.r0.{svg,png}` (the extension replaced everything after the
+/// last dot), and with five snapshots at t = 0.012 .. 4, three of which
+/// were written to `..._snapshot_p0_t0.png` (the time rounded to an integer).
+#[test]
+fn plots_of_a_dotted_name_and_every_snapshot_get_their_own_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = ensemble(
+        tmp.path(),
+        "snap.t",
+        r#"{"name": "snap.t", "scene": "explosion", "dim": 2, "L": 60, "phi": 0.2, "r": 0.5, "delta": 1e-4, "t_max": 4, "samples": 20, "snapshots": 5, "seeds": 1}"#,
+    );
+    let dir = file.parent().unwrap();
+    let f = file.to_str().unwrap();
+    let mut printed = vec![];
+    for obs in ["R", "Na"] {
+        let out = succeeds(&["plot", f, "--observable", obs, "--snapshots"]);
+        printed.extend(out.lines().map(String::from));
+        for ext in ["svg", "png"] {
+            let p = dir.join(format!("snap.t_{obs}.{ext}"));
+            assert!(p.exists(), "{} missing: {out}", p.display());
+        }
+    }
+    let figures: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".png") || n.ends_with(".svg"))
+        .collect();
+    let snapshots: Vec<_> = figures
+        .iter()
+        .filter(|n| n.contains("_snapshot_"))
+        .collect();
+    assert_eq!(snapshots.len(), 5, "{figures:?}");
+    assert_eq!(figures.len(), 4 + 5, "{figures:?}");
+    // Every printed path was written (twice: once per plot) and is distinct.
+    let distinct: std::collections::BTreeSet<_> = printed.iter().collect();
+    assert_eq!(distinct.len(), 4 + 5, "{printed:?}");
+    assert!(printed.iter().all(|p| Path::new(p).exists()), "{printed:?}");
+}
+
+/// 3D snapshots are stored but not drawn: `--snapshots` says so instead of
+/// writing nothing without a word.
+#[test]
+fn snapshots_of_3d_points_are_reported_not_dropped() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = ensemble(
+        tmp.path(),
+        "snap3",
+        r#"{"name": "snap3", "scene": "explosion", "dim": 3, "L": 20, "phi": 0.2, "r": 0.5, "delta": 1e-4, "t_max": 2, "samples": 10, "snapshots": 3, "seeds": 1}"#,
+    );
+    // Three unless the front reached the boundary first.
+    let stored = sweep::store::read_ensemble(&file).unwrap().points[0]
+        .snapshots
+        .len();
+    assert!(stored > 0);
+    let o = sweep()
+        .args([
+            "plot",
+            file.to_str().unwrap(),
+            "--observable",
+            "R",
+            "--snapshots",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!("note: {stored} snapshot"))
+            && err.contains(" of 3D points ")
+            && err.contains(" not drawn (only 2D ones are)")
+            && err.contains("/snapshots/"),
+        "{err}"
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(!stdout.contains("_snapshot_"), "{stdout}");
+}
+
 /// `bck` writes its fit and its ratio under the whole file name: for
 /// `e.x.h5` both were `e.{svg,png}`, the ratio overwriting the fit.
 #[test]
