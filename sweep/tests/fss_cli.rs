@@ -234,6 +234,34 @@ fn another_parameter_can_play_the_size() {
         sweep::fss::data::SizeParam::parse("L").unwrap(),
         Default::default()
     );
+    // One usable size is refused, naming the size parameter and what was
+    // skipped (before: "got 1 (L = 0.5)" for --size lambda).
+    let one = dir.join("one.h5");
+    let mut spec = SyntheticSpec::new(-0.5, 1.5);
+    spec.n_seeds = 4;
+    let mut series = generate(&spec);
+    series.truncate(1);
+    series[0].params.insert("lambda".into(), "0.5".into());
+    let mut zero = series[0].clone();
+    zero.params.insert("lambda".into(), "0".into());
+    series.push(zero);
+    let points: Vec<_> = series
+        .into_iter()
+        .enumerate()
+        .map(|(k, s)| (format!("q{k}"), s))
+        .collect();
+    write_file(&one, "R", &points).unwrap();
+    let mut args = CollapseArgs::new(vec![one]);
+    args.observable = "R".into();
+    args.size = sweep::fss::data::SizeParam::parse("lambda").unwrap();
+    let err = format!("{:#}", execute(&args).unwrap_err());
+    assert!(
+        err.contains("at least 2 system sizes, got 1 (one size only: 0.5)")
+            && err.contains("[size parameter: lambda]")
+            && err.contains("skipped:")
+            && err.contains("lambda = 0"),
+        "{err}"
+    );
 }
 
 /// Found with `--group-by r` on a file with r = 0.6 and 0.9: the six plots

@@ -230,7 +230,14 @@ pub fn execute(args: &CollapseArgs) -> anyhow::Result<Vec<GroupReport>> {
     // The size parameter differs between sizes by construction.
     let mut ignore = args.ignore.clone();
     ignore.push(args.size.key.clone());
-    let groups = group_series(series, &args.group_by, &ignore)?;
+    let groups = group_series(series, &args.group_by, &ignore).map_err(|e| {
+        // Name the size parameter, and the points that did not count.
+        let mut msg = format!("{e} [size parameter: {}]", args.size.key);
+        if !skipped.is_empty() {
+            msg.push_str(&format!("; skipped: {}", skipped.join("; ")));
+        }
+        anyhow::anyhow!(msg)
+    })?;
     let mut out = Vec::new();
     for g in &groups {
         let result =

@@ -349,7 +349,7 @@ pub fn group_series(
             return Err(FssError::TooFewSizes {
                 n: members.len(),
                 context: format!(
-                    "{label} (L = {})",
+                    "{label} (one size only: {})",
                     members.first().map(|s| s.l).unwrap_or(f64::NAN)
                 ),
             });
