@@ -158,7 +158,7 @@ pub const KEYS: &[Key] = &[
         name: "dim",
         kind: Kind::Count,
         scenes: &[FC, AG, EX, VE],
-        doc: "dimension: 2 (disks) or 3 (spheres)",
+        doc: "dimension: 2 (disks) or 3 (spheres); required in free cooling and aggregation, default 2 in explosions",
     },
     Key {
         name: "L",
@@ -170,7 +170,7 @@ pub const KEYS: &[Key] = &[
         name: "phi",
         kind: Kind::Float,
         scenes: &[FC, AG, EX, VE],
-        doc: "volume fraction N v_D / L^D",
+        doc: "volume fraction N v_D / L^D; required in free cooling and aggregation, default 0.2 in explosions",
     },
     Key {
         name: "r",
@@ -212,7 +212,7 @@ pub const KEYS: &[Key] = &[
         name: "rotation",
         kind: Kind::Bool,
         scenes: &[AG],
-        doc: "aggregates carry angular momentum",
+        doc: "aggregates carry angular momentum; default false",
     },
     Key {
         name: "v0",
@@ -802,9 +802,17 @@ impl RawManifest {
             None => Err(e),
         });
         // serde_json keeps the last of a key given twice; refuse it instead.
+        // (On the text as given, for the right column; the marked text only
+        // where non-finite literals keep that from parsing.)
         let parsed = parsed.and_then(|doc: Value| {
-            let marked = mark_non_finite_literals(text);
-            serde_json::from_str::<NoDuplicateKeys>(marked.as_deref().unwrap_or(text)).map(|_| doc)
+            match serde_json::from_str::<NoDuplicateKeys>(text) {
+                Err(e) if e.is_syntax() => match mark_non_finite_literals(text) {
+                    Some(marked) => serde_json::from_str::<NoDuplicateKeys>(&marked),
+                    None => Err(e),
+                },
+                r => r,
+            }
+            .map(|_| doc)
         });
         let doc: Value = parsed.map_err(|e| {
             let problems = vec![Problem::Syntax {

@@ -574,9 +574,11 @@ fn is_active(state: &str) -> bool {
     )
 }
 
-/// The sbatch options every script sets itself, by long and short name,
-/// with what to use instead: given again through `--sbatch-arg`, one of the
-/// two lines would silently win.
+/// The sbatch options the scripts write themselves, or that have a flag of
+/// their own, by long and short name, with what to use instead: given again
+/// through `--sbatch-arg`, one of two `#SBATCH` lines would silently win.
+/// (`--dependency` is not among them: the scripts never write it, and it
+/// holds an array behind another job.)
 const RESERVED_SBATCH: &[(&str, &str, &str)] = &[
     (
         "--array",
@@ -588,23 +590,25 @@ const RESERVED_SBATCH: &[(&str, &str, &str)] = &[
     ("--chdir", "-D", "tasks run in DIR"),
     ("--ntasks", "-n", "one task per array element"),
     ("--cpus-per-task", "-c", "use --cpus-per-task"),
-    (
-        "--dependency",
-        "-d",
-        "the assembly job depends on the array",
-    ),
     ("--partition", "-p", "use --partition"),
     ("--time", "-t", "use --time"),
     ("--mem", "", "use --mem"),
 ];
 
 /// `(option, what to use instead)` when `arg` sets an option of
-/// [`RESERVED_SBATCH`].
+/// [`RESERVED_SBATCH`]: its long name, an abbreviation of it (sbatch, like
+/// getopt_long, accepts unambiguous prefixes), or its short name, with the
+/// value after `=`, a space or (short) nothing.
 fn reserved_sbatch_option(arg: &str) -> Option<(&'static str, &'static str)> {
-    let name = arg.split('=').next().unwrap_or(arg);
+    let arg = arg.trim_start();
+    let name = arg.split(['=', ' ', '\t']).next().unwrap_or(arg);
     RESERVED_SBATCH.iter().find_map(|&(long, short, instead)| {
-        let hit =
-            name == long || (!short.is_empty() && !arg.starts_with("--") && arg.starts_with(short));
+        let hit = if name.starts_with("--") {
+            // An exact name, or a prefix of one (at least "--" and 2 letters).
+            name == long || (name.len() >= 4 && long.starts_with(name))
+        } else {
+            !short.is_empty() && name.starts_with(short)
+        };
         hit.then_some((long, instead))
     })
 }
@@ -764,12 +768,20 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
     // The record `sweep run` writes (DIR/sweep.json, DIR/manifest.json), so
     // that `sweep status DIR` works while every task is still queued. Under
     // the directory's shared lock: beside running shards, never beside a
-    // full run or an assembly.
+    // full run or an assembly. While one of those holds the directory the
+    // record is left to the tasks (each writes it when it starts), and the
+    // submission goes on: a running assembly is waited for below.
     dir.create()?;
-    {
-        let _dir_lock = dir.lock_shared()?;
-        dir.check_compatible(&plan)?; // again, now that we hold the lock
-        dir.write_record(&plan, &text)?;
+    match dir.lock_shared() {
+        Ok(_dir_lock) => {
+            dir.check_compatible(&plan)?; // again, now that we hold the lock
+            dir.write_record(&plan, &text)?;
+        }
+        Err(crate::store::dir::DirError::Locked { dir, holder }) => errln!(
+            "sweep slurm: {dir} is held by another sweep process ({holder}); the tasks will write its \
+             record when they start, so `sweep status` shows this submission's plan from then on"
+        ),
+        Err(e) => return Err(e.into()),
     }
 
     let (n, shards) = choose_shards(&todo, args.pack, &forbidden);
@@ -1261,6 +1273,24 @@ mod tests {
         assert_eq!(reserved_sbatch_option("--account=p42"), None);
         assert_eq!(reserved_sbatch_option("--qos=long"), None);
         assert_eq!(reserved_sbatch_option("--time-min=10"), None);
+        // A value after a space, and abbreviations sbatch accepts.
+        assert_eq!(
+            reserved_sbatch_option("--time 02:00:00").map(|r| r.0),
+            Some("--time")
+        );
+        assert_eq!(
+            reserved_sbatch_option("--arr=0-99").map(|r| r.0),
+            Some("--array")
+        );
+        assert_eq!(
+            reserved_sbatch_option("--part=debug").map(|r| r.0),
+            Some("--partition")
+        );
+        // Not written by the scripts: holds the array behind another job.
+        assert_eq!(reserved_sbatch_option("--dependency=afterok:1"), None);
+        assert_eq!(reserved_sbatch_option("-d afterok:1"), None);
+        assert_eq!(reserved_sbatch_option("--comment=ci"), None);
+        assert_eq!(reserved_sbatch_option("-A p42"), None);
     }
 
     #[test]

@@ -220,4 +220,18 @@ fn status_right_after_slurm() {
         slurm(&[edited.to_str().unwrap(), "--out", out.to_str().unwrap()]).unwrap_err()
     );
     assert!(e.contains("the manifest changed"), "{e}");
+
+    // While a full run or an assembly holds the directory, a resubmission
+    // still goes through (the tasks write the record when they start).
+    let lock = fs::File::open(out.join(".lock")).unwrap();
+    lock.lock().unwrap();
+    slurm(&[manifest.to_str().unwrap(), "--out", out.to_str().unwrap()]).unwrap();
+    assert_eq!(
+        sweep::slurm::read_submissions(&out)
+            .unwrap()
+            .submissions
+            .len(),
+        2
+    );
+    lock.unlock().unwrap();
 }
