@@ -273,9 +273,7 @@ pub fn run(args: &BckArgs) -> Result<()> {
     if !(args.tolerance.is_finite() && args.tolerance > 0.0) {
         bail!("--tolerance {} must be a positive number", args.tolerance);
     }
-    if let Some(w) = crate::status::stale_warning(&args.file) {
-        crate::errln!("{w}");
-    }
+    crate::status::warn_if_stale(&args.file);
     let ens =
         read_ensemble(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
     let labels = crate::figures::point_labels(&ens.points);

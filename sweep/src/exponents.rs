@@ -239,9 +239,7 @@ pub fn fit_point(p: &PointData, observable: &str, window: (f64, f64)) -> Option<
 }
 
 pub fn run(args: &FitArgs) -> Result<()> {
-    if let Some(w) = crate::status::stale_warning(&args.file) {
-        errln!("{w}");
-    }
+    crate::status::warn_if_stale(&args.file);
     let ens =
         read_ensemble(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
     let fits: Vec<PointFit> = ens

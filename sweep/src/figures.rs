@@ -202,9 +202,7 @@ pub fn point_labels(points: &[crate::store::PointData]) -> Vec<String> {
 }
 
 pub fn run(args: &PlotArgs) -> Result<()> {
-    if let Some(w) = crate::status::stale_warning(&args.file) {
-        errln!("{w}");
-    }
+    crate::status::warn_if_stale(&args.file);
     let mut ens =
         read_ensemble(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
     if !args.point.is_empty() {

@@ -352,9 +352,7 @@ fn real_main() -> Result<()> {
                     file.display()
                 );
             }
-            if let Some(w) = sweep::status::stale_warning(&file) {
-                errln!("{w}");
-            }
+            sweep::status::warn_if_stale(&file);
             let e = sweep::store::read_ensemble(&file)?;
             let pts = sweep::export::select(&e, point.as_deref()).map_err(anyhow::Error::msg)?;
             if csv || !json {

@@ -21,7 +21,7 @@ use crate::manifest::Manifest;
 use crate::plan::Plan;
 use crate::store::{ensemble_seeds, mean_stderr_count, SweepDir};
 use serde::Serialize;
-use std::collections::{BTreeMap, BTreeSet, HashSet};
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 #[derive(Clone, Debug, Serialize)]
@@ -173,14 +173,7 @@ pub fn stale_warning(file: &Path) -> Option<String> {
         return None;
     }
     let held = ensemble_seeds(file).ok()?;
-    let listing: HashSet<String> = std::fs::read_dir(dir.jobs())
-        .ok()?
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .collect();
-    let finished: Vec<usize> = (0..plan.jobs.len())
-        .filter(|&k| listing.contains(&format!("{}.job", plan.jobs[k].id)))
-        .collect();
+    let finished = dir.jobs_present(&plan);
     let c = compare_ensemble(&plan, &finished, &held);
     (c.missing > 0).then(|| {
         format!(
@@ -194,6 +187,14 @@ pub fn stale_warning(file: &Path) -> Option<String> {
             update_command(&dir, finished.len() == plan.jobs.len())
         )
     })
+}
+
+/// [`stale_warning`], printed on stderr: what the analysis commands call
+/// before they read `file`.
+pub fn warn_if_stale(file: &Path) {
+    if let Some(w) = stale_warning(file) {
+        crate::errln!("{w}");
+    }
 }
 
 pub fn status(

@@ -291,9 +291,7 @@ pub fn execute(args: &CollapseArgs) -> anyhow::Result<Vec<GroupReport>> {
 /// `sweep collapse`: [`execute`], then print the table or the JSON on stdout.
 pub fn run(args: &CollapseArgs) -> anyhow::Result<()> {
     for f in &args.files {
-        if let Some(w) = crate::status::stale_warning(f) {
-            crate::errln!("{w}");
-        }
+        crate::status::warn_if_stale(f);
     }
     let reports = execute(args)?;
     if args.json {

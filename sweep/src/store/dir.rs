@@ -354,6 +354,16 @@ impl SweepDir {
         self.create()
     }
 
+    /// The planned jobs whose job file is present, unverified (job files are
+    /// written complete or not at all): what the analysis commands compare
+    /// an ensemble file with, without reading every record as [`Self::scan`].
+    pub fn jobs_present(&self, plan: &Plan) -> Vec<usize> {
+        let in_jobs = listing(&self.jobs());
+        (0..plan.jobs.len())
+            .filter(|&k| in_jobs.contains(&format!("{}.job", plan.jobs[k].id)))
+            .collect()
+    }
+
     /// Finds which planned jobs are finished (verifying each file); with
     /// `remove_corrupt` (full runs), removes corrupt files, stray
     /// temporaries and the checkpoints of finished jobs.
@@ -370,16 +380,8 @@ impl SweepDir {
             }
         }
         // One listing per directory instead of lookups per job.
-        let listing = |d: PathBuf| -> std::collections::HashSet<String> {
-            fs::read_dir(d)
-                .into_iter()
-                .flatten()
-                .flatten()
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .collect()
-        };
-        let in_jobs = listing(self.jobs());
-        let checkpoints = listing(self.checkpoints());
+        let in_jobs = listing(&self.jobs());
+        let checkpoints = listing(&self.checkpoints());
         for (k, job) in plan.jobs.iter().enumerate() {
             let p = &plan.points[job.point];
             let path = self.job_file(&job.id);
@@ -519,4 +521,14 @@ impl SweepDir {
         }
         Ok(out)
     }
+}
+
+/// The file names in directory `d` (none if it cannot be read).
+fn listing(d: &Path) -> std::collections::HashSet<String> {
+    fs::read_dir(d)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect()
 }
