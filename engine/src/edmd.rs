@@ -426,40 +426,40 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         // The non-empty cells, compacted without a branch (about two cells
         // in three are empty at phi = 0.2: "empty?" is a coin flip).
         // (32 slots and a masked index: no bounds check per cell.)
-        if nb.in_rows_of_three() {
-            // Most sets: no shifts, and the heads of a row are adjacent, read
-            // as one slice (one bounds check per row, no per-cell codes).
-            let mut heads = [NIL; 32];
-            let mut count = 0;
-            nb.for_each_row(|first| {
-                let row: &[u32; 3] = self.head[first..first + 3].try_into().unwrap();
-                for &h in row {
-                    heads[count & 31] = h;
-                    count += usize::from(h != NIL);
-                }
-            });
-            self.touch_first_records(heads[..count].iter().copied());
-            for &h in &heads[..count] {
-                self.scan_list::<false>(i, h, ri, &[0.0; D], best);
-            }
-            return;
-        }
-        let mut cells = [(0u32, 0u8); 32];
-        let mut count = 0;
-        nb.for_each(|c, code| {
-            let h = self.head[c];
-            cells[count & 31] = (h, code);
-            count += usize::from(h != NIL);
-        });
-        self.touch_first_records(cells[..count].iter().map(|&(h, _)| h));
         if nb.wraps {
+            // Each cell with the code of its periodic image shift.
+            let mut cells = [(0u32, 0u8); 32];
+            let mut count = 0;
+            nb.for_each(|c, code| {
+                let h = self.head[c];
+                cells[count & 31] = (h, code);
+                count += usize::from(h != NIL);
+            });
+            self.touch_first_records(cells[..count].iter().map(|&(h, _)| h));
             for &(h, code) in &cells[..count] {
                 self.scan_list::<true>(i, h, ri, &nb.shift(code), best);
             }
+            return;
+        }
+        let mut heads = [NIL; 32];
+        let mut count = 0;
+        let mut keep = |h: u32| {
+            heads[count & 31] = h;
+            count += usize::from(h != NIL);
+        };
+        if nb.in_rows_of_three() {
+            // Most sets: the heads of a row are adjacent, read as one slice
+            // (one bounds check per row).
+            nb.for_each_row(|first| {
+                let row: &[u32; 3] = self.head[first..first + 3].try_into().unwrap();
+                row.iter().for_each(|&h| keep(h));
+            });
         } else {
-            for &(h, _) in &cells[..count] {
-                self.scan_list::<false>(i, h, ri, &[0.0; D], best);
-            }
+            nb.for_each(|c, _| keep(self.head[c]));
+        }
+        self.touch_first_records(heads[..count].iter().copied());
+        for &h in &heads[..count] {
+            self.scan_list::<false>(i, h, ri, &[0.0; D], best);
         }
     }
 
