@@ -91,9 +91,11 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     /// `Kinematics::stamp`, next to what a neighbour scan reads).
     ev: Vec<EventSlot>,
     queue: EventQueue,
-    /// Whether the event loop prefetches the memory of upcoming events (see
-    /// [`Self::prefetch_upcoming`]): a hint that changes no result, on by
-    /// default from `PREFETCH_MIN_PARTICLES` particles.
+    /// Whether the loop asks for memory ahead: prefetches for upcoming
+    /// events (see [`Self::prefetch_upcoming`]) and, in 3D scans, a touch of
+    /// each cell's first record (see `scan`). Hints that change no result,
+    /// on by default where the state outgrows the L2 cache
+    /// ([`crate::prefetch::hints_pay`]).
     pub prefetch: bool,
     /// Current time relative to `origin`.
     now: f64,
@@ -187,15 +189,6 @@ const RESORT_EVENTS_PER_PARTICLE: u64 = 40;
 const RECORDS_AHEAD: usize = 3;
 const CELLS_AHEAD: usize = 2;
 const LISTS_AHEAD: usize = 1;
-/// Below this many particles the state stays in the 4 MiB L2 and the hints
-/// only cost instructions (3D elastic, side by side: 7% slower with them at
-/// N = 3 x 10^4; 1.11x faster at 10^5, 1.42x at 10^6, see the README).
-const PREFETCH_MIN_PARTICLES: usize = 50_000;
-/// Below this many particles (about 3.6 MB of state: the 4 MiB L2) the
-/// scan's touch of each cell's first record only costs instructions (side
-/// by side, 3D elastic: without it 1% faster at N = 2 x 10^4 and 6% at 10^4,
-/// 1% slower at 3 x 10^4 and 4 x 10^4).
-const TOUCH_MIN_PARTICLES: usize = 25_000;
 
 impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// Builds the calendar for particles at time 0. `time_scale` is a typical
@@ -214,7 +207,13 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         s.rebuild_cells(false);
         s.rebuild_active_list();
         s.predict_all();
+        s.choose_hints();
         s
+    }
+
+    /// Turns the memory hints on where the state outgrows the L2 cache.
+    fn choose_hints(&mut self) {
+        self.prefetch = crate::prefetch::hints_pay(self.bytes_per_particle() * self.p.len());
     }
 
     /// The loop at time 0 with nothing predicted, linked or scheduled, and
@@ -231,7 +230,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             head: vec![],
             ev: vec![EventSlot::default(); n],
             queue: EventQueue::new(n, 0.0, 1.0),
-            prefetch: n >= PREFETCH_MIN_PARTICLES,
+            prefetch: false,
             now: 0.0,
             origin: 0.0,
             collisions: 0,
@@ -416,7 +415,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// best. At large N every cell head and every first record is a cache
     /// miss; walking the lists cell after cell would take these misses one
     /// after another. So the heads are read first, then (from
-    /// `TOUCH_MIN_PARTICLES` on, where the state outgrows the L2 cache) the
+    /// where the state outgrows the L2 cache: `Self::prefetch`) the
     /// first record of every non-empty cell is touched (independent loads
     /// the processor overlaps), and only then are the lists walked and the
     /// pair times computed, on records already arriving. Used in 3D only
@@ -463,11 +462,11 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
     }
 
-    /// From `TOUCH_MIN_PARTICLES` on, a load of the first record of each
+    /// With `Self::prefetch`, a load of the first record of each
     /// list in `heads` (independent loads whose misses overlap; see `scan`).
     #[inline(always)]
     fn touch_first_records(&self, heads: impl Iterator<Item = u32>) {
-        if self.p.len() >= TOUCH_MIN_PARTICLES {
+        if self.prefetch {
             let mut touched = 0u32;
             for h in heads {
                 touched ^= self.p.kin[h as usize].link;
@@ -1332,6 +1331,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
         s.rebuild_active_list();
         s.rebuild_queue();
+        s.choose_hints();
         Ok(s)
     }
 

@@ -36,3 +36,85 @@ pub fn prefetch<T>(s: &[T], i: usize) {
     #[cfg(not(target_arch = "x86_64"))]
     let _ = (s, k);
 }
+
+/// How many times the L2 cache the state must be for the hints to pay.
+/// Measured side by side on an AMD EPYC (Zen 4, 1 MiB L2 per core), 3D
+/// elastic, phi = 0.2: with the hints 0.84-1.05x at 1.4 MB of state
+/// (N = 10^4), 1.14-1.76x at 1.8 MB (1.3 x 10^4), 1.3-2.0x from 2.8 MB
+/// (2 x 10^4) to 5.6 MB (4 x 10^5); 2D 1.0x at 1 MB, 1.25x at 2 MB. On an
+/// earlier host (4 MiB L2) fixed thresholds of 50 000 particles (7 MB)
+/// for the prefetches and 25 000 (3.5 MB) for the touch were measured best.
+const STATE_PER_L2: f64 = 1.5;
+
+/// Whether asking for memory ahead pays for `state_bytes` of dynamical
+/// state: only where it outgrows the L2 cache. Below, the state stays in
+/// it and the hints only cost instructions. A hint changes no result, so
+/// the choice may differ between machines.
+pub fn hints_pay(state_bytes: usize) -> bool {
+    state_bytes as f64 >= STATE_PER_L2 * l2_cache_bytes() as f64
+}
+
+/// Bytes of one core's level-2 data cache, read once from Linux's sysfs;
+/// 1 MiB (the L2 of many current server cores) where it is not there.
+pub fn l2_cache_bytes() -> usize {
+    static L2: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *L2.get_or_init(|| sysfs_l2_bytes().unwrap_or(1 << 20))
+}
+
+fn sysfs_l2_bytes() -> Option<usize> {
+    let dir = std::path::Path::new("/sys/devices/system/cpu/cpu0/cache");
+    (0..16).find_map(|k| {
+        let index = dir.join(format!("index{k}"));
+        let read = |f: &str| std::fs::read_to_string(index.join(f)).ok();
+        let level = read("level")?;
+        let kind = read("type")?;
+        if level.trim() != "2" || kind.trim() == "Instruction" {
+            return None;
+        }
+        cache_size_bytes(&read("size")?)
+    })
+}
+
+/// A sysfs cache size such as "1024K" or "2M" in bytes.
+fn cache_size_bytes(text: &str) -> Option<usize> {
+    let t = text.trim();
+    let (digits, unit) = match t.char_indices().find(|(_, c)| !c.is_ascii_digit()) {
+        Some((at, _)) => t.split_at(at),
+        None => (t, ""),
+    };
+    let scale = match unit {
+        "" => 1,
+        "K" => 1 << 10,
+        "M" => 1 << 20,
+        "G" => 1 << 30,
+        _ => return None,
+    };
+    digits
+        .parse::<usize>()
+        .ok()?
+        .checked_mul(scale)
+        .filter(|&b| b > 0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sysfs_sizes_are_read_with_their_unit() {
+        assert_eq!(cache_size_bytes("1024K\n"), Some(1 << 20));
+        assert_eq!(cache_size_bytes("2M"), Some(2 << 20));
+        assert_eq!(cache_size_bytes("512"), Some(512));
+        assert_eq!(cache_size_bytes("0K"), None);
+        assert_eq!(cache_size_bytes("12 KiB"), None);
+        assert_eq!(cache_size_bytes(""), None);
+    }
+
+    #[test]
+    fn hints_pay_only_beyond_the_l2_cache() {
+        let l2 = l2_cache_bytes();
+        assert!(l2 >= 1 << 10);
+        assert!(!hints_pay(l2));
+        assert!(hints_pay(2 * l2));
+    }
+}

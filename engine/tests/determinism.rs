@@ -55,10 +55,10 @@ fn extras_are_produced_only_when_asked_and_are_finite() {
     }
 }
 
-/// Prefetching (`Edmd::prefetch`, on by default only for large N) is a
-/// cache hint: forced on in small boxes (many cells at the periodic
-/// boundary, where its addresses are clamped) it must leave every bit of
-/// the trajectory as it was.
+/// Prefetching (`Edmd::prefetch`, on by default only where the state
+/// outgrows the L2 cache) is a cache hint: forced on and off in small
+/// boxes (many cells at the periodic boundary, where its addresses are
+/// clamped) it must leave every bit of the trajectory as it was.
 #[test]
 fn prefetching_changes_no_bit() {
     fn run<const D: usize>(n: usize, r0: f64, prefetch: bool) -> (u64, u64, Vec<u64>) {
@@ -77,7 +77,6 @@ fn prefetching_changes_no_bit() {
             sigma: f64::INFINITY,
         });
         let mut sim = engine::edmd::Edmd::new(bx, p, law, 1e-3);
-        assert!(!sim.prefetch, "off by default at N = {n}");
         sim.prefetch = prefetch;
         sim.run_until(1e9, 40 * n as u64, &engine::output::Silent)
             .unwrap();
