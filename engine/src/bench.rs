@@ -27,6 +27,9 @@ pub struct BenchReport {
     pub crossings: u64,
     /// Heap bytes per particle held by the dynamics (not the process peak).
     pub state_bytes_per_particle: usize,
+    /// Whether the event loop asked for memory ahead (`Edmd::prefetch`: on
+    /// where the state outgrows the L2 cache, so it depends on the machine).
+    pub memory_hints: bool,
 }
 
 impl BenchReport {
@@ -156,6 +159,7 @@ fn go<const D: usize, L: CollisionLaw<D>>(
         events: sim.events,
         crossings: sim.crossings,
         state_bytes_per_particle: sim.bytes_per_particle(),
+        memory_hints: sim.prefetch,
     })
 }
 

@@ -30,6 +30,11 @@ pub struct BenchResult {
     /// (peak RSS - RSS before the state was built) / N: the process's fixed
     /// ~10 MB (libraries, HDF5) dominate `bytes_per_particle` at small N.
     pub bytes_per_particle_above_baseline: f64,
+    /// Whether the engine prefetched (on where the state is at least 1.5x
+    /// the L2 cache, `l2_cache_bytes`): rates of runs on either side of that
+    /// line differ in kind.
+    pub memory_hints: bool,
+    pub l2_cache_bytes: usize,
     pub tool: String,
     pub host: String,
 }
@@ -77,6 +82,8 @@ pub fn run(
         peak_rss_bytes: rss,
         bytes_per_particle_above_baseline: rss.saturating_sub(baseline) as f64
             / rep.n.max(1) as f64,
+        memory_hints: rep.memory_hints,
+        l2_cache_bytes: engine::prefetch::l2_cache_bytes(),
         tool: crate::provenance::tool_description(),
         host: crate::provenance::host(),
     })

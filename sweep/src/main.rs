@@ -389,7 +389,7 @@ fn real_main() -> Result<()> {
                 outln!(
                     "{}D N = {} phi = {} r = {} delta = {}{}: {} collisions in {:.3} s = {:.4e} collisions/s; \
                      set-up {:.3} s; peak RSS {:.1} MB = {:.0} bytes/particle ({:.0} above the process baseline, \
-                     state {} bytes/particle)",
+                     state {} bytes/particle); memory hints {} (L2 cache {} KiB)",
                     b.dim,
                     b.n,
                     b.phi,
@@ -403,7 +403,9 @@ fn real_main() -> Result<()> {
                     b.peak_rss_bytes as f64 / 1e6,
                     b.bytes_per_particle,
                     b.bytes_per_particle_above_baseline,
-                    b.state_bytes_per_particle
+                    b.state_bytes_per_particle,
+                    if b.memory_hints { "on" } else { "off" },
+                    b.l2_cache_bytes >> 10
                 )?;
             }
         }
