@@ -37,7 +37,7 @@ use crate::plan::{shard_of, Job, Plan};
 use crate::progress::{Counters, EtaModel, JobProgress, Reporter};
 use crate::provenance;
 use crate::store::checkpoint::JobCheckpoint;
-use crate::store::dir::{DirError, JobLeftovers, SweepDir};
+use crate::store::dir::{DirError, JobLeftovers, ManifestCopy, SweepDir};
 use crate::store::job::NewFiles;
 use crate::store::{write_ensemble, JobRecord};
 use engine::{Checkpoint, CheckpointSink, EngineError};
@@ -641,7 +641,12 @@ pub fn run(
         dir.check_compatible(plan)?; // again, now that we hold the lock
     }
     phase("locked");
-    dir.write_record(plan, manifest_text)?;
+    // A shard may be an array task of an older submission (see ManifestCopy).
+    let copy = match opts.shard {
+        Some(_) => ManifestCopy::UnlessCovered,
+        None => ManifestCopy::Replace,
+    };
+    dir.write_record(plan, manifest_text, copy)?;
     phase("record written");
     // Shards of one array run concurrently: only a full run may sweep away
     // temporary files, which may belong to another shard's job in flight.
@@ -825,7 +830,7 @@ pub fn assemble(plan: &Plan, manifest_text: &str, dir: &SweepDir) -> Result<Path
     }
     dir.check_compatible(plan)?;
     let _lock = dir.lock_exclusive("sweep assemble")?;
-    dir.write_record(plan, manifest_text)?;
+    dir.write_record(plan, manifest_text, ManifestCopy::UnlessCovered)?;
     assemble_locked(plan, manifest_text, dir, HashMap::new())
 }
 

@@ -16,7 +16,10 @@
 //!
 //! It also writes the directory's record (`DIR/sweep.json`,
 //! `DIR/manifest.json`) as `sweep run` does, so `sweep status DIR` works
-//! while every task is still queued.
+//! while every task is still queued. Tasks and assemblies write the
+//! manifest copy only if it does not already plan more than theirs, so a
+//! task of an older submission starting late does not put its smaller plan
+//! back.
 //!
 //! **How tasks know their jobs.** Array task `a` runs
 //! `sweep run FROZEN_MANIFEST --out DIR --shard s/n --no-assemble` with the
@@ -775,7 +778,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
     match dir.lock_shared() {
         Ok(_dir_lock) => {
             dir.check_compatible(&plan)?; // again, now that we hold the lock
-            dir.write_record(&plan, &text)?;
+            dir.write_record(&plan, &text, crate::store::dir::ManifestCopy::Replace)?;
         }
         Err(crate::store::dir::DirError::Locked { dir, holder }) => errln!(
             "sweep slurm: {dir} is held by another sweep process ({holder}); the tasks will write its \

@@ -25,6 +25,16 @@ use std::fs;
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
+/// Whether [`SweepDir::write_record`] replaces `DIR/manifest.json`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ManifestCopy {
+    /// A full run or a submission: the manifest given is the plan now.
+    Replace,
+    /// A shard or an assembly, which may belong to an older submission:
+    /// only if the copy does not plan more.
+    UnlessCovered,
+}
+
 /// Record file format version.
 const RECORD_FORMAT: &str = "granular-sweep/dir/1";
 
@@ -310,8 +320,17 @@ impl SweepDir {
     }
 
     /// Records the plan's points and seeds (merged with what is there) and a
-    /// copy of the manifest.
-    pub fn write_record(&self, plan: &Plan, manifest_text: &str) -> Result<(), DirError> {
+    /// copy of the manifest. With [`ManifestCopy::UnlessCovered`] the copy
+    /// is left as it is when it plans every job of `plan` and more: an array
+    /// task or assembly of an older submission, starting after a newer and
+    /// larger `sweep slurm`, must not write its smaller plan back (`sweep
+    /// status` reads the copy).
+    pub fn write_record(
+        &self,
+        plan: &Plan,
+        manifest_text: &str,
+        copy: ManifestCopy,
+    ) -> Result<(), DirError> {
         let mut rec = self.read_record()?.unwrap_or_default();
         rec.format = RECORD_FORMAT.into();
         rec.name = plan.name.clone();
@@ -328,8 +347,28 @@ impl SweepDir {
         }
         let text = serde_json::to_string_pretty(&rec).expect("record serialises");
         write_atomic(&self.record(), text.as_bytes(), false).map_err(io(&self.record()))?;
+        if copy == ManifestCopy::UnlessCovered && self.copy_plans_more_than(plan) {
+            return Ok(());
+        }
         write_atomic(&self.manifest_copy(), manifest_text.as_bytes(), false)
             .map_err(io(&self.manifest_copy()))
+    }
+
+    /// Whether `DIR/manifest.json` plans every job of `plan` and at least
+    /// one more (an unreadable copy plans nothing).
+    fn copy_plans_more_than(&self, plan: &Plan) -> bool {
+        let Some(copy) = fs::read_to_string(self.manifest_copy())
+            .ok()
+            .and_then(|t| crate::manifest::Manifest::from_json(&t).ok())
+            .and_then(|m| Plan::new(&m).ok())
+        else {
+            return false;
+        };
+        let jobs = |p: &Plan| -> std::collections::BTreeSet<(String, u64)> {
+            p.jobs.iter().map(|j| (j.id.clone(), j.seed)).collect()
+        };
+        let (old, new) = (jobs(&copy), jobs(plan));
+        old.len() > new.len() && new.is_subset(&old)
     }
 
     /// Deletes results (jobs, failures, checkpoints, ensemble, record) for `--fresh`.
@@ -531,4 +570,48 @@ fn listing(d: &Path) -> std::collections::HashSet<String> {
         .flatten()
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn manifest(seeds: u64) -> (String, Plan) {
+        let text = format!(
+            r#"{{"name": "m", "scene": "free_cooling", "dim": 2, "L": 10, "phi": 0.1, "r": 0.9, "t_max": 1, "seeds": {seeds}}}"#
+        );
+        let m = crate::manifest::Manifest::from_json(&text).unwrap();
+        (text.clone(), Plan::new(&m).unwrap())
+    }
+
+    /// An array task of an older submission (2 seeds) starting after a
+    /// newer one (4 seeds) was submitted leaves the newer manifest copy in
+    /// place; a full run or a submission of the smaller plan replaces it,
+    /// and a larger plan always does.
+    #[test]
+    fn an_older_smaller_plan_does_not_replace_the_manifest_copy() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = SweepDir::new(tmp.path());
+        dir.create().unwrap();
+        let copy = || fs::read_to_string(dir.manifest_copy()).unwrap();
+        let (four, plan4) = manifest(4);
+        let (two, plan2) = manifest(2);
+        dir.write_record(&plan4, &four, ManifestCopy::Replace)
+            .unwrap();
+        dir.write_record(&plan2, &two, ManifestCopy::UnlessCovered)
+            .unwrap();
+        assert_eq!(copy(), four);
+        let rec = dir.read_record().unwrap().unwrap();
+        assert_eq!(rec.points.values().next().unwrap().seeds, vec![0, 1, 2, 3]);
+        dir.write_record(&plan2, &two, ManifestCopy::Replace)
+            .unwrap();
+        assert_eq!(copy(), two);
+        dir.write_record(&plan4, &four, ManifestCopy::UnlessCovered)
+            .unwrap();
+        assert_eq!(copy(), four);
+        // The same plan (another shard of the same submission) writes it.
+        dir.write_record(&plan4, &four, ManifestCopy::UnlessCovered)
+            .unwrap();
+        assert_eq!(copy(), four);
+    }
 }
