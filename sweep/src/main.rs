@@ -465,6 +465,9 @@ fn melting_collisions(gas: &engine::spec::GasSpec) -> f64 {
 }
 
 fn measure_rate(plan: &Plan) -> Option<Calibration> {
+    if plan.scene == sweep::manifest::Scene::Aggregation {
+        return measure_aggregation_rate(plan);
+    }
     // The largest free-cooling point that sets up quickly (N <= 2e5), else the smallest.
     let fc_points = || {
         plan.points
@@ -490,6 +493,39 @@ fn measure_rate(plan: &Plan) -> Option<Calibration> {
         rate,
         insertion_per_particle: insertion / n as f64,
         sample_per_particle: rep.sample_seconds / n as f64,
+    })
+}
+
+/// Aggregation's rate, set-up and samples included: half the merges of one
+/// realization of the largest point that sets up quickly (N <= 2e5), else
+/// the smallest (growing aggregates collide several times slower than a gas
+/// of equal spheres: about 2e5/s against 1e6/s measured for N = 1273 and
+/// 5093 in 2D, where the assumed gas rate made `check` 10-40x low).
+fn measure_aggregation_rate(plan: &Plan) -> Option<Calibration> {
+    let n_of = |p: &&sweep::plan::Point| p.n_particles;
+    let p = plan
+        .points
+        .iter()
+        .filter(|p| p.n_particles <= 200_000)
+        .max_by_key(n_of)
+        .or_else(|| plan.points.iter().min_by_key(n_of))?;
+    let engine::SceneSpec::Aggregation(mut a) = p.spec else {
+        return None;
+    };
+    let half = (a.gas.n_particles() as u64 / 2).max(1);
+    a.max_collisions = Some(a.max_collisions.map_or(half, |m| m.min(half)));
+    let t0 = std::time::Instant::now();
+    let rlz = engine::run(
+        &engine::SceneSpec::Aggregation(a),
+        0,
+        &engine::output::Silent,
+    )
+    .ok()?;
+    let seconds = t0.elapsed().as_secs_f64();
+    (rlz.collisions > 100 && seconds > 0.0).then(|| Calibration {
+        rate: rlz.collisions as f64 / seconds,
+        insertion_per_particle: 0.0,
+        sample_per_particle: 0.0,
     })
 }
 
@@ -621,12 +657,15 @@ fn print_check(
              L = 200, r = 0.6, t = 1e4 in 2D"
         }
         sweep::manifest::Scene::Aggregation => {
-            "one merge per collision, N - 1 at most; measured 1.012e4 for two realizations of N = 5093"
+            "one merge per collision, N - 1 at most; measured 1.012e4 for two realizations of N = 5093; \
+             the rate is that of the first half of one realization, set-up included"
         }
         sweep::manifest::Scene::Explosion => {
             "a rough estimate: about 10 collisions for every particle the front can reach, plus the \
-             ambient gas's elastic collisions at lambda > 0. In a gas at rest it is an upper one (measured \
-             4x fewer at r = 0.1, 10x fewer at r = 0.5; 2D, L = 100, t = 500); at lambda > 0 the region the \
+             ambient gas's elastic collisions at lambda > 0. In a gas at rest it can be off by several times \
+             either way (measured 4x fewer at r = 0.1, 10x fewer at r = 0.5 in 2D at L = 100, t = 500; \
+             2x more at r = 0.1 in 2D at L = 200, t = 5000; the shipped 2D and 3D explosion campaigns took \
+             3x and 4x the estimated time); at lambda > 0 the region the \
              blast made inelastic clusters and collides far more than this counts (measured 100x more at \
              lambda = 0.1, r = 0.1; 2D, L = 150, t = 1000, where lambda = 0.03 came out about right)"
         }

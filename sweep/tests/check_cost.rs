@@ -107,3 +107,20 @@ fn the_note_under_the_cost_is_the_scenes_own() {
         }
     }
 }
+
+/// Found by a review: aggregation was priced at the gas rate assumed for
+/// equal spheres (1e6/s), while growing aggregates collide about 5x slower
+/// here, so the shipped aggregation campaigns were estimated at 2.4 s and
+/// 3.2 s of CPU against 102 s and 34 s measured. The rate is now measured
+/// on the manifest's own aggregation (the first half of one realization).
+#[test]
+fn aggregation_is_priced_at_its_own_measured_rate() {
+    let m = r#"{"name": "a", "scene": "aggregation", "dim": 2, "L": 60, "phi": 0.1,
+                "seeds": 2, "t_max": 1000}"#;
+    let v = check_json(m, &[]);
+    assert!(v["rate_measured"].as_bool().unwrap(), "{v}");
+    let rate = v["collisions_per_second"].as_f64().unwrap();
+    assert!(rate.is_finite() && rate > 0.0, "{v}");
+    let v = check_json(m, &["--no-measure"]);
+    assert!(!v["rate_measured"].as_bool().unwrap(), "{v}");
+}
