@@ -182,7 +182,7 @@ pub const KEYS: &[Key] = &[
         name: "delta",
         kind: Kind::Float,
         scenes: &[FC, EX],
-        doc: "restitution cross-over normal speed (initial thermal speed units), >= 0; default 0 (warns when r < 1)",
+        doc: "restitution cross-over normal speed, >= 0 (free_cooling: initial thermal speed units, default 0, warns when r < 1; explosion: default 1e-4, speed units with v0 = 1 by default)",
     },
     Key {
         name: "sigma",
