@@ -283,6 +283,34 @@ pub fn run(args: &BckArgs) -> Result<()> {
         .enumerate()
         .filter(|(_, p)| args.point.is_empty() || args.point.iter().any(|x| p.id.starts_with(x)))
         .collect();
+    // The law is a growing radius: a falling observable (found: `--observable
+    // T` of a cooling gas "fitted" t0 = 0, R0 = 0.001) is refused.
+    let falling: Vec<String> = chosen
+        .iter()
+        .filter_map(|(_, p)| {
+            let o = p.observable(&args.observable)?;
+            let idx = crate::exponents::window_indices(&p.time, args.window);
+            let inside: Vec<usize> = idx.into_iter().filter(|&k| k < o.mean.len()).collect();
+            let (&first, &last) = (inside.first()?, inside.last()?);
+            (inside.len() >= 2 && !(o.mean[last] > o.mean[first])).then(|| {
+                format!(
+                    "{} goes from {:.4} at t = {:.4} to {:.4} at t = {:.4}",
+                    p.id, o.mean[first], p.time[first], o.mean[last], p.time[last]
+                )
+            })
+        })
+        .collect();
+    if !falling.is_empty() {
+        bail!(
+            "the BCK law describes a radius that grows, but {} does not grow over t = {}..{} at {} \
+             point(s):\n  {}\nfit the radius of an explosion (--observable R) over a window where it grows",
+            args.observable,
+            args.window.0,
+            args.window.1,
+            falling.len(),
+            falling.join("\n  ")
+        );
+    }
     let fits: Vec<(usize, PointBck)> = chosen
         .iter()
         .filter_map(|(k, p)| {

@@ -106,6 +106,28 @@ fn status_columns_fit_the_longest_observable_name() {
     assert!(err.contains("--out goes with a manifest"), "{err}");
 }
 
+/// Found by a review: `bck --observable T` of a cooling gas "fitted" and
+/// printed t0 = 0, R0 = 0.001. The law is a growing radius; an observable
+/// that falls over the window (here the blast's kinetic energy E) is refused.
+#[test]
+fn bck_refuses_an_observable_that_does_not_grow() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = explosion(tmp.path());
+    let err = fails(&[
+        "bck",
+        file.to_str().unwrap(),
+        "--observable",
+        "E",
+        "--window",
+        "1:100",
+    ]);
+    assert!(
+        err.contains("describes a radius that grows, but E does not grow")
+            && err.contains("--observable R"),
+        "{err}"
+    );
+}
+
 /// Found with a smooth free-cooling file (the same holds here): `fit --observable K` and a
 /// window after the last sample both said "no point has observable ... with
 /// at least 3 samples in t = ...", which hid whether the observable exists.
