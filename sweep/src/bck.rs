@@ -292,7 +292,9 @@ pub fn run(args: &BckArgs) -> Result<()> {
             let idx = crate::exponents::window_indices(&p.time, args.window);
             let inside: Vec<usize> = idx.into_iter().filter(|&k| k < o.mean.len()).collect();
             let (&first, &last) = (inside.first()?, inside.last()?);
-            (inside.len() >= 2 && !(o.mean[last] > o.mean[first])).then(|| {
+            let grows =
+                o.mean[last].partial_cmp(&o.mean[first]) == Some(std::cmp::Ordering::Greater);
+            (inside.len() >= 2 && !grows).then(|| {
                 format!(
                     "{} goes from {:.4} at t = {:.4} to {:.4} at t = {:.4}",
                     p.id, o.mean[first], p.time[first], o.mean[last], p.time[last]
