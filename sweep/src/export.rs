@@ -122,3 +122,68 @@ pub fn to_csv(points: &[&PointData]) -> String {
     }
     out
 }
+
+/// What the chosen format leaves out of `points`, as a note for stderr:
+/// CSV holds the time series only (histograms and snapshots are not rows of
+/// one time), JSON all but the snapshots. `None` when nothing is left out.
+pub fn left_out(points: &[&PointData], csv: bool) -> Option<String> {
+    let mut missing: Vec<String> = vec![];
+    if csv {
+        let names: BTreeSet<&str> = points
+            .iter()
+            .flat_map(|p| p.histograms.iter().map(|h| h.name.as_str()))
+            .collect();
+        if !names.is_empty() {
+            missing.push(format!(
+                "the histograms {} (in the JSON export, --json)",
+                names.into_iter().collect::<Vec<_>>().join(", ")
+            ));
+        }
+    }
+    let snapshots: usize = points.iter().map(|p| p.snapshots.len()).sum();
+    if snapshots > 0 {
+        missing.push(format!(
+            "{snapshots} configuration snapshots (`sweep plot --snapshots`, or read the HDF5 file)"
+        ));
+    }
+    (!missing.is_empty()).then(|| {
+        format!(
+            "note: the {} export leaves out {}",
+            if csv { "CSV" } else { "JSON" },
+            missing.join(" and ")
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::store::HistogramData;
+
+    /// Found by a review: `export --csv` dropped the velocity and mass
+    /// distributions without a word.
+    #[test]
+    fn exports_name_what_they_leave_out() {
+        let mut p = PointData::new(
+            "p".into(),
+            Default::default(),
+            "{}".into(),
+            10,
+            String::new(),
+        );
+        assert_eq!(left_out(&[&p], true), None);
+        p.histograms.push(HistogramData {
+            name: "velocity_distribution".into(),
+            edges: vec![0.0, 1.0],
+            mean: vec![vec![1.0]],
+            stderr: vec![vec![0.0]],
+            realizations: vec![],
+        });
+        let note = left_out(&[&p], true).unwrap();
+        assert!(
+            note.contains("CSV export leaves out the histograms velocity_distribution"),
+            "{note}"
+        );
+        assert_eq!(left_out(&[&p], false), None);
+    }
+}

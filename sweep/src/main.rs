@@ -355,6 +355,9 @@ fn real_main() -> Result<()> {
             sweep::status::warn_if_stale(&file);
             let e = sweep::store::read_ensemble(&file)?;
             let pts = sweep::export::select(&e, point.as_deref()).map_err(anyhow::Error::msg)?;
+            if let Some(note) = sweep::export::left_out(&pts, csv || !json) {
+                errln!("{note}");
+            }
             if csv || !json {
                 out!("{}", sweep::export::to_csv(&pts))?;
             } else {
