@@ -412,7 +412,23 @@ pub fn render(r: &StatusReport) -> String {
                 ", about {} CPU left{}",
                 crate::cost::human_seconds(r.cpu_seconds_left),
                 if r.points_without_estimate > 0 {
-                    format!(" (+ {} points not started, cost unknown)", r.points_without_estimate)
+                    // Found by a review: a point whose every job had failed
+                    // was called "not started".
+                    let failed = r
+                        .points
+                        .iter()
+                        .filter(|p| p.cpu_seconds_left.is_none() && p.failed > 0)
+                        .count();
+                    format!(
+                        " (+ {} point{} with no finished realization{}, cost unknown)",
+                        r.points_without_estimate,
+                        if r.points_without_estimate == 1 { "" } else { "s" },
+                        if failed > 0 {
+                            format!(", {failed} of them with failed jobs")
+                        } else {
+                            String::new()
+                        }
+                    )
                 } else {
                     String::new()
                 }

@@ -241,3 +241,30 @@ fn target_error_of_an_explosion_is_for_r() {
     let p = &v["points"][0];
     assert_eq!(p["seeds_needed"], expected_seeds(p, "R", 0.05), "{p}");
 }
+
+/// Found by a review: a point whose every job had failed (inelastic
+/// collapse at delta = 0) was counted as "not started".
+#[test]
+fn a_point_whose_jobs_failed_is_not_called_not_started() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = manifest(
+        tmp.path(),
+        "sf.json",
+        r#"{"name": "sf", "scene": "free_cooling", "dim": 2, "L": 20, "t_max": 200, "samples": 10,
+            "seeds": 2, "points": [{"r": 0.9, "delta": 1e-4, "phi": 0.15},
+                                   {"r": 0.1, "delta": 0, "phi": 0.3}]}"#,
+    );
+    let out = tmp.path().join("out");
+    let run = sweep()
+        .args(["run", s(&m), "--out", s(&out)])
+        .output()
+        .unwrap();
+    assert!(!run.status.success(), "the collapsing point fails");
+    let (text, _) = ok(&["status", s(&out)]);
+    assert!(
+        text.contains("2 failed")
+            && text.contains("(+ 1 point with no finished realization, 1 of them with failed jobs")
+            && !text.contains("not started"),
+        "{text}"
+    );
+}
