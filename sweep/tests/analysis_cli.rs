@@ -106,6 +106,28 @@ fn status_columns_fit_the_longest_observable_name() {
     assert!(err.contains("--out goes with a manifest"), "{err}");
 }
 
+/// Found by a review: with every point skipped (lambda = 0 cannot be a
+/// size) `collapse` said "no point has the observable R".
+#[test]
+fn collapse_says_when_every_point_was_skipped() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = explosion(tmp.path());
+    let err = fails(&[
+        "collapse",
+        file.to_str().unwrap(),
+        "--observable",
+        "R",
+        "--size",
+        "lambda^-1",
+    ]);
+    assert!(
+        err.contains("every point with \"R\" was skipped [size parameter: lambda]")
+            && err.contains("lambda = 0 cannot be a size")
+            && !err.contains("has the observable"),
+        "{err}"
+    );
+}
+
 /// Found by a review: `bck --observable T` of a cooling gas "fitted" and
 /// printed t0 = 0, R0 = 0.001. The law is a growing radius; an observable
 /// that falls over the window (here the blast's kinetic energy E) is refused.

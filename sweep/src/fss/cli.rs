@@ -212,19 +212,25 @@ pub fn execute(args: &CollapseArgs) -> anyhow::Result<Vec<GroupReport>> {
     let opts = args.options()?;
     let (series, skipped) = read_files_sized(&args.files, &args.observable, &args.size)?;
     if series.is_empty() {
+        let files = args
+            .files
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ");
+        if skipped.is_empty() {
+            bail!(
+                "no point in {files} has the observable {:?}",
+                args.observable
+            );
+        }
+        // Found by a review: with every point skipped (lambda = 0 under
+        // `--size lambda^-1`) this said "no point has the observable R".
         bail!(
-            "no point in {} has the observable {:?}{}",
-            args.files
-                .iter()
-                .map(|p| p.display().to_string())
-                .collect::<Vec<_>>()
-                .join(", "),
+            "no point in {files} can be collapsed: every point with {:?} was skipped [size parameter: {}]: {}",
             args.observable,
-            if skipped.is_empty() {
-                String::new()
-            } else {
-                format!(" (skipped {})", skipped.join("; "))
-            }
+            args.size.key,
+            skipped.join("; ")
         );
     }
     // The size parameter differs between sizes by construction.
