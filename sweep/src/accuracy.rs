@@ -74,9 +74,17 @@ pub struct Row {
     pub schwager_poschel: f64,
     /// Its small parameter x = a u^{1/5} (the series needs x << 1).
     pub sp_parameter: f64,
+    /// Whether the series value can stand for r at all: x below
+    /// `SP_PARAMETER_LIMIT` and the value inside [0, 1] (found at A = 0.028:
+    /// x = 2.2 gave "r = 2.34" with no mark).
+    pub sp_in_range: bool,
     /// Why the row has no r (the step does not resolve the contact).
     pub error: Option<String>,
 }
+
+/// Above this x = a u^{1/5} the second-order series is not marked as an
+/// estimate of r (its terms are no longer small).
+pub const SP_PARAMETER_LIMIT: f64 = 0.5;
 
 /// Computes every row (integrators x speeds x steps, in that nesting).
 pub fn rows(args: &AccuracyArgs) -> anyhow::Result<Vec<Row>> {
@@ -127,6 +135,8 @@ pub fn rows(args: &AccuracyArgs) -> anyhow::Result<Vec<Row>> {
                     ),
                     Err(e) => (None, None, None, Some(e.to_string())),
                 };
+                let sp = schwager_poschel_restitution(args.rho, args.a_visc, u);
+                let x = dissipation_parameter(args.rho, args.a_visc, u);
                 out.push(Row {
                     integrator: integrator.name().to_string(),
                     h,
@@ -139,8 +149,9 @@ pub fn rows(args: &AccuracyArgs) -> anyhow::Result<Vec<Row>> {
                     energy_error,
                     wall_time,
                     steps,
-                    schwager_poschel: schwager_poschel_restitution(args.rho, args.a_visc, u),
-                    sp_parameter: dissipation_parameter(args.rho, args.a_visc, u),
+                    schwager_poschel: sp,
+                    sp_parameter: x,
+                    sp_in_range: x < SP_PARAMETER_LIMIT && (0.0..=1.0).contains(&sp),
                     error,
                 });
             }
@@ -161,7 +172,7 @@ pub fn table(rows: &[Row]) -> String {
     );
     for r in rows {
         s.push_str(&format!(
-            "{:<8} {:>10.3e} {:>8.3} {:>9.2} {:>15} {:>10} {:>10} {:>10.3e} {:>12.6} {:>9.3}\n",
+            "{:<8} {:>10.3e} {:>8.3} {:>9.2} {:>15} {:>10} {:>10} {:>10.3e} {:>12} {:>9.3}\n",
             r.integrator,
             r.h,
             r.u,
@@ -170,12 +181,21 @@ pub fn table(rows: &[Row]) -> String {
             opt(r.r_error, 2),
             opt(r.energy_error, 2),
             r.wall_time,
-            r.schwager_poschel,
+            format!(
+                "{:.6}{}",
+                r.schwager_poschel,
+                if r.sp_in_range { "" } else { "*" }
+            ),
             r.sp_parameter
         ));
         if let Some(e) = &r.error {
             s.push_str(&format!("         ({e})\n"));
         }
+    }
+    if rows.iter().any(|r| !r.sp_in_range) {
+        s.push_str(&format!(
+            "* outside the series' range (x >= {SP_PARAMETER_LIMIT}, or a value outside [0, 1]): not an estimate of r\n"
+        ));
     }
     let mut seen = Vec::new();
     for r in rows {
@@ -279,6 +299,14 @@ mod tests {
         };
         let damped = super::rows(&a).unwrap();
         assert!(damped[0].energy_error.is_none() && damped[0].sp_parameter > 1.0);
+        // There the series gives r > 1: marked, not shown as an estimate.
+        assert!(damped[0].schwager_poschel > 1.0 && !damped[0].sp_in_range);
+        let t = table(&damped);
+        assert!(
+            t.contains("2.340864*") && t.contains("* outside the series' range"),
+            "{t}"
+        );
+        assert!(rows.iter().all(|r| r.sp_in_range) && !table(&rows).contains('*'));
     }
 
     /// The README work-precision table (ignored: timing-sensitive), and with
