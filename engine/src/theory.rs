@@ -31,6 +31,29 @@ pub fn mean_free_path(dim: usize, n: f64, phi: f64) -> f64 {
     }
 }
 
+/// Collision cross-section of equal particles of diameter `d` (a collision
+/// when centres come closer than d): the width `2 d` of the swept strip in
+/// 2D, the area `pi d^2` of the swept disk in 3D.
+pub fn cross_section(dim: usize, d: f64) -> f64 {
+    if dim == 2 {
+        2.0 * d
+    } else {
+        PI * d * d
+    }
+}
+
+/// Mean free time of one particle moving at speed `v0` through a gas of
+/// equal particles of diameter `d` at rest, number density `n`:
+/// `1 / (n v0 s)` with `s` the [`cross_section`] (kinetic theory, e.g.
+/// Chapman & Cowling ch. 5; no Enskog factor: the gas is at rest and
+/// dilute around a path). The initial mean collision time of both
+/// explosion scenes (hard: unit diameter; viscoelastic: unit radius, so
+/// d = 2), where the blast starts as such particles, the impulse, moving at
+/// v0 through the resting gas.
+pub fn impulse_mean_free_time(dim: usize, n: f64, v0: f64, d: f64) -> f64 {
+    1.0 / (n * v0 * cross_section(dim, d))
+}
+
 /// Sonine coefficient a2 of the homogeneous cooling state (van Noije & Ernst 1998).
 pub fn sonine_a2(dim: usize, r: f64) -> f64 {
     let d = dim as f64;
@@ -130,6 +153,20 @@ mod tests {
                 "{d}D: {l} vs {expected}"
             );
         }
+    }
+
+    #[test]
+    fn impulse_mean_free_time_is_one_over_n_v0_cross_section() {
+        // 2D: a strip of width 2d; 3D: a disk of radius d.
+        assert_eq!(cross_section(2, 1.0), 2.0);
+        assert_eq!(cross_section(3, 2.0), 4.0 * PI);
+        let (n, v0) = (0.05, 2.0);
+        assert_eq!(impulse_mean_free_time(2, n, v0, 1.0), 1.0 / (n * v0 * 2.0));
+        assert_eq!(impulse_mean_free_time(3, n, v0, 1.0), 1.0 / (n * v0 * PI));
+        let t = impulse_mean_free_time(2, n, v0, 2.0);
+        assert!((t - 1.0 / (4.0 * n * v0)).abs() < 1e-15 * t, "{t}");
+        let t = impulse_mean_free_time(3, n, v0, 2.0);
+        assert!((t - 1.0 / (4.0 * PI * n * v0)).abs() < 1e-15 * t, "{t}");
     }
 
     #[test]

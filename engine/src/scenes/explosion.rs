@@ -32,6 +32,7 @@ use crate::output::{snapshot_indices, Progress, Realization, Series, Snapshot, S
 use crate::particles::Particles;
 use crate::random::Stream;
 use crate::spec::{ExplosionSpec, SceneSpec};
+use crate::theory;
 
 pub fn run(
     spec: &ExplosionSpec,
@@ -65,12 +66,12 @@ struct State<const D: usize> {
 }
 
 /// Mean free time of a particle moving at v0 through the resting gas,
-/// 1 / (n v0 s) with s the collision cross-section of equal particles of
-/// unit diameter (centres closer than d): 2d in 2D, pi d^2 in 3D. (Until
-/// session 10 it was the silhouette of one particle, d and pi d^2 / 4, so
-/// 2x and 4x too long; it sets only the scale of the collapse checks.)
+/// [`theory::impulse_mean_free_time`] at unit diameter: 1 / (n v0 s), s = 2d
+/// in 2D, pi d^2 in 3D. (Until session 10 it was the silhouette of one
+/// particle, d and pi d^2 / 4, so 2x and 4x too long; it sets only the
+/// scale of the collapse checks.)
 fn tau<const D: usize>(spec: &ExplosionSpec) -> f64 {
-    1.0 / (spec.gas.number_density() * spec.v0 * if D == 2 { 2.0 } else { std::f64::consts::PI })
+    theory::impulse_mean_free_time(D, spec.gas.number_density(), spec.v0, 1.0)
 }
 
 impl<const D: usize> State<D> {
