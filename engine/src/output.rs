@@ -78,8 +78,13 @@ pub struct Realization {
     pub collisions: u64,
     /// Total events processed (collisions, cell crossings, stale events).
     pub events: u64,
-    /// Measured mean time between collisions of a particle over the first
-    /// sample interval with collisions (the unit users rescale time by).
+    /// The initial mean time between collisions of a particle (the unit
+    /// users rescale time by). Free cooling: measured (the time by which
+    /// every particle had collided once on average). Aggregation: the Enskog mean
+    /// free time at T = 1. Explosions, hard and viscoelastic: the mean free
+    /// time of an impulse particle in the resting gas,
+    /// [`crate::theory::impulse_mean_free_time`]. The last two are the same
+    /// for every seed and sample grid.
     pub initial_collision_time: f64,
     pub stop: StopReason,
     /// Things the user should know (dense start by lattice, collapse risk).

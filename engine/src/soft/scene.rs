@@ -95,7 +95,8 @@ impl Default for RunOptions {
 /// particles and all that have ever overlapped another), `E` (kinetic
 /// energy), `Pr` (radial momentum about the impulse point), at `grid.times()`.
 /// `collisions` counts contact onsets seen at step states; `events` counts
-/// integration steps.
+/// integration steps; `initial_collision_time` is
+/// [`ViscoelasticSpec::initial_collision_time`] (kinetic theory).
 pub fn run(
     spec: &ViscoelasticSpec,
     seed: u64,
@@ -455,9 +456,6 @@ struct Clock {
     k: u64,
     t: f64,
     boundary_noted: bool,
-    first_coll_time: Option<f64>,
-    prev_onsets: u64,
-    prev_t: f64,
     /// Configurations kept so far (wrapped positions, activity).
     snapshots: Vec<Snapshot>,
 }
@@ -473,9 +471,6 @@ impl Clock {
             k: 0,
             t: 0.0,
             boundary_noted: false,
-            first_coll_time: None,
-            prev_onsets: 0,
-            prev_t: 0.0,
             snapshots: vec![],
         }
     }
@@ -484,15 +479,13 @@ impl Clock {
         for v in &self.series {
             w.f64s(v);
         }
-        for x in [self.e0, self.e_min, self.t_base, self.t, self.prev_t] {
+        for x in [self.e0, self.e_min, self.t_base, self.t] {
             w.f64(x);
         }
-        for x in [self.steps, self.k, self.prev_onsets] {
+        for x in [self.steps, self.k] {
             w.u64(x);
         }
         w.bool(self.boundary_noted);
-        w.bool(self.first_coll_time.is_some());
-        w.f64(self.first_coll_time.unwrap_or(0.0));
         w.len(self.snapshots.len());
         for sn in &self.snapshots {
             w.f64(sn.time);
@@ -507,11 +500,9 @@ impl Clock {
         for v in series.iter_mut() {
             *v = exactly(r.f64s()?, samples, "series")?;
         }
-        let [e0, e_min, t_base, t, prev_t] = [r.f64()?, r.f64()?, r.f64()?, r.f64()?, r.f64()?];
-        let [steps, k, prev_onsets] = [r.u64()?, r.u64()?, r.u64()?];
+        let [e0, e_min, t_base, t] = [r.f64()?, r.f64()?, r.f64()?, r.f64()?];
+        let [steps, k] = [r.u64()?, r.u64()?];
         let boundary_noted = r.bool()?;
-        let has_first = r.bool()?;
-        let first = r.f64()?;
         let n_snap = r.len(8)?;
         let mut snapshots = Vec::with_capacity(n_snap);
         for _ in 0..n_snap {
@@ -538,9 +529,6 @@ impl Clock {
             k,
             t,
             boundary_noted,
-            first_coll_time: has_first.then_some(first),
-            prev_onsets,
-            prev_t,
             snapshots,
         })
     }
@@ -863,12 +851,6 @@ impl<const D: usize> Scene<D> {
                     0.5 * spec.side
                 ));
             }
-            if c.first_coll_time.is_none() && self.soft.onsets > c.prev_onsets && ts > c.prev_t {
-                let n_new = (self.soft.onsets - c.prev_onsets) as f64;
-                c.first_coll_time = Some(o.n_active as f64 * (ts - c.prev_t) / (2.0 * n_new));
-            }
-            c.prev_onsets = self.soft.onsets;
-            c.prev_t = ts;
             if idx + 1 < times.len() {
                 offer(sink, || self.checkpoint(seed, idx + 1));
             }
@@ -902,7 +884,7 @@ impl<const D: usize> Scene<D> {
             n_particles: n,
             collisions: self.soft.onsets,
             events: self.clock.steps,
-            initial_collision_time: self.clock.first_coll_time.unwrap_or(0.0),
+            initial_collision_time: spec.initial_collision_time(),
             stop: StopReason::Completed,
             notes: self.notes,
         };

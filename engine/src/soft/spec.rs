@@ -2,7 +2,7 @@
 //! including the stiffness check that refuses, before running, a step too
 //! large to resolve the fastest expected contact.
 
-use super::force::{M_EFF, RADIUS};
+use super::force::{CONTACT, M_EFF, RADIUS};
 use super::headon::{contact_time, max_overlap};
 pub use super::integrate::Integrator;
 use crate::error::ParamError;
@@ -123,11 +123,28 @@ impl ViscoelasticSpec {
     pub fn expected_particle_steps(&self) -> f64 {
         const SETUP_STEPS_PER_PARTICLE: f64 = 30.0;
         let n = self.n_particles() as f64;
-        let density = n / self.side.powi(self.dim as i32);
+        let density = self.number_density();
         let reach = self.v0 * self.grid.t_max;
         let ball = particle_volume(self.dim) * reach.powi(self.dim as i32);
         let moving = n.min(self.n_impulse() as f64 + density * ball);
         (self.grid.t_max / self.h) * moving + SETUP_STEPS_PER_PARTICLE * n
+    }
+
+    /// Number density N / L^D (per radius^D), impulse particles included.
+    pub fn number_density(&self) -> f64 {
+        self.n_particles() as f64 / self.side.powi(self.dim as i32)
+    }
+
+    /// The initial mean collision time the run records: the mean free time
+    /// of an impulse particle moving at v0 through the resting gas,
+    /// `1 / (n v0 s)` with the cross-section s of particles of diameter
+    /// d = 2 radii (contact at centre distance d): s = 2d = 4 in 2D,
+    /// pi d^2 = 4 pi in 3D. The start is the hard explosion's (gas at rest,
+    /// the impulse particles at 1.5 radii = 0.75 diameters from the centre
+    /// moving at v0 along the axes), so this is the same kinetic-theory
+    /// quantity ([`crate::theory::impulse_mean_free_time`]) in radii / v0.
+    pub fn initial_collision_time(&self) -> f64 {
+        crate::theory::impulse_mean_free_time(self.dim, self.number_density(), self.v0, CONTACT)
     }
 
     /// Number of impulse particles (2D: 4, 3D: 6).
