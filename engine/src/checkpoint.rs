@@ -30,7 +30,8 @@ use crate::spec::SceneSpec;
 const MAGIC: &[u8; 8] = b"GECKPT\0\0";
 /// Version of the payload layout; bump whenever any scene's state changes.
 /// 2: the viscoelastic explosion no longer keeps the first interval's
-/// contact onsets (its initial collision time is kinetic theory).
+/// contact onsets (its initial collision time is kinetic theory) nor
+/// whether it noted the boundary (it stops there).
 pub const FORMAT_VERSION: u32 = 2;
 /// Bytes before the payload.
 const HEADER: usize = 8 + 4 + 8 + 8 + 8 + 8;

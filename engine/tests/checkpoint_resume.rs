@@ -193,7 +193,7 @@ fn viscoelastic(integrator: Integrator) -> SceneSpec {
         integrator,
         ..ViscoelasticSpec::new(
             2,
-            40.0,
+            60.0,
             SampleGrid {
                 t_max: 30.0,
                 t_first: 0.5,
@@ -207,6 +207,25 @@ fn viscoelastic(integrator: Integrator) -> SceneSpec {
 fn viscoelastic_rk4_and_verlet() {
     resumes_identically(&viscoelastic(Integrator::Rk4), 1);
     resumes_identically(&viscoelastic(Integrator::VelocityVerlet), 2);
+}
+
+#[test]
+fn viscoelastic_reaching_the_boundary() {
+    // The front gets within two diameters of L/2 = 20 near t = 10-20; the
+    // last checkpoint is at most 1000 steps before the stop.
+    let spec = SceneSpec::ViscoelasticExplosion(ViscoelasticSpec::new(
+        2,
+        40.0,
+        SampleGrid {
+            t_max: 200.0,
+            t_first: 0.5,
+            samples: 12,
+        },
+    ));
+    let out = engine::run(&spec, 1, &Silent).unwrap();
+    assert_eq!(out.stop, engine::output::StopReason::FrontReachedBoundary);
+    assert!(out.time.len() < 13);
+    resumes_identically(&spec, 1);
 }
 
 #[test]

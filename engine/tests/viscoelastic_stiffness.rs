@@ -17,7 +17,7 @@ fn spec(rho: f64, h: f64) -> ViscoelasticSpec {
         h,
         ..ViscoelasticSpec::new(
             2,
-            16.0,
+            24.0,
             SampleGrid {
                 t_max: 4.0,
                 t_first: 0.01,

@@ -20,10 +20,17 @@
 //! use engine::soft::{head_on, run, Integrator, ViscoelasticSpec};
 //! use engine::spec::SampleGrid;
 //! // A small 2D explosion with the literature parameters (rho = 1e4, A = 0.028, h = 0.005).
-//! let spec = ViscoelasticSpec::new(2, 30.0, SampleGrid { t_max: 20.0, t_first: 0.5, samples: 5 });
+//! let spec = ViscoelasticSpec::new(2, 60.0, SampleGrid { t_max: 20.0, t_first: 0.5, samples: 5 });
 //! let out = run(&spec, 1, &engine::output::Silent).unwrap();
 //! assert_eq!(out.series("Na").unwrap()[0], 4.0);
 //! assert!(out.series("E").unwrap()[5] < 2.0); // dissipation
+//! // The front stayed two diameters inside L/2 (else the run stops there).
+//! assert_eq!(out.stop, engine::output::StopReason::Completed);
+//! // A smaller box: the series end at the last sample before the front got there.
+//! let small = ViscoelasticSpec { side: 30.0, ..spec };
+//! let out = run(&small, 1, &engine::output::Silent).unwrap();
+//! assert_eq!(out.stop, engine::output::StopReason::FrontReachedBoundary);
+//! assert!(out.time.len() < 6 && out.series("R").unwrap().len() == out.time.len());
 //! // A step that cannot resolve a contact is refused before running.
 //! let stiff = ViscoelasticSpec { rho: 1e8, h: 0.05, ..spec };
 //! assert!(run(&stiff, 1, &engine::output::Silent).unwrap_err().to_string().contains("contact time"));

@@ -33,6 +33,17 @@
 //! of the initial energy, far above the integration error at an accepted
 //! step, is a blow-up. For A = 0 the energy must stay within
 //! [`ELASTIC_DRIFT_TOLERANCE`] of its initial value.
+//!
+//! ## The periodic boundary
+//! Observables are taken by minimum image about the impulse point, and a
+//! disturbance that gets to L/2 meets its own periodic images. After every
+//! step the active particles are checked: once one is farther than
+//! [`ViscoelasticSpec::boundary_distance`] (L/2 minus two diameters) from
+//! the impulse point, the run stops with [`StopReason::FrontReachedBoundary`]
+//! and its series end at the last sample before, as the hard explosion's
+//! do; a note says when. The energy is checked first at that step, so a
+//! blow-up that flings particles out is still named as one. A note at the
+//! start says when v0 t_max exceeds that distance (and `sweep check` warns).
 
 use super::force::{Viscoelastic, CONTACT, RADIUS};
 use super::headon::{converged_restitution, head_on};
@@ -286,6 +297,23 @@ impl<const D: usize> Soft<D> {
         }
     }
 
+    /// The largest distance from `centre` of an active particle farther
+    /// than `limit`, if any. Every active particle is in the evaluation set
+    /// at the end of the step that activated it (the set only grows within
+    /// a step), and stays there while it moves; one that never moves keeps
+    /// the position it had then. So checking the set at every step state
+    /// misses no active particle.
+    fn beyond(&self, x: &[Vector<D>], centre: &Vector<D>, limit: f64) -> Option<f64> {
+        let far2 = self
+            .eval
+            .iter()
+            .map(|&i| i as usize)
+            .filter(|&i| self.active[i])
+            .map(|i| norm2(&self.bx.min_image(&x[i], centre)))
+            .fold(0.0, f64::max);
+        (far2 > limit * limit).then(|| far2.sqrt())
+    }
+
     /// Kinetic plus elastic energy.
     fn mechanical_energy(&self, x: &[Vector<D>], v: &[Vector<D>]) -> f64 {
         let mut e = 0.0;
@@ -455,7 +483,6 @@ struct Clock {
     t_base: f64,
     k: u64,
     t: f64,
-    boundary_noted: bool,
     /// Configurations kept so far (wrapped positions, activity).
     snapshots: Vec<Snapshot>,
 }
@@ -470,7 +497,6 @@ impl Clock {
             t_base: 0.0,
             k: 0,
             t: 0.0,
-            boundary_noted: false,
             snapshots: vec![],
         }
     }
@@ -485,7 +511,6 @@ impl Clock {
         for x in [self.steps, self.k] {
             w.u64(x);
         }
-        w.bool(self.boundary_noted);
         w.len(self.snapshots.len());
         for sn in &self.snapshots {
             w.f64(sn.time);
@@ -502,7 +527,6 @@ impl Clock {
         }
         let [e0, e_min, t_base, t] = [r.f64()?, r.f64()?, r.f64()?, r.f64()?];
         let [steps, k] = [r.u64()?, r.u64()?];
-        let boundary_noted = r.bool()?;
         let n_snap = r.len(8)?;
         let mut snapshots = Vec::with_capacity(n_snap);
         for _ in 0..n_snap {
@@ -528,7 +552,6 @@ impl Clock {
             t_base,
             k,
             t,
-            boundary_noted,
             snapshots,
         })
     }
@@ -644,6 +667,14 @@ impl<const D: usize> Scene<D> {
             ));
         }
         notes.push(note);
+        let limit = spec.boundary_distance();
+        if spec.v0 * spec.grid.t_max > limit {
+            notes.push(format!(
+                "v0 t_max = {} exceeds the distance to the boundary ({limit:.1}): the run stops cleanly \
+                 if the front gets there (the series then end early)",
+                spec.v0 * spec.grid.t_max
+            ));
+        }
         let clock = Clock::new(soft.mechanical_energy(&stepper.x, &stepper.v));
         Ok(Self {
             spec: *spec,
@@ -709,6 +740,38 @@ impl<const D: usize> Scene<D> {
         }
     }
 
+    /// The blow-up check on the mechanical energy at time `t` (a step
+    /// state); updates the running minimum.
+    fn check_energy(&mut self, t: f64) -> Result<(), EngineError> {
+        let (spec, e0) = (self.spec, self.clock.e0);
+        let e = self
+            .soft
+            .mechanical_energy(&self.stepper.x, &self.stepper.v);
+        if !e.is_finite() {
+            return Err(self.unstable(t, "the energy is not finite".into()));
+        }
+        let e_min = self.clock.e_min;
+        if spec.a_visc > 0.0 {
+            if e > e_min + DISSIPATIVE_GROWTH_TOLERANCE * e0 {
+                return Err(self.unstable(
+                    t,
+                    format!(
+                        "the mechanical energy grew from {e_min:.6e} to {e:.6e} in a dissipative \
+                         system (A = {} > 0)",
+                        spec.a_visc
+                    ),
+                ));
+            }
+            self.clock.e_min = e_min.min(e);
+        } else if (e - e0).abs() > ELASTIC_DRIFT_TOLERANCE * e0 {
+            return Err(self.unstable(
+                t,
+                format!("the energy of an elastic system (A = 0) drifted from {e0:.6e} to {e:.6e}"),
+            ));
+        }
+        Ok(())
+    }
+
     fn run(
         mut self,
         progress: &dyn Progress,
@@ -718,12 +781,16 @@ impl<const D: usize> Scene<D> {
         let spec = self.spec;
         let times = spec.grid.times();
         let h = spec.h;
-        let v_bound = (2.0 * spec.n_impulse() as f64).sqrt() * spec.v0; // from E <= E(0)
-        let e0 = self.clock.e0;
+        // From E <= E(0).
+        let v_bound = (2.0 * spec.n_impulse() as f64).sqrt() * spec.v0;
         // Contact onsets handed to `progress` so far (it takes increments).
         let mut reported = self.soft.onsets;
         let snapshot_at = snapshot_indices(times.len(), spec.snapshots);
-        for (idx, &ts) in times.iter().enumerate().skip(self.next) {
+        let limit = spec.boundary_distance();
+        // Samples taken, and where the front stopped the run (time, distance).
+        let mut reached = times.len();
+        let mut front = None;
+        'samples: for (idx, &ts) in times.iter().enumerate().skip(self.next) {
             while self.clock.t < ts {
                 let c = &self.clock;
                 let next = c.t_base + (c.k + 1) as f64 * h;
@@ -777,32 +844,20 @@ impl<const D: usize> Scene<D> {
                         ));
                     }
                 }
-                if steps % ENERGY_CHECK_INTERVAL == 0 {
-                    let e = self
-                        .soft
-                        .mechanical_energy(&self.stepper.x, &self.stepper.v);
-                    if !e.is_finite() {
-                        return Err(self.unstable(t, "the energy is not finite".into()));
-                    }
-                    let e_min = self.clock.e_min;
-                    if spec.a_visc > 0.0 {
-                        if e > e_min + DISSIPATIVE_GROWTH_TOLERANCE * e0 {
-                            return Err(self.unstable(
-                                t,
-                                format!(
-                                    "the mechanical energy grew from {e_min:.6e} to {e:.6e} in a dissipative \
-                                     system (A = {} > 0)",
-                                    spec.a_visc
-                                ),
-                            ));
-                        }
-                        self.clock.e_min = e_min.min(e);
-                    } else if (e - e0).abs() > ELASTIC_DRIFT_TOLERANCE * e0 {
-                        return Err(self.unstable(
-                            t,
-                            format!("the energy of an elastic system (A = 0) drifted from {e0:.6e} to {e:.6e}"),
-                        ));
-                    }
+                // The front is checked at every step state, before any
+                // checkpoint of it: the sample being approached, and all
+                // later ones, would feel the periodic images, so the series
+                // end at the last sample. A blow-up also sends particles
+                // flying out, so the energy is checked before that stop too
+                // (else it could pass for a clean end).
+                let far = self.soft.beyond(&self.stepper.x, &self.centre, limit);
+                if steps % ENERGY_CHECK_INTERVAL == 0 || far.is_some() {
+                    self.check_energy(t)?;
+                }
+                if let Some(d) = far {
+                    front = Some((t, d));
+                    reached = idx;
+                    break 'samples;
                 }
                 if steps % CHECKPOINT_STEPS == 0 {
                     progress.collisions(self.soft.onsets - reported);
@@ -842,20 +897,23 @@ impl<const D: usize> Scene<D> {
                     active: self.soft.active.clone(),
                 });
             }
-            if !c.boundary_noted && o.max_distance > 0.5 * spec.side - 2.0 * CONTACT {
-                c.boundary_noted = true;
-                self.notes.push(format!(
-                    "the disturbance reached within two diameters of the periodic boundary at t = {ts:.4e} \
-                     (distance {:.2} from the impulse point, L/2 = {}): later samples feel periodic images",
-                    o.max_distance,
-                    0.5 * spec.side
-                ));
-            }
             if idx + 1 < times.len() {
                 offer(sink, || self.checkpoint(seed, idx + 1));
             }
         }
         progress.collisions(self.soft.onsets - reported);
+        let stop = match front {
+            Some((t, d)) => {
+                self.notes.push(format!(
+                    "the front reached the boundary at t = {t:.4e} (an active particle {d:.2} from the impulse \
+                     point, within two diameters of L/2 = {}): series end at sample {reached} of {}",
+                    0.5 * spec.side,
+                    times.len()
+                ));
+                StopReason::FrontReachedBoundary
+            }
+            None => StopReason::Completed,
+        };
         let names = ["R", "Na", "E", "Pr"];
         let state = FinalState {
             positions: self
@@ -870,7 +928,7 @@ impl<const D: usize> Scene<D> {
         };
         let n = self.stepper.x.len();
         let out = Realization {
-            time: times,
+            time: times[..reached].to_vec(),
             series: names
                 .iter()
                 .zip(self.clock.series)
@@ -885,7 +943,7 @@ impl<const D: usize> Scene<D> {
             collisions: self.soft.onsets,
             events: self.clock.steps,
             initial_collision_time: spec.initial_collision_time(),
-            stop: StopReason::Completed,
+            stop,
             notes: self.notes,
         };
         Ok((out, state))
@@ -906,6 +964,9 @@ mod tests {
             .map(|(r, _)| r)
     }
 
+    /// Also where the blow-up first sends a particle past the boundary
+    /// limit (Verlet at h = 0.05): the energy is checked before the front
+    /// stops the run, so it does not pass for a clean `FrontReachedBoundary`.
     #[test]
     fn runtime_blow_up_is_caught_and_named() {
         let grid = SampleGrid {

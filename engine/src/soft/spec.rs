@@ -130,6 +130,16 @@ impl ViscoelasticSpec {
         (self.grid.t_max / self.h) * moving + SETUP_STEPS_PER_PARTICLE * n
     }
 
+    /// How far from the impulse point (box centre) an active particle may
+    /// be before the disturbance counts as having reached the periodic
+    /// boundary: two diameters inside L/2. The run stops at the first step
+    /// state with an active particle beyond it
+    /// ([`crate::output::StopReason::FrontReachedBoundary`]), as the hard
+    /// explosion stops at [`crate::spec::ExplosionSpec::boundary_distance`].
+    pub fn boundary_distance(&self) -> f64 {
+        0.5 * self.side - 2.0 * CONTACT
+    }
+
     /// Number density N / L^D (per radius^D), impulse particles included.
     pub fn number_density(&self) -> f64 {
         self.n_particles() as f64 / self.side.powi(self.dim as i32)
