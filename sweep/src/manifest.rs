@@ -1756,7 +1756,22 @@ fn build_viscoelastic(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
     if ve.snapshots > 0 {
         x.push("snapshots", Scalar::U(ve.snapshots as u64));
     }
-    Ok((spec, x.params, vec![]))
+    // The reach the scene's cost estimate assumes, as for hard explosions
+    // (the same start: a gas at rest, the impulse at v0). Not a bound: the
+    // motion passes a diameter ahead at each contact, and an elastic 3D
+    // front outruns v0 (about 2.2 v0 at phi = 0.2).
+    let limit = ve.boundary_distance();
+    let mut warnings = vec![];
+    if ve.v0 * ve.grid.t_max > limit {
+        warnings.push(format!(
+            "viscoelastic explosion with L = {}: v0 t_max = {} exceeds the distance to the boundary ({limit}, \
+             L/2 minus two diameters), so the front may reach it; such a run stops cleanly there and its series \
+             end early (raise L or lower t_max)",
+            ve.side,
+            ve.v0 * ve.grid.t_max
+        ));
+    }
+    Ok((spec, x.params, warnings))
 }
 
 #[cfg(test)]
@@ -1874,6 +1889,36 @@ mod tests {
         let w = warnings(&format!(r#"{{{ex}, "n_check": 50}}"#));
         assert!(w.iter().any(|w| w.contains("`n_check`")), "{w:?}");
         assert!(warnings(&format!(r#"{{{ex}, "n_check": 50, "kappa": 0.3}}"#)).is_empty());
+    }
+
+    /// Both explosion scenes warn when v0 t_max exceeds the distance from
+    /// the impulse point at which the run stops (the viscoelastic one did
+    /// not, and its runs went on past the boundary).
+    #[test]
+    fn explosions_warn_when_the_front_may_reach_the_boundary() {
+        let warnings = |text: &str| Manifest::from_json(text).unwrap().warnings;
+        let w = warnings(
+            r#"{"name": "v", "scene": "viscoelastic_explosion", "dim": 2, "L": 50, "phi": 0.2,
+                "t_max": 1000, "t_first": 0.5, "samples": 20, "seeds": 2}"#,
+        );
+        assert!(
+            w.iter().any(|w| w
+                .contains("v0 t_max = 1000 exceeds the distance to the boundary (21")
+                && w.contains("stops cleanly there")),
+            "{w:?}"
+        );
+        let w = warnings(
+            r#"{"name": "v", "scene": "viscoelastic_explosion", "dim": 2, "L": 50, "t_max": 20, "seeds": 1}"#,
+        );
+        assert!(w.is_empty(), "{w:?}");
+        let w = warnings(
+            r#"{"name": "e", "scene": "explosion", "L": 30, "r": 0.5, "t_max": 20, "seeds": 1}"#,
+        );
+        assert!(
+            w.iter()
+                .any(|w| w.contains("exceeds the distance to the boundary (13.5)")),
+            "{w:?}"
+        );
     }
 
     #[test]

@@ -635,6 +635,55 @@ fn explosion_front_reaching_the_boundary() {
     }
 }
 
+/// The reviewer's case: the viscoelastic explosion in a box far too small
+/// for t_max. `check` warns, the run stops at the boundary like the hard
+/// explosion (it used to go on to t_max with a note), and the point keeps
+/// the samples every realization reached.
+#[test]
+fn viscoelastic_front_reaching_the_boundary() {
+    let manifest = r#"{"name": "visc3", "scene": "viscoelastic_explosion", "dim": 2, "L": 50,
+        "phi": 0.2, "t_max": 1000, "t_first": 0.5, "samples": 20, "seeds": 2}"#;
+    let o = check("viscoelastic front at the boundary: check", manifest);
+    o.completed();
+    assert!(
+        o.stderr
+            .contains("warning: viscoelastic explosion with L = 50: v0 t_max = 1000 exceeds")
+            && o.stderr.contains("stops cleanly there"),
+        "{}",
+        o.stderr
+    );
+    let o = run(
+        "viscoelastic front at the boundary (2D L = 50, t_max = 1000)",
+        manifest,
+    );
+    o.completed();
+    let e = o.ensemble("visc3");
+    let p = &e.points[0];
+    assert!(
+        p.stops.iter().all(|s| s == "FrontReachedBoundary"),
+        "{:?}",
+        p.stops
+    );
+    assert!(p.time.len() < 21 && p.time.len() >= 2, "{:?}", p.time);
+    assert!(*p.time.last().unwrap() < 100.0, "{:?}", p.time);
+    let n_t = p.time.len() as u64;
+    assert_eq!(p.samples_reached.iter().min(), Some(&n_t));
+    for name in ["R", "Na", "E", "Pr"] {
+        let obs = p.observable(name).unwrap();
+        assert_eq!(obs.mean.len(), p.time.len(), "{name}");
+        assert!(obs.realizations.iter().all(|r| r.len() == p.time.len()));
+    }
+    // R grows while the front is inside (it fell at the end when the
+    // periodic images met).
+    let r = &p.observable("R").unwrap().mean;
+    assert!(r.windows(2).all(|w| w[1] >= w[0]), "{r:?}");
+    assert!(
+        p.notes.contains("the front reached the boundary at t = "),
+        "{}",
+        p.notes
+    );
+}
+
 #[test]
 fn collision_limit_ends_the_series() {
     let o = run(
