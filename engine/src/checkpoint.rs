@@ -31,8 +31,11 @@ const MAGIC: &[u8; 8] = b"GECKPT\0\0";
 /// Version of the payload layout; bump whenever any scene's state changes.
 /// 2: the viscoelastic explosion no longer keeps the first interval's
 /// contact onsets (its initial collision time is kinetic theory) nor
-/// whether it noted the boundary (it stops there).
+/// whether it noted the boundary (it stops there). Version 1 is still read
+/// (those fields are skipped), so jobs checkpointed by an older build go on.
 pub const FORMAT_VERSION: u32 = 2;
+/// The oldest version this build reads.
+const OLDEST_READ_VERSION: u32 = 1;
 /// Bytes before the payload.
 const HEADER: usize = 8 + 4 + 8 + 8 + 8 + 8;
 
@@ -63,9 +66,9 @@ impl Checkpoint {
             return bad("not an engine checkpoint (bad magic or too short)");
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-        if version != FORMAT_VERSION {
+        if !(OLDEST_READ_VERSION..=FORMAT_VERSION).contains(&version) {
             return Err(EngineError::Checkpoint(format!(
-                "format version {version}, this build reads version {FORMAT_VERSION}"
+                "format version {version}, this build reads versions {OLDEST_READ_VERSION} to {FORMAT_VERSION}"
             )));
         }
         let (body, sum) = bytes.split_at(bytes.len() - 8);
@@ -85,6 +88,11 @@ impl Checkpoint {
 
     fn word(&self, at: usize) -> u64 {
         u64::from_le_bytes(self.bytes[at..at + 8].try_into().expect("8 bytes"))
+    }
+
+    /// The payload layout's version (see [`FORMAT_VERSION`]).
+    pub fn version(&self) -> u32 {
+        u32::from_le_bytes(self.bytes[8..12].try_into().expect("4 bytes"))
     }
 
     fn fingerprint(&self) -> u64 {
@@ -118,7 +126,10 @@ impl Checkpoint {
                 "taken by a run of other parameters or another seed".into(),
             ));
         }
-        Ok(Reader(&self.bytes[HEADER..self.bytes.len() - 8]))
+        Ok(Reader {
+            rest: &self.bytes[HEADER..self.bytes.len() - 8],
+            version: self.version(),
+        })
     }
 }
 
@@ -275,7 +286,11 @@ impl Writer {
 }
 
 /// Decodes what a [`Writer`] wrote, in the same order.
-pub(crate) struct Reader<'a>(&'a [u8]);
+pub(crate) struct Reader<'a> {
+    rest: &'a [u8],
+    /// The checkpoint's format version, for layouts that changed.
+    pub version: u32,
+}
 
 /// The error for a checkpoint whose state does not decode.
 pub(crate) fn malformed(what: &str) -> EngineError {
@@ -292,11 +307,11 @@ fn flag(b: u8) -> Result<bool, EngineError> {
 
 impl Reader<'_> {
     fn take(&mut self, n: usize) -> Result<&[u8], EngineError> {
-        if self.0.len() < n {
+        if self.rest.len() < n {
             return Err(malformed("truncated"));
         }
-        let (a, b) = self.0.split_at(n);
-        self.0 = b;
+        let (a, b) = self.rest.split_at(n);
+        self.rest = b;
         Ok(a)
     }
 
@@ -314,7 +329,7 @@ impl Reader<'_> {
     /// A length whose items take at least `item` bytes each.
     pub fn len(&mut self, item: usize) -> Result<usize, EngineError> {
         let n = self.u64()?;
-        if n.saturating_mul(item as u64) > self.0.len() as u64 {
+        if n.saturating_mul(item as u64) > self.rest.len() as u64 {
             return Err(malformed("length beyond the end"));
         }
         Ok(n as usize)
@@ -372,7 +387,7 @@ impl Reader<'_> {
 
     /// Every byte was consumed.
     pub fn finish(self) -> Result<(), EngineError> {
-        if self.0.is_empty() {
+        if self.rest.is_empty() {
             Ok(())
         } else {
             Err(malformed("trailing bytes"))

@@ -251,3 +251,29 @@ fn a_checkpoint_of_another_run_is_refused() {
     let e = Checkpoint::from_bytes(bytes).unwrap_err().to_string();
     assert!(e.contains("checksum"), "{e}");
 }
+
+/// A checkpoint of format version 1 (written by the build before the
+/// viscoelastic explosion's state lost its measured collision time and its
+/// boundary note: `data/viscoelastic_v1.ckpt`, the fifth of nine
+/// checkpoints of this run, t = 1.34) is still read, and the run it resumes
+/// is the uninterrupted one of this build: jobs checkpointed by the older
+/// build go on after an upgrade instead of starting again.
+#[test]
+fn a_version_1_checkpoint_resumes() {
+    let spec = SceneSpec::ViscoelasticExplosion(ViscoelasticSpec::new(
+        2,
+        30.0,
+        SampleGrid {
+            t_max: 5.0,
+            t_first: 0.5,
+            samples: 8,
+        },
+    ));
+    let bytes = include_bytes!("data/viscoelastic_v1.ckpt").to_vec();
+    let c = Checkpoint::from_bytes(bytes).unwrap();
+    assert_eq!(c.version(), 1);
+    assert!(c.belongs_to(&spec, 1));
+    let whole = engine::run(&spec, 1, &Silent).unwrap();
+    let resumed = engine::run_resumable(&spec, 1, &Silent, Some(c), &mut NoCheckpoints).unwrap();
+    assert_eq!(text(&resumed), text(&whole));
+}

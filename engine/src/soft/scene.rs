@@ -526,7 +526,18 @@ impl Clock {
             *v = exactly(r.f64s()?, samples, "series")?;
         }
         let [e0, e_min, t_base, t] = [r.f64()?, r.f64()?, r.f64()?, r.f64()?];
+        if r.version < 2 {
+            r.f64()?; // the previous sample time of the measured collision time
+        }
         let [steps, k] = [r.u64()?, r.u64()?];
+        if r.version < 2 {
+            // Contact onsets at that sample, whether the boundary was noted,
+            // the measured initial collision time (now kinetic theory).
+            r.u64()?;
+            r.bool()?;
+            r.bool()?;
+            r.f64()?;
+        }
         let n_snap = r.len(8)?;
         let mut snapshots = Vec::with_capacity(n_snap);
         for _ in 0..n_snap {
