@@ -624,6 +624,19 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<Tick> {
             }
         }
     }
+    if out.iter().filter(|t| t.label.is_some()).count() < 2 {
+        // A range narrower than from one digit to the next (11.6..17: no
+        // 10 or 20 inside) had no tick at all: nice linear steps of the
+        // values, placed on the log axis.
+        return lin_ticks(10f64.powf(lo), 10f64.powf(hi))
+            .into_iter()
+            .filter(|t| t.pos > 0.0)
+            .map(|t| Tick {
+                pos: t.pos.log10(),
+                label: t.label,
+            })
+            .collect();
+    }
     out
 }
 
@@ -1337,6 +1350,25 @@ mod tests {
         // Less than a decade: 1-2-5 or every digit.
         let t = log_ticks(0.1, 0.9);
         assert!(t.iter().filter(|t| t.label.is_some()).count() >= 3);
+    }
+
+    /// Found with the three positive samples of a kurtosis curve, at
+    /// t = 11.8..16.8: no 1..9 x 10^k lies in 11.6..17, so the log x axis
+    /// had no tick and no label at all.
+    #[test]
+    fn a_log_axis_narrower_than_one_digit_step_still_gets_labels() {
+        let (lo, hi) = (11.6f64.log10(), 17.0f64.log10());
+        let t = log_ticks(lo, hi);
+        let labels: Vec<_> = t.iter().filter_map(|t| t.label.clone()).collect();
+        assert_eq!(labels, ["12", "13", "14", "15", "16", "17"]);
+        assert!(t.iter().all(|t| t.pos >= lo - 1e-9 && t.pos <= hi + 1e-9));
+        // Within a step of the first digit too: 1.02..1.08.
+        let t = log_ticks(1.02f64.log10(), 1.08f64.log10());
+        assert!(t.iter().filter(|t| t.label.is_some()).count() >= 3, "{t:?}");
+        // Wider ranges keep their labels.
+        let t = log_ticks(19f64.log10(), 31f64.log10());
+        let labels: Vec<_> = t.iter().filter_map(|t| t.label.clone()).collect();
+        assert_eq!(labels, ["20", "30"]);
     }
 
     #[test]
