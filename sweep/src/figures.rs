@@ -264,7 +264,7 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         let colour = drawn;
         fig = fig.curve(Curve::new(label, x, y).err(e));
         if let Some(w) = args.fit {
-            if let Some(f) = crate::exponents::fit_point(p, obs, w) {
+            if let Ok(f) = crate::exponents::fit_point(p, obs, w) {
                 // The fitted law, drawn in the plot's (possibly scaled) variables:
                 // y t^b = A t^(a+b) and x = s t  =>  y' = A s^-(a+b) x^(a+b).
                 let a = f.exponent_of_mean + sy_exp;

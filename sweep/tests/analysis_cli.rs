@@ -304,3 +304,235 @@ fn bck_figures_of_a_dotted_name_are_distinct() {
         }
     }
 }
+
+/// Standard output and standard error of `sweep args`, which must succeed.
+fn succeeds_with_stderr(args: &[&str]) -> (String, String) {
+    let o = sweep().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "{args:?}: {err}");
+    (String::from_utf8_lossy(&o.stdout).to_string(), err)
+}
+
+/// Overwrites `obs` of point `id` in `file`: every value of realization
+/// `r` at sample `k` becomes `f(r, k, value)`, and the mean follows.
+fn rewrite(file: &Path, id: &str, obs: &str, f: impl Fn(usize, usize, f64) -> f64) {
+    // Without a lock: a `sweep` child another test spawns while this
+    // process has an HDF5 file open inherits its descriptor (HDF5 does not
+    // set close-on-exec), and with it the lock, until the child exits.
+    let h = hdf5_metno::File::with_options()
+        .with_fapl(|p| p.file_locking(false))
+        .open_rw(file)
+        .unwrap();
+    let g = h.group(&format!("points/{id}/{obs}")).unwrap();
+    let ds = g.dataset("realizations").unwrap();
+    let (n_r, n_t) = (ds.shape()[0], ds.shape()[1]);
+    let mut v: Vec<f64> = ds.read_raw().unwrap();
+    for r in 0..n_r {
+        for k in 0..n_t {
+            v[r * n_t + k] = f(r, k, v[r * n_t + k]);
+        }
+    }
+    ds.write_raw(&v).unwrap();
+    let mean: Vec<f64> = (0..n_t)
+        .map(|k| (0..n_r).map(|r| v[r * n_t + k]).sum::<f64>() / n_r as f64)
+        .collect();
+    g.dataset("mean").unwrap().write_raw(&mean).unwrap();
+}
+
+/// The explosion ensemble with an R that a log axis cannot take: at
+/// r = 1, realization 0 negative from the fourth sample on and
+/// realization 1 NaN at sample 10; at r = 0.5 every value negative (as
+/// a2 and kurtosis of a gas at r > 0.7 are). Returns the file and the ids
+/// of the two points.
+fn explosion_with_bad_values(dir: &Path) -> (std::path::PathBuf, String, String) {
+    let file = explosion(dir);
+    let ens = sweep::store::read_ensemble(&file).unwrap();
+    let id = |r: f64| {
+        ens.points
+            .iter()
+            .find(|p| p.param_f64("r") == Some(r))
+            .unwrap()
+            .id
+            .clone()
+    };
+    let (elastic, inelastic) = (id(1.0), id(0.5));
+    rewrite(&file, &elastic, "R", |r, k, v| match (r, k) {
+        (0, k) if k >= 3 => -v,
+        (1, 10) => f64::NAN,
+        _ => v,
+    });
+    rewrite(&file, &inelastic, "R", |_, _, v| -v.abs() - 1.0);
+    (file, elastic, inelastic)
+}
+
+/// Sample times of point `id` in `file` inside `lo..=hi` (t > 0).
+fn samples_in(file: &Path, id: &str, lo: f64, hi: f64) -> usize {
+    let ens = sweep::store::read_ensemble(file).unwrap();
+    let p = ens.points.iter().find(|p| p.id == id).unwrap();
+    p.time
+        .iter()
+        .filter(|&&t| t > 0.0 && t >= lo && t <= hi)
+        .count()
+}
+
+/// Found with a2 and kurtosis of a free-cooling gas at r = 0.9 (negative):
+/// `fit` used the few positive samples and printed an exponent, dropped a
+/// realization with fewer than three and the point with no positive value
+/// without a word, printed the window's sample count as the one used, and
+/// skipped injected NaN silently.
+#[test]
+fn fit_names_values_it_cannot_take_the_log_of() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (file, elastic, inelastic) = explosion_with_bad_values(tmp.path());
+    let f = file.to_str().unwrap();
+    let args = ["fit", f, "--observable", "R", "--window", "1:200"];
+    let (out, err) = succeeds_with_stderr(&args);
+    let row = |id: &str| {
+        out.lines()
+            .find(|l| l.contains(id))
+            .unwrap_or_else(|| panic!("{id} missing: {out}"))
+            .to_string()
+    };
+    // r = 1: realization 0 keeps no positive sample in the window (its
+    // first three are at t < 1), so 2 of 3 are fitted, one without the NaN.
+    let e = row(&elastic);
+    assert!(
+        e.starts_with("! ")
+            && e.contains("2 of 3 realizations")
+            && e.contains(" values <= 0 or not finite left out"),
+        "{e}"
+    );
+    let n_window = samples_in(&file, &elastic, 1.0, 200.0);
+    assert!(
+        e.contains(&format!(
+            "{}-{n_window} of {n_window} samples",
+            n_window - 1
+        )),
+        "{e}"
+    );
+    let i = row(&inelastic);
+    assert!(
+        i.starts_with("! ")
+            && i.contains("not fitted: no realization has 3 positive, finite values of R in t = 1..200 (at most 0 of"),
+        "{i}"
+    );
+    let warned = |id: &str| {
+        err.lines()
+            .find(|l| l.starts_with(&format!("warning: point {id} (r = ")))
+            .unwrap_or_else(|| panic!("no warning for {id}: {err}"))
+            .to_string()
+    };
+    let w = warned(&elastic);
+    assert!(
+        w.contains("values of R in t = 1..200 (2 of 3 realizations) are not positive and finite (")
+            && w.contains(" negative, 1 NaN or infinite)")
+            && w.contains(
+                "1 of 3 realizations (seed 0) keeps fewer than 3 usable samples and is not fitted"
+            )
+            && w.contains("a log-log fit is not meaningful")
+            && w.contains("--lin-y")
+            && w.contains("never stores NaN"),
+        "{w}"
+    );
+    let n_inelastic = samples_in(&file, &inelastic, 1.0, 200.0);
+    let w = warned(&inelastic);
+    assert!(
+        w.contains(&format!(
+            "{} of {} values",
+            3 * n_inelastic,
+            3 * n_inelastic
+        )) && w.contains("(3 of 3 realizations)"),
+        "{w}"
+    );
+    // --json: the same counts as fields, the skipped point on stderr.
+    let (json, err) = succeeds_with_stderr(&[&args[..], &["--json"]].concat());
+    let fits: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let fits = fits.as_array().unwrap();
+    assert_eq!(fits.len(), 1, "{json}");
+    let fit = &fits[0];
+    assert_eq!(fit["realizations"], 2);
+    assert_eq!(fit["realizations_total"], 3);
+    assert_eq!(fit["samples"], n_window);
+    assert_eq!(fit["samples_used_min"], n_window - 1);
+    assert_eq!(fit["skipped_seeds"], serde_json::json!([0]));
+    assert_eq!(fit["unusable"]["non_finite"], 1);
+    assert_eq!(fit["unusable"]["realizations"], 2);
+    assert!(fit["unusable"]["negative"].as_u64().unwrap() >= n_window as u64 - 3);
+    assert_eq!(fit["warnings"].as_array().unwrap().len(), 1);
+    assert!(
+        err.contains(&format!(
+            "note: point {inelastic} (r = 0.5) not fitted: no realization has 3"
+        )),
+        "{err}"
+    );
+}
+
+/// Found with an elastic blast run to t = 800 beside one run to 5000:
+/// `--window 500:5000` fitted it on its last 3 samples (0.2 decades) under
+/// a header saying 500..5000, and `--window 900:5000` left it out of the
+/// table without a note.
+#[test]
+fn fit_names_points_it_skips_and_the_window_it_used() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = ensemble(
+        tmp.path(),
+        "tw",
+        r#"{"name": "tw", "scene": "explosion", "dim": 2, "L": 60, "phi": 0.2, "delta": 1e-4, "t_first": 0.5, "samples": 20, "seeds": 2,
+            "points": [{"r": 1.0, "t_max": 20}, {"r": 0.5, "t_max": 200}]}"#,
+    );
+    let ens = sweep::store::read_ensemble(&file).unwrap();
+    let short = &ens.points[0];
+    let last = *short.time.last().unwrap();
+    assert!(last <= 20.0, "{last}");
+    let in_window = short.time.iter().filter(|&&t| t >= 10.0).count();
+    let f = file.to_str().unwrap();
+    let (out, err) = succeeds_with_stderr(&["fit", f, "--observable", "R", "--window", "10:200"]);
+    let row = out.lines().find(|l| l.contains(&short.id)).unwrap();
+    assert!(
+        row.starts_with("! ") && row.contains(&format!("{in_window} samples; fitted on t = ")),
+        "{row}"
+    );
+    let w = err
+        .lines()
+        .find(|l| l.starts_with(&format!("warning: point {}", short.id)))
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!(
+        w.contains(&format!(
+            "the fit of R rests on {in_window} samples spanning "
+        )) && w.contains(" of the 1.30 asked (t = 10..200); the point is sampled at t = 0.5..")
+            && w.ends_with("the exponent is poorly determined"),
+        "{w}"
+    );
+    // The other point covers the window: no mark, no warning.
+    let other = out.lines().find(|l| l.contains(&ens.points[1].id)).unwrap();
+    assert!(
+        other.starts_with("  ") && !other.contains("fitted on"),
+        "{other}"
+    );
+    // A window after its last sample: listed as not fitted, with why.
+    let (out, _) = succeeds_with_stderr(&["fit", f, "--observable", "R", "--window", "30:200"]);
+    let row = out
+        .lines()
+        .find(|l| l.contains(&short.id))
+        .unwrap_or_else(|| panic!("{out}"));
+    assert!(
+        row.contains("not fitted: no sample in t = 30..200: it is sampled at t = 0.5.."),
+        "{row}"
+    );
+    let (_, err) = succeeds_with_stderr(&[
+        "fit",
+        f,
+        "--observable",
+        "R",
+        "--window",
+        "30:200",
+        "--json",
+    ]);
+    assert!(
+        err.contains(&format!(
+            "note: point {} (r = 1, t_max = 20) not fitted: no sample in t = 30..200",
+            short.id
+        )),
+        "{err}"
+    );
+}
