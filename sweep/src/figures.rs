@@ -3,6 +3,16 @@
 //! the file (or in `--plot-dir`). Labels name the parameters that vary
 //! between points. Explosion snapshots stored in the file are drawn as
 //! pictures of moving versus resting particles.
+//!
+//! A logarithmic y axis cannot show values <= 0 (a2 and kurtosis of an
+//! inelastic gas are negative; hopped and scattering_angle are 0 before
+//! anything happens): the figure leaves them out, stderr names each curve
+//! with how many of its samples are lost and suggests `--lin-y`, and the
+//! legend marks a curve with no value > 0. When no curve has any, the y
+//! axis is linear, with a note. `--fit` reports what [`fit_point`] left out
+//! or could not fit, as `sweep fit` does.
+//!
+//! [`fit_point`]: crate::exponents::fit_point
 
 use crate::plot::{Curve, Figure};
 use crate::store::{read_ensemble, PointData};
@@ -222,36 +232,143 @@ pub fn run(args: &PlotArgs) -> Result<()> {
     }
     let labels = point_labels(&ens.points);
     let obs = &args.observable;
-    let mut fig = Figure::new(format!("{}: {obs}(t)", ens.name))
-        .x_label(args.x_label(&ens.scene))
-        .y_label(args.y_label())
-        .log_x();
-    if !args.lin_y {
-        fig = fig.log_y();
-    }
     let points: Vec<&PointData> = ens.points.iter().collect();
     if let Some(note) = crate::store::missing_at_some(&points, obs) {
         errln!("note: {note}");
     }
-    let mut drawn = 0;
-    let mut unscalable = 0;
     let scale = args.scaling()?;
-    for (p, label) in ens.points.iter().zip(labels) {
+    // What each point contributes: its curve (t = 0 has no place on a log
+    // x axis) and the values a log y axis could not show.
+    struct Drawn<'a> {
+        p: &'a PointData,
+        label: String,
+        sx: f64,
+        sy_exp: f64,
+        keep: Vec<usize>,
+        non_positive: usize,
+        negative: usize,
+        non_finite: usize,
+    }
+    let mut drawn: Vec<Drawn> = vec![];
+    let mut unscalable = 0;
+    for (p, label) in ens.points.iter().zip(&labels) {
         let Some(o) = p.observable(obs) else { continue };
         let Some((sx, sy_exp)) = scale.factors(p) else {
             unscalable += 1;
             continue;
         };
-        // t = 0 has no place on a log axis; non-finite entries (not reached) are dropped.
-        let keep: Vec<usize> = (0..p.time.len())
-            .filter(|&k| p.time[k] > 0.0 && o.mean[k].is_finite())
+        let sampled: Vec<usize> = (0..p.time.len()).filter(|&k| p.time[k] > 0.0).collect();
+        // `sweep run` never stores NaN or infinity; older files padded
+        // realizations that ended early with NaN.
+        let keep: Vec<usize> = sampled
+            .iter()
+            .copied()
+            .filter(|&k| o.mean[k].is_finite())
             .collect();
-        let x = keep.iter().map(|&k| p.time[k] * sx).collect();
-        let y = keep
+        // t^b > 0: the scaled y has the sign of the mean.
+        let non_positive = keep.iter().filter(|&&k| o.mean[k] <= 0.0).count();
+        let negative = keep.iter().filter(|&&k| o.mean[k] < 0.0).count();
+        drawn.push(Drawn {
+            p,
+            label: label.clone(),
+            sx,
+            sy_exp,
+            non_finite: sampled.len() - keep.len(),
+            keep,
+            non_positive,
+            negative,
+        });
+    }
+    if drawn.is_empty() && unscalable > 0 {
+        bail!(
+            "nothing to draw: every point of {} with observable {obs} was left out of the scaled plot (see above)",
+            args.file.display()
+        );
+    }
+    if drawn.is_empty() {
+        let available = crate::store::observable_names(&ens.points);
+        bail!(
+            "no point of {} has observable {obs}; it has: {available:?}",
+            args.file.display()
+        );
+    }
+    let mut log_y = !args.lin_y;
+    let non_positive: usize = drawn.iter().map(|d| d.non_positive).sum();
+    if log_y && non_positive > 0 {
+        let which: Vec<String> = drawn
+            .iter()
+            .filter(|d| d.non_positive > 0)
+            .map(|d| {
+                let of = d.keep.len();
+                let kind = if d.negative == 0 {
+                    "= 0"
+                } else if d.negative == d.non_positive {
+                    "< 0"
+                } else {
+                    "<= 0"
+                };
+                if d.non_positive == of {
+                    format!("{}: all {of} samples {kind}, no curve drawn", d.label)
+                } else {
+                    format!("{}: {} of {of} samples {kind}", d.label, d.non_positive)
+                }
+            })
+            .collect();
+        if drawn.iter().all(|d| d.non_positive == d.keep.len()) {
+            // A log axis could show nothing at all.
+            log_y = false;
+            errln!(
+                "note: {obs} is <= 0 at every sample of every curve ({}), which a logarithmic y axis \
+                 cannot show: the y axis is linear instead",
+                which.join("; ").replace(", no curve drawn", "")
+            );
+        } else {
+            let negative = drawn.iter().any(|d| d.negative > 0);
+            errln!(
+                "warning: {obs} is {} at samples a logarithmic y axis cannot show, left out of the figure \
+                 ({}); draw it with --lin-y{}",
+                if negative { "<= 0" } else { "0" },
+                which.join("; "),
+                if negative {
+                    " (where it is negative, neither a log-log view nor a power-law fit applies)"
+                } else {
+                    ""
+                }
+            );
+        }
+    }
+    let non_finite: Vec<String> = drawn
+        .iter()
+        .filter(|d| d.non_finite > 0)
+        .map(|d| format!("{} ({} samples)", d.label, d.non_finite))
+        .collect();
+    if !non_finite.is_empty() {
+        errln!(
+            "warning: {obs} is NaN or infinite at some samples, left out: {} \
+             (`sweep run` never stores them; files written before `samples_reached` existed padded \
+             realizations that ended early with NaN)",
+            non_finite.join(", ")
+        );
+    }
+    let mut fig = Figure::new(format!("{}: {obs}(t)", ens.name))
+        .x_label(args.x_label(&ens.scene))
+        .y_label(args.y_label())
+        .log_x();
+    if log_y {
+        fig = fig.log_y();
+    }
+    let mut fits = vec![];
+    for (colour, d) in drawn.iter().enumerate() {
+        let (p, sx, sy_exp) = (d.p, d.sx, d.sy_exp);
+        let Some(o) = p.observable(obs) else { continue };
+        let x = d.keep.iter().map(|&k| p.time[k] * sx).collect();
+        let y = d
+            .keep
             .iter()
             .map(|&k| o.mean[k] * p.time[k].powf(sy_exp))
             .collect();
-        let e = keep
+        let e = d
+            .keep
             .iter()
             .map(|&k| {
                 if o.stderr[k].is_finite() {
@@ -261,46 +378,48 @@ pub fn run(args: &PlotArgs) -> Result<()> {
                 }
             })
             .collect();
-        let colour = drawn;
+        // The legend says when a curve has nothing the axis can show.
+        let label = if log_y && d.non_positive > 0 && d.non_positive == d.keep.len() {
+            format!("{} (no value > 0)", d.label)
+        } else {
+            d.label.clone()
+        };
         fig = fig.curve(Curve::new(label, x, y).err(e));
-        if let Some(w) = args.fit {
-            if let Ok(f) = crate::exponents::fit_point(p, obs, w) {
-                // The fitted law, drawn in the plot's (possibly scaled) variables:
-                // y t^b = A t^(a+b) and x = s t  =>  y' = A s^-(a+b) x^(a+b).
-                let a = f.exponent_of_mean + sy_exp;
-                fig = fig.power_law(
-                    if f.error_from_seeds {
-                        format!(
-                            "fit {colour}: a = {:.3} +- {:.3} ({} seeds)",
-                            f.exponent, f.exponent_err, f.realizations
-                        )
-                    } else {
-                        // One curve's formal error is no error bar (see `exponents`).
-                        format!(
-                            "fit {colour}: a = {:.3} ({} seed, no error bar)",
-                            f.exponent, f.realizations
-                        )
-                    },
-                    f.prefactor_of_mean * sx.powf(-a),
-                    a,
-                    (f.t_range.0 * sx, f.t_range.1 * sx),
-                );
-            }
+        let Some(w) = args.fit else { continue };
+        let fit = crate::exponents::fit_point(p, obs, w);
+        if let Ok(f) = &fit {
+            // The fitted law, drawn in the plot's (possibly scaled) variables:
+            // y t^b = A t^(a+b) and x = s t  =>  y' = A s^-(a+b) x^(a+b).
+            let a = f.exponent_of_mean + sy_exp;
+            fig = fig.power_law(
+                if f.error_from_seeds {
+                    format!(
+                        "fit {colour}: a = {:.3} +- {:.3} ({} seeds)",
+                        f.exponent, f.exponent_err, f.realizations
+                    )
+                } else {
+                    // One curve's formal error is no error bar (see `exponents`).
+                    format!(
+                        "fit {colour}: a = {:.3} ({} seed, no error bar)",
+                        f.exponent, f.realizations
+                    )
+                },
+                f.prefactor_of_mean * sx.powf(-a),
+                a,
+                (f.t_range.0 * sx, f.t_range.1 * sx),
+            );
         }
-        drawn += 1;
+        fits.push((p, d.label.as_str(), fit));
     }
-    if drawn == 0 && unscalable > 0 {
-        bail!(
-            "nothing to draw: every point of {} with observable {obs} was left out of the scaled plot (see above)",
-            args.file.display()
-        );
-    }
-    if drawn == 0 {
-        let available = crate::store::observable_names(&ens.points);
-        bail!(
-            "no point of {} has observable {obs}; it has: {available:?}",
-            args.file.display()
-        );
+    crate::exponents::print_warnings(fits.iter().map(|(p, l, f)| (*p, *l, f)), "--fit: ");
+    for (p, label, fit) in &fits {
+        if let Err(s) = fit {
+            errln!(
+                "note: --fit: no fit drawn for {}: {}",
+                crate::exponents::point_name(p, label),
+                s.reason
+            );
+        }
     }
     let (dir, stem) = figure_place(&args.file, args.plot_dir.as_deref())?;
     let suffix = if args.scaled() { "_scaled" } else { "" };

@@ -25,8 +25,11 @@
 //!
 //! Conventions: a power law is `y = prefactor * x^exponent` (so a decay has
 //! a negative exponent). On a logarithmic axis points with a non-positive
-//! (or non-finite) coordinate are dropped; the lower edge of an error band
-//! that would go below zero is clamped to the bottom of the axis. The legend
+//! (or non-finite) coordinate are dropped, without a word here: callers
+//! say so (`sweep plot` names the curves, see [`crate::figures`]). The
+//! lower edge of an error band that would go below zero is clamped to the
+//! bottom of the axis. A log axis spanning less than one digit step
+//! (11.6..17) is labelled in linear steps (12, 13, ...). The legend
 //! goes in the inside corner that covers no data; if every corner would
 //! cover data it moves outside, to the right of the axes.
 

@@ -536,3 +536,72 @@ fn fit_names_points_it_skips_and_the_window_it_used() {
         "{err}"
     );
 }
+
+/// Found with kurtosis (negative at r = 0.9): the log-log figure showed 3
+/// points of one curve, the other was in the legend with no data, and
+/// nothing was said. The warning names the curves and how many samples
+/// they lose; a figure a log axis could show nothing of is drawn linear.
+#[test]
+fn plot_names_curves_a_log_axis_cannot_show() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (file, elastic, inelastic) = explosion_with_bad_values(tmp.path());
+    let f = file.to_str().unwrap();
+    let plots = tmp.path().join("plots");
+    let dir = plots.to_str().unwrap();
+    let (_, err) = succeeds_with_stderr(&["plot", f, "--observable", "R", "--plot-dir", dir]);
+    let all = samples_in(&file, &inelastic, 0.0, f64::INFINITY);
+    assert!(
+        err.contains("warning: R is <= 0 at samples a logarithmic y axis cannot show, left out of the figure (")
+            && err.contains(&format!("r = 0.5: all {all} samples < 0, no curve drawn"))
+            && err.contains("draw it with --lin-y"),
+        "{err}"
+    );
+    let svg = std::fs::read_to_string(plots.join("ex_R.svg")).unwrap();
+    assert!(
+        svg.contains("r = 0.5 (no value &gt; 0)") || svg.contains("r = 0.5 (no value > 0)"),
+        "legend"
+    );
+    // --lin-y: nothing to say.
+    let (_, err) =
+        succeeds_with_stderr(&["plot", f, "--observable", "R", "--plot-dir", dir, "--lin-y"]);
+    assert!(!err.contains("<= 0"), "{err}");
+    // Nothing positive at all: a linear axis, with a note (it was an error).
+    let (_, err) = succeeds_with_stderr(&[
+        "plot",
+        f,
+        "--observable",
+        "R",
+        "--plot-dir",
+        dir,
+        "--point",
+        &inelastic,
+    ]);
+    assert!(
+        err.contains("note: R is <= 0 at every sample of every curve")
+            && err.contains("the y axis is linear instead"),
+        "{err}"
+    );
+    let svg = std::fs::read_to_string(plots.join("ex_R.svg")).unwrap();
+    assert!(
+        svg.contains("−"),
+        "no negative tick label on the linear axis"
+    );
+    // --fit says what it could not fit, as `fit` does.
+    let (_, err) = succeeds_with_stderr(&[
+        "plot",
+        f,
+        "--observable",
+        "R",
+        "--plot-dir",
+        dir,
+        "--fit",
+        "1:200",
+    ]);
+    assert!(
+        err.contains(&format!("warning: --fit: point {elastic} (r = 1): "))
+            && err.contains(&format!(
+                "note: --fit: no fit drawn for point {inelastic} (r = 0.5): no realization has 3"
+            )),
+        "{err}"
+    );
+}
