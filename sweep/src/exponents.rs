@@ -790,9 +790,13 @@ pub fn run(args: &FitArgs) -> Result<()> {
              which ignores that its samples are correlated (far too small); run more seeds for an error bar"
         )?;
     }
-    if fits.iter().any(|f| !f.warnings.is_empty()) || !skipped.is_empty() {
+    let warned = outcomes.iter().any(|o| match o {
+        Ok(f) => !f.warnings.is_empty(),
+        Err(s) => !s.warnings.is_empty(),
+    });
+    if warned {
         outln!(
-            "  ! see the warnings on stderr: values left out, few samples, or a point not fitted"
+            "  ! see the warnings on stderr: values left out, few samples, or a window much narrower than asked"
         )?;
     }
     Ok(())
