@@ -106,6 +106,28 @@ fn status_columns_fit_the_longest_observable_name() {
     assert!(err.contains("--out goes with a manifest"), "{err}");
 }
 
+/// Found by a review: `plot --scale-x N^-1` left every point out ("N =
+/// absent"), N being a point attribute rather than a manifest parameter,
+/// while `collapse --size N` took it.
+#[test]
+fn plot_scales_by_n() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = explosion(tmp.path());
+    let o = sweep()
+        .args([
+            "plot",
+            file.to_str().unwrap(),
+            "--observable",
+            "R",
+            "--scale-x",
+            "N^-1",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && !err.contains("left out"), "{err}");
+}
+
 /// Found by a review: with every point skipped (lambda = 0 cannot be a
 /// size) `collapse` said "no point has the observable R".
 #[test]

@@ -497,6 +497,11 @@ impl PointData {
     }
 
     pub fn param_f64(&self, key: &str) -> Option<f64> {
+        // N is derived (an attribute, not a manifest parameter), yet a size
+        // as good as L: `plot --scale-x N^-1` said "N = absent".
+        if key == "N" && !self.params.contains_key(key) {
+            return Some(self.n_particles as f64);
+        }
         match self.params.get(key)? {
             serde_json::Value::Number(n) => n.as_f64(),
             serde_json::Value::String(s) if s == "inf" => Some(f64::INFINITY),
