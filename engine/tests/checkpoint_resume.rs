@@ -277,3 +277,30 @@ fn a_version_1_checkpoint_resumes() {
     let resumed = engine::run_resumable(&spec, 1, &Silent, Some(c), &mut NoCheckpoints).unwrap();
     assert_eq!(text(&resumed), text(&whole));
 }
+
+/// A version-1 checkpoint taken after the front reached the boundary
+/// (`data/viscoelastic_v1_past_boundary.ckpt`: the last of 30 of this run
+/// by the previous build, t = 99.98, which went on to t_max past the
+/// boundary at t = 9.5) holds samples that felt periodic images: it is
+/// refused as a checkpoint (the runner then starts the job again), not
+/// resumed into a longer, contaminated series (found by a review).
+#[test]
+fn a_version_1_checkpoint_past_the_boundary_is_refused() {
+    let spec = SceneSpec::ViscoelasticExplosion(ViscoelasticSpec::new(
+        2,
+        30.0,
+        SampleGrid {
+            t_max: 100.0,
+            t_first: 0.5,
+            samples: 10,
+        },
+    ));
+    let bytes = include_bytes!("data/viscoelastic_v1_past_boundary.ckpt").to_vec();
+    let c = Checkpoint::from_bytes(bytes).unwrap();
+    assert_eq!(c.version(), 1);
+    assert!(c.belongs_to(&spec, 1));
+    match engine::run_resumable(&spec, 1, &Silent, Some(c), &mut NoCheckpoints) {
+        Err(EngineError::Checkpoint(why)) => assert!(why.contains("periodic boundary"), "{why}"),
+        other => panic!("resumed: {other:?}"),
+    }
+}

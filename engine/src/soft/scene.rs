@@ -534,9 +534,12 @@ impl Clock {
             // Contact onsets at that sample, whether the boundary was noted,
             // the measured initial collision time (now kinetic theory).
             r.u64()?;
-            r.bool()?;
+            let boundary_noted = r.bool()?;
             r.bool()?;
             r.f64()?;
+            if boundary_noted {
+                return Err(past_the_boundary());
+            }
         }
         let n_snap = r.len(8)?;
         let mut snapshots = Vec::with_capacity(n_snap);
@@ -728,11 +731,19 @@ impl<const D: usize> Scene<D> {
         let clock = Clock::restore(&mut r, next)?;
         let notes = r.strs()?;
         r.finish()?;
+        let centre = [0.5 * spec.side; D];
+        if c.version() < 2
+            && soft
+                .beyond(&stepper.x, &centre, spec.boundary_distance())
+                .is_some()
+        {
+            return Err(past_the_boundary());
+        }
         Ok(Self {
             spec: *spec,
             soft,
             stepper,
-            centre: [0.5 * spec.side; D],
+            centre,
             notes,
             clock,
             next,
@@ -1006,4 +1017,16 @@ mod tests {
             }
         }
     }
+}
+
+/// A version-1 checkpoint (older build) taken after the front had reached
+/// the boundary: that build went on, so the samples it holds after that
+/// felt the periodic images. Refused, so the job starts again and stops
+/// where this build stops.
+fn past_the_boundary() -> EngineError {
+    EngineError::Checkpoint(
+        "a version-1 checkpoint taken after the front reached the periodic boundary (its later samples \
+         felt periodic images)"
+            .into(),
+    )
 }
