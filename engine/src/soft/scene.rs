@@ -972,6 +972,18 @@ impl<const D: usize> Scene<D> {
     }
 }
 
+/// A version-1 checkpoint (older build) taken after the front had reached
+/// the boundary: that build went on, so the samples it holds after that
+/// felt the periodic images. Refused, so the job starts again and stops
+/// where this build stops.
+fn past_the_boundary() -> EngineError {
+    EngineError::Checkpoint(
+        "a version-1 checkpoint taken after the front reached the periodic boundary (its later samples \
+         felt periodic images)"
+            .into(),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1017,16 +1029,4 @@ mod tests {
             }
         }
     }
-}
-
-/// A version-1 checkpoint (older build) taken after the front had reached
-/// the boundary: that build went on, so the samples it holds after that
-/// felt the periodic images. Refused, so the job starts again and stops
-/// where this build stops.
-fn past_the_boundary() -> EngineError {
-    EngineError::Checkpoint(
-        "a version-1 checkpoint taken after the front reached the periodic boundary (its later samples \
-         felt periodic images)"
-            .into(),
-    )
 }
