@@ -41,7 +41,7 @@ pub fn prefetch<T>(s: &[T], i: usize) {
 /// Measured side by side on an AMD EPYC (Zen 4, 1 MiB L2 per core), 3D
 /// elastic, phi = 0.2: with the hints 0.84-1.05x at 1.4 MB of state
 /// (N = 10^4), 1.14-1.76x at 1.8 MB (1.3 x 10^4), 1.3-2.0x from 2.8 MB
-/// (2 x 10^4) to 5.6 MB (4 x 10^5); 2D 1.0x at 1 MB, 1.25x at 2 MB. On an
+/// (2 x 10^4) to 5.6 MB (4 x 10^4); 2D 1.0x at 1 MB, 1.25x at 2 MB. On an
 /// earlier host (4 MiB L2) fixed thresholds of 50 000 particles (7 MB)
 /// for the prefetches and 25 000 (3.5 MB) for the touch were measured best.
 const STATE_PER_L2: f64 = 1.5;

@@ -290,7 +290,11 @@ pub fn run(args: &BckArgs) -> Result<()> {
         .filter_map(|(_, p)| {
             let o = p.observable(&args.observable)?;
             let idx = crate::exponents::window_indices(&p.time, args.window);
-            let inside: Vec<usize> = idx.into_iter().filter(|&k| k < o.mean.len()).collect();
+            // Only values the fit can take (older files pad with NaN).
+            let inside: Vec<usize> = idx
+                .into_iter()
+                .filter(|&k| k < o.mean.len() && o.mean[k].is_finite() && o.mean[k] > 0.0)
+                .collect();
             let (&first, &last) = (inside.first()?, inside.last()?);
             let grows =
                 o.mean[last].partial_cmp(&o.mean[first]) == Some(std::cmp::Ordering::Greater);

@@ -631,13 +631,16 @@ fn print_check(
             p.label(&varying)
         )?;
     }
-    let overhead_text = if calibration.is_some() {
-        format!(
+    let overhead_text = match calibration {
+        // Aggregation's measured rate includes its set-up and samples.
+        Some(_) if plan.scene == sweep::manifest::Scene::Aggregation => {
+            ", set-up and sample times included".to_string()
+        }
+        Some(_) => format!(
             " + {} of set-up and sample times",
             sweep::cost::human_seconds(overhead)
-        )
-    } else {
-        String::new()
+        ),
+        None => String::new(),
     };
     outln!(
         "estimated cost: {:.2e} {unit} at {:.2e} {unit}/s ({}){overhead_text} = {} CPU, about {} on {} cores",
