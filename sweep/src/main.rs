@@ -471,16 +471,11 @@ fn measure_rate(plan: &Plan) -> Option<Calibration> {
     if plan.scene == sweep::manifest::Scene::Aggregation {
         return measure_aggregation_rate(plan);
     }
-    // The largest free-cooling point that sets up quickly (N <= 2e5), else the smallest.
-    let fc_points = || {
+    let p = calibration_point(
         plan.points
             .iter()
-            .filter(|p| matches!(p.spec, engine::SceneSpec::FreeCooling(_)))
-    };
-    let p = fc_points()
-        .filter(|p| p.n_particles <= 200_000)
-        .max_by_key(|p| p.n_particles)
-        .or_else(|| fc_points().min_by_key(|p| p.n_particles))?;
+            .filter(|p| matches!(p.spec, engine::SceneSpec::FreeCooling(_))),
+    )?;
     let engine::SceneSpec::FreeCooling(fc) = p.spec else {
         return None;
     };
@@ -499,19 +494,24 @@ fn measure_rate(plan: &Plan) -> Option<Calibration> {
     })
 }
 
+/// The point a rate is measured on: the largest that sets up quickly
+/// (N <= 2e5), else the smallest.
+fn calibration_point<'a>(
+    points: impl Iterator<Item = &'a sweep::plan::Point> + Clone,
+) -> Option<&'a sweep::plan::Point> {
+    points
+        .clone()
+        .filter(|p| p.n_particles <= 200_000)
+        .max_by_key(|p| p.n_particles)
+        .or_else(|| points.min_by_key(|p| p.n_particles))
+}
+
 /// Aggregation's rate, set-up and samples included: half the merges of one
-/// realization of the largest point that sets up quickly (N <= 2e5), else
-/// the smallest (growing aggregates collide several times slower than a gas
+/// realization of the [`calibration_point`] (growing aggregates collide several times slower than a gas
 /// of equal spheres: about 2e5/s against 1e6/s measured for N = 1273 and
 /// 5093 in 2D, where the assumed gas rate made `check` 10-40x low).
 fn measure_aggregation_rate(plan: &Plan) -> Option<Calibration> {
-    let n_of = |p: &&sweep::plan::Point| p.n_particles;
-    let p = plan
-        .points
-        .iter()
-        .filter(|p| p.n_particles <= 200_000)
-        .max_by_key(n_of)
-        .or_else(|| plan.points.iter().min_by_key(n_of))?;
+    let p = calibration_point(plan.points.iter())?;
     let engine::SceneSpec::Aggregation(mut a) = p.spec else {
         return None;
     };
