@@ -1600,16 +1600,14 @@ fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built
     if let Some(m) = ex.max_collisions {
         x.push("max_collisions", Scalar::U(m));
     }
-    // No particle outruns v0 in a gas at rest, so v0 t_max bounds the front.
-    let limit = ex.boundary_distance();
     let mut warnings = vec![];
-    if ex.lambda == 0.0 && ex.v0 * grid.t_max > limit {
-        warnings.push(format!(
-            "explosion with L = {}: v0 t_max = {} exceeds the distance to the boundary ({limit}), so the \
-             front may reach it; such a run stops cleanly there and its series end early (raise L or lower t_max \
-             to be sure)",
+    if ex.lambda == 0.0 {
+        warnings.extend(front_reach_warning(
+            "explosion",
             gas.side,
-            ex.v0 * grid.t_max
+            ex.v0 * grid.t_max,
+            ex.boundary_distance(),
+            "",
         ));
     }
     if ex.kappa.is_none() && x.given("n_check") {
@@ -1756,22 +1754,35 @@ fn build_viscoelastic(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
     if ve.snapshots > 0 {
         x.push("snapshots", Scalar::U(ve.snapshots as u64));
     }
-    // The reach the scene's cost estimate assumes, as for hard explosions
-    // (the same start: a gas at rest, the impulse at v0). Not a bound: the
-    // motion passes a diameter ahead at each contact, and an elastic 3D
-    // front outruns v0 (about 2.2 v0 at phi = 0.2).
-    let limit = ve.boundary_distance();
-    let mut warnings = vec![];
-    if ve.v0 * ve.grid.t_max > limit {
-        warnings.push(format!(
-            "viscoelastic explosion with L = {}: v0 t_max = {} exceeds the distance to the boundary ({limit}, \
-             L/2 minus two diameters), so the front may reach it; such a run stops cleanly there and its series \
-             end early (raise L or lower t_max)",
-            ve.side,
-            ve.v0 * ve.grid.t_max
-        ));
-    }
-    Ok((spec, x.params, warnings))
+    let warnings = front_reach_warning(
+        "viscoelastic explosion",
+        ve.side,
+        ve.v0 * ve.grid.t_max,
+        ve.boundary_distance(),
+        ", L/2 minus two diameters",
+    );
+    Ok((spec, x.params, warnings.into_iter().collect()))
+}
+
+/// The warning of both explosion scenes when `reach` = v0 t_max exceeds the
+/// distance `limit` from the impulse point at which the run stops (`what`
+/// says what it is, if anything). v0 t_max is the reach the cost estimates assume (a gas at rest,
+/// the impulse at v0), not a bound: the motion passes a diameter ahead at
+/// each contact, and an elastic 3D front outruns v0 (about 2.2 v0 at
+/// phi = 0.2), so a run can stop there without this warning.
+fn front_reach_warning(
+    scene: &str,
+    side: f64,
+    reach: f64,
+    limit: f64,
+    what: &str,
+) -> Option<String> {
+    (reach > limit).then(|| {
+        format!(
+            "{scene} with L = {side}: v0 t_max = {reach} exceeds the distance to the boundary ({limit}{what}), so \
+             the front may reach it; such a run stops cleanly there and its series end early (raise L or lower t_max)"
+        )
+    })
 }
 
 #[cfg(test)]
