@@ -27,9 +27,6 @@ pub struct ExplosionObservables {
     /// `d` the minimum-image displacement from `centre` (particles exactly at
     /// the centre contribute 0).
     pub radial_momentum: f64,
-    /// Largest distance of an active particle from the impulse point (to
-    /// detect the front reaching the boundary).
-    pub max_distance: f64,
 }
 
 /// Displacements of the active particles from the impulse point.
@@ -101,7 +98,7 @@ pub fn radial_momentum<const D: usize>(
     p
 }
 
-/// All four observables (and the largest active distance) at once.
+/// All four observables at once.
 pub fn observe<const D: usize>(
     bx: &PeriodicBox<D>,
     centre: &Vector<D>,
@@ -111,15 +108,11 @@ pub fn observe<const D: usize>(
 ) -> ExplosionObservables {
     assert_eq!(x.len(), v.len());
     assert_eq!(x.len(), active.len());
-    let max_distance = displacements(bx, centre, x, active)
-        .map(|(_, d)| norm2(&d).sqrt())
-        .fold(0.0, f64::max);
     ExplosionObservables {
         radius: radius_of_disturbance(bx, centre, x, active),
         n_active: active.iter().filter(|&&a| a).count(),
         kinetic_energy: kinetic_energy(v),
         radial_momentum: radial_momentum(bx, centre, x, v, active),
-        max_distance,
     }
 }
 
@@ -184,7 +177,6 @@ mod tests {
         assert_eq!(o.n_active, 4);
         assert_eq!(o.kinetic_energy, 2.0);
         assert!((o.radial_momentum - 4.0).abs() < 1e-12);
-        assert!((o.max_distance - 2.0).abs() < 1e-12);
         // Inward motion counts negative.
         let vin: Vec<_> = v.iter().map(|w| [-w[0], -w[1]]).collect();
         assert!((radial_momentum(&bx, &c, &x, &vin, &active) + 4.0).abs() < 1e-12);
