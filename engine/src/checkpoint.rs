@@ -36,6 +36,11 @@ const MAGIC: &[u8; 8] = b"GECKPT\0\0";
 pub const FORMAT_VERSION: u32 = 2;
 /// The oldest version this build reads.
 const OLDEST_READ_VERSION: u32 = 1;
+/// The format version in a checkpoint's header (after the magic).
+fn version_of(bytes: &[u8]) -> u32 {
+    u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"))
+}
+
 /// Bytes before the payload.
 const HEADER: usize = 8 + 4 + 8 + 8 + 8 + 8;
 
@@ -65,7 +70,7 @@ impl Checkpoint {
         if bytes.len() < HEADER + 8 || &bytes[..8] != MAGIC {
             return bad("not an engine checkpoint (bad magic or too short)");
         }
-        let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+        let version = version_of(&bytes);
         if !(OLDEST_READ_VERSION..=FORMAT_VERSION).contains(&version) {
             return Err(EngineError::Checkpoint(format!(
                 "format version {version}, this build reads versions {OLDEST_READ_VERSION} to {FORMAT_VERSION}"
@@ -92,7 +97,7 @@ impl Checkpoint {
 
     /// The payload layout's version (see [`FORMAT_VERSION`]).
     pub fn version(&self) -> u32 {
-        u32::from_le_bytes(self.bytes[8..12].try_into().expect("4 bytes"))
+        version_of(&self.bytes)
     }
 
     fn fingerprint(&self) -> u64 {
