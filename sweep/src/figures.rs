@@ -241,6 +241,7 @@ pub fn run(args: &PlotArgs) -> Result<()> {
     // x axis) and the values a log y axis could not show.
     struct Drawn<'a> {
         p: &'a PointData,
+        o: &'a crate::store::Observable,
         label: String,
         sx: f64,
         sy_exp: f64,
@@ -270,6 +271,7 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         let negative = keep.iter().filter(|&&k| o.mean[k] < 0.0).count();
         drawn.push(Drawn {
             p,
+            o,
             label: label.clone(),
             sx,
             sy_exp,
@@ -359,8 +361,7 @@ pub fn run(args: &PlotArgs) -> Result<()> {
     }
     let mut fits = vec![];
     for (colour, d) in drawn.iter().enumerate() {
-        let (p, sx, sy_exp) = (d.p, d.sx, d.sy_exp);
-        let Some(o) = p.observable(obs) else { continue };
+        let (p, o, sx, sy_exp) = (d.p, d.o, d.sx, d.sy_exp);
         let x = d.keep.iter().map(|&k| p.time[k] * sx).collect();
         let y = d
             .keep
