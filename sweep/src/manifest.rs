@@ -687,6 +687,41 @@ impl<'de> serde::de::Visitor<'de> for NoDuplicateKeysVisitor {
 /// such an error the text is retried with those literals rewritten as marked
 /// strings, so phase 1 reports them against their field like any other bad
 /// value. Returns None if the text holds none.
+/// A JSON error as a problem at its line and column; `marked` is the text it
+/// was found in when that is `mark_non_finite_literals`' rewrite, whose
+/// columns are shifted by the marks (the message names the text as given).
+fn syntax_problem(e: &serde_json::Error, marked: Option<&str>) -> Problem {
+    let column = match marked {
+        Some(m) => unmarked_column(m, e.line(), e.column()),
+        None => e.column(),
+    };
+    Problem::Syntax {
+        line: e.line(),
+        column,
+        message: strip_position(&e.to_string()),
+    }
+}
+
+/// What `mark_non_finite_literals` adds around a literal: `"\u0001` before
+/// it and `"` after.
+const MARK_OPEN: &str = "\"\\u0001";
+const MARK_EXTRA: usize = MARK_OPEN.len() + 1;
+
+/// The column in the text as given of `column` (1-based, as serde_json
+/// counts) on `line` of the marked text: less the marks before it.
+fn unmarked_column(marked: &str, line: usize, column: usize) -> usize {
+    let Some(text) = marked.lines().nth(line.saturating_sub(1)) else {
+        return column;
+    };
+    // serde_json counts bytes; a byte slice cannot split a character.
+    let before = &text.as_bytes()[..column.saturating_sub(1).min(text.len())];
+    let marks = before
+        .windows(MARK_OPEN.len())
+        .filter(|w| *w == MARK_OPEN.as_bytes())
+        .count();
+    column.saturating_sub(marks * MARK_EXTRA)
+}
+
 fn mark_non_finite_literals(text: &str) -> Option<String> {
     let mut out = String::with_capacity(text.len() + 16);
     let mut changed = false;
@@ -721,7 +756,7 @@ fn mark_non_finite_literals(text: &str) -> Option<String> {
             let token = &text[i..end];
             // Rust also parses "NaN", "inf" and "Infinity" (in any case).
             if token.parse::<f64>().is_ok_and(|x| !x.is_finite()) {
-                out.push_str(&format!("\"\\u0001{token}\""));
+                out.push_str(&format!("{MARK_OPEN}{token}\""));
                 changed = true;
             } else {
                 out.push_str(token);
@@ -797,31 +832,27 @@ impl RawManifest {
     /// failed), which phase 2 can still check for ranges, so that one run of
     /// `sweep check` lists every problem rather than the first phase's.
     fn parse_provisional(text: &str) -> Result<RawManifest, (ManifestError, Option<RawManifest>)> {
-        let parsed = serde_json::from_str(text).or_else(|e| match mark_non_finite_literals(text) {
-            Some(marked) => serde_json::from_str(&marked).map_err(|_| e),
-            None => Err(e),
-        });
+        let parsed = serde_json::from_str(text)
+            .or_else(|e| match mark_non_finite_literals(text) {
+                Some(marked) => serde_json::from_str(&marked).map_err(|_| e),
+                None => Err(e),
+            })
+            .map_err(|e| syntax_problem(&e, None));
         // serde_json keeps the last of a key given twice; refuse it instead.
         // (On the text as given, for the right column; the marked text only
         // where non-finite literals keep that from parsing.)
         let parsed = parsed.and_then(|doc: Value| {
             match serde_json::from_str::<NoDuplicateKeys>(text) {
                 Err(e) if e.is_syntax() => match mark_non_finite_literals(text) {
-                    Some(marked) => serde_json::from_str::<NoDuplicateKeys>(&marked),
-                    None => Err(e),
+                    Some(marked) => serde_json::from_str::<NoDuplicateKeys>(&marked)
+                        .map_err(|e| syntax_problem(&e, Some(&marked))),
+                    None => Err(syntax_problem(&e, None)),
                 },
-                r => r,
+                r => r.map_err(|e| syntax_problem(&e, None)),
             }
             .map(|_| doc)
         });
-        let doc: Value = parsed.map_err(|e| {
-            let problems = vec![Problem::Syntax {
-                line: e.line(),
-                column: e.column(),
-                message: strip_position(&e.to_string()),
-            }];
-            (ManifestError { problems }, None)
-        })?;
+        let doc: Value = parsed.map_err(|p| (ManifestError { problems: vec![p] }, None))?;
         let mut problems = vec![];
         let Value::Object(top) = doc else {
             let problems = vec![Problem::Value {
@@ -1864,6 +1895,43 @@ mod tests {
                 "t_max": 10, "seeds": 1, "points": [{"r": 0.5}, {"r": 0.6}]}"#
         )
         .is_empty());
+    }
+
+    /// The duplicate-key check runs on the marked text where a non-finite
+    /// literal keeps the original from parsing: its column is the one in the
+    /// text as given (it was 8 too far per literal before it on the line).
+    #[test]
+    fn duplicate_key_column_ignores_the_marks() {
+        let text = r#"{"name": "d", "scene": "free_cooling", "r": NaN, "phi": Infinity, "r": 1}"#;
+        let at = text.rfind(r#""r""#).unwrap();
+        let e = RawManifest::parse(text).unwrap_err();
+        let (line, column) = match &e.problems[..] {
+            [Problem::Syntax {
+                line,
+                column,
+                message,
+            }] => {
+                assert!(message.contains("key `r` appears twice"), "{message}");
+                (*line, *column)
+            }
+            p => panic!("{p:?}"),
+        };
+        // serde_json reports the position just after the key's string.
+        assert_eq!(line, 1);
+        assert!(
+            (at + 1..=at + 5).contains(&column),
+            "column {column}, the key starts at {}",
+            at + 1
+        );
+        // No mark before it: the column is serde_json's own.
+        let plain = r#"{"name": "d", "r": 1, "r": 2, "phi": NaN}"#;
+        let at = plain.rfind(r#""r""#).unwrap();
+        let e = RawManifest::parse(plain).unwrap_err();
+        assert!(
+            matches!(&e.problems[..], [Problem::Syntax { column, .. }] if (at + 1..=at + 5).contains(column)),
+            "{:?}",
+            e.problems
+        );
     }
 
     /// A collision budget of zero would run nothing: refused in every scene
