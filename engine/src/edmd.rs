@@ -992,6 +992,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 break;
             }
             if self.collisions >= max_collisions {
+                self.flush_progress(progress);
                 return Ok(false);
             }
             if self.events_since_sync > RESORT_EVENTS_PER_PARTICLE * self.p.len() as u64 {
@@ -1028,6 +1029,8 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                 let j = self.ev[i].c_partner as usize;
                 self.collide(i, j)?;
                 if self.front_reached || self.aggregate_spans || self.alive <= 1 {
+                    // The run may end here: its last collisions are counted.
+                    self.flush_progress(progress);
                     return Ok(false);
                 }
                 if let Some(k) = self.hook_every {
@@ -1049,6 +1052,13 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
         self.now = t_rel;
         Ok(true)
+    }
+
+    /// Reports the collisions not yet reported to `progress`.
+    fn flush_progress(&mut self, progress: &dyn Progress) {
+        if self.progress_pending > 0 {
+            progress.collisions(std::mem::take(&mut self.progress_pending));
+        }
     }
 
     /// Prefetches, in three stages, what the next events will read: the
@@ -1150,10 +1160,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// small (round-off) and neighbours close in memory. No event is
     /// predicted again, so it costs O(N), not O(N x neighbours).
     pub fn synchronise(&mut self, progress: &dyn Progress) {
-        if self.progress_pending > 0 {
-            progress.collisions(self.progress_pending);
-            self.progress_pending = 0;
-        }
+        self.flush_progress(progress);
         let now = self.now;
         for i in 0..self.p.len() {
             self.p.advance(i, now);

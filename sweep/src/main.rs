@@ -266,6 +266,21 @@ fn real_main() -> Result<()> {
                     s.wall_seconds
                 );
             }
+            let varying = plan.varying_keys();
+            for e in &s.stopped_early {
+                let p = &plan.points[e.point];
+                let label = p.label(&varying);
+                errln!(
+                    "sweep: point {}{}: {}",
+                    p.id,
+                    if label.is_empty() {
+                        label
+                    } else {
+                        format!(" ({label})")
+                    },
+                    e.describe()
+                );
+            }
             if s.checkpoints > 0 || s.resumed > 0 {
                 errln!(
                     "sweep: {} jobs continued from a checkpoint; {} checkpoints written in {:.3} s",

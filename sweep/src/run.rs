@@ -166,6 +166,58 @@ pub struct RunSummary {
     pub wall_seconds: f64,
     /// Worker threads used.
     pub workers: usize,
+    /// Realizations of this run whose series end before t_max, by point
+    /// and reason (a point keeps only the samples all its seeds reached).
+    pub stopped_early: Vec<StoppedEarly>,
+}
+
+/// Realizations of one point that ended before t_max for one reason.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct StoppedEarly {
+    /// Index into `Plan::points`.
+    pub point: usize,
+    /// The engine's `StopReason` (`FrontReachedBoundary`, ...).
+    pub stop: String,
+    pub realizations: usize,
+    /// Fewest and most samples those realizations reached.
+    pub samples: (usize, usize),
+    /// Samples of the point's time grid.
+    pub of: usize,
+}
+
+impl StoppedEarly {
+    /// "3 realizations ended early (FrontReachedBoundary): ...", with what
+    /// it means for the point's series and the remedy.
+    pub fn describe(&self) -> String {
+        let (lo, hi) = self.samples;
+        let at = if lo == hi {
+            format!("sample {lo}")
+        } else {
+            format!("samples {lo}-{hi}")
+        };
+        let remedy = match self.stop.as_str() {
+            "FrontReachedBoundary" => {
+                "the front reached the periodic boundary; raise L or lower t_max"
+            }
+            "AggregateSpansBox" => "an aggregate grew to half the box; raise L or lower t_max",
+            "CollisionLimit" => "max_collisions was reached; raise it or lower t_max",
+            _ => "see the file's notes",
+        };
+        format!(
+            "{} realization{} ended early ({}): the series end at {at} of {}, and the point keeps only the \
+             samples every seed reached ({remedy})",
+            self.realizations,
+            if self.realizations == 1 { "" } else { "s" },
+            self.stop,
+            self.of
+        )
+    }
+}
+
+/// Stops after which a realization's series are shorter than the grid
+/// (`SingleParticle` repeats its final state to t_max: complete).
+pub fn ends_early(stop: &str) -> bool {
+    !matches!(stop, "Completed" | "SingleParticle")
 }
 
 impl RunSummary {
@@ -504,6 +556,8 @@ struct Tally {
     checkpoint_seconds: f64,
     checkpoints: u64,
     resumed: usize,
+    /// (point, stop) -> (realizations, fewest and most samples reached).
+    stopped_early: BTreeMap<(usize, String), (usize, usize, usize)>,
     save_err: Option<DirError>,
 }
 
@@ -583,6 +637,14 @@ impl Writer<'_> {
                     t.save_err.get_or_insert(e);
                 }
                 t.ran += 1;
+                if ends_early(&rec.stop) {
+                    let n = rec.time.len();
+                    let e = t
+                        .stopped_early
+                        .entry((j.point, rec.stop.clone()))
+                        .or_insert((0, n, n));
+                    *e = (e.0 + 1, e.1.min(n), e.2.max(n));
+                }
                 let bytes = rec.data_bytes();
                 if self.keep && t.kept_bytes + bytes <= KEEP_FOR_ASSEMBLY_BYTES {
                     t.kept_bytes += bytes;
@@ -780,6 +842,17 @@ pub fn run(
         summary.checkpoint_seconds = tally.checkpoint_seconds;
         summary.checkpoints = tally.checkpoints;
         summary.resumed = tally.resumed;
+        summary.stopped_early = tally
+            .stopped_early
+            .into_iter()
+            .map(|((point, stop), (realizations, lo, hi))| StoppedEarly {
+                point,
+                stop,
+                realizations,
+                samples: (lo, hi),
+                of: plan.points[point].spec.grid().times().len(),
+            })
+            .collect();
     }
     summary.collisions = counters.collisions.load(Ordering::Relaxed);
     let finished_now = summary.already_finished + summary.ran;

@@ -46,6 +46,8 @@ pub struct PointStatus {
     pub errors: Vec<ObsError>,
     /// Seeds needed in total for the target error (if asked and defined).
     pub seeds_needed: Option<u64>,
+    /// Finished realizations whose series end before t_max, by reason.
+    pub stopped_early: Vec<crate::run::StoppedEarly>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -273,6 +275,23 @@ pub fn status(
                 });
             }
         }
+        let mut early: BTreeMap<&str, (usize, usize, usize)> = BTreeMap::new();
+        for r in recs.iter().filter(|r| crate::run::ends_early(&r.stop)) {
+            let n = r.time.len();
+            let e = early.entry(&r.stop).or_insert((0, n, n));
+            *e = (e.0 + 1, e.1.min(n), e.2.max(n));
+        }
+        let of = p.spec.grid().times().len();
+        let stopped_early = early
+            .into_iter()
+            .map(|(stop, (realizations, lo, hi))| crate::run::StoppedEarly {
+                point: pi,
+                stop: stop.to_string(),
+                realizations,
+                samples: (lo, hi),
+                of,
+            })
+            .collect();
         // An empty sum of f64 is -0.0: start from +0.0.
         let cpu: f64 = recs.iter().fold(0.0, |a, r| a + r.wall_seconds);
         points.push(PointStatus {
@@ -287,6 +306,7 @@ pub fn status(
             collisions: recs.iter().map(|r| r.collisions).sum(),
             errors,
             seeds_needed: None,
+            stopped_early,
         });
     }
 
@@ -481,6 +501,9 @@ pub fn render(r: &StatusReport) -> String {
             crate::cost::human_seconds(p.cpu_seconds),
             p.collisions as f64
         );
+        for e in &p.stopped_early {
+            let _ = writeln!(s, "  {}", e.describe());
+        }
         if let Some(first) = p.errors.first() {
             let head: Vec<String> = first
                 .rel_err

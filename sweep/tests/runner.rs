@@ -567,6 +567,73 @@ fn ragged_histograms_of_early_stopping_realizations_are_assembled() {
         .all(|x| x.is_finite()));
 }
 
+/// A realization that ends before t_max shortens its point's series (the
+/// point keeps what every seed reached): `run` and `status` say so, with
+/// the reason, the samples reached and the remedy (before, only the HDF5
+/// notes did), and `run` counts the collisions after the last sample.
+#[test]
+fn early_stops_are_reported_by_run_and_status() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Front at the boundary (3.5 from the centre) by t = 0.6-1.3 (v0 = 1).
+    let m = write_manifest(
+        tmp.path(),
+        "ex.json",
+        r#"{"name": "ex", "scene": "explosion", "dim": 3, "L": 10, "phi": 0.2, "r": 1,
+            "t_max": 8, "seeds": 4}"#,
+    );
+    let out = tmp.path().join("out");
+    let err = run_ok(&["run", s(&m), "--out", s(&out)]);
+    let line = err
+        .lines()
+        .find(|l| l.contains("ended early"))
+        .unwrap_or_else(|| panic!("no early-stop line:\n{err}"));
+    assert!(
+        line.contains("4 realizations ended early (FrontReachedBoundary)")
+            && line.contains("of 61")
+            && line.contains("raise L or lower t_max"),
+        "{line}"
+    );
+    let e = read_ensemble(&out.join("ex.h5")).unwrap();
+    let p = &e.points[0];
+    assert!(
+        p.samples_reached.iter().all(|&n| n < 61),
+        "{:?}",
+        p.samples_reached
+    );
+    let (lo, hi) = (
+        p.samples_reached.iter().min().unwrap(),
+        p.samples_reached.iter().max().unwrap(),
+    );
+    let at = if lo == hi {
+        format!("sample {lo} of 61")
+    } else {
+        format!("samples {lo}-{hi} of 61")
+    };
+    assert!(line.contains(&at), "{line} (expected {at})");
+    // The collision count covers every realization to its end.
+    let total: u64 = fs::read_dir(out.join("jobs"))
+        .unwrap()
+        .map(|f| f.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "job"))
+        .map(|p| JobRecord::decode(&fs::read(p).unwrap()).unwrap().collisions)
+        .sum();
+    let reported = err
+        .lines()
+        .find(|l| l.contains("jobs run now"))
+        .and_then(|l| l.split("; ").nth(1))
+        .and_then(|l| l.split(' ').next())
+        .map(|x| x.parse::<f64>().unwrap())
+        .unwrap();
+    assert_eq!(reported, total as f64, "{err}");
+    let o = sweep().args(["status", s(&out)]).output().unwrap();
+    assert!(o.status.success());
+    let st = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        st.contains("4 realizations ended early (FrontReachedBoundary)") && st.contains(&at),
+        "{st}"
+    );
+}
+
 /// Builds before session 9 stored E for elastic explosions (and K at
 /// beta = -1). A sweep whose job files come from both must still assemble:
 /// the observable not every realization has is left out, and the point's
