@@ -445,7 +445,27 @@ pub struct ExplosionSpec {
     pub max_collisions: Option<u64>,
 }
 
+/// How far an explosion front can get from the impulse point by time `t`,
+/// for impulse speed `v0` and particles of diameter `d` (in the scene's
+/// length unit): max(v0 t, 2 d + 7 sqrt(d v0 t)). Not v0 t alone: early on
+/// each contact passes the motion a diameter ahead at once, and the front
+/// ran at up to 5.7 v0 in the first collision times; later it falls behind
+/// v0 t (R ~ t^(1/2) or slower). Measured (session 12, the farthest moving
+/// particle over 2-3 seeds up to t = 60 d/v0): (R - 2d) / sqrt(d v0 t) at
+/// most 6.5 for hard disks (phi 0.05-0.4), 4.3 for hard spheres (phi
+/// 0.05-0.25), both at r = 1 and 0.5, and 5.4 for viscoelastic disks (A = 0
+/// and 0.028, phi 0.1-0.4). For `sweep check`'s warning, not a bound proven.
+pub fn explosion_front_reach(v0: f64, t: f64, d: f64) -> f64 {
+    let ballistic = v0 * t;
+    ballistic.max(d * (2.0 + 7.0 * (ballistic / d).sqrt()))
+}
+
 impl ExplosionSpec {
+    /// [`explosion_front_reach`] at t_max (unit diameter).
+    pub fn front_reach(&self) -> f64 {
+        explosion_front_reach(self.v0, self.grid.t_max, 1.0)
+    }
+
     /// How far from the box centre a colliding particle may be before the
     /// front counts as having reached the periodic boundary (a diameter and
     /// a half inside L/2, so no collision across the boundary is missed).

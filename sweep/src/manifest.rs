@@ -1636,7 +1636,7 @@ fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built
         warnings.extend(front_reach_warning(
             "explosion",
             gas.side,
-            ex.v0 * grid.t_max,
+            (ex.front_reach(), ex.v0 * grid.t_max),
             ex.boundary_distance(),
             "",
         ));
@@ -1788,30 +1788,32 @@ fn build_viscoelastic(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
     let warnings = front_reach_warning(
         "viscoelastic explosion",
         ve.side,
-        ve.v0 * ve.grid.t_max,
+        (ve.front_reach(), ve.v0 * ve.grid.t_max),
         ve.boundary_distance(),
         ", L/2 minus two diameters",
     );
     Ok((spec, x.params, warnings.into_iter().collect()))
 }
 
-/// The warning of both explosion scenes when `reach` = v0 t_max exceeds the
-/// distance `limit` from the impulse point at which the run stops (`what`
-/// says what it is, if anything). v0 t_max is the reach the cost estimates assume (a gas at rest,
-/// the impulse at v0), not a bound: the motion passes a diameter ahead at
-/// each contact, and an elastic 3D front outruns v0 (about 2.2 v0 at
-/// phi = 0.2), so a run can stop there without this warning.
+/// The warning of both explosion scenes when `reach`, how far the front
+/// can get by t_max ([`engine::spec::explosion_front_reach`]; with v0 t_max
+/// beside it), exceeds the distance `limit` from the impulse point at which
+/// the run stops (`what` says what it is, if anything). Until session 12
+/// this compared v0 t_max alone, which the front outruns early on: a 2D
+/// viscoelastic explosion at L = 50, t_max = 20 stopped at the boundary
+/// without a warning.
 fn front_reach_warning(
     scene: &str,
     side: f64,
-    reach: f64,
+    (reach, ballistic): (f64, f64),
     limit: f64,
     what: &str,
 ) -> Option<String> {
     (reach > limit).then(|| {
         format!(
-            "{scene} with L = {side}: v0 t_max = {reach} exceeds the distance to the boundary ({limit}{what}), so \
-             the front may reach it; such a run stops cleanly there and its series end early (raise L or lower t_max)"
+            "{scene} with L = {side}: the front can get {reach:.1} from the impulse point by t_max (v0 t_max = \
+             {ballistic}; early on it outruns v0), beyond the distance to the boundary ({limit}{what}), so it may \
+             reach it; such a run stops cleanly there and its series end early (raise L or lower t_max)"
         )
     })
 }
@@ -1970,9 +1972,10 @@ mod tests {
         assert!(warnings(&format!(r#"{{{ex}, "n_check": 50, "kappa": 0.3}}"#)).is_empty());
     }
 
-    /// Both explosion scenes warn when v0 t_max exceeds the distance from
-    /// the impulse point at which the run stops (the viscoelastic one did
-    /// not, and its runs went on past the boundary).
+    /// Both explosion scenes warn when the front can get farther than the
+    /// distance from the impulse point at which the run stops (the
+    /// viscoelastic one did not, and its runs went on past the boundary;
+    /// both compared v0 t_max alone, which the front outruns early on).
     #[test]
     fn explosions_warn_when_the_front_may_reach_the_boundary() {
         let warnings = |text: &str| Manifest::from_json(text).unwrap().warnings;
@@ -1981,21 +1984,37 @@ mod tests {
                 "t_max": 1000, "t_first": 0.5, "samples": 20, "seeds": 2}"#,
         );
         assert!(
-            w.iter().any(|w| w
-                .contains("v0 t_max = 1000 exceeds the distance to the boundary (21")
+            w.iter().any(|w| w.contains("(v0 t_max = 1000;")
+                && w.contains("beyond the distance to the boundary (21")
                 && w.contains("stops cleanly there")),
             "{w:?}"
         );
+        // v0 t_max = 20 < 21, but this run stops at the boundary (measured:
+        // 4 seeds end at samples 57-60 of 61 at t_max = 20-30): it warns.
         let w = warnings(
             r#"{"name": "v", "scene": "viscoelastic_explosion", "dim": 2, "L": 50, "t_max": 20, "seeds": 1}"#,
         );
+        assert!(w.iter().any(|w| w.contains("(v0 t_max = 20;")), "{w:?}");
+        let w = warnings(
+            r#"{"name": "v", "scene": "viscoelastic_explosion", "dim": 2, "L": 50, "t_max": 2, "seeds": 1}"#,
+        );
         assert!(w.is_empty(), "{w:?}");
+        // Hard spheres, v0 t_max = 4 < 6.5: these 4 seeds stop at the boundary
+        // (measured), so it warns.
+        let w = warnings(
+            r#"{"name": "e", "scene": "explosion", "dim": 3, "L": 16, "r": 1, "t_max": 4, "seeds": 4}"#,
+        );
+        assert!(
+            w.iter()
+                .any(|w| w.contains("(v0 t_max = 4;") && w.contains("boundary (6.5)")),
+            "{w:?}"
+        );
         let w = warnings(
             r#"{"name": "e", "scene": "explosion", "L": 30, "r": 0.5, "t_max": 20, "seeds": 1}"#,
         );
         assert!(
             w.iter()
-                .any(|w| w.contains("exceeds the distance to the boundary (13.5)")),
+                .any(|w| w.contains("beyond the distance to the boundary (13.5)")),
             "{w:?}"
         );
     }

@@ -647,7 +647,7 @@ fn viscoelastic_front_reaching_the_boundary() {
     o.completed();
     assert!(
         o.stderr
-            .contains("warning: viscoelastic explosion with L = 50: v0 t_max = 1000 exceeds")
+            .contains("warning: viscoelastic explosion with L = 50: the front can get")
             && o.stderr.contains("stops cleanly there"),
         "{}",
         o.stderr

@@ -202,10 +202,12 @@ fn run_d<const D: usize>(
     st.sim.front_limit = Some((centre, limit));
     st.sim.pause_at_sync = true;
     let mut notes = vec![];
-    if spec.v0 * spec.grid.t_max > limit {
+    if spec.front_reach() > limit {
         notes.push(format!(
-            "v0 t_max = {} exceeds the distance to the boundary ({limit:.1}): the run stops cleanly \
-             if the front gets there (the series then end early)",
+            "the front can get {:.1} from the impulse point by t_max (v0 t_max = {}; faster than v0 early on), \
+             beyond the distance to the boundary ({limit:.1}): the run stops cleanly if it gets there (the series \
+             then end early)",
+            spec.front_reach(),
             spec.v0 * spec.grid.t_max
         ));
     }

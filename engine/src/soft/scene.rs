@@ -43,7 +43,8 @@
 //! and its series end at the last sample before, as the hard explosion's
 //! do; a note says when. The energy is checked first at that step, so a
 //! blow-up that flings particles out is still named as one. A note at the
-//! start says when v0 t_max exceeds that distance (and `sweep check` warns).
+//! start says when the front can get that far by t_max
+//! ([`ViscoelasticSpec::front_reach`]; `sweep check` warns too).
 
 use super::force::{Viscoelastic, CONTACT, RADIUS};
 use super::headon::{converged_restitution, head_on};
@@ -682,10 +683,12 @@ impl<const D: usize> Scene<D> {
         }
         notes.push(note);
         let limit = spec.boundary_distance();
-        if spec.v0 * spec.grid.t_max > limit {
+        if spec.front_reach() > limit {
             notes.push(format!(
-                "v0 t_max = {} exceeds the distance to the boundary ({limit:.1}): the run stops cleanly \
-                 if the front gets there (the series then end early)",
+                "the front can get {:.1} from the impulse point by t_max (v0 t_max = {}; faster than v0 early on), \
+                 beyond the distance to the boundary ({limit:.1}): the run stops cleanly if it gets there (the series \
+                 then end early)",
+                spec.front_reach(),
                 spec.v0 * spec.grid.t_max
             ));
         }

@@ -140,6 +140,12 @@ impl ViscoelasticSpec {
         0.5 * self.side - 2.0 * CONTACT
     }
 
+    /// [`crate::spec::explosion_front_reach`] at t_max (diameter `CONTACT`
+    /// = 2 radii).
+    pub fn front_reach(&self) -> f64 {
+        crate::spec::explosion_front_reach(self.v0, self.grid.t_max, CONTACT)
+    }
+
     /// Number density N / L^D (per radius^D), impulse particles included.
     pub fn number_density(&self) -> f64 {
         self.n_particles() as f64 / self.side.powi(self.dim as i32)
