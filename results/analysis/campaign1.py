@@ -66,10 +66,19 @@ def slope_per_realization(t, rows, lo, hi):
     """Per-realization OLS slopes of ln y on ln t over lo <= t <= hi."""
     sel = (t >= lo) & (t <= hi) & (t > 0)
     slopes = []
+    dropped_values, dropped_rows = 0, 0
     for y in rows:
         ok = sel & np.isfinite(y) & (y > 0)
+        # A log-log fit cannot take y <= 0 or NaN: say what it leaves out
+        # (as `sweep fit` does) instead of fitting the rest silently.
+        dropped_values += int((sel & ~ok).sum())
         if ok.sum() >= 3:
             slopes.append(np.polyfit(np.log(t[ok]), np.log(y[ok]), 1)[0])
+        else:
+            dropped_rows += 1
+    if dropped_values or dropped_rows:
+        print(f"  warning: slope over t = {lo:.3g}..{hi:.3g}: {dropped_values} value(s) <= 0 or NaN left out, "
+              f"{dropped_rows} of {len(rows)} realization(s) with under 3 samples left skipped")
     slopes = np.array(slopes)
     if len(slopes) == 0:
         return float("nan"), float("nan"), 0
