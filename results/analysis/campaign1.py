@@ -78,7 +78,7 @@ def slope_per_realization(t, rows, lo, hi):
             dropped_rows += 1
     if dropped_values or dropped_rows:
         print(f"  warning: slope over t = {lo:.3g}..{hi:.3g}: {dropped_values} value(s) <= 0 or NaN left out, "
-              f"{dropped_rows} of {len(rows)} realization(s) with under 3 samples left skipped")
+              f"{dropped_rows} of {len(rows)} realization(s) skipped (under 3 samples left)")
     slopes = np.array(slopes)
     if len(slopes) == 0:
         return float("nan"), float("nan"), 0
