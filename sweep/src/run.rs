@@ -216,8 +216,41 @@ impl StoppedEarly {
 
 /// Stops after which a realization's series are shorter than the grid
 /// (`SingleParticle` repeats its final state to t_max: complete).
-pub fn ends_early(stop: &str) -> bool {
+fn ends_early(stop: &str) -> bool {
     !matches!(stop, "Completed" | "SingleParticle")
+}
+
+/// The realizations of one point that ended early, counted by reason with
+/// the fewest and most samples they reached (for `run` and `status`).
+#[derive(Debug, Default)]
+pub struct EarlyStops(BTreeMap<String, (usize, usize, usize)>);
+
+impl EarlyStops {
+    /// Counts a realization that stopped with `stop` after `samples`
+    /// samples, if that is early.
+    pub fn add(&mut self, stop: &str, samples: usize) {
+        if ends_early(stop) {
+            let e = self
+                .0
+                .entry(stop.to_string())
+                .or_insert((0, samples, samples));
+            *e = (e.0 + 1, e.1.min(samples), e.2.max(samples));
+        }
+    }
+
+    /// One report per reason for the point at `point` of a plan, whose
+    /// grid has `of` samples.
+    pub fn reports(self, point: usize, of: usize) -> impl Iterator<Item = StoppedEarly> {
+        self.0
+            .into_iter()
+            .map(move |(stop, (realizations, lo, hi))| StoppedEarly {
+                point,
+                stop,
+                realizations,
+                samples: (lo, hi),
+                of,
+            })
+    }
 }
 
 impl RunSummary {
@@ -556,8 +589,8 @@ struct Tally {
     checkpoint_seconds: f64,
     checkpoints: u64,
     resumed: usize,
-    /// (point, stop) -> (realizations, fewest and most samples reached).
-    stopped_early: BTreeMap<(usize, String), (usize, usize, usize)>,
+    /// By point: realizations that ended early.
+    stopped_early: BTreeMap<usize, EarlyStops>,
     save_err: Option<DirError>,
 }
 
@@ -637,14 +670,10 @@ impl Writer<'_> {
                     t.save_err.get_or_insert(e);
                 }
                 t.ran += 1;
-                if ends_early(&rec.stop) {
-                    let n = rec.time.len();
-                    let e = t
-                        .stopped_early
-                        .entry((j.point, rec.stop.clone()))
-                        .or_insert((0, n, n));
-                    *e = (e.0 + 1, e.1.min(n), e.2.max(n));
-                }
+                t.stopped_early
+                    .entry(j.point)
+                    .or_default()
+                    .add(&rec.stop, rec.time.len());
                 let bytes = rec.data_bytes();
                 if self.keep && t.kept_bytes + bytes <= KEEP_FOR_ASSEMBLY_BYTES {
                     t.kept_bytes += bytes;
@@ -845,13 +874,7 @@ pub fn run(
         summary.stopped_early = tally
             .stopped_early
             .into_iter()
-            .map(|((point, stop), (realizations, lo, hi))| StoppedEarly {
-                point,
-                stop,
-                realizations,
-                samples: (lo, hi),
-                of: plan.points[point].spec.grid().times().len(),
-            })
+            .flat_map(|(point, e)| e.reports(point, plan.points[point].spec.grid().times().len()))
             .collect();
     }
     summary.collisions = counters.collisions.load(Ordering::Relaxed);

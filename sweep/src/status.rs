@@ -275,23 +275,11 @@ pub fn status(
                 });
             }
         }
-        let mut early: BTreeMap<&str, (usize, usize, usize)> = BTreeMap::new();
-        for r in recs.iter().filter(|r| crate::run::ends_early(&r.stop)) {
-            let n = r.time.len();
-            let e = early.entry(&r.stop).or_insert((0, n, n));
-            *e = (e.0 + 1, e.1.min(n), e.2.max(n));
+        let mut early = crate::run::EarlyStops::default();
+        for r in &recs {
+            early.add(&r.stop, r.time.len());
         }
-        let of = p.spec.grid().times().len();
-        let stopped_early = early
-            .into_iter()
-            .map(|(stop, (realizations, lo, hi))| crate::run::StoppedEarly {
-                point: pi,
-                stop: stop.to_string(),
-                realizations,
-                samples: (lo, hi),
-                of,
-            })
-            .collect();
+        let stopped_early = early.reports(pi, p.spec.grid().times().len()).collect();
         // An empty sum of f64 is -0.0: start from +0.0.
         let cpu: f64 = recs.iter().fold(0.0, |a, r| a + r.wall_seconds);
         points.push(PointStatus {
