@@ -329,12 +329,38 @@ pub fn group_series(
                 .iter()
                 .map(|d| d.split(' ').next().unwrap_or(""))
                 .collect();
-            let mut suggested: Vec<String> = group_by.to_vec();
-            suggested.extend(keys.iter().map(|k| k.to_string()));
+            // Grouping by a key that changes with the size (a t_max chosen
+            // per L or per lambda) leaves one size per group, which cannot
+            // collapse (found by a review on manifests/explosion_lambda.json):
+            // then the way on is to ignore it.
+            let one_size_each = {
+                let mut per: BTreeMap<Vec<&str>, usize> = BTreeMap::new();
+                for s in &members {
+                    let key: Vec<&str> = keys
+                        .iter()
+                        .map(|k| s.params.get(*k).map(String::as_str).unwrap_or("<absent>"))
+                        .collect();
+                    *per.entry(key).or_default() += 1;
+                }
+                per.values().any(|&n| n < 2)
+            };
+            let advice = if one_size_each {
+                format!(
+                    "they change with the size, so --group-by {} would leave groups of one size: if the difference does not matter to the scaling, pass --ignore {}, else select points that share them",
+                    keys.join(","),
+                    keys.join(",")
+                )
+            } else {
+                let mut suggested: Vec<String> = group_by.to_vec();
+                suggested.extend(keys.iter().map(|k| k.to_string()));
+                format!(
+                    "pass --group-by {} to collapse each series separately (or select the files of one series)",
+                    suggested.join(",")
+                )
+            };
             return Err(FssError::MixedGroup(format!(
-                "the points{label} differ in parameters other than the system size L: {}; a collapse needs one series of sizes with everything else equal: pass --group-by {} to collapse each series separately (or select the files of one series)",
+                "the points{label} differ in parameters other than the system size L: {}; a collapse needs one series of sizes with everything else equal: {advice}",
                 differing.join(", "),
-                suggested.join(",")
             )));
         }
         for w in members.windows(2) {
@@ -424,6 +450,23 @@ mod tests {
         assert_eq!(g.len(), 2);
         assert_eq!(g[0].describe(), "r0=0.8");
         assert_eq!(g[1].series.len(), 2);
+    }
+
+    /// A t_max that changes with the size (manifests/explosion_lambda.json:
+    /// one t_max per lambda): --group-by t_max would leave one size per
+    /// group, so the message says --ignore, which works.
+    #[test]
+    fn a_key_that_changes_with_the_size_is_to_be_ignored_not_grouped() {
+        let v = vec![
+            s(8.0, &[("t_max", "800")]),
+            s(16.0, &[("t_max", "4000")]),
+            s(32.0, &[("t_max", "20000")]),
+        ];
+        let err = group_series(v.clone(), &[], &[]).unwrap_err().to_string();
+        assert!(err.contains("t_max (20000, 4000, 800)"), "{err}");
+        assert!(err.contains("--ignore t_max"), "{err}");
+        assert!(!err.contains("pass --group-by"), "{err}");
+        assert_eq!(group_series(v, &[], &["t_max".into()]).unwrap().len(), 1);
     }
 
     #[test]
