@@ -288,6 +288,18 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         );
     }
     if drawn.is_empty() {
+        // As `fit` says (found by a review: plot called a stored histogram
+        // absent).
+        if ens
+            .points
+            .iter()
+            .any(|p| p.histograms.iter().any(|h| h.name == *obs))
+        {
+            bail!(
+                "{obs} in {} is a histogram per sample time (a distribution, not a time series), which plot does not draw: plot a series such as its moments instead (`kurtosis`, `a2`), or read it with `sweep export FILE --json`",
+                args.file.display()
+            );
+        }
         let available = crate::store::observable_names(&ens.points);
         bail!(
             "no point of {} has observable {obs}; it has: {available:?}",

@@ -671,3 +671,24 @@ fn plot_names_curves_a_log_axis_cannot_show() {
         "{err}"
     );
 }
+
+/// Found by a review: `plot` of a stored histogram said no point had it,
+/// and `collapse` reported its [n_seeds, n_t, n_bins] shape as if the
+/// file were malformed; `fit` already said what it is.
+#[test]
+fn plot_and_collapse_say_a_histogram_is_not_a_series() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = ensemble(
+        tmp.path(),
+        "ag",
+        r#"{"name": "ag", "scene": "aggregation", "dim": 2, "L": [20, 28], "phi": 0.1, "t_max": 20, "samples": 8, "seeds": 2}"#,
+    );
+    let f = file.to_str().unwrap();
+    let err = fails(&["plot", f, "--observable", "mass_distribution"]);
+    assert!(err.contains("mass_distribution"), "{err}");
+    assert!(err.contains("is a histogram per sample time"), "{err}");
+    assert!(!err.contains("no point"), "{err}");
+    let err = fails(&["collapse", f, "--observable", "mass_distribution"]);
+    assert!(err.contains("is a histogram per sample time"), "{err}");
+    assert!(!err.contains("has shape"), "{err}");
+}

@@ -207,6 +207,18 @@ pub fn read_file_sized(
         let og = g
             .group(observable)
             .map_err(|e| read_err(path, format!("/{}/{id}/{observable}: {e}", layout::POINTS)))?;
+        // A histogram (`edges`, realizations [n_seeds, n_t, n_bins]) is not
+        // a curve to collapse; without this its shape was reported as if
+        // the file were malformed (found by a review).
+        if og.link_exists(crate::store::names::EDGES) {
+            return Err(read_err(
+                path,
+                format!(
+                    "/{}/{id}/{observable} is a histogram per sample time (a distribution, not a time series): collapse a series such as its moments instead (`kurtosis`, `a2`, `M_max`), or read it with `sweep export FILE --json`",
+                    layout::POINTS
+                ),
+            ));
+        }
         let time = read_vec(path, &g, layout::TIME)?.ok_or_else(|| {
             read_err(
                 path,
