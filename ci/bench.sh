@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -p sweep >/dev/null 2>&1
-S=./target/release/sweep
+S="${CARGO_TARGET_DIR:-target}/release/sweep" # where cargo put it
 # Each row is run REPS times (default 3) and reports the fastest run and the
 # range: this VM's speed drifts by up to 40% with the host's load, and the
 # best of a few runs is the least disturbed.

@@ -17,7 +17,7 @@ cd "$(dirname "$0")/.."
 runs=${1:-9}
 shift || true
 cargo build --release -p sweep >/dev/null 2>&1
-S=$PWD/target/release/sweep
+S="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/release/sweep" # where cargo put it
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cat >"$tmp/tiny200.json" <<EOF

@@ -6,6 +6,9 @@ cd "$(dirname "$0")/.."
 
 bash ci/setup.sh
 cargo build --release -p sweep
-./target/release/sweep run manifests/quickstart.json
-./target/release/sweep plot results/quickstart/quickstart.h5 --observable T
+# Where cargo put it: CARGO_TARGET_DIR when set (./target/release/sweep is
+# then missing, or an older build).
+S="${CARGO_TARGET_DIR:-target}/release/sweep"
+"$S" run manifests/quickstart.json
+"$S" plot results/quickstart/quickstart.h5 --observable T
 echo "figure: results/quickstart/quickstart_T.png (and .svg)"
