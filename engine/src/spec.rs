@@ -356,6 +356,14 @@ impl SampleGrid {
                 self.t_first,
                 "0 < t_first <= t_max",
             ));
+        } else if self.samples > 1 && self.t_first >= self.t_max {
+            // `times` then gives one sample: a file whose `samples`
+            // attribute said 5 held t = 0 and t_max only (found by a review).
+            errs.push(ParamError::new(
+                "t_first",
+                self.t_first,
+                "t_first < t_max when samples > 1 (t_first = t_max leaves room for one sample: give samples = 1, or a smaller t_first)",
+            ));
         }
         if self.samples == 0 || self.samples > 100_000 {
             errs.push(ParamError::new(
