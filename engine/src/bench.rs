@@ -61,6 +61,7 @@ pub fn run_with_extras(
     let side = (n as f64 * unit_sphere_volume(dim) / phi).powf(1.0 / dim as f64);
     let mut errs = vec![];
     GasSpec { dim, side, phi }.validate(&mut errs);
+    law.validate(&mut errs);
     if !errs.is_empty() {
         return Err(errs.into());
     }
@@ -167,6 +168,35 @@ fn go<const D: usize, L: CollisionLaw<D>>(
 mod tests {
     use super::*;
     use crate::spec::Restitution;
+
+    /// Found by a review: `sweep bench --r 1.5` ran energy-gaining
+    /// collisions into an "inelastic collapse" whose remedy was "raise r",
+    /// and `--beta 3` ran until killed; the law is now checked as a
+    /// manifest's is.
+    #[test]
+    fn an_out_of_range_law_is_refused() {
+        let smooth = |r0| {
+            LawSpec::Smooth(Restitution {
+                r0,
+                delta: 0.0,
+                sigma: f64::INFINITY,
+            })
+        };
+        let err = run(2, 1000, 0.2, smooth(1.5), 100).unwrap_err().to_string();
+        assert!(err.contains("r = 1.5"), "{err}");
+        let rough = LawSpec::Rough {
+            restitution: Restitution {
+                r0: 1.0,
+                delta: 0.0,
+                sigma: f64::INFINITY,
+            },
+            beta: 3.0,
+            q: 0.5,
+        };
+        let err = run(2, 1000, 0.2, rough, 100).unwrap_err().to_string();
+        assert!(err.contains("beta = 3"), "{err}");
+        assert!(run(2, 1000, 0.2, smooth(0.9), 100).is_ok());
+    }
 
     /// A small rough gas that cools for ever (T ~ 1e-33 long before 2e5
     /// collisions; only free flights are left) ends the bench at the event

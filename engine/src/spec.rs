@@ -101,6 +101,25 @@ impl LawSpec {
         matches!(self, LawSpec::Rough { .. }) && !self.couples_rotation()
     }
 
+    /// r, delta, sigma, and for rough particles beta and q (free cooling and
+    /// `sweep bench`, which ran r = 1.5 or beta = 3 as given).
+    pub fn validate(&self, errs: &mut Vec<ParamError>) {
+        match self {
+            LawSpec::Smooth(r) => r.validate(errs),
+            LawSpec::Rough {
+                restitution,
+                beta,
+                q,
+            } => {
+                restitution.validate(errs);
+                if !(beta.is_finite() && (-1.0..=1.0).contains(beta)) {
+                    errs.push(ParamError::new("beta", beta, "-1 <= beta <= 1"));
+                }
+                validate_q(*q, errs);
+            }
+        }
+    }
+
     /// The law a run uses: rough particles at beta = -1 move as smooth ones
     /// (see [`Self::couples_rotation`]), and are run (and benchmarked) so.
     pub fn as_run(&self) -> LawSpec {
@@ -402,20 +421,7 @@ impl FreeCoolingSpec {
         let mut errs = vec![];
         self.gas.validate(&mut errs);
         self.gas.validate_lattice(&mut errs);
-        match &self.law {
-            LawSpec::Smooth(r) => r.validate(&mut errs),
-            LawSpec::Rough {
-                restitution,
-                beta,
-                q,
-            } => {
-                restitution.validate(&mut errs);
-                if !(beta.is_finite() && (-1.0..=1.0).contains(beta)) {
-                    errs.push(ParamError::new("beta", beta, "-1 <= beta <= 1"));
-                }
-                validate_q(*q, &mut errs);
-            }
-        }
+        self.law.validate(&mut errs);
         validate_k0(self.k0, &mut errs);
         self.grid.validate(&mut errs);
         validate_max_collisions(self.max_collisions, &mut errs);
