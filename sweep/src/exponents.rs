@@ -289,6 +289,17 @@ pub fn no_fit_reason(points: &[&PointData], observable: &str, window: (f64, f64)
 
 /// A sample time (> 0) to four significant digits: fixed-point without
 /// trailing zeros from 1e-4 to 1e6, else in exponent form.
+/// An error bar beside a value printed with 4 decimals: the same, unless
+/// that would round a real error to "0.0000" (two seeds with nearly equal
+/// slopes gave 4.4e-5): then two significant digits.
+fn error_text(e: f64) -> String {
+    if e > 0.0 && e < 5e-5 {
+        format!("{e:.1e}")
+    } else {
+        format!("{e:.4}")
+    }
+}
+
 fn four_digits(x: f64) -> String {
     if !(1e-4..1e6).contains(&x) {
         return format!("{x:.3e}");
@@ -768,11 +779,11 @@ pub fn run(args: &FitArgs) -> Result<()> {
                     used += &format!("; {} of {} values {kind} left out", u.total(), u.values);
                 }
                 outln!(
-                    "{} {}  {label:<40} a = {:.4} +- {:.4}{}  (slope of mean {:.4}; {}{used})",
+                    "{} {}  {label:<40} a = {:.4} +- {}{}  (slope of mean {:.4}; {}{used})",
                     if f.warnings.is_empty() { " " } else { "!" },
                     f.point,
                     f.exponent,
-                    f.exponent_err,
+                    error_text(f.exponent_err),
                     if f.error_from_seeds { "" } else { "*" },
                     f.exponent_of_mean,
                     f.counts()
@@ -804,6 +815,16 @@ pub fn run(args: &FitArgs) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
+
+    /// A real error under 5e-5 is not printed as 0.0000.
+    #[test]
+    fn small_errors_keep_their_digits() {
+        assert_eq!(error_text(0.0166), "0.0166");
+        assert_eq!(error_text(4.4e-5), "4.4e-5");
+        assert_eq!(error_text(0.0), "0.0000");
+        assert_eq!(error_text(f64::NAN), "NaN");
+    }
+
     use super::*;
     use crate::store::Observable;
     use std::collections::BTreeMap;

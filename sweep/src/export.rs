@@ -25,8 +25,14 @@ fn point_json(p: &PointData) -> Value {
         "seeds": p.seeds,
         "engine_seeds": p.engine_seeds,
         "collisions": p.collisions,
+        "events": p.events,
         "initial_collision_time": nums(&p.initial_collision_time),
         "wall_seconds": nums(&p.wall_seconds),
+        // How far each realization got and why it ended: `time` and the
+        // series hold the samples every one of them reached.
+        "samples_reached": p.samples_reached,
+        "realization_stops": p.stops,
+        "notes": p.notes,
         "observables": p.observables.iter().map(|o| (o.name.clone(), json!({
             "mean": nums(&o.mean),
             "stderr": nums(&o.stderr),

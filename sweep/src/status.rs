@@ -1,7 +1,9 @@
 //! `sweep status DIR`: what is done and left, and error against run time.
 //!
-//! For every point: finished/planned realizations, failures, CPU seconds
-//! spent, and the relative standard error (stderr / |mean|) of each
+//! For every point: finished/planned realizations, failures, job time
+//! spent (each realization's wall time in the engine, summed: what a
+//! cluster charges per core, and its CPU time on an unloaded core; on a
+//! machine shared with other work it exceeds the CPU time), and the relative standard error (stderr / |mean|) of each
 //! observable at a few sample times (a quarter, half, three quarters of the
 //! log-spaced grid and the last time). With `--target-error e` it also
 //! prints the number of seeds needed so that the relative error of one
@@ -402,7 +404,7 @@ pub fn render(r: &StatusReport) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "sweep `{}` in {}: {}/{} realizations done, {} left{}, {} failed; CPU {} spent{}; ensemble file {}",
+        "sweep `{}` in {}: {}/{} realizations done, {} left{}, {} failed; job time {} spent{}; ensemble file {}",
         r.name,
         r.dir,
         r.finished,
@@ -417,7 +419,7 @@ pub fn render(r: &StatusReport) -> String {
         crate::cost::human_seconds(r.cpu_seconds),
         if r.finished < r.planned {
             format!(
-                ", about {} CPU left{}",
+                ", about {} job time left{}",
                 crate::cost::human_seconds(r.cpu_seconds_left),
                 if r.points_without_estimate > 0 {
                     // Found by a review: a point whose every job had failed
@@ -476,7 +478,7 @@ pub fn render(r: &StatusReport) -> String {
     for p in &r.points {
         let _ = writeln!(
             s,
-            "\npoint {}  {}\n  done {}/{}{}  CPU {}  ({:.3e} collisions)",
+            "\npoint {}  {}\n  done {}/{}{}  job time {}  ({:.3e} collisions)",
             p.id,
             p.label,
             p.finished,

@@ -632,6 +632,26 @@ fn early_stops_are_reported_by_run_and_status() {
         st.contains("4 realizations ended early (FrontReachedBoundary)") && st.contains(&at),
         "{st}"
     );
+    // The JSON export carries how far each realization got, why it ended
+    // and the notes (it left them out).
+    let o = sweep()
+        .args(["export", s(&out.join("ex.h5")), "--json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let q = &v["points"][0];
+    let reached: Vec<u64> = q["samples_reached"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_u64().unwrap())
+        .collect();
+    assert_eq!(reached, p.samples_reached);
+    assert_eq!(q["realization_stops"][0], "FrontReachedBoundary");
+    assert!(q["notes"]
+        .as_str()
+        .unwrap()
+        .contains("the front reached the boundary"));
 }
 
 /// Builds before session 9 stored E for elastic explosions (and K at
