@@ -151,6 +151,24 @@ fn interval(v: &[f64]) -> Option<(f64, f64)> {
     Some((q(0.16), q(0.84)))
 }
 
+/// A warning when a few bootstrap replicates far out (a minimisation that
+/// found another valley) inflate the standard deviation, the error the
+/// table shows: found with 8 seeds of fss_2d, theta's SD 0.143 against a
+/// 68% interval of half-width 0.042 (what 16 seeds gave, times sqrt 2).
+/// For a Gaussian the two agree.
+fn outlier_warning(name: &str, v: &[f64]) -> Option<String> {
+    let (lo, hi) = interval(v)?;
+    let (sd, half) = (std_dev(v), 0.5 * (hi - lo));
+    (sd > 1.5 * half && half > 0.0).then(|| {
+        format!(
+            "the bootstrap error of {name} ({sd:.3}, a standard deviation) is {:.1} times the half-width \
+             of its 68% interval [{lo:.3}, {hi:.3}]: a few replicates lie far out; quote the interval \
+             (`{name}_interval` in --json), or run more seeds",
+            sd / half
+        )
+    })
+}
+
 /// Uniform index below n (Lemire's multiply-shift).
 fn below(rng: &mut Xoshiro256PlusPlus, n: usize) -> usize {
     ((rng.next_u64() as u128 * n as u128) >> 64) as usize
@@ -367,6 +385,14 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
             opts.n_bootstrap
         ));
     }
+    for (name, fixed, v) in [
+        ("theta", c.fix_theta.is_some(), &thetas),
+        ("z", c.fix_z.is_some(), &zs),
+    ] {
+        if !fixed {
+            warnings.extend(outlier_warning(name, v));
+        }
+    }
     let nan = f64::NAN;
     Ok(CollapseResult {
         warnings,
@@ -413,4 +439,24 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
         sizes: series.iter().map(|s| s.l).collect(),
         n_seeds: series.iter().map(|s| s.n_seeds()).collect(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Replicates far out are named; a Gaussian spread is not.
+    #[test]
+    fn outlying_replicates_are_warned_about() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+        let mut v: Vec<f64> = (0..200).map(|_| 1.2 + 0.04 * gaussian(&mut rng)).collect();
+        assert_eq!(outlier_warning("theta", &v), None);
+        // Eight of 200 in another valley.
+        v[..8].iter_mut().for_each(|x| *x += 0.8);
+        let w = outlier_warning("theta", &v).expect("a warning");
+        assert!(
+            w.contains("68% interval") && w.contains("theta_interval"),
+            "{w}"
+        );
+    }
 }
