@@ -108,3 +108,28 @@ fn the_analysis_is_deterministic_for_any_thread_count() {
     let b = two.install(|| analyse(&series, &opts).unwrap());
     assert_eq!(a, b);
 }
+
+/// A window variant that cannot collapse is named in a warning (it was
+/// left off the list without a word): here the largest size shares no x
+/// range with the others, and the shrunk and shifted-up windows leave no
+/// overlap of any two curves.
+#[test]
+fn a_failed_window_variant_is_reported() {
+    let mut spec = SyntheticSpec::new(1.0, 1.0);
+    spec.sizes = vec![8.0, 12.0, 128.0];
+    spec.t_range = Some((4.0, 40.0));
+    let series = generate(&spec);
+    let opts = AnalysisOptions {
+        n_bootstrap: 20,
+        ..AnalysisOptions::default()
+    };
+    let r = analyse(&series, &opts).unwrap();
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("window variant \"shifted up\"") && w.contains("did not collapse")),
+        "{:#?} {:?}",
+        r.warnings,
+        r.window_variants
+    );
+}

@@ -304,6 +304,7 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
 
     // Window sensitivity.
     let mut variants = Vec::new();
+    let mut variant_failures = Vec::new();
     let (wa, wb) = overlap_range(&curves, opt.z, c.window).unwrap_or((xa, xb));
     if opts.window_variants {
         let d = (wb / wa).ln() / 10.0;
@@ -335,15 +336,22 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
                 series.to_vec()
             };
             let cv = log_curves(&subset, &o);
-            if let Ok(v) = minimise(&cv, &o) {
-                variants.push(WindowVariant {
+            match minimise(&cv, &o) {
+                Ok(v) => variants.push(WindowVariant {
                     name,
                     x_min: lo,
                     x_max: hi,
                     theta: v.theta,
                     z: v.z,
                     quality: v.quality,
-                });
+                }),
+                // Left out of the spread, but said (it was left off the
+                // list without a word): a variant that cannot collapse is
+                // itself a sign of sensitivity.
+                Err(e) => variant_failures.push(format!(
+                    "the window variant \"{name}\" (x = {lo:.3e}..{hi:.3e}) did not collapse ({e}); \
+                     the window spread leaves it out"
+                )),
             }
         }
     }
@@ -385,6 +393,7 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
             opts.n_bootstrap
         ));
     }
+    warnings.extend(variant_failures);
     for (name, fixed, v) in [
         ("theta", c.fix_theta.is_some(), &thetas),
         ("z", c.fix_z.is_some(), &zs),
