@@ -41,7 +41,7 @@ pub fn rough(
     samples: usize,
 ) -> SceneSpec {
     let q = if dim == 2 { 0.5 } else { 0.4 };
-    SceneSpec::FreeCooling(FreeCoolingSpec {
+    let mut spec = FreeCoolingSpec {
         gas: GasSpec { dim, side, phi },
         law: LawSpec::Rough {
             restitution: Restitution::constant(r),
@@ -56,7 +56,15 @@ pub fn rough(
         },
         max_collisions: None,
         extras: Extras::default(),
-    })
+    };
+    // A broken collision law can make a collision storm instead of a wrong
+    // number: cap the run at 20 times the Huthmann-Zippelius count, so that
+    // such a run stops short (`CollisionLimit`, shorter series) and its
+    // test fails. (Not every hang is a storm: with the spin update of j
+    // flipped, rough_conservation still ran past 300 s.)
+    let expected = SceneSpec::FreeCooling(spec.clone()).expected_work();
+    spec.max_collisions = Some((20.0 * expected) as u64 + 100_000);
+    SceneSpec::FreeCooling(spec)
 }
 
 /// Box side giving about `n` particles at `phi`.
