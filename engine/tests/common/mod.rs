@@ -62,7 +62,7 @@ pub fn rough(
     // such a run stops short (`CollisionLimit`, shorter series) and its
     // test fails. (Not every hang is a storm: with the spin update of j
     // flipped, rough_conservation still ran past 300 s.)
-    let expected = SceneSpec::FreeCooling(spec.clone()).expected_work();
+    let expected = SceneSpec::FreeCooling(spec).expected_work();
     spec.max_collisions = Some((20.0 * expected) as u64 + 100_000);
     SceneSpec::FreeCooling(spec)
 }
