@@ -47,7 +47,9 @@
 //!     <hist>/mean, <hist>/stderr  f64 [n_t, n_b]
 //!     <hist>/realizations         f64 [n_r, n_t, n_b]
 //!     snapshots/seed_<s>/<kkkk>/  (explosions with `snapshots` > 0) attribute time;
-//!         positions f64 [n, D], active u8 [n] (1 = moving)
+//!         positions f64 [n, D], active u8 [n] (1 = moving); row k need
+//!         not be the same particle in two snapshots (the event-driven
+//!         engine re-sorts particles in memory): configurations, not tracks
 //! ```
 //!
 //! **No NaN or infinity is ever written.** A realization whose run ended
