@@ -273,8 +273,18 @@ fn a_version_1_checkpoint_resumes() {
     let c = Checkpoint::from_bytes(bytes).unwrap();
     assert_eq!(c.version(), 1);
     assert!(c.belongs_to(&spec, 1));
-    let whole = engine::run(&spec, 1, &Silent).unwrap();
-    let resumed = engine::run_resumable(&spec, 1, &Silent, Some(c), &mut NoCheckpoints).unwrap();
+    let mut whole = engine::run(&spec, 1, &Silent).unwrap();
+    let mut resumed =
+        engine::run_resumable(&spec, 1, &Silent, Some(c), &mut NoCheckpoints).unwrap();
+    // The notes of the start travel in the checkpoint, so those of the
+    // older build come back: since session 12 this build adds one the old
+    // did not write (how far the front can get by t_max). Every note of the
+    // resumed run is one of this build's; all else is bit for bit the same.
+    for n in &resumed.notes {
+        assert!(whole.notes.contains(n), "{n:?} not in {:?}", whole.notes);
+    }
+    whole.notes.clear();
+    resumed.notes.clear();
     assert_eq!(text(&resumed), text(&whole));
 }
 
