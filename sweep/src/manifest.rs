@@ -1966,7 +1966,8 @@ mod tests {
         let w = warnings(&format!(r#"{{{ag}, "q": 0.3}}"#));
         assert!(w.iter().any(|w| w.contains("`q`")), "{w:?}");
         assert!(warnings(&format!(r#"{{{ag}, "q": 0.3, "rotation": true}}"#)).is_empty());
-        let ex = r#""name": "e", "scene": "explosion", "L": 30, "r": 0.5, "t_max": 10, "seeds": 1"#;
+        // (t_max = 2: the front stays clear of the boundary, no warning of that.)
+        let ex = r#""name": "e", "scene": "explosion", "L": 30, "r": 0.5, "t_max": 2, "seeds": 1"#;
         let w = warnings(&format!(r#"{{{ex}, "n_check": 50}}"#));
         assert!(w.iter().any(|w| w.contains("`n_check`")), "{w:?}");
         assert!(warnings(&format!(r#"{{{ex}, "n_check": 50, "kappa": 0.3}}"#)).is_empty());
