@@ -18,9 +18,20 @@ impl ParamError {
     pub fn new(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
         Self {
             field: field.into(),
-            value: value.to_string(),
+            value: readable_number(value.to_string()),
             allowed: allowed.into(),
         }
+    }
+}
+
+/// A number as `Display` writes it, in exponent form where that runs to
+/// more than 16 digits (`L = 1e300` printed 301 of them).
+pub fn readable_number(text: String) -> String {
+    match text.parse::<f64>() {
+        Ok(x) if x.is_finite() && text.len() > 16 && (x.abs() >= 1e16 || x.abs() < 1e-6) => {
+            format!("{x:e}")
+        }
+        _ => text,
     }
 }
 
@@ -76,5 +87,25 @@ pub enum EngineError {
 impl From<Vec<ParamError>> for EngineError {
     fn from(v: Vec<ParamError>) -> Self {
         EngineError::InvalidParameters(v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn huge_and_tiny_values_are_written_with_an_exponent() {
+        assert_eq!(ParamError::new("L", 1e300, "").value, "1e300");
+        assert_eq!(ParamError::new("delta", 1e-30, "").value, "1e-30");
+        assert_eq!(
+            ParamError::new("phi", 0.30000000000000004, "").value,
+            "0.30000000000000004"
+        );
+        assert_eq!(ParamError::new("L", 220.0, "").value, "220");
+        assert_eq!(
+            ParamError::new("scene", "fre_cooling", "").value,
+            "fre_cooling"
+        );
     }
 }

@@ -309,15 +309,20 @@ impl GasSpec {
             ));
         } else if self.side.is_finite() && self.n_particles_f64() > MAX_PARTICLES as f64 {
             let n = self.n_particles_f64();
+            let bytes = hard_sphere_bytes(self, 0.0);
+            let memory = if bytes.is_finite() {
+                format!("about {} of memory", human_bytes(bytes))
+            } else {
+                "more memory than any machine has".to_string()
+            };
             errs.push(ParamError::new(
                 "L",
                 self.side,
                 format!(
                     "at most {MAX_PARTICLES} particles (32-bit particle indices): phi = {} and L = {} \
-                     give N = {n:.3e}, which would also need about {} of memory; lower L or phi",
+                     give N = {n:.3e}, which would also need {memory}; lower L or phi",
                     self.phi,
-                    self.side,
-                    human_bytes(hard_sphere_bytes(self, 0.0))
+                    crate::error::readable_number(self.side.to_string()),
                 ),
             ));
         } else if self.side.is_finite() && self.side > 2.0 && self.n_particles() < 2 {

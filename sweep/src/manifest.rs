@@ -124,7 +124,7 @@ impl Kind {
     fn describe(self) -> String {
         match self {
             Kind::Float => "a number".into(),
-            Kind::FloatOrInf => "a number or \"inf\"".into(),
+            Kind::FloatOrInf => "a number, \"inf\" or \"infinity\"".into(),
             Kind::Count => "a non-negative integer".into(),
             Kind::Bool => "true or false".into(),
             Kind::Choice(c) => format!(
