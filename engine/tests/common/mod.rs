@@ -60,8 +60,9 @@ pub fn rough(
     // A broken collision law can make a collision storm instead of a wrong
     // number: cap the run at 20 times the Huthmann-Zippelius count, so that
     // such a run stops short (`CollisionLimit`, shorter series) and its
-    // test fails. (Not every hang is a storm: with the spin update of j
-    // flipped, rough_conservation still ran past 300 s.)
+    // test fails. (Not every hang is one: with the spin update of j flipped
+    // the energy grows without bound and the run drowns in cell crossings,
+    // 2.1e3 collisions/s, which no collision cap counts.)
     let expected = SceneSpec::FreeCooling(spec).expected_work();
     spec.max_collisions = Some((20.0 * expected) as u64 + 100_000);
     SceneSpec::FreeCooling(spec)
