@@ -27,6 +27,10 @@ impl ParamError {
 /// A number as `Display` writes it, in exponent form where that runs to
 /// more than 16 digits (`L = 1e300` printed 301 of them).
 pub fn readable_number(text: String) -> String {
+    if text.parse::<i128>().is_ok() {
+        // An integer as written, every digit (a count of 10^17 is exact).
+        return text;
+    }
     match text.parse::<f64>() {
         Ok(x) if x.is_finite() && text.len() > 16 && (x.abs() >= 1e16 || x.abs() < 1e-6) => {
             format!("{x:e}")
@@ -103,6 +107,10 @@ mod tests {
             "0.30000000000000004"
         );
         assert_eq!(ParamError::new("L", 220.0, "").value, "220");
+        assert_eq!(
+            ParamError::new("samples", 99999999999999999u64, "").value,
+            "99999999999999999"
+        );
         assert_eq!(
             ParamError::new("scene", "fre_cooling", "").value,
             "fre_cooling"

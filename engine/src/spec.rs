@@ -479,6 +479,21 @@ pub fn explosion_front_reach(v0: f64, t: f64, d: f64) -> f64 {
     ballistic.max(d * (2.0 + 7.0 * (ballistic / d).sqrt()))
 }
 
+/// "the front can get 26.1 from the impulse point by t_max (...)", with
+/// `reach` from [`explosion_front_reach`] and `ballistic` = v0 t_max: the
+/// words the warning of `sweep check` and the start note of both
+/// explosion scenes share.
+pub fn front_reach_text(reach: f64, ballistic: f64) -> String {
+    if reach > ballistic {
+        format!(
+            "the front can get {reach:.1} from the impulse point by t_max (more than v0 t_max = {ballistic}: \
+             early on it outruns v0)"
+        )
+    } else {
+        format!("the front can get v0 t_max = {ballistic} from the impulse point")
+    }
+}
+
 impl ExplosionSpec {
     /// [`explosion_front_reach`] at t_max (unit diameter).
     pub fn front_reach(&self) -> f64 {

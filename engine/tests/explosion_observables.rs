@@ -1,5 +1,5 @@
 //! The explosion observables of physics.md section 5 at t = 0, where they
-//! are known exactly: 2D impulse particles (four in 2D, six in 3D) at
+//! are known exactly: 2 D impulse particles (four in 2D, six in 3D) at
 //! distance 0.75 from the centre move radially outwards at v0, everything
 //! else is at rest. So R(0) = 0.75 (their centre of mass is the
 //! centre), N_a(0) = 2D, E(0) = 2D v0^2 / 2 (E = sum m v^2 / 2), and

@@ -2,8 +2,11 @@
 //! physics tests (haff_law, enskog_collision_frequency, huthmann_zippelius)
 //! compare simulations against, so a mistake there would move the
 //! simulation's target with it. Here they are checked against numbers
-//! worked out by hand from the published formulas (physics.md section 8),
-//! away from the limits (phi = 0, r = 1) where a wrong coefficient vanishes.
+//! worked out by hand from the published formulas (physics.md section 8;
+//! the Enskog collision frequency, which that section does not give, as
+//! omega = 2 n g2 sqrt(pi T) in 2D and 4 n g2 sqrt(pi T) in 3D for unit
+//! diameter, e.g. Brilliantov & Poeschel, Kinetic Theory of Granular Gases,
+//! 2004), away from the limits (phi = 0, r = 1) where a wrong coefficient vanishes.
 
 use engine::theory;
 use std::f64::consts::PI;

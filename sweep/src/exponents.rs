@@ -287,8 +287,6 @@ pub fn no_fit_reason(points: &[&PointData], observable: &str, window: (f64, f64)
     }
 }
 
-/// A sample time (> 0) to four significant digits: fixed-point without
-/// trailing zeros from 1e-4 to 1e6, else in exponent form.
 /// An error bar beside a value printed with 4 decimals: the same, unless
 /// that would round a real error to "0.0000" (two seeds with nearly equal
 /// slopes gave 4.4e-5): then two significant digits.
@@ -300,6 +298,8 @@ fn error_text(e: f64) -> String {
     }
 }
 
+/// A sample time (> 0) to four significant digits: fixed-point without
+/// trailing zeros from 1e-4 to 1e6, else in exponent form.
 fn four_digits(x: f64) -> String {
     if !(1e-4..1e6).contains(&x) {
         return format!("{x:.3e}");

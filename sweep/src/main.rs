@@ -691,8 +691,8 @@ fn print_check(
              lambda = 0.1, r = 0.1; 2D, L = 150, t = 1000, where lambda = 0.03 came out about right)"
         }
         sweep::manifest::Scene::ViscoelasticExplosion => {
-            "an upper bound: every particle within v0 t_max of the impulse moving at every step, \
-             plus the set-up; particles at rest cost nothing"
+            "an upper bound: every particle within the front's reach by t_max (max(v0 t, 2d + 7 sqrt(d v0 t)), \
+             above every front measured) moving at every step, plus the set-up; particles at rest cost nothing"
         }
     };
     outln!("  ({note}. `sweep status DIR` extrapolates from finished jobs.)")?;

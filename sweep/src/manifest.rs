@@ -682,11 +682,6 @@ impl<'de> serde::de::Visitor<'de> for NoDuplicateKeysVisitor {
     }
 }
 
-/// serde_json refuses a literal like `1e999` (beyond the largest f64,
-/// 1.8e308), `NaN` or `Infinity` as a syntax error that names no key. After
-/// such an error the text is retried with those literals rewritten as marked
-/// strings, so phase 1 reports them against their field like any other bad
-/// value. Returns None if the text holds none.
 /// A JSON error as a problem at its line and column; `marked` is the text it
 /// was found in when that is `mark_non_finite_literals`' rewrite, whose
 /// columns are shifted by the marks (the message names the text as given).
@@ -722,6 +717,11 @@ fn unmarked_column(marked: &str, line: usize, column: usize) -> usize {
     column.saturating_sub(marks * MARK_EXTRA)
 }
 
+/// serde_json refuses a literal like `1e999` (beyond the largest f64,
+/// 1.8e308), `NaN` or `Infinity` as a syntax error that names no key. After
+/// such an error the text is retried with those literals rewritten as marked
+/// strings, so phase 1 reports them against their field like any other bad
+/// value. Returns None if the text holds none.
 fn mark_non_finite_literals(text: &str) -> Option<String> {
     let mut out = String::with_capacity(text.len() + 16);
     let mut changed = false;
@@ -1811,9 +1811,9 @@ fn front_reach_warning(
 ) -> Option<String> {
     (reach > limit).then(|| {
         format!(
-            "{scene} with L = {side}: the front can get {reach:.1} from the impulse point by t_max (v0 t_max = \
-             {ballistic}; early on it outruns v0), beyond the distance to the boundary ({limit}{what}), so it may \
-             reach it; such a run stops cleanly there and its series end early (raise L or lower t_max)"
+            "{scene} with L = {side}: {}, beyond the distance to the boundary ({limit}{what}), so it may \
+             reach it; such a run stops cleanly there and its series end early (raise L or lower t_max)",
+            engine::spec::front_reach_text(reach, ballistic)
         )
     })
 }
@@ -1985,9 +1985,10 @@ mod tests {
                 "t_max": 1000, "t_first": 0.5, "samples": 20, "seeds": 2}"#,
         );
         assert!(
-            w.iter().any(|w| w.contains("(v0 t_max = 1000;")
-                && w.contains("beyond the distance to the boundary (21")
-                && w.contains("stops cleanly there")),
+            w.iter()
+                .any(|w| w.contains("the front can get v0 t_max = 1000 from")
+                    && w.contains("beyond the distance to the boundary (21")
+                    && w.contains("stops cleanly there")),
             "{w:?}"
         );
         // v0 t_max = 20 < 21, but this run stops at the boundary (measured:
@@ -1995,7 +1996,10 @@ mod tests {
         let w = warnings(
             r#"{"name": "v", "scene": "viscoelastic_explosion", "dim": 2, "L": 50, "t_max": 20, "seeds": 1}"#,
         );
-        assert!(w.iter().any(|w| w.contains("(v0 t_max = 20;")), "{w:?}");
+        assert!(
+            w.iter().any(|w| w.contains("(more than v0 t_max = 20:")),
+            "{w:?}"
+        );
         let w = warnings(
             r#"{"name": "v", "scene": "viscoelastic_explosion", "dim": 2, "L": 50, "t_max": 2, "seeds": 1}"#,
         );
@@ -2007,7 +2011,7 @@ mod tests {
         );
         assert!(
             w.iter()
-                .any(|w| w.contains("(v0 t_max = 4;") && w.contains("boundary (6.5)")),
+                .any(|w| w.contains("(more than v0 t_max = 4:") && w.contains("boundary (6.5)")),
             "{w:?}"
         );
         let w = warnings(

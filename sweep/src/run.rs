@@ -204,8 +204,8 @@ impl StoppedEarly {
             _ => "see the file's notes",
         };
         format!(
-            "{} realization{} ended early ({}): the series end at {at} of {}, and the point keeps only the \
-             samples every seed reached ({remedy})",
+            "{} realization{} ended early ({}): the series end at {at} of the {} (t = 0 included), and the \
+             point keeps only the samples every seed reached ({remedy})",
             self.realizations,
             if self.realizations == 1 { "" } else { "s" },
             self.stop,

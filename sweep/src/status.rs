@@ -41,8 +41,11 @@ pub struct PointStatus {
     pub finished: usize,
     pub planned: usize,
     pub failed: usize,
+    /// Job time (engine wall time summed over realizations; the key keeps
+    /// its old name): core time on a cluster, more than the CPU time on a
+    /// loaded machine.
     pub cpu_seconds: f64,
-    /// Measured: mean CPU seconds per finished realization x realizations left.
+    /// Measured: mean job time per finished realization x realizations left.
     pub cpu_seconds_left: Option<f64>,
     pub collisions: u64,
     pub errors: Vec<ObsError>,
@@ -61,8 +64,9 @@ pub struct StatusReport {
     pub failed: usize,
     /// Unfinished realizations with a checkpoint (they continue from it).
     pub checkpointed: usize,
+    /// Job time spent (see [`PointStatus::cpu_seconds`]).
     pub cpu_seconds: f64,
-    /// Estimated CPU seconds for the unfinished realizations of points with
+    /// Estimated job time for the unfinished realizations of points with
     /// at least one finished realization (others unknown).
     pub cpu_seconds_left: f64,
     /// Points with unfinished realizations but none finished (no measured cost yet).

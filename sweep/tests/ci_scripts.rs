@@ -30,7 +30,9 @@ fn scripts_and_readme_follow_cargo_target_dir() {
         }
     }
     assert!(checked >= 3, "found {checked} scripts in ci/");
-    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
-    let bad = fixed_target_paths(&readme);
-    assert!(bad.is_empty(), "README.md: {bad:?}");
+    for doc in ["README.md", "sweep/README.md", "results/README.md"] {
+        let text = std::fs::read_to_string(root.join(doc)).unwrap();
+        let bad = fixed_target_paths(&text);
+        assert!(bad.is_empty(), "{doc}: {bad:?}");
+    }
 }

@@ -589,7 +589,7 @@ fn early_stops_are_reported_by_run_and_status() {
         .unwrap_or_else(|| panic!("no early-stop line:\n{err}"));
     assert!(
         line.contains("4 realizations ended early (FrontReachedBoundary)")
-            && line.contains("of 61")
+            && line.contains("of the 61 (t = 0 included)")
             && line.contains("raise L or lower t_max"),
         "{line}"
     );
@@ -605,9 +605,9 @@ fn early_stops_are_reported_by_run_and_status() {
         p.samples_reached.iter().max().unwrap(),
     );
     let at = if lo == hi {
-        format!("sample {lo} of 61")
+        format!("sample {lo} of the 61")
     } else {
-        format!("samples {lo}-{hi} of 61")
+        format!("samples {lo}-{hi} of the 61")
     };
     assert!(line.contains(&at), "{line} (expected {at})");
     // The collision count covers every realization to its end.
@@ -624,7 +624,11 @@ fn early_stops_are_reported_by_run_and_status() {
         .and_then(|l| l.split(' ').next())
         .map(|x| x.parse::<f64>().unwrap())
         .unwrap();
-    assert_eq!(reported, total as f64, "{err}");
+    // Printed to 4 significant digits.
+    assert!(
+        (reported - total as f64).abs() <= 5e-4 * total as f64,
+        "{reported} against {total}: {err}"
+    );
     let o = sweep().args(["status", s(&out)]).output().unwrap();
     assert!(o.status.success());
     let st = String::from_utf8_lossy(&o.stdout);

@@ -204,11 +204,9 @@ fn run_d<const D: usize>(
     let mut notes = vec![];
     if spec.front_reach() > limit {
         notes.push(format!(
-            "the front can get {:.1} from the impulse point by t_max (v0 t_max = {}; faster than v0 early on), \
-             beyond the distance to the boundary ({limit:.1}): the run stops cleanly if it gets there (the series \
-             then end early)",
-            spec.front_reach(),
-            spec.v0 * spec.grid.t_max
+            "{}, beyond the distance to the boundary ({limit:.1}): the run stops cleanly if it gets there \
+             (the series then end early)",
+            crate::spec::front_reach_text(spec.front_reach(), spec.v0 * spec.grid.t_max)
         ));
     }
     let times = spec.grid.times();

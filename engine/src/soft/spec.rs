@@ -111,9 +111,9 @@ impl ViscoelasticSpec {
     }
 
     /// Work of one realization in particle steps, for cost estimates: the
-    /// steps times an upper bound of the particles set moving (those within
-    /// v0 t_max of the impulse; the front is slower than v0, and particles at
-    /// rest cost nothing per step), plus the set-up (random insertion, first
+    /// steps times the particles that can be set moving (those within the
+    /// front's reach by t_max, [`Self::front_reach`]: early on the front
+    /// outruns v0; particles at rest cost nothing per step), plus the set-up (random insertion, first
     /// neighbour list), measured at about 30 particle steps per particle.
     /// Measured against it (this project's machine): 2D N = 229 to t = 20,
     /// 0.012 s (estimate 0.016 s at 2e7 steps/s); 2D N = 572 958 to t = 20,
@@ -124,7 +124,7 @@ impl ViscoelasticSpec {
         const SETUP_STEPS_PER_PARTICLE: f64 = 30.0;
         let n = self.n_particles() as f64;
         let density = self.number_density();
-        let reach = self.v0 * self.grid.t_max;
+        let reach = self.front_reach();
         let ball = particle_volume(self.dim) * reach.powi(self.dim as i32);
         let moving = n.min(self.n_impulse() as f64 + density * ball);
         (self.grid.t_max / self.h) * moving + SETUP_STEPS_PER_PARTICLE * n

@@ -342,7 +342,7 @@ pub fn group_series(
                         .collect();
                     *per.entry(key).or_default() += 1;
                 }
-                per.values().any(|&n| n < 2)
+                per.values().all(|&n| n < 2)
             };
             let advice = if one_size_each {
                 format!(
