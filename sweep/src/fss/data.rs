@@ -467,6 +467,18 @@ mod tests {
         assert!(err.contains("--ignore t_max"), "{err}");
         assert!(!err.contains("pass --group-by"), "{err}");
         assert_eq!(group_series(v, &[], &["t_max".into()]).unwrap().len(), 1);
+        // r = 0.5 at three sizes and r = 0.9 at one (found by a review): r
+        // does not change with the size, one group has three sizes, and
+        // ignoring r would merge two physics series: --group-by it.
+        let v = vec![
+            s(20.0, &[("r", "0.5")]),
+            s(30.0, &[("r", "0.5")]),
+            s(40.0, &[("r", "0.5")]),
+            s(20.0, &[("r", "0.9")]),
+        ];
+        let err = group_series(v, &[], &[]).unwrap_err().to_string();
+        assert!(err.contains("--group-by r"), "{err}");
+        assert!(!err.contains("--ignore"), "{err}");
     }
 
     #[test]
