@@ -16,6 +16,9 @@
 //!   orders RK4 >= 4 - 0.3 and Verlet 3.5 +- 0.3;
 //! * head-on collision, A = 0.028: both orders 1.5 +- 0.3.
 
+mod common;
+
+use common::Pair;
 use engine::soft::force::Viscoelastic;
 use engine::soft::headon::{contact_time, converged_restitution, head_on};
 use engine::soft::integrate::{Dynamics, Integrator, Stepper};
@@ -71,21 +74,6 @@ fn nominal_orders_on_a_smooth_damped_oscillator() {
 }
 
 /// Separation of a head-on pair at a fixed time 2 t_c (after the contact).
-struct Pair(Viscoelastic, [u32; 2]);
-impl Dynamics<1> for Pair {
-    fn active(&self) -> &[u32] {
-        &self.1
-    }
-    fn accelerations(&mut self, x: &[[f64; 1]], v: &[[f64; 1]], acc: &mut [[f64; 1]]) {
-        let f = self
-            .0
-            .pair(&[x[0][0] - x[1][0]], &[v[0][0] - v[1][0]])
-            .map_or(0.0, |p| p.force[0]);
-        acc[0] = [f];
-        acc[1] = [-f];
-    }
-}
-
 fn separation_at(law: Viscoelastic, scheme: Integrator, t: f64, n: usize) -> f64 {
     let mut s = Stepper::new(scheme, vec![[-1.0], [1.0]], vec![[0.5], [-0.5]]);
     let mut pair = Pair(law, [0, 1]);

@@ -4,8 +4,11 @@
 //! The viscoelastic scene adds V to the kinetic energy in its blow-up check,
 //! and an elastic (A = 0) pair must conserve the sum through a contact.
 
+mod common;
+
+use common::Pair;
 use engine::soft::force::Viscoelastic;
-use engine::soft::integrate::{Dynamics, Integrator, Stepper};
+use engine::soft::integrate::{Integrator, Stepper};
 
 #[test]
 fn potential_is_the_work_of_the_elastic_force() {
@@ -28,21 +31,6 @@ fn potential_is_the_work_of_the_elastic_force() {
             (v / work - 1.0).abs() < 1e-6,
             "xi {xi}: V {v} vs work {work}"
         );
-    }
-}
-
-struct Pair(Viscoelastic, [u32; 2]);
-impl Dynamics<1> for Pair {
-    fn active(&self) -> &[u32] {
-        &self.1
-    }
-    fn accelerations(&mut self, x: &[[f64; 1]], v: &[[f64; 1]], acc: &mut [[f64; 1]]) {
-        let f = self
-            .0
-            .pair(&[x[0][0] - x[1][0]], &[v[0][0] - v[1][0]])
-            .map_or(0.0, |p| p.force[0]);
-        acc[0] = [f];
-        acc[1] = [-f];
     }
 }
 

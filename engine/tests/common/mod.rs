@@ -130,3 +130,21 @@ pub fn assert_energy_watched(out: &engine::Realization) {
         out.notes
     );
 }
+
+/// Two viscoelastic particles on a line, the force kernel alone: the
+/// head-on collision of the integrator tests (particles 0 and 1 active).
+pub struct Pair(pub engine::soft::force::Viscoelastic, pub [u32; 2]);
+
+impl engine::soft::integrate::Dynamics<1> for Pair {
+    fn active(&self) -> &[u32] {
+        &self.1
+    }
+    fn accelerations(&mut self, x: &[[f64; 1]], v: &[[f64; 1]], acc: &mut [[f64; 1]]) {
+        let f = self
+            .0
+            .pair(&[x[0][0] - x[1][0]], &[v[0][0] - v[1][0]])
+            .map_or(0.0, |p| p.force[0]);
+        acc[0] = [f];
+        acc[1] = [-f];
+    }
+}
