@@ -494,6 +494,18 @@ pub fn front_reach_text(reach: f64, ballistic: f64) -> String {
     }
 }
 
+/// The start note of both explosion scenes when the front can get beyond
+/// `limit`, the distance at which the run stops (see [`front_reach_text`]).
+pub fn front_reach_note(reach: f64, ballistic: f64, limit: f64) -> Option<String> {
+    (reach > limit).then(|| {
+        format!(
+            "{}, beyond the distance to the boundary ({limit:.1}): the run stops cleanly if it gets there \
+             (the series then end early)",
+            front_reach_text(reach, ballistic)
+        )
+    })
+}
+
 impl ExplosionSpec {
     /// [`explosion_front_reach`] at t_max (unit diameter).
     pub fn front_reach(&self) -> f64 {

@@ -3,7 +3,8 @@
 //! For every point: finished/planned realizations, failures, job time
 //! spent (each realization's wall time in the engine, summed: what a
 //! cluster charges per core, and its CPU time on an unloaded core; on a
-//! machine shared with other work it exceeds the CPU time), and the relative standard error (stderr / |mean|) of each
+//! machine shared with other work it exceeds the CPU time), and the
+//! relative standard error (stderr / |mean|) of each
 //! observable at a few sample times (a quarter, half, three quarters of the
 //! log-spaced grid and the last time). With `--target-error e` it also
 //! prints the number of seeds needed so that the relative error of one

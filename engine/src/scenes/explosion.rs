@@ -202,13 +202,11 @@ fn run_d<const D: usize>(
     st.sim.front_limit = Some((centre, limit));
     st.sim.pause_at_sync = true;
     let mut notes = vec![];
-    if spec.front_reach() > limit {
-        notes.push(format!(
-            "{}, beyond the distance to the boundary ({limit:.1}): the run stops cleanly if it gets there \
-             (the series then end early)",
-            crate::spec::front_reach_text(spec.front_reach(), spec.v0 * spec.grid.t_max)
-        ));
-    }
+    notes.extend(crate::spec::front_reach_note(
+        spec.front_reach(),
+        spec.v0 * spec.grid.t_max,
+        limit,
+    ));
     let times = spec.grid.times();
     let max_coll = spec.max_collisions.unwrap_or(u64::MAX);
     let mut stop = StopReason::Completed;

@@ -683,13 +683,11 @@ impl<const D: usize> Scene<D> {
         }
         notes.push(note);
         let limit = spec.boundary_distance();
-        if spec.front_reach() > limit {
-            notes.push(format!(
-                "{}, beyond the distance to the boundary ({limit:.1}): the run stops cleanly if it gets there \
-                 (the series then end early)",
-                crate::spec::front_reach_text(spec.front_reach(), spec.v0 * spec.grid.t_max)
-            ));
-        }
+        notes.extend(crate::spec::front_reach_note(
+            spec.front_reach(),
+            spec.v0 * spec.grid.t_max,
+            limit,
+        ));
         let clock = Clock::new(soft.mechanical_energy(&stepper.x, &stepper.v));
         Ok(Self {
             spec: *spec,
