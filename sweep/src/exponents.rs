@@ -237,8 +237,8 @@ pub fn no_fit_reason(points: &[&PointData], observable: &str, window: (f64, f64)
             .any(|p| p.histograms.iter().any(|h| h.name == observable))
         {
             return format!(
-                "{observable} is a histogram per sample time (a distribution, not a time series): \
-                 fit a series such as its moments instead (`kurtosis`, `a2`), or read it with `sweep export FILE --json`"
+                "{observable} {}",
+                crate::store::histogram_is_not_a_series("fit")
             );
         }
         let available: Vec<&str> = crate::store::observable_names(points.iter().copied())

@@ -296,8 +296,9 @@ pub fn run(args: &PlotArgs) -> Result<()> {
             .any(|p| p.histograms.iter().any(|h| h.name == *obs))
         {
             bail!(
-                "{obs} in {} is a histogram per sample time (a distribution, not a time series), which plot does not draw: plot a series such as its moments instead (`kurtosis`, `a2`), or read it with `sweep export FILE --json`",
-                args.file.display()
+                "{obs} in {} {}",
+                args.file.display(),
+                crate::store::histogram_is_not_a_series("plot")
             );
         }
         let available = crate::store::observable_names(&ens.points);

@@ -214,8 +214,9 @@ pub fn read_file_sized(
             return Err(read_err(
                 path,
                 format!(
-                    "/{}/{id}/{observable} is a histogram per sample time (a distribution, not a time series): collapse a series such as its moments instead (`kurtosis`, `a2`, `M_max`), or read it with `sweep export FILE --json`",
-                    layout::POINTS
+                    "/{}/{id}/{observable} {}",
+                    layout::POINTS,
+                    crate::store::histogram_is_not_a_series("collapse")
                 ),
             ));
         }

@@ -166,6 +166,16 @@ pub mod prov {
 /// others (a realization that stopped early, e.g. an explosion front that
 /// reached the boundary): column j uses the rows that reach it. With one
 /// contributing row stderr is 0, never NaN.
+/// What `fit`, `plot` and `collapse` say of a histogram asked for as a
+/// series: "is a histogram per sample time ...", the advice naming the
+/// command (`fit`, `plot`, `collapse`).
+pub fn histogram_is_not_a_series(command: &str) -> String {
+    format!(
+        "is a histogram per sample time (a distribution, not a time series): {command} a series such as its \
+         moments instead (`kurtosis`, `a2`, `M_max`), or read it with `sweep export FILE --json`"
+    )
+}
+
 pub fn mean_stderr(rows: &[&[f64]]) -> (Vec<f64>, Vec<f64>) {
     let (m, s, _) = mean_stderr_count(rows);
     (m, s)
