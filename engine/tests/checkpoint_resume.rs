@@ -252,6 +252,25 @@ fn a_checkpoint_of_another_run_is_refused() {
     assert!(e.contains("checksum"), "{e}");
 }
 
+/// The 2D viscoelastic explosion at L = 30 (t_first = 0.5) whose seed-1
+/// checkpoint of format version 1 is `bytes`, and that checkpoint (read,
+/// checked to be version 1 and to belong to it).
+fn version_1_checkpoint(bytes: &[u8], t_max: f64, samples: usize) -> (SceneSpec, Checkpoint) {
+    let spec = SceneSpec::ViscoelasticExplosion(ViscoelasticSpec::new(
+        2,
+        30.0,
+        SampleGrid {
+            t_max,
+            t_first: 0.5,
+            samples,
+        },
+    ));
+    let c = Checkpoint::from_bytes(bytes.to_vec()).unwrap();
+    assert_eq!(c.version(), 1);
+    assert!(c.belongs_to(&spec, 1));
+    (spec, c)
+}
+
 /// A checkpoint of format version 1 (written by the build before the
 /// viscoelastic explosion's state lost its measured collision time and its
 /// boundary note: `data/viscoelastic_v1.ckpt`, the fifth of nine
@@ -260,19 +279,7 @@ fn a_checkpoint_of_another_run_is_refused() {
 /// build go on after an upgrade instead of starting again.
 #[test]
 fn a_version_1_checkpoint_resumes() {
-    let spec = SceneSpec::ViscoelasticExplosion(ViscoelasticSpec::new(
-        2,
-        30.0,
-        SampleGrid {
-            t_max: 5.0,
-            t_first: 0.5,
-            samples: 8,
-        },
-    ));
-    let bytes = include_bytes!("data/viscoelastic_v1.ckpt").to_vec();
-    let c = Checkpoint::from_bytes(bytes).unwrap();
-    assert_eq!(c.version(), 1);
-    assert!(c.belongs_to(&spec, 1));
+    let (spec, c) = version_1_checkpoint(include_bytes!("data/viscoelastic_v1.ckpt"), 5.0, 8);
     let mut whole = engine::run(&spec, 1, &Silent).unwrap();
     let mut resumed =
         engine::run_resumable(&spec, 1, &Silent, Some(c), &mut NoCheckpoints).unwrap();
@@ -296,19 +303,11 @@ fn a_version_1_checkpoint_resumes() {
 /// resumed into a longer, contaminated series (found by a review).
 #[test]
 fn a_version_1_checkpoint_past_the_boundary_is_refused() {
-    let spec = SceneSpec::ViscoelasticExplosion(ViscoelasticSpec::new(
-        2,
-        30.0,
-        SampleGrid {
-            t_max: 100.0,
-            t_first: 0.5,
-            samples: 10,
-        },
-    ));
-    let bytes = include_bytes!("data/viscoelastic_v1_past_boundary.ckpt").to_vec();
-    let c = Checkpoint::from_bytes(bytes).unwrap();
-    assert_eq!(c.version(), 1);
-    assert!(c.belongs_to(&spec, 1));
+    let (spec, c) = version_1_checkpoint(
+        include_bytes!("data/viscoelastic_v1_past_boundary.ckpt"),
+        100.0,
+        10,
+    );
     match engine::run_resumable(&spec, 1, &Silent, Some(c), &mut NoCheckpoints) {
         Err(EngineError::Checkpoint(why)) => assert!(why.contains("periodic boundary"), "{why}"),
         other => panic!("resumed: {other:?}"),
