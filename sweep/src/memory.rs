@@ -157,10 +157,21 @@ impl Budget {
     pub fn parallel(&self, wanted: usize) -> usize {
         match &self.available {
             Some(a) if self.largest > 0.0 => {
-                ((a.bytes / self.largest).floor() as usize).clamp(1, wanted.max(1))
+                (self.at_once(a.bytes) as usize).clamp(1, wanted.max(1))
             }
             _ => wanted.max(1),
         }
+    }
+
+    /// How many of the largest jobs fit in `bytes` together. Every job's
+    /// estimate includes the process's own baseline
+    /// (`engine::spec::memory::BASELINE`), but the jobs run as threads of
+    /// one process, so it is counted once (until session 13 it was counted
+    /// per job: jobs of 25 kB ran one at a time under `SWEEP_MEMORY=100M`).
+    fn at_once(&self, bytes: f64) -> f64 {
+        let baseline = engine::spec::memory::BASELINE.min(self.largest);
+        let per_job = (self.largest - baseline).max(1.0);
+        ((bytes - baseline) / per_job).floor().max(0.0)
     }
 
     /// One line for `sweep check`.
@@ -170,7 +181,7 @@ impl Budget {
                 "{} available ({}): up to {} such jobs at once",
                 human_bytes(a.bytes),
                 a.source,
-                (a.bytes / self.largest.max(1.0)).floor()
+                self.at_once(a.bytes)
             ),
             None => "available memory unknown".into(),
         };
@@ -208,6 +219,31 @@ mod tests {
         assert_eq!(parse_size("x"), None);
         assert_eq!(parse_size("-1G"), None);
         assert_eq!(parse_size("12Q"), None);
+    }
+
+    /// Jobs share one process: its baseline is counted once, not per job.
+    #[test]
+    fn jobs_at_once_count_the_process_baseline_once() {
+        let baseline = engine::spec::memory::BASELINE;
+        let budget = |available: f64| Budget {
+            per_point: vec![baseline + 1e6],
+            largest: baseline + 1e6,
+            available: Some(Available {
+                bytes: available,
+                source: "test".into(),
+            }),
+        };
+        // 100 MB: the baseline and 36 jobs of 1 MB, not one job of 65 MB.
+        assert_eq!(budget(100e6).parallel(64), 36);
+        assert_eq!(budget(100e6).parallel(8), 8);
+        assert!(
+            budget(100e6).describe().contains("up to 36 such jobs"),
+            "{}",
+            budget(100e6).describe()
+        );
+        // Room for one job only (or less: still one, as before).
+        assert_eq!(budget(baseline + 1.5e6).parallel(8), 1);
+        assert_eq!(budget(baseline).parallel(8), 1);
     }
 
     #[test]

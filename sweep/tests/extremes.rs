@@ -548,11 +548,12 @@ fn huge_boxes_are_decided_up_front() {
 
 #[test]
 fn jobs_that_fit_one_by_one_run_one_by_one() {
-    // Two jobs of ~90 MB each with 150 MiB available: one at a time.
+    // Two jobs of ~127 MB each (64 MB of it the process's baseline, shared)
+    // with 150 MiB available: one at a time.
     let o = sweep_env(
-        "2 jobs of 90 MB, 150 MiB available, --jobs 2",
+        "2 jobs of 127 MB, 150 MiB available, --jobs 2",
         "run",
-        r#"{"name": "mem", "scene": "free_cooling", "dim": 2, "L": 626, "phi": 0.2, "r": 0.9,
+        r#"{"name": "mem", "scene": "free_cooling", "dim": 2, "L": 1000, "phi": 0.2, "r": 0.9,
             "delta": 1e-4, "t_max": 0.05, "samples": 5, "seeds": 2}"#,
         &["--jobs", "2"],
         &[("SWEEP_MEMORY", "150M")],
