@@ -101,6 +101,10 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     now: f64,
     origin: f64,
     pub collisions: u64,
+    /// Collisions with at least one active (type I) particle: all of them
+    /// unless an explosion's ambient gas moves (lambda > 0), whose own
+    /// collisions are not the blast's.
+    pub active_collisions: u64,
     pub events: u64,
     /// Cell crossings processed (diagnostics).
     pub crossings: u64,
@@ -234,6 +238,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             now: 0.0,
             origin: 0.0,
             collisions: 0,
+            active_collisions: 0,
             events: 0,
             crossings: 0,
             burst_start: 0.0,
@@ -758,6 +763,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.p.kin[i].stamp = self.p.kin[i].stamp.wrapping_add(1);
         self.p.kin[j].stamp = self.p.kin[j].stamp.wrapping_add(1);
         self.collisions += 1;
+        self.active_collisions += u64::from(!ambient_pair);
         self.progress_pending += 1;
         if self.first_collision_time < 0.0 && 2 * self.collisions >= self.p.len() as u64 {
             self.first_collision_time = self.time();
@@ -835,20 +841,75 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.queue.set(i, f64::INFINITY);
     }
 
-    /// The other particles in the cells around `i`'s (its own cell excluded),
-    /// as the hopping rule counts neighbours.
-    pub fn surrounding(&self, i: usize, out: &mut Vec<usize>) {
+    /// The other particles in the 3^D squares of `squares` around `i`'s
+    /// square (its own square excluded), at the current time: the hopping
+    /// rule's neighbours (physics.md section 5: squares of side d; a grid
+    /// of floor(L) squares per axis, as the cluster boxes). Where the event
+    /// loop's cells are those squares (one diameter wide: every gas above
+    /// phi of about 0.12 in 2D) they are read off its cell lists. Where its
+    /// cells are wider ([`cell_width`], dilute gases), the cells that cover
+    /// the squares are scanned and their particles kept by square: until
+    /// session 13 the cells themselves were taken for the squares, so that
+    /// at phi = 0.05 particles 2.3 d away counted as neighbours.
+    pub fn surrounding(&self, i: usize, squares: &CellGrid<D>, out: &mut Vec<usize>) {
         out.clear();
-        let own = self.ev[i].cell as usize;
-        self.grid.for_each_neighbour(own, |c| {
-            if c != own {
-                let mut j = self.head[c];
-                while j != NIL {
-                    out.push(j as usize);
-                    j = self.p.kin[j as usize].link;
+        if squares.per_axis == self.grid.per_axis {
+            let own = self.ev[i].cell as usize;
+            self.grid.for_each_neighbour(own, |c| {
+                if c != own {
+                    let mut j = self.head[c];
+                    while j != NIL {
+                        out.push(j as usize);
+                        j = self.p.kin[j as usize].link;
+                    }
+                }
+            });
+            return;
+        }
+        let square_of =
+            |k: usize| squares.coords_of(&self.bx.wrap(&self.p.position_at(k, self.now)));
+        let (ns, nc) = (squares.per_axis, self.grid.per_axis);
+        let own = square_of(i);
+        // Per axis, the event cells that overlap the three squares (each
+        // square, narrower than a cell, overlaps at most two).
+        let mut cells: [Vec<usize>; D] = std::array::from_fn(|_| Vec::with_capacity(6));
+        for (k, axis) in cells.iter_mut().enumerate() {
+            for o in [ns - 1, 0, 1] {
+                let q = (own[k] + o) % ns;
+                let lo = q as f64 * squares.width;
+                for x in [lo, lo + squares.width] {
+                    let c = ((x / self.grid.width).floor() as usize).min(nc - 1);
+                    // The far edge of a square ending on a cell boundary
+                    // belongs to the next cell, which it does not overlap.
+                    if x > lo && c as f64 * self.grid.width >= x {
+                        continue;
+                    }
+                    if !axis.contains(&c) {
+                        axis.push(c);
+                    }
                 }
             }
-        });
+        }
+        let near = |a: usize, b: usize| {
+            let d = (a + ns - b) % ns;
+            d <= 1 || d == ns - 1
+        };
+        let total: usize = cells.iter().map(Vec::len).product();
+        for m in 0..total {
+            let (mut rest, mut c) = (m, [0usize; D]);
+            for k in 0..D {
+                c[k] = cells[k][rest % cells[k].len()];
+                rest /= cells[k].len();
+            }
+            let mut j = self.head[self.grid.index(&c)];
+            while j != NIL {
+                let q = square_of(j as usize);
+                if q != own && (0..D).all(|k| near(q[k], own[k])) {
+                    out.push(j as usize);
+                }
+                j = self.p.kin[j as usize].link;
+            }
+        }
     }
 
     /// Contact distance of a pair: the sum of the radii.
@@ -1327,6 +1388,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         }
         s.last_pair = (r.u64()? as u32, r.u64()? as u32);
         s.alive = r.u64()? as usize;
+        // Every collision's unless the scene says otherwise (an explosion
+        // with a moving ambient gas stores its own count).
+        s.active_collisions = s.collisions;
         let (tallied, sum, count) = (r.bool()?, r.f64()?, r.u64()?);
         s.scattering = tallied.then_some(ScatteringTally { sum, count });
         // As `rebuild_cells(true)` links them, without touching positions.

@@ -24,7 +24,7 @@ use crate::checkpoint::{exactly, offer, Checkpoint, CheckpointSink};
 use crate::edmd::Edmd;
 use crate::error::EngineError;
 use crate::geometry::vector::{norm2, Vector};
-use crate::geometry::PeriodicBox;
+use crate::geometry::{CellGrid, PeriodicBox};
 use crate::init::{random_positions_around, thermal_velocities};
 use crate::laws::Smooth;
 use crate::observe::explosion::observe;
@@ -133,6 +133,7 @@ impl<const D: usize> State<D> {
             w.f64s(&sn.positions);
             w.bools(&sn.active);
         }
+        w.u64(self.sim.active_collisions);
         w.finish()
     }
 
@@ -143,7 +144,7 @@ impl<const D: usize> State<D> {
         c: Checkpoint,
     ) -> Result<(Self, usize), EngineError> {
         let whole = SceneSpec::Explosion(*spec);
-        let (sim, mut r, next) = Edmd::resume(
+        let (mut sim, mut r, next) = Edmd::resume(
             &c,
             &whole,
             seed,
@@ -168,6 +169,14 @@ impl<const D: usize> State<D> {
                 positions,
                 active,
             });
+        }
+        if c.version() >= 3 {
+            sim.active_collisions = r.u64()?;
+        } else if spec.lambda > 0.0 {
+            return Err(EngineError::Checkpoint(format!(
+                "written by an older build (format version {}), which counted the ambient gas's own                  collisions in collisions_per_active; the count cannot be recovered",
+                c.version()
+            )));
         }
         r.finish()?;
         Ok((
@@ -216,6 +225,8 @@ fn run_d<const D: usize>(
         st.sim.hook_every = Some(spec.n_check);
     }
     let mut neighbours = vec![];
+    // The hopping rule's squares of side d (floor(L) per axis).
+    let squares = CellGrid::<D>::new(side, 1.0);
     for (k, &t) in times.iter().enumerate().skip(first) {
         while stop == StopReason::Completed && !st.sim.run_until(t, max_coll, progress)? {
             if std::mem::take(&mut st.sim.paused) {
@@ -225,7 +236,7 @@ fn run_d<const D: usize>(
             if st.sim.hook_due {
                 st.sim.hook_due = false;
                 if let Some(kappa) = spec.kappa {
-                    st.hopped += hop(&mut st.sim, kappa, &mut neighbours);
+                    st.hopped += hop(&mut st.sim, kappa, &squares, &mut neighbours);
                 }
                 continue;
             }
@@ -254,7 +265,10 @@ fn run_d<const D: usize>(
                 active: sim.p.active.clone(),
             });
         }
-        let cpa = 2.0 * sim.collisions as f64 / f.n_active.max(1) as f64;
+        // Collisions with an active particle: at lambda > 0 the ambient
+        // gas's own (elastic, type E with E) are not the blast's (until
+        // session 13 they were counted, 50-100x the blast's at lambda = 0.3).
+        let cpa = 2.0 * sim.active_collisions as f64 / f.n_active.max(1) as f64;
         for (v, x) in st.series.iter_mut().zip([
             f.radius,
             f.n_active as f64,
@@ -380,6 +394,7 @@ fn energy_drift_note(en: &[f64]) -> Option<String> {
 fn hop<const D: usize>(
     sim: &mut Edmd<D, Smooth>,
     kappa: f64,
+    squares: &CellGrid<D>,
     neighbours: &mut Vec<usize>,
 ) -> usize {
     let mut leaving = vec![];
@@ -388,7 +403,7 @@ fn hop<const D: usize>(
         if sim.p.is_removed(i) || !sim.p.active[i] {
             continue;
         }
-        sim.surrounding(i, neighbours);
+        sim.surrounding(i, squares, neighbours);
         if neighbours.len() < 8 {
             continue;
         }
