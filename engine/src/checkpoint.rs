@@ -33,7 +33,11 @@ const MAGIC: &[u8; 8] = b"GECKPT\0\0";
 /// contact onsets (its initial collision time is kinetic theory) nor
 /// whether it noted the boundary (it stops there). Version 1 is still read
 /// (those fields are skipped), so jobs checkpointed by an older build go on.
-pub const FORMAT_VERSION: u32 = 2;
+/// 3: the hard-particle explosion stores its collisions with an active
+/// particle (`Edmd::active_collisions`). Versions 1 and 2 are still read:
+/// at lambda = 0 that count is every collision; at lambda > 0 it cannot be
+/// recovered, and the job starts again.
+pub const FORMAT_VERSION: u32 = 3;
 /// The oldest version this build reads.
 const OLDEST_READ_VERSION: u32 = 1;
 /// The format version in a checkpoint's header (after the magic).

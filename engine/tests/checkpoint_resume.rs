@@ -313,3 +313,42 @@ fn a_version_1_checkpoint_past_the_boundary_is_refused() {
         other => panic!("resumed: {other:?}"),
     }
 }
+
+/// The 2D explosion (L = 30, r = 0.5, t = 0.5..5, 8 samples) whose seed-1
+/// checkpoints of format version 2 are `data/explosion_v2_lambda0.ckpt`
+/// and `data/explosion_v2_lambda03.ckpt` (the fifth of eight, t = 1.34,
+/// written by the build before the scene counted collisions with an active
+/// particle apart, 4e7b896).
+fn version_2_explosion(lambda: f64, bytes: &[u8]) -> (SceneSpec, Checkpoint) {
+    let spec = SceneSpec::Explosion(ExplosionSpec {
+        lambda,
+        ..common::explosion_2d(30.0, 0.2, 0.5, common::grid(0.5, 5.0, 8))
+    });
+    let c = Checkpoint::from_bytes(bytes.to_vec()).unwrap();
+    assert_eq!(c.version(), 2);
+    assert!(c.belongs_to(&spec, 1));
+    (spec, c)
+}
+
+/// In a gas at rest every collision has an active particle, so a version-2
+/// checkpoint resumes into this build's uninterrupted run bit for bit.
+#[test]
+fn a_version_2_explosion_checkpoint_at_rest_resumes() {
+    let (spec, c) = version_2_explosion(0.0, include_bytes!("data/explosion_v2_lambda0.ckpt"));
+    let whole = engine::run(&spec, 1, &Silent).unwrap();
+    let resumed = engine::run_resumable(&spec, 1, &Silent, Some(c), &mut NoCheckpoints).unwrap();
+    assert_eq!(text(&resumed), text(&whole));
+}
+
+/// With a moving ambient gas (lambda > 0) the older build's count mixed in
+/// the ambient gas's own collisions and cannot be split: the checkpoint is
+/// refused (the runner then starts the job again), not resumed into a
+/// series that changes meaning halfway.
+#[test]
+fn a_version_2_explosion_checkpoint_in_an_ambient_gas_is_refused() {
+    let (spec, c) = version_2_explosion(0.3, include_bytes!("data/explosion_v2_lambda03.ckpt"));
+    match engine::run_resumable(&spec, 1, &Silent, Some(c), &mut NoCheckpoints) {
+        Err(EngineError::Checkpoint(why)) => assert!(why.contains("older build"), "{why}"),
+        other => panic!("resumed: {other:?}"),
+    }
+}

@@ -66,3 +66,39 @@ fn only_collisions_with_impulse_born_particles_dissipate() {
         *na.last().unwrap()
     );
 }
+
+/// `collisions_per_active` counts the collisions of active (type I)
+/// particles, not the ambient gas's own (physics.md section 5: per active
+/// particle). Until session 13 the E-E collisions were counted too: 47.6
+/// "collisions per active particle" at t = 0.5 here (an audit's finding),
+/// where a particle at v0 has a mean free time of about 2.
+#[test]
+fn collisions_per_active_leave_out_the_ambient_gas() {
+    let lambda = 0.3;
+    let out = engine::run(&spec(0.5, lambda, 4.0, 0), 5, &engine::output::Silent).unwrap();
+    let (na, cpa) = (
+        out.series("Na").unwrap(),
+        out.series("collisions_per_active").unwrap(),
+    );
+    let n = out.n_particles as f64 / (80.0 * 80.0);
+    let g2 = engine::theory::g2(2, 0.2);
+    // An active particle moves at about v0 or less, among ambient particles
+    // of rms speed lambda v0: it collides at most at 2 n g2 (v0 + 3 lambda v0)
+    // (Enskog, 2D: collision cross-section 2d), so the collisions with an
+    // active particle up to t_k are at most the sum of Na(t_k) dt times that
+    // (Na never decreases), and at least the activations, Na - 4.
+    let rate = 2.0 * n * g2 * (1.0 + 3.0 * lambda);
+    let mut bound = 0.0;
+    for k in 1..out.time.len() {
+        bound += na[k] * (out.time[k] - out.time[k - 1]) * rate;
+        let active_collisions = 0.5 * cpa[k] * na[k];
+        assert!(
+            active_collisions >= na[k] - 4.0 - 1e-9 && active_collisions <= bound,
+            "t = {}: {active_collisions} collisions with an active particle, Na = {}, at most {bound}",
+            out.time[k],
+            na[k]
+        );
+    }
+    // The ambient gas itself collided far more often.
+    assert!(out.collisions as f64 > 10.0 * 0.5 * cpa.last().unwrap() * na.last().unwrap());
+}
