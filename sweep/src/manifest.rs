@@ -1436,12 +1436,7 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
     if !problems.is_empty() {
         return Err(problems);
     }
-    if restitution.allows_collapse() {
-        warnings.push(format!(
-            "delta = 0 with r = {r0} < 1: inelastic collapse possible (the run may stop with an error); \
-             set delta, e.g. \"delta\": 1e-4, so slow collisions are elastic"
-        ));
-    }
+    warnings.extend(collapse_warning(&restitution));
 
     if law.rotation_decoupled() {
         warnings.push(
@@ -1631,7 +1626,7 @@ fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built
     if let Some(m) = ex.max_collisions {
         x.push("max_collisions", Scalar::U(m));
     }
-    let mut warnings = vec![];
+    let mut warnings: Vec<String> = collapse_warning(&restitution).into_iter().collect();
     if ex.lambda == 0.0 {
         warnings.extend(front_reach_warning(
             "explosion",
@@ -1793,6 +1788,19 @@ fn build_viscoelastic(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
         ", L/2 minus two diameters",
     );
     Ok((spec, x.params, warnings.into_iter().collect()))
+}
+
+/// The warning of the hard-particle scenes whose restitution allows an
+/// inelastic collapse (delta = 0 with r < 1; physics.md section 2: accepted
+/// only with a warning that the run may stall).
+fn collapse_warning(restitution: &Restitution) -> Option<String> {
+    restitution.allows_collapse().then(|| {
+        format!(
+            "delta = 0 with r = {} < 1: inelastic collapse possible (the run may stop with an error); \
+             set delta, e.g. \"delta\": 1e-4, so slow collisions are elastic",
+            restitution.r0
+        )
+    })
 }
 
 /// The warning of both explosion scenes when `reach`, how far the front
@@ -2114,6 +2122,25 @@ mod tests {
             m.warnings
         );
         assert_eq!(p.seeds, vec![4, 2]);
+    }
+
+    /// Explosions with delta = 0 and r < 1 get the same warning as free
+    /// cooling (physics.md section 2; until session 13 they got none); the
+    /// default delta (1e-4) and r = 1 do not.
+    #[test]
+    fn explosions_warn_of_collapse_too() {
+        let warned = |extra: &str| {
+            let m = Manifest::from_json(&format!(
+                r#"{{"name": "e", "scene": "explosion", "L": 30, "t_max": 10, "seeds": 1{extra}}}"#
+            ))
+            .unwrap();
+            m.warnings
+                .iter()
+                .any(|w| w.contains("inelastic collapse possible"))
+        };
+        assert!(warned(r#", "r": 0.5, "delta": 0"#));
+        assert!(!warned(r#", "r": 0.5"#));
+        assert!(!warned(r#", "r": 1, "delta": 0"#));
     }
 
     #[test]
