@@ -479,15 +479,67 @@ pub fn explosion_front_reach(v0: f64, t: f64, d: f64) -> f64 {
     ballistic.max(d * (2.0 + 7.0 * (ballistic / d).sqrt()))
 }
 
+/// How far the front of an inelastic hard-particle blast in a gas at rest
+/// can get by time `t` (unit diameter and masses): it soon sweeps the gas
+/// up into a shell that keeps its radial momentum, the 2D impulse of the
+/// 2D particles at v0 (the snowplough, R ~ t^(1/(D+1)), physics.md section
+/// 7), so R^(D+1) = (D+1) P t / (n w_D) with w_D the unit ball's volume,
+/// and then, once its front has slowed to about delta, its collisions turn
+/// elastic (the cut-off) and it spreads as an elastic blast, t^(2/(D+2)),
+/// from there. Measured (session 13: the farthest moving particle of 2
+/// seeds, snapshots at log-spaced times to t = 2 x 10^4 - 10^5; delta 10^-4
+/// to 10^-2, sigma = 2 and inf, hopping): it stays within
+/// 2 + 15 l + C (...)^(1/(D+1)), l the free path through the gas at rest,
+/// C = 2.2 up to r = 0.5 and rising to 3.2 at r = 0.9, at phi 0.1 - 0.4 in
+/// 2D and 3D (at most 0.80 of it), where the front first outruns the
+/// shell's law (t of 10 - 100) and then settles to about 1.6 times the
+/// law's radius (r = 0.1). None outside what was measured: r > 0.9 (the
+/// blast stays elastic longer), phi < 0.1 (the fastest particles run ahead
+/// ballistically for many free paths) or sigma < 1.
+pub fn inelastic_front_reach(
+    gas: &GasSpec,
+    restitution: &Restitution,
+    v0: f64,
+    t: f64,
+) -> Option<f64> {
+    let r = restitution.r0;
+    if !(r <= 0.9 && gas.phi >= 0.1 && restitution.sigma >= 1.0 && v0 > 0.0) {
+        return None;
+    }
+    let d = gas.dim as f64;
+    let n = gas.phi / unit_sphere_volume(gas.dim);
+    let ball = unit_sphere_volume(gas.dim) * 2f64.powi(gas.dim as i32);
+    let free_path = v0 * crate::theory::impulse_mean_free_time(gas.dim, n, v0, 1.0);
+    let c = 2.2 + (r - 0.5).max(0.0) / 0.4;
+    let a = c * ((d + 1.0) * 2.0 * d * v0 / (n * ball)).powf(1.0 / (d + 1.0));
+    let offset = 2.0 + 15.0 * free_path;
+    // The bound's own front speed, a t^(1/(D+1)) / ((D+1) t), comes down to delta at t_delta.
+    let t_delta = if restitution.delta > 0.0 {
+        (a / ((d + 1.0) * restitution.delta)).powf((d + 1.0) / d)
+    } else {
+        f64::INFINITY
+    };
+    Some(if t <= t_delta {
+        offset + a * t.powf(1.0 / (d + 1.0))
+    } else {
+        (offset + a * t_delta.powf(1.0 / (d + 1.0))) * (t / t_delta).powf(2.0 / (d + 2.0))
+    })
+}
+
 /// "the front can get 26.1 from the impulse point by t_max (...)", with
-/// `reach` from [`explosion_front_reach`] and `ballistic` = v0 t_max: the
-/// words the warning of `sweep check` and the start note of both
-/// explosion scenes share.
+/// `reach` from [`ExplosionSpec::front_reach`] (or the viscoelastic one)
+/// and `ballistic` = v0 t_max: the words the warning of `sweep check` and
+/// the start note of both explosion scenes share.
 pub fn front_reach_text(reach: f64, ballistic: f64) -> String {
     if reach > ballistic {
         format!(
             "the front can get {reach:.1} from the impulse point by t_max (more than v0 t_max = {ballistic}: \
              early on it outruns v0)"
+        )
+    } else if reach < ballistic {
+        format!(
+            "the front of this inelastic blast can get about {reach:.0} from the impulse point by t_max \
+             (it sweeps the gas up into a shell, R ~ t^(1/(D+1)))"
         )
     } else {
         format!("the front can get v0 t_max = {ballistic} from the impulse point")
@@ -507,9 +559,16 @@ pub fn front_reach_note(reach: f64, ballistic: f64, limit: f64) -> Option<String
 }
 
 impl ExplosionSpec {
-    /// [`explosion_front_reach`] at t_max (unit diameter).
+    /// How far the front can get by t_max: [`explosion_front_reach`] (unit
+    /// diameter), or [`inelastic_front_reach`] where it applies and is
+    /// smaller (in a gas at rest: with lambda > 0 the ambient gas's own
+    /// motion carries the type-I particles on).
     pub fn front_reach(&self) -> f64 {
-        explosion_front_reach(self.v0, self.grid.t_max, 1.0)
+        let any = explosion_front_reach(self.v0, self.grid.t_max, 1.0);
+        let inelastic = (self.lambda == 0.0)
+            .then(|| inelastic_front_reach(&self.gas, &self.restitution, self.v0, self.grid.t_max))
+            .flatten();
+        inelastic.map_or(any, |r| r.min(any))
     }
 
     /// How far from the box centre a colliding particle may be before the

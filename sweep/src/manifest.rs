@@ -1630,7 +1630,10 @@ fn build_explosion(a: &[(&'static Key, Scalar)], location: &str) -> Result<Built
     if ex.lambda == 0.0 {
         warnings.extend(front_reach_warning(
             "explosion",
-            gas.side,
+            format!(
+                "L = {}, r = {}, delta = {}, t_max = {}",
+                gas.side, restitution.r0, restitution.delta, grid.t_max
+            ),
             (ex.front_reach(), ex.v0 * grid.t_max),
             ex.boundary_distance(),
             "",
@@ -1782,7 +1785,7 @@ fn build_viscoelastic(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
     }
     let warnings = front_reach_warning(
         "viscoelastic explosion",
-        ve.side,
+        format!("L = {}", ve.side),
         (ve.front_reach(), ve.v0 * ve.grid.t_max),
         ve.boundary_distance(),
         ", L/2 minus two diameters",
@@ -1804,22 +1807,25 @@ fn collapse_warning(restitution: &Restitution) -> Option<String> {
 }
 
 /// The warning of both explosion scenes when `reach`, how far the front
-/// can get by t_max ([`engine::spec::explosion_front_reach`]; with v0 t_max
+/// can get by t_max (`front_reach` of the scene's spec; with v0 t_max
 /// beside it), exceeds the distance `limit` from the impulse point at which
-/// the run stops (`what` says what it is, if anything). Until session 12
-/// this compared v0 t_max alone, which the front outruns early on: a 2D
-/// viscoelastic explosion at L = 50, t_max = 20 stopped at the boundary
-/// without a warning.
+/// the run stops (`what` says what it is, if anything); `point` names the
+/// parameters it depends on. Until session 12 this compared v0 t_max
+/// alone, which the front outruns early on: a 2D viscoelastic explosion at
+/// L = 50, t_max = 20 stopped at the boundary without a warning. Since
+/// session 13 an inelastic blast is bounded by its snowplough law
+/// (`engine::spec::inelastic_front_reach`), where v0 t_max warned for every
+/// shipped inelastic campaign.
 fn front_reach_warning(
     scene: &str,
-    side: f64,
+    point: String,
     (reach, ballistic): (f64, f64),
     limit: f64,
     what: &str,
 ) -> Option<String> {
     (reach > limit).then(|| {
         format!(
-            "{scene} with L = {side}: {}, beyond the distance to the boundary ({limit}{what}), so it may \
+            "{scene} with {point}: {}, beyond the distance to the boundary ({limit}{what}), so it may \
              reach it; such a run stops cleanly there and its series end early (raise L or lower t_max)",
             engine::spec::front_reach_text(reach, ballistic)
         )
@@ -2030,6 +2036,30 @@ mod tests {
                 .any(|w| w.contains("beyond the distance to the boundary (13.5)")),
             "{w:?}"
         );
+        // The shipped 2D inelastic campaign's point (L = 800, r = 0.1, to
+        // t = 10^5): its front got to 190 of the 398.5 (measured at L = 600;
+        // it warned on v0 t_max until session 13). With the cut-off at
+        // delta = 10^-2 the blast turns elastic-like once its front slows
+        // (measured: 298 by t = 10^5), and the elastic blast of r = 1 gets
+        // there soon after 10^4: those two still warn, and say which point.
+        let campaign = |r: f64, delta: f64, t_max: f64| {
+            warnings(&format!(
+                r#"{{"name": "e", "scene": "explosion", "L": 800, "r": {r}, "delta": {delta}, "t_max": {t_max}, "seeds": 1}}"#
+            ))
+            .into_iter()
+            .filter(|w| w.contains("boundary"))
+            .collect::<Vec<_>>()
+        };
+        assert_eq!(campaign(0.1, 1e-4, 1e5), Vec::<String>::new());
+        assert_eq!(campaign(0.5, 1e-4, 1e5), Vec::<String>::new());
+        let w = campaign(0.1, 1e-2, 1e5);
+        assert!(
+            w.len() == 1
+                && w[0].contains("r = 0.1, delta = 0.01, t_max = 100000")
+                && w[0].contains("inelastic blast can get about 670"),
+            "{w:?}"
+        );
+        assert_eq!(campaign(1.0, 1e-4, 1e4).len(), 1);
     }
 
     #[test]
