@@ -267,6 +267,28 @@ fn changed_manifest_is_refused_and_fresh_discards() {
     );
     let e = read_ensemble(&out.join("tiny.h5")).unwrap();
     assert_eq!(e.points[0].param_f64("t_max"), Some(40.0));
+
+    // An ensemble file alone (copied back without sweep.json and jobs/):
+    // a run of a sweep of that name must not replace it (it did, found by
+    // a review), whatever it plans; --fresh still discards it.
+    let bare = tmp.path().join("bare");
+    fs::create_dir(&bare).unwrap();
+    fs::copy(out.join("tiny.h5"), bare.join("tiny.h5")).unwrap();
+    let before = fs::read(bare.join("tiny.h5")).unwrap();
+    let o = sweep()
+        .args(["run", s(&fewer), "--out", s(&bare)])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("tiny.h5 exists but")
+            && err.contains("no sweep.json")
+            && err.contains("--fresh"),
+        "{err}"
+    );
+    assert_eq!(fs::read(bare.join("tiny.h5")).unwrap(), before);
+    run_ok(&["run", s(&fewer), "--out", s(&bare), "--fresh"]);
 }
 
 /// Tiny pseudo-random numbers (no rand dependency); the seed is printed.

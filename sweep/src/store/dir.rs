@@ -261,10 +261,23 @@ impl SweepDir {
     /// Refuses a plan that drops points or seeds the directory already holds.
     /// Read-only: call before touching anything.
     pub fn check_compatible(&self, plan: &Plan) -> Result<(), DirError> {
+        let dir = self.root.display();
         let Some(rec) = self.read_record()? else {
+            // An ensemble file without the record of the sweep that wrote it
+            // (copied back from a cluster alone, or its jobs/ deleted): the
+            // run would replace it with whatever this plan makes (found: a
+            // 16-point file became a 1-point one without a word).
+            let ensemble = self.ensemble(&plan.name);
+            if ensemble.exists() {
+                return Err(DirError::Incompatible(format!(
+                    "{} exists but {dir} has no sweep.json, the record of the sweep that wrote it, so this \
+                     run cannot tell whether it is the same sweep and would replace the file; move it \
+                     away or use another --out (or --fresh to discard it)",
+                    ensemble.display()
+                )));
+            }
             return Ok(());
         };
-        let dir = self.root.display();
         if rec.name != plan.name {
             return Err(DirError::Incompatible(format!(
                 "{dir} holds the sweep `{}`, not `{}`; use another --out (or --fresh to discard `{}`)",
