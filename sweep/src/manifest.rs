@@ -461,6 +461,17 @@ impl fmt::Display for Problem {
 
 impl Problem {
     /// The keys this problem is about (an unknown key's suggestion too).
+    /// Where in the manifest ("points[1]: ", or "" at the top level and
+    /// for problems of the whole manifest).
+    fn location(&self) -> &str {
+        match self {
+            Problem::UnknownKey { location, .. }
+            | Problem::Missing { location, .. }
+            | Problem::Value { location, .. } => location,
+            Problem::Syntax { .. } | Problem::WrongScene { .. } => "",
+        }
+    }
+
     fn keys(&self) -> Vec<String> {
         match self {
             Problem::Syntax { .. } => vec![],
@@ -567,20 +578,32 @@ pub struct Manifest {
 impl Manifest {
     /// Both phases at once. When the first phase refuses the manifest, the
     /// second still checks what the first left standing, and its problems
-    /// are added, except those about a key the first phase already named
-    /// (a key of the wrong type is not also reported missing).
+    /// are added, except those the first phase's dropped keys cause: a key
+    /// it named reported missing anywhere (a key of the wrong type is not
+    /// also reported missing), or any problem of a key it named where it
+    /// named it. A misspelt `betta` in one point no longer hides `beta = 7`
+    /// in another (it did until session 13, found by a review).
     pub fn from_json(text: &str) -> Result<Manifest, ManifestError> {
         match RawManifest::parse_provisional(text) {
             Ok(raw) => raw.expand(),
             Err((mut refused, Some(raw))) => {
                 if let Err(more) = raw.expand() {
-                    let named: Vec<String> =
-                        refused.problems.iter().flat_map(Problem::keys).collect();
-                    refused.problems.extend(
-                        more.problems
-                            .into_iter()
-                            .filter(|p| !p.keys().iter().any(|k| named.contains(k))),
-                    );
+                    let named: Vec<(String, &str)> = refused
+                        .problems
+                        .iter()
+                        .flat_map(|p| p.keys().into_iter().map(move |k| (k, p.location())))
+                        .collect();
+                    let caused = |p: &Problem| {
+                        p.keys().iter().any(|k| {
+                            named.iter().any(|(n, at)| {
+                                n == k
+                                    && (matches!(p, Problem::Missing { .. }) || *at == p.location())
+                            })
+                        })
+                    };
+                    let more: Vec<Problem> =
+                        more.problems.into_iter().filter(|p| !caused(p)).collect();
+                    refused.problems.extend(more);
                 }
                 Err(refused)
             }
@@ -2183,6 +2206,44 @@ mod tests {
                 .any(|m| m.contains("unknown key `phii`; did you mean `phi`?")),
             "{p:?}"
         );
+    }
+
+    /// A misspelt or wrongly typed key hides nothing elsewhere: the other
+    /// points' values of the key it resembles are still checked (until
+    /// session 13 every later problem naming that key was dropped, found
+    /// by a review), and the point where the key was misspelt is not also
+    /// told the key is missing.
+    #[test]
+    fn a_misspelt_key_hides_no_other_point_s_range_error() {
+        let base = r#""name": "t", "scene": "free_cooling", "dim": 3, "L": 16, "phi": 0.05, "r": 0.7, "delta": 1e-3, "t_max": 50, "seeds": 3"#;
+        let p = problems(&format!(
+            r#"{{{base}, "points": [{{"betta": 0.2}}, {{"beta": 7}}, {{"r": 3}}]}}"#
+        ));
+        assert_eq!(p.len(), 3, "{p:?}");
+        assert!(
+            p[0].contains("points[0]: unknown key `betta`; did you mean `beta`?"),
+            "{p:?}"
+        );
+        assert!(p[1].contains("points[1]: beta = 7 is not allowed"), "{p:?}");
+        assert!(p[2].contains("points[2]: r = 3 is not allowed"), "{p:?}");
+        let p = problems(&format!(
+            r#"{{{base}, "betta": 0.2, "points": [{{"beta": 7}}, {{"beta": 0}}]}}"#
+        ));
+        assert_eq!(p.len(), 2, "{p:?}");
+        assert!(p[1].contains("points[0]: beta = 7"), "{p:?}");
+        let p = problems(&format!(
+            r#"{{{base}, "points": [{{"sigma": "Inf"}}, {{"beta": 7}}, {{"sigma": -1}}]}}"#
+        ));
+        assert_eq!(p.len(), 3, "{p:?}");
+        assert!(
+            p[2].contains("points[2]: sigma = -1 is not allowed"),
+            "{p:?}"
+        );
+        // A required key of the wrong type is not also reported missing.
+        let p = problems(
+            r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": "ten", "phi": 0.1, "t_max": 1, "seeds": 1}"#,
+        );
+        assert_eq!(p.len(), 1, "{p:?}");
     }
 
     #[test]
