@@ -378,7 +378,10 @@ impl SampleGrid {
             errs.push(ParamError::new(
                 "t_first",
                 self.t_first,
-                "0 < t_first <= t_max",
+                format!(
+                    "0 < t_first <= t_max (here t_max = {})",
+                    crate::error::readable_number(self.t_max.to_string())
+                ),
             ));
         } else if self.samples > 1 && self.t_first >= self.t_max {
             // `times` then gives one sample: a file whose `samples`

@@ -53,7 +53,7 @@ enum Command {
         /// Discard existing results in the output directory first.
         #[arg(long)]
         fresh: bool,
-        /// Run only shard i of n (1-based) of the unfinished jobs; implies --no-assemble.
+        /// Run only shard i of n (1-based): every n-th job of the full, ordered job list, skipping finished ones; implies --no-assemble.
         #[arg(long, value_name = "I/N")]
         shard: Option<Shard>,
         /// Do not assemble the ensemble file at the end (see `sweep assemble`).

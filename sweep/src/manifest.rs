@@ -1219,17 +1219,12 @@ fn parse_params(
             other => vec![other],
         };
         let mut vals = vec![];
+        let mut repeated = 0;
         for it in items {
             match scalar_of(key, it) {
                 Ok(s) => {
                     if vals.contains(&s) {
-                        problems.push(Problem::Value {
-                            field: k.clone(),
-                            value: json_repr(v),
-                            allowed: "a list of distinct values (each value once)".into(),
-                            location: loc.into(),
-                            points: 1,
-                        });
+                        repeated += 1;
                     } else {
                         vals.push(s);
                     }
@@ -1242,6 +1237,24 @@ fn parse_params(
                     points: 1,
                 }),
             }
+        }
+        // Once per list, however many entries repeat (it was once per
+        // repeat: the same line twice for [0.5, 0.50, 5e-1]).
+        if repeated > 0 {
+            problems.push(Problem::Value {
+                field: k.clone(),
+                value: json_repr(v),
+                allowed: format!(
+                    "a list of distinct values (each value once; {repeated} {} an earlier one)",
+                    if repeated == 1 {
+                        "entry repeats"
+                    } else {
+                        "entries repeat"
+                    }
+                ),
+                location: loc.into(),
+                points: 1,
+            });
         }
         axes.push((key, vals));
     }
@@ -1284,7 +1297,11 @@ fn parse_seeds(v: &Value, loc: &str, problems: &mut Vec<Problem>) -> Option<Seed
                         return None;
                     }
                     None => {
-                        bad(problems, json_repr(x), "non-negative integers".into());
+                        bad(
+                            problems,
+                            json_repr(x),
+                            "integers from 0 to 2^64 - 1 = 18446744073709551615".into(),
+                        );
                         return None;
                     }
                 }
