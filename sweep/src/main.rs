@@ -326,9 +326,9 @@ fn real_main() -> Result<()> {
             observable,
             json,
         } => {
-            let dir = if dir.is_file() {
-                let (_, plan) = load(&dir)?;
-                out_dir(&out, &plan).root
+            let (dir, manifest) = if dir.is_file() {
+                let (text, plan) = load(&dir)?;
+                (out_dir(&out, &plan).root, Some((dir, text)))
             } else if out.out.is_some() {
                 bail!(
                     "--out goes with a manifest: `sweep status MANIFEST --out DIR` or `sweep status DIR` \
@@ -336,16 +336,20 @@ fn real_main() -> Result<()> {
                     dir.display()
                 );
             } else {
-                dir
+                (dir, None)
             };
             if let Some(t) = target_error {
                 if !(t > 0.0 && t < 1.0) {
                     bail!("--target-error {t}: give a relative error between 0 and 1, e.g. 0.01");
                 }
             }
-            let r =
-                sweep::status::status(&SweepDir::new(&dir), target_error, observable.as_deref())
-                    .map_err(anyhow::Error::msg)?;
+            let r = sweep::status::status(
+                &SweepDir::new(&dir),
+                manifest.as_ref().map(|(p, t)| (p.as_path(), t.as_str())),
+                target_error,
+                observable.as_deref(),
+            )
+            .map_err(anyhow::Error::msg)?;
             if json {
                 outln!("{}", serde_json::to_string_pretty(&r)?)?;
             } else {

@@ -85,6 +85,11 @@ pub struct StatusReport {
     pub ensemble_error: Option<String>,
     /// The command that brings the ensemble file up to date, when it is not.
     pub ensemble_update: Option<String>,
+    /// Why `sweep run` would refuse the manifest in this directory, if it
+    /// would (a manifest given with `--out` that drops results or names
+    /// another sweep).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refused: Option<String>,
     pub target_error: Option<f64>,
     /// The observable the seeds for the target error are estimated for.
     pub target_observable: Option<String>,
@@ -157,11 +162,11 @@ fn shell_word(p: &Path) -> String {
 /// The command that brings the ensemble file of `dir` up to date:
 /// `sweep assemble` once every job is finished (it refuses otherwise), else
 /// `sweep run`, which runs the rest and then assembles.
-fn update_command(dir: &SweepDir, all_finished: bool) -> String {
+fn update_command(dir: &SweepDir, manifest: &Path, all_finished: bool) -> String {
     format!(
         "sweep {} {} --out {}",
         if all_finished { "assemble" } else { "run" },
-        shell_word(&dir.manifest_copy()),
+        shell_word(manifest),
         shell_word(&dir.root)
     )
 }
@@ -193,7 +198,7 @@ pub fn stale_warning(file: &Path) -> Option<String> {
             c.missing,
             dir.jobs().display(),
             shell_word(&dir.root),
-            update_command(&dir, finished.len() == plan.jobs.len())
+            update_command(&dir, &dir.manifest_copy(), finished.len() == plan.jobs.len())
         )
     })
 }
@@ -206,21 +211,40 @@ pub fn warn_if_stale(file: &Path) {
     }
 }
 
+/// What is done and left in `dir` of the plan of `manifest` (its path and
+/// text: `sweep status MANIFEST --out DIR`, e.g. an extended manifest
+/// before it runs), or of the copy the last run left (`DIR/manifest.json`,
+/// `sweep status DIR`). Until session 13 a given manifest only located the
+/// directory, and its copy was planned instead (a review's extension to 80
+/// jobs showed "36/36 done").
 pub fn status(
     dir: &SweepDir,
+    manifest: Option<(&Path, &str)>,
     target: Option<f64>,
     observable: Option<&str>,
 ) -> Result<StatusReport, String> {
-    let text = std::fs::read_to_string(dir.manifest_copy()).map_err(|e| {
-        format!(
-            "{}: {e} (is {} a sweep directory?)",
-            dir.manifest_copy().display(),
-            dir.root.display()
-        )
-    })?;
-    let m = Manifest::from_json(&text)
-        .map_err(|e| format!("{}: {e}", dir.manifest_copy().display()))?;
+    let copy = dir.manifest_copy();
+    let (path, text) = match manifest {
+        Some((path, text)) => (path.to_path_buf(), text.to_string()),
+        None => (
+            copy.clone(),
+            std::fs::read_to_string(&copy).map_err(|e| {
+                format!(
+                    "{}: {e} (is {} a sweep directory?)",
+                    copy.display(),
+                    dir.root.display()
+                )
+            })?,
+        ),
+    };
+    let m = Manifest::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     let plan = Plan::new(&m).map_err(|e| e.to_string())?;
+    // A manifest that `sweep run` would refuse here (another sweep, or
+    // points or seeds with results dropped): said, not counted against.
+    let refused = match dir.check_compatible(&plan) {
+        Ok(()) => None,
+        Err(e) => Some(e.to_string()),
+    };
     let scan = dir.scan(&plan, false);
     let finished: BTreeSet<usize> = scan.finished.iter().copied().collect();
 
@@ -386,7 +410,9 @@ pub fn status(
         ensemble_exists,
         ensemble_realizations: realizations,
         ensemble_missing: missing,
-        ensemble_update: (up_to_date == Some(false)).then(|| update_command(dir, all_finished)),
+        ensemble_update: (up_to_date == Some(false) && refused.is_none())
+            .then(|| update_command(dir, &path, all_finished)),
+        refused,
         ensemble_up_to_date: up_to_date,
         ensemble_error: ens_error,
         target_error: target,
@@ -462,6 +488,9 @@ pub fn render(r: &StatusReport) -> String {
             ),
         }
     );
+    if let Some(why) = &r.refused {
+        let _ = writeln!(s, "  `sweep run` would refuse this manifest here: {why}");
+    }
     if let Some(cmd) = &r.ensemble_update {
         let _ = writeln!(
             s,

@@ -268,3 +268,40 @@ fn a_point_whose_jobs_failed_is_not_called_not_started() {
         "{text}"
     );
 }
+
+/// `sweep status MANIFEST --out DIR` plans the given manifest against DIR
+/// (until session 13 it planned DIR's copy of the last run's manifest: an
+/// extension to 80 jobs showed "36/36 done", found by a review): an
+/// extension shows what is done of it, a manifest `run` would refuse says
+/// so, and one whose directory does not exist yet shows nothing done.
+#[test]
+fn status_of_a_given_manifest_plans_that_manifest() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m3 = manifest(tmp.path(), "st.json", TINY);
+    let out = tmp.path().join("out");
+    ok(&["run", s(&m3), "--out", s(&out), "--jobs", "2"]);
+    let m5 = manifest(
+        tmp.path(),
+        "st5.json",
+        &TINY.replace("\"seeds\": 3", "\"seeds\": 5"),
+    );
+    let (text, _) = ok(&["status", s(&m5), "--out", s(&out)]);
+    assert!(text.contains("6/10 realizations done, 4 left"), "{text}");
+    assert!(!text.contains("would refuse"), "{text}");
+    let (text, _) = ok(&["status", s(&out)]);
+    assert!(text.contains("6/6 realizations done"), "{text}");
+    let m2 = manifest(
+        tmp.path(),
+        "st2.json",
+        &TINY.replace("\"seeds\": 3", "\"seeds\": 2"),
+    );
+    let (text, _) = ok(&["status", s(&m2), "--out", s(&out)]);
+    assert!(
+        text.contains("4/4 realizations done")
+            && text.contains("`sweep run` would refuse this manifest here")
+            && text.contains("finished seeds are not in the manifest's seeds"),
+        "{text}"
+    );
+    let (text, _) = ok(&["status", s(&m5), "--out", s(&tmp.path().join("nowhere"))]);
+    assert!(text.contains("0/10 realizations done"), "{text}");
+}
