@@ -405,22 +405,36 @@ pub fn run(args: &PlotArgs) -> Result<()> {
             // The fitted law, drawn in the plot's (possibly scaled) variables:
             // y t^b = A t^(a+b) and x = s t  =>  y' = A s^-(a+b) x^(a+b).
             let a = f.exponent_of_mean + sy_exp;
-            fig = fig.power_law(
-                if f.error_from_seeds {
-                    format!(
-                        "fit {colour}: a = {:.3} +- {:.3} ({} seeds)",
-                        f.exponent, f.exponent_err, f.realizations
-                    )
+            // Drawn in its curve's colour (the legend said "fit 3", a number
+            // it gives no curve). With more curves than colours (they
+            // repeat after 8) the fits are left out of the legend, which
+            // would crowd out the plot, and printed instead.
+            let text = if f.error_from_seeds {
+                format!(
+                    "a = {:.3} +- {:.3} ({} seeds)",
+                    f.exponent, f.exponent_err, f.realizations
+                )
+            } else {
+                // One curve's formal error is no error bar (see `exponents`).
+                format!(
+                    "a = {:.3} ({} seed, no error bar)",
+                    f.exponent, f.realizations
+                )
+            };
+            let in_legend = drawn.len() <= crate::plot::PALETTE.len();
+            if !in_legend {
+                crate::errln!("--fit of {}: {text}", d.label);
+            }
+            fig = fig.fitted_law(
+                if in_legend {
+                    format!("fit: {text}")
                 } else {
-                    // One curve's formal error is no error bar (see `exponents`).
-                    format!(
-                        "fit {colour}: a = {:.3} ({} seed, no error bar)",
-                        f.exponent, f.realizations
-                    )
+                    String::new()
                 },
                 f.prefactor_of_mean * sx.powf(-a),
                 a,
                 (f.t_range.0 * sx, f.t_range.1 * sx),
+                colour,
             );
         }
         fits.push((p, d.label.as_str(), fit));

@@ -166,6 +166,8 @@ pub struct PowerLaw {
     pub prefactor: f64,
     pub exponent: f64,
     pub x_range: (f64, f64),
+    /// Drawn in this palette colour (a fit, in its curve's), else grey.
+    pub colour: Option<usize>,
 }
 
 /// A figure under construction; see the module documentation.
@@ -244,7 +246,24 @@ impl Figure {
             prefactor,
             exponent,
             x_range,
+            colour: None,
         });
+        self
+    }
+    /// As [`Self::power_law`], drawn in palette colour `colour` (a fit to
+    /// the curve of that colour).
+    pub fn fitted_law(
+        mut self,
+        label: impl Into<String>,
+        prefactor: f64,
+        exponent: f64,
+        x_range: (f64, f64),
+        colour: usize,
+    ) -> Self {
+        self = self.power_law(label, prefactor, exponent, x_range);
+        if let Some(last) = self.power_laws.last_mut() {
+            last.colour = Some(colour);
+        }
         self
     }
     /// Logical (SVG) size in pixels; default 800 x 600.
@@ -461,10 +480,10 @@ impl Figure {
             }
             lines.push(RefLine {
                 label: pl.label.clone(),
-                color: if i == 0 {
-                    RGBColor(0, 0, 0)
-                } else {
-                    RGBColor(90, 90, 90)
+                color: match pl.colour {
+                    Some(c) => palette(c),
+                    None if i == 0 => RGBColor(0, 0, 0),
+                    None => RGBColor(90, 90, 90),
                 },
                 dash: [(10.0, 5.0), (4.0, 4.0), (12.0, 4.0)][i % 3],
                 pts,
@@ -933,7 +952,7 @@ impl Scene {
         let tick_font = font(17.0);
         let label_font = font(20.0);
         let title_font = font(20.0);
-        let legend_font = font(16.0);
+        let mut legend_font = font(16.0);
         let size_of = |t: &str, st: &TextStyle| -> Result<(f64, f64), String> {
             root.estimate_text_size(t, st)
                 .map(|(a, b)| (a as f64, b as f64))
@@ -991,24 +1010,35 @@ impl Scene {
         };
         let right = (18.0 * s).max(last_x_label_w / 2.0 + 6.0 * s);
 
-        // Legend entries and size.
-        let line_h = size_of("Tg", &legend_font)?.1 * 1.45;
-        let sample_w = 30.0 * s;
-        let mut text_w: f64 = 0.0;
-        let mut n_entries = 0;
-        for l in self
+        // Legend entries and size: at 16 px, or smaller (down to 9 px) when
+        // that would run past the figure's bottom (found: 16 points with
+        // their fits, 32 entries, wrote the last two over each other below
+        // the edge of a PNG).
+        let labels: Vec<&String> = self
             .series
             .iter()
             .map(|x| &x.label)
             .chain(self.lines.iter().map(|x| &x.label))
             .filter(|l| !l.is_empty())
-        {
-            text_w = text_w.max(size_of(l, &legend_font)?.0);
-            n_entries += 1;
-        }
+            .collect();
+        let n_entries = labels.len();
         let pad = 8.0 * s;
-        let leg_w = pad * 2.0 + sample_w + 8.0 * s + text_w;
-        let leg_h = pad * 2.0 + line_h * n_entries as f64 - 0.3 * line_h;
+        let sample_w = 30.0 * s;
+        let room = h - top - 10.0 * s;
+        let mut size = 16.0;
+        let (line_h, leg_w, leg_h) = loop {
+            let line_h = size_of("Tg", &legend_font)?.1 * 1.45;
+            let mut text_w: f64 = 0.0;
+            for l in &labels {
+                text_w = text_w.max(size_of(l, &legend_font)?.0);
+            }
+            let leg_h = pad * 2.0 + line_h * n_entries as f64 - 0.3 * line_h;
+            if leg_h <= room || size <= 9.0 {
+                break (line_h, pad * 2.0 + sample_w + 8.0 * s + text_w, leg_h);
+            }
+            size = (size * (room / leg_h).max(0.8)).max(9.0);
+            legend_font = font(size);
+        };
 
         let mk_frame = |right: f64| Frame {
             x0: left,
@@ -1372,6 +1402,40 @@ mod tests {
         let t = log_ticks(19f64.log10(), 31f64.log10());
         let labels: Vec<_> = t.iter().filter_map(|t| t.label.clone()).collect();
         assert_eq!(labels, ["20", "30"]);
+    }
+
+    /// A legend of many entries shrinks its font to stay inside the figure
+    /// (found: 32 entries ran past the bottom of a PNG, the last two
+    /// written over each other): 40 here, in 600 pixels.
+    #[test]
+    fn a_long_legend_stays_inside_the_figure() {
+        let mut f = Figure::new("t").log_x().log_y();
+        for k in 0..40 {
+            let x: Vec<f64> = (1..20).map(f64::from).collect();
+            let y = x.iter().map(|x| (k + 1) as f64 * x.powf(-1.2)).collect();
+            f = f.curve(Curve::new(format!("curve number {k}"), x, y));
+        }
+        let svg = f.to_svg_string().unwrap();
+        let mut found = 0;
+        for k in 0..40 {
+            let label = format!("\ncurve number {k}\n");
+            let at = svg
+                .find(&label)
+                .unwrap_or_else(|| panic!("{label} not drawn"));
+            let tag = &svg[svg[..at].rfind("<text").unwrap()..at];
+            let y: f64 = tag
+                .split("y=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            assert!(y < 600.0, "{label} at y = {y}");
+            found += 1;
+        }
+        assert_eq!(found, 40);
     }
 
     #[test]
