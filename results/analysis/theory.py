@@ -23,7 +23,11 @@ def haff_rate(d, n, phi, r):
 
 
 def hz_coefficients(r, beta, q):
-    """Huthmann & Zippelius, PRE 56, R6275 (1997), in tau = G sqrt(T0) t."""
+    """Huthmann & Zippelius, PRE 56, R6275 (1997), in tau = G sqrt(T0) t,
+    for 2D rough DISKS only (physics.md section 8). Spheres have other
+    coefficients and time scale: engine::theory::hz_coefficients(3, ...)
+    (derived in engine/tests/huthmann_zippelius.rs); hz_curves and hz_ratio
+    here would silently give disk theory for sphere data."""
     eta = q * (1 + beta) / (2 * q + 2)
     a = (1 - r * r) / 4 + eta * (1 - eta) / 2
     b = eta * eta / (2 * q)
