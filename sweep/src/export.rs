@@ -71,6 +71,30 @@ pub fn select<'a>(e: &'a Ensemble, point: Option<&str>) -> Result<Vec<&'a PointD
     }
 }
 
+/// The `/provenance` attributes, numbers as JSON numbers (`cpu_seconds`,
+/// `resumed_jobs`: the reader holds every attribute as text, and they
+/// came out as strings), times and hosts as strings.
+fn provenance_json(e: &Ensemble) -> Value {
+    e.provenance
+        .iter()
+        .map(|(k, v)| {
+            use crate::store::prov::{CPU_SECONDS, RESUMED_JOBS};
+            let numeric = [CPU_SECONDS, RESUMED_JOBS].contains(&k.as_str());
+            let n = numeric
+                .then(|| v.parse::<f64>().ok())
+                .flatten()
+                .filter(|x| x.is_finite());
+            let value = match n {
+                Some(x) if x.fract() == 0.0 && x.abs() < 9.0e15 => json!(x as i64),
+                Some(x) => json!(x),
+                None => json!(v),
+            };
+            (k.clone(), value)
+        })
+        .collect::<serde_json::Map<_, _>>()
+        .into()
+}
+
 pub fn to_json(e: &Ensemble, points: &[&PointData]) -> String {
     let v = json!({
         "name": e.name,
@@ -80,7 +104,7 @@ pub fn to_json(e: &Ensemble, points: &[&PointData]) -> String {
         "git_dirty": e.git_dirty,
         "rng_algorithm": e.rng_algorithm,
         "manifest_sha256": e.manifest_sha256,
-        "provenance": e.provenance,
+        "provenance": provenance_json(e),
         "points": points.iter().map(|p| point_json(p)).collect::<Vec<_>>(),
     });
     serde_json::to_string_pretty(&v).expect("json")

@@ -124,6 +124,21 @@ fn jobs_1_jobs_2_and_shards_give_identical_data() {
             .len(),
         5
     );
+    // Numbers of the provenance are JSON numbers (they were strings).
+    assert!(
+        v["provenance"]["cpu_seconds"]
+            .as_f64()
+            .is_some_and(|x| x > 0.0),
+        "{}",
+        v["provenance"]
+    );
+    assert_eq!(
+        v["provenance"]["resumed_jobs"].as_u64(),
+        Some(0),
+        "{}",
+        v["provenance"]
+    );
+    assert!(v["provenance"]["host"].is_string());
 }
 
 #[test]
