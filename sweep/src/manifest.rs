@@ -1908,17 +1908,21 @@ mod tests {
         );
     }
 
+    /// Whether a small explosion manifest with the keys `extra` (",
+    /// \"r\": 1", ...) gets a warning containing `needle`.
+    fn explosion_warns(extra: &str, needle: &str) -> bool {
+        let m = Manifest::from_json(&format!(
+            r#"{{"name": "e", "scene": "explosion", "L": 30, "t_max": 10, "seeds": 1{extra}}}"#
+        ))
+        .unwrap();
+        m.warnings.iter().any(|w| w.contains(needle))
+    }
+
     /// E(t) is stored only where it can change: `check` says so for
     /// r = 1 without hopping, and only there.
     #[test]
     fn elastic_explosion_warns_that_e_is_not_stored() {
-        let warned = |extra: &str| {
-            let m = Manifest::from_json(&format!(
-                r#"{{"name": "e", "scene": "explosion", "L": 30, "t_max": 10, "seeds": 1{extra}}}"#
-            ))
-            .unwrap();
-            m.warnings.iter().any(|w| w.contains("E(t) is constant"))
-        };
+        let warned = |extra: &str| explosion_warns(extra, "E(t) is constant");
         assert!(warned(r#", "r": 1"#));
         assert!(warned(r#", "r": 1, "lambda": 0.5"#));
         assert!(!warned(r#", "r": 0.99"#));
@@ -2199,15 +2203,7 @@ mod tests {
     /// default delta (1e-4) and r = 1 do not.
     #[test]
     fn explosions_warn_of_collapse_too() {
-        let warned = |extra: &str| {
-            let m = Manifest::from_json(&format!(
-                r#"{{"name": "e", "scene": "explosion", "L": 30, "t_max": 10, "seeds": 1{extra}}}"#
-            ))
-            .unwrap();
-            m.warnings
-                .iter()
-                .any(|w| w.contains("inelastic collapse possible"))
-        };
+        let warned = |extra: &str| explosion_warns(extra, "inelastic collapse possible");
         assert!(warned(r#", "r": 0.5, "delta": 0"#));
         assert!(!warned(r#", "r": 0.5"#));
         assert!(!warned(r#", "r": 1, "delta": 0"#));
