@@ -48,6 +48,11 @@ pub struct PointStatus {
     pub cpu_seconds: f64,
     /// Measured: mean job time per finished realization x realizations left.
     pub cpu_seconds_left: Option<f64>,
+    /// For a point with none finished: the engine's work estimate (kinetic
+    /// theory, `sweep check`'s) x realizations left, at the job time per
+    /// unit of estimated work the sweep's finished jobs took.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cpu_seconds_left_estimated: Option<f64>,
     pub collisions: u64,
     pub errors: Vec<ObsError>,
     /// Seeds needed in total for the target error (if asked and defined).
@@ -72,6 +77,11 @@ pub struct StatusReport {
     pub cpu_seconds_left: f64,
     /// Points with unfinished realizations but none finished (no measured cost yet).
     pub points_without_estimate: usize,
+    /// Their job time left by the work estimate, calibrated on the finished
+    /// jobs ([`PointStatus::cpu_seconds_left_estimated`]); `None` when no
+    /// job has finished.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cpu_seconds_left_estimated: Option<f64>,
     pub ensemble_exists: bool,
     /// Realizations the ensemble file holds (`None`: no file, or unreadable).
     pub ensemble_realizations: Option<usize>,
@@ -322,11 +332,30 @@ pub fn status(
             cpu_seconds: cpu,
             cpu_seconds_left: (!recs.is_empty())
                 .then(|| cpu / recs.len() as f64 * (jobs.len() - recs.len()) as f64),
+            cpu_seconds_left_estimated: None,
             collisions: recs.iter().map(|r| r.collisions).sum(),
             errors,
             seeds_needed: None,
             stopped_early,
         });
+    }
+
+    // Points not started: the work estimate, at the job time per unit of
+    // estimated work of the finished jobs (a review found "about 1.5 s
+    // left (+ 8 points ..., cost unknown)" where 10 s were left).
+    let work = |pi: usize| crate::cost::expected_work(&plan.points[pi].spec);
+    let estimated_done: f64 = (0..points.len())
+        .map(|pi| work(pi) * points[pi].finished as f64)
+        .sum();
+    let spent: f64 = points.iter().fold(0.0, |a, p| a + p.cpu_seconds);
+    let per_work = (estimated_done > 0.0 && spent > 0.0).then(|| spent / estimated_done);
+    if let Some(per_work) = per_work {
+        for (pi, p) in points.iter_mut().enumerate() {
+            if p.cpu_seconds_left.is_none() && p.planned > p.finished {
+                p.cpu_seconds_left_estimated =
+                    Some(per_work * work(pi) * (p.planned - p.finished) as f64);
+            }
+        }
     }
 
     // The observable of the target error: as asked, else T, else R, else
@@ -407,6 +436,12 @@ pub fn status(
             .iter()
             .filter(|p| p.cpu_seconds_left.is_none())
             .count(),
+        cpu_seconds_left_estimated: per_work.map(|_| {
+            points
+                .iter()
+                .filter_map(|p| p.cpu_seconds_left_estimated)
+                .fold(0.0, |a, x| a + x)
+        }),
         ensemble_exists,
         ensemble_realizations: realizations,
         ensemble_missing: missing,
@@ -461,13 +496,21 @@ pub fn render(r: &StatusReport) -> String {
                         .filter(|p| p.cpu_seconds_left.is_none() && p.failed > 0)
                         .count();
                     format!(
-                        " (+ {} point{} with no finished realization{}, cost unknown)",
+                        " (+ {} point{} with no finished realization{}, {})",
                         r.points_without_estimate,
                         if r.points_without_estimate == 1 { "" } else { "s" },
                         if failed > 0 {
                             format!(", {failed} of them with failed jobs")
                         } else {
                             String::new()
+                        },
+                        match r.cpu_seconds_left_estimated {
+                            Some(e) if e > 0.0 => format!(
+                                "about {} more by the work estimate of `sweep check`, scaled to \
+                                 the finished jobs' time",
+                                crate::cost::human_seconds(e)
+                            ),
+                            _ => "cost unknown".to_string(),
                         }
                     )
                 } else {

@@ -304,4 +304,25 @@ fn status_of_a_given_manifest_plans_that_manifest() {
     );
     let (text, _) = ok(&["status", s(&m5), "--out", s(&tmp.path().join("nowhere"))]);
     assert!(text.contains("0/10 realizations done"), "{text}");
+    // A point not started yet is costed by the work estimate, scaled to the
+    // finished jobs' time (it said "cost unknown").
+    let m_more = manifest(
+        tmp.path(),
+        "st_more.json",
+        &TINY.replace("[0.9, 0.7]", "[0.9, 0.7, 0.5]"),
+    );
+    let (text, _) = ok(&["status", s(&m_more), "--out", s(&out)]);
+    assert!(
+        text.contains("6/9 realizations done")
+            && text.contains("(+ 1 point with no finished realization, about ")
+            && text.contains("more by the work estimate of `sweep check`"),
+        "{text}"
+    );
+    let (text, _) = ok(&[
+        "status",
+        s(&m_more),
+        "--out",
+        s(&tmp.path().join("nowhere")),
+    ]);
+    assert!(text.contains("cost unknown"), "{text}");
 }
