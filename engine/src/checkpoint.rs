@@ -36,7 +36,9 @@ const MAGIC: &[u8; 8] = b"GECKPT\0\0";
 /// 3: the hard-particle explosion stores its collisions with an active
 /// particle (`Edmd::active_collisions`). Versions 1 and 2 are still read:
 /// at lambda = 0 that count is every collision; at lambda > 0 it cannot be
-/// recovered, and the job starts again.
+/// recovered, and the job starts again, as does a hopping run whose event
+/// cells are not the unit squares (the older build's hopping rule counted
+/// the cells' particles).
 pub const FORMAT_VERSION: u32 = 3;
 /// The oldest version this build reads.
 const OLDEST_READ_VERSION: u32 = 1;

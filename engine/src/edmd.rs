@@ -872,8 +872,11 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         let own = square_of(i);
         // Per axis, the event cells that overlap the three squares (each
         // square, narrower than a cell, overlaps at most two).
-        let mut cells: [Vec<usize>; D] = std::array::from_fn(|_| Vec::with_capacity(6));
-        for (k, axis) in cells.iter_mut().enumerate() {
+        // (At most 6 per axis, in a fixed array: this runs for every moving
+        // particle at every check.)
+        let mut cells = [[0usize; 6]; D];
+        let mut count = [0usize; D];
+        for k in 0..D {
             for o in [ns - 1, 0, 1] {
                 let q = (own[k] + o) % ns;
                 let lo = q as f64 * squares.width;
@@ -884,8 +887,9 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
                     if x > lo && c as f64 * self.grid.width >= x {
                         continue;
                     }
-                    if !axis.contains(&c) {
-                        axis.push(c);
+                    if !cells[k][..count[k]].contains(&c) {
+                        cells[k][count[k]] = c;
+                        count[k] += 1;
                     }
                 }
             }
@@ -894,12 +898,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             let d = (a + ns - b) % ns;
             d <= 1 || d == ns - 1
         };
-        let total: usize = cells.iter().map(Vec::len).product();
+        let total: usize = count.iter().product();
         for m in 0..total {
             let (mut rest, mut c) = (m, [0usize; D]);
             for k in 0..D {
-                c[k] = cells[k][rest % cells[k].len()];
-                rest /= cells[k].len();
+                c[k] = cells[k][rest % count[k]];
+                rest /= count[k];
             }
             let mut j = self.head[self.grid.index(&c)];
             while j != NIL {

@@ -352,3 +352,26 @@ fn a_version_2_explosion_checkpoint_in_an_ambient_gas_is_refused() {
         other => panic!("resumed: {other:?}"),
     }
 }
+
+/// A version-2 checkpoint of a hopping explosion in a dilute gas, whose
+/// event cells (2.6 d wide at phi = 0.05) the older build took for the
+/// hopping rule's squares, is refused rather than resumed into a run of
+/// two rules (found by a review; `data/explosion_v2_dilute_hopping.ckpt`:
+/// L = 60, phi = 0.05, r = 0.1, kappa = 0, t = 0.5..50, 8 samples, seed 1,
+/// the fifth of eight, by 4e7b896).
+#[test]
+fn a_version_2_checkpoint_of_dilute_hopping_is_refused() {
+    let spec = SceneSpec::Explosion(ExplosionSpec {
+        kappa: Some(0.0),
+        ..common::explosion_2d(60.0, 0.05, 0.1, common::grid(0.5, 50.0, 8))
+    });
+    let c =
+        Checkpoint::from_bytes(include_bytes!("data/explosion_v2_dilute_hopping.ckpt").to_vec())
+            .unwrap();
+    assert_eq!(c.version(), 2);
+    assert!(c.belongs_to(&spec, 1));
+    match engine::run_resumable(&spec, 1, &Silent, Some(c), &mut NoCheckpoints) {
+        Err(EngineError::Checkpoint(why)) => assert!(why.contains("hopping rule"), "{why}"),
+        other => panic!("resumed: {other:?}"),
+    }
+}

@@ -96,7 +96,7 @@ fn farthest(out: &engine::Realization, side: f64) -> Vec<(f64, f64)> {
 }
 
 /// An inelastic blast in a gas at rest sweeps the gas into a shell that
-/// keeps its radial momentum (R ~ t^(1/(D+1)), physics.md section 7), so
+/// keeps its radial momentum (R ~ t^(1/(D+1)), physics.md section 8), so
 /// `sweep check` bounds its front by `engine::spec::inelastic_front_reach`
 /// instead of v0 t (which warned for every shipped inelastic campaign,
 /// whose fronts stayed at half the distance to the boundary). The front

@@ -578,11 +578,13 @@ pub struct Manifest {
 impl Manifest {
     /// Both phases at once. When the first phase refuses the manifest, the
     /// second still checks what the first left standing, and its problems
-    /// are added, except those the first phase's dropped keys cause: a key
-    /// it named reported missing anywhere (a key of the wrong type is not
-    /// also reported missing), or any problem of a key it named where it
-    /// named it. A misspelt `betta` in one point no longer hides `beta = 7`
-    /// in another (it did until session 13, found by a review).
+    /// are added, except those the first phase's dropped keys cause: any
+    /// problem of a key it named where it named it (a key of the wrong type
+    /// is not also reported missing there), and at the top level, where
+    /// the key is dropped from every point, its being missing anywhere. A
+    /// misspelt `betta` in one point no longer hides `beta = 7` in another,
+    /// nor `"L": "ten"` in one point a missing L in another (until session
+    /// 13 they did, found by reviews).
     pub fn from_json(text: &str) -> Result<Manifest, ManifestError> {
         match RawManifest::parse_provisional(text) {
             Ok(raw) => raw.expand(),
@@ -597,7 +599,8 @@ impl Manifest {
                         p.keys().iter().any(|k| {
                             named.iter().any(|(n, at)| {
                                 n == k
-                                    && (matches!(p, Problem::Missing { .. }) || *at == p.location())
+                                    && (*at == p.location()
+                                        || (at.is_empty() && matches!(p, Problem::Missing { .. })))
                             })
                         })
                     };
@@ -2252,11 +2255,19 @@ mod tests {
             p[2].contains("points[2]: sigma = -1 is not allowed"),
             "{p:?}"
         );
-        // A required key of the wrong type is not also reported missing.
+        // A required key of the wrong type is not also reported missing,
+        // but where it is missing elsewhere, that is said.
         let p = problems(
             r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": "ten", "phi": 0.1, "t_max": 1, "seeds": 1}"#,
         );
         assert_eq!(p.len(), 1, "{p:?}");
+        let p = problems(
+            r#"{"name": "t", "scene": "free_cooling", "dim": 2, "phi": 0.1, "t_max": 1, "seeds": 1, "r": 0.5,
+                "points": [{"L": "ten"}, {"phi": 0.2}]}"#,
+        );
+        assert_eq!(p.len(), 2, "{p:?}");
+        assert!(p[0].contains("points[0]: L = \"ten\""), "{p:?}");
+        assert!(p[1].contains("points[1]") && p[1].contains("L"), "{p:?}");
     }
 
     #[test]

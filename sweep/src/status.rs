@@ -251,9 +251,9 @@ pub fn status(
     let plan = Plan::new(&m).map_err(|e| e.to_string())?;
     // A manifest that `sweep run` would refuse here (another sweep, or
     // points or seeds with results dropped): said, not counted against.
-    let refused = match dir.check_compatible(&plan) {
-        Ok(()) => None,
-        Err(e) => Some(e.to_string()),
+    let refused = match (manifest, dir.check_compatible(&plan)) {
+        (Some(_), Err(e)) => Some(e.to_string()),
+        _ => None,
     };
     let scan = dir.scan(&plan, false);
     let finished: BTreeSet<usize> = scan.finished.iter().copied().collect();
@@ -532,6 +532,7 @@ pub fn render(r: &StatusReport) -> String {
         }
     );
     if let Some(why) = &r.refused {
+        let why = why.replace('\n', "\n    ");
         let _ = writeln!(s, "  `sweep run` would refuse this manifest here: {why}");
     }
     if let Some(cmd) = &r.ensemble_update {

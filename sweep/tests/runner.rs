@@ -297,13 +297,29 @@ fn changed_manifest_is_refused_and_fresh_discards() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
     assert!(
-        err.contains("tiny.h5 exists but")
-            && err.contains("no sweep.json")
-            && err.contains("--fresh"),
+        err.contains("tiny.h5 exists, but")
+            && err.contains("has no sweep.json")
+            && err.contains("20 of its 20 realizations (4 points) are not jobs of this manifest")
+            && err.contains("and every job file"),
         "{err}"
     );
     assert_eq!(fs::read(bare.join("tiny.h5")).unwrap(), before);
     run_ok(&["run", s(&fewer), "--out", s(&bare), "--fresh"]);
+    // A whole directory copied without its sweep.json: its job files cover
+    // the file, so the run rebuilds all of it and goes on.
+    let copied = tmp.path().join("copied");
+    fs::create_dir_all(copied.join("jobs")).unwrap();
+    for f in fs::read_dir(out.join("jobs")).unwrap() {
+        let f = f.unwrap().path();
+        fs::copy(&f, copied.join("jobs").join(f.file_name().unwrap())).unwrap();
+    }
+    fs::copy(out.join("tiny.h5"), copied.join("tiny.h5")).unwrap();
+    let err = run_ok(&["run", s(&changed), "--out", s(&copied)]);
+    assert!(
+        err.contains("0 jobs run now, 20 were already finished"),
+        "{err}"
+    );
+    assert_eq!(data(&copied.join("tiny.h5")), data(&out.join("tiny.h5")));
 }
 
 /// Tiny pseudo-random numbers (no rand dependency); the seed is printed.

@@ -174,8 +174,22 @@ impl<const D: usize> State<D> {
             sim.active_collisions = r.u64()?;
         } else if spec.lambda > 0.0 {
             return Err(EngineError::Checkpoint(format!(
-                "written by an older build (format version {}), which counted the ambient gas's own                  collisions in collisions_per_active; the count cannot be recovered",
+                "written by an older build (format version {}), which counted the ambient gas's own \
+                 collisions in collisions_per_active; the count cannot be recovered",
                 c.version()
+            )));
+        } else if spec.kappa.is_some()
+            && CellGrid::<D>::new(spec.gas.side, 1.0).per_axis != sim.grid.per_axis
+        {
+            // Where the event cells are not the unit squares (dilute gases)
+            // the older build counted the hopping rule's neighbours in the
+            // cells: resuming would mix the two rules in one run (found by
+            // a review).
+            return Err(EngineError::Checkpoint(format!(
+                "written by an older build (format version {}), whose hopping rule took the event \
+                 loop's cells ({:.3} wide here) for the squares of side d",
+                c.version(),
+                sim.grid.width
             )));
         }
         r.finish()?;

@@ -264,17 +264,23 @@ impl SweepDir {
         let dir = self.root.display();
         let Some(rec) = self.read_record()? else {
             // An ensemble file without the record of the sweep that wrote it
-            // (copied back from a cluster alone, or its jobs/ deleted): the
-            // run would replace it with whatever this plan makes (found: a
-            // 16-point file became a 1-point one without a word).
+            // (copied back from a cluster alone, or its sweep.json deleted):
+            // the run would replace it with what this plan and DIR/jobs/
+            // make (found: a 16-point file became a 1-point one without a
+            // word). Refused unless every realization it holds is a job of
+            // this plan whose job file is here, so that nothing it holds is
+            // lost (a copied directory without sweep.json still assembles).
             let ensemble = self.ensemble(&plan.name);
             if ensemble.exists() {
-                return Err(DirError::Incompatible(format!(
-                    "{} exists but {dir} has no sweep.json, the record of the sweep that wrote it, so this \
-                     run cannot tell whether it is the same sweep and would replace the file; move it \
-                     away or use another --out (or --fresh to discard it)",
-                    ensemble.display()
-                )));
+                if let Some(lost) = self.realizations_not_rebuilt(&ensemble, plan) {
+                    return Err(DirError::Incompatible(format!(
+                        "{} exists, but {dir} has no sweep.json (the record of the sweep that wrote it) \
+                         and {lost} are not jobs of this manifest with a job file here: writing the \
+                         ensemble would lose them. Move the file away or use another --out (`sweep run \
+                         --fresh` discards it, and every job file of {dir}, too)",
+                        ensemble.display()
+                    )));
+                }
             }
             return Ok(());
         };
@@ -330,6 +336,29 @@ impl SweepDir {
              restore the manifest, or use another --out",
             lines.join("\n  - ")
         )))
+    }
+
+    /// What of the ensemble file `path` a plan's assembly from this
+    /// directory would not write again (realizations of points or seeds the
+    /// plan lacks, or whose job file is not in `jobs/`), as words, or
+    /// `None` when it would write all of it again. An unreadable file
+    /// counts as lost.
+    fn realizations_not_rebuilt(&self, path: &Path, plan: &Plan) -> Option<String> {
+        let held = match crate::store::h5::ensemble_seeds(path) {
+            Ok(h) => h,
+            Err(e) => return Some(format!("realizations this build cannot read ({e})")),
+        };
+        let mut lost = 0usize;
+        for (id, seeds) in &held {
+            let point = plan.point_by_id(id);
+            for &seed in seeds {
+                let kept = point.is_some_and(|p| p.seeds.contains(&seed))
+                    && self.job_file(&crate::plan::job_id(id, seed)).exists();
+                lost += usize::from(!kept);
+            }
+        }
+        let total: usize = held.values().map(Vec::len).sum();
+        (lost > 0).then(|| format!("{lost} of its {total} realizations ({} points)", held.len()))
     }
 
     /// Records the plan's points and seeds (merged with what is there) and a
