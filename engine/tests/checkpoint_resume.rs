@@ -324,10 +324,17 @@ fn version_2_explosion(lambda: f64, bytes: &[u8]) -> (SceneSpec, Checkpoint) {
         lambda,
         ..common::explosion_2d(30.0, 0.2, 0.5, common::grid(0.5, 5.0, 8))
     });
+    let c = version_2_checkpoint(&spec, bytes);
+    (spec, c)
+}
+
+/// `bytes` read as a checkpoint, checked to be of format version 2 and of
+/// `spec`'s seed-1 run.
+fn version_2_checkpoint(spec: &SceneSpec, bytes: &[u8]) -> Checkpoint {
     let c = Checkpoint::from_bytes(bytes.to_vec()).unwrap();
     assert_eq!(c.version(), 2);
-    assert!(c.belongs_to(&spec, 1));
-    (spec, c)
+    assert!(c.belongs_to(spec, 1));
+    c
 }
 
 /// In a gas at rest every collision has an active particle, so a version-2
@@ -365,11 +372,10 @@ fn a_version_2_checkpoint_of_dilute_hopping_is_refused() {
         kappa: Some(0.0),
         ..common::explosion_2d(60.0, 0.05, 0.1, common::grid(0.5, 50.0, 8))
     });
-    let c =
-        Checkpoint::from_bytes(include_bytes!("data/explosion_v2_dilute_hopping.ckpt").to_vec())
-            .unwrap();
-    assert_eq!(c.version(), 2);
-    assert!(c.belongs_to(&spec, 1));
+    let c = version_2_checkpoint(
+        &spec,
+        include_bytes!("data/explosion_v2_dilute_hopping.ckpt"),
+    );
     match engine::run_resumable(&spec, 1, &Silent, Some(c), &mut NoCheckpoints) {
         Err(EngineError::Checkpoint(why)) => assert!(why.contains("hopping rule"), "{why}"),
         other => panic!("resumed: {other:?}"),
