@@ -1711,7 +1711,7 @@ fn build_aggregation(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bui
     let rotation = x.b("rotation").unwrap_or(false);
     let q = x.f("q").unwrap_or(if dim == 2 { 0.5 } else { 0.4 });
     let grid = x.grid();
-    let mut ag = AggregationSpec {
+    let ag = AggregationSpec {
         gas,
         rotation,
         q,
@@ -1723,18 +1723,20 @@ fn build_aggregation(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bui
             velocity_distribution: x.b("velocity_distribution").unwrap_or(false),
         },
     };
-    x.validate(&SceneSpec::Aggregation(ag));
+    let spec = SceneSpec::Aggregation(ag);
+    x.validate(&spec);
+    if !rotation && (x.given("K0")) {
+        x.problems.push(Problem::Value {
+            field: "K0".into(),
+            value: x.get("K0").map(|v| v.to_string()).unwrap_or_default(),
+            allowed: "`K0` only with \"rotation\": true".into(),
+            location: x.loc.clone(),
+            points: 1,
+        });
+    }
     if !x.problems.is_empty() {
         return Err(x.problems);
     }
-    // Without rotation there is no spin to start: K0 is ignored (and not
-    // part of the point's identity), with a warning, as `q` is. It was
-    // refused, so that `"rotation": [false, true]` with a K0 could not run.
-    let k0_ignored = !rotation && x.given("K0");
-    if !rotation {
-        ag.k0 = None;
-    }
-    let spec = SceneSpec::Aggregation(ag);
     x.push("dim", Scalar::U(dim as u64));
     x.push("L", Scalar::F(gas.side));
     x.push("phi", Scalar::F(gas.phi));
@@ -1763,13 +1765,6 @@ fn build_aggregation(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bui
     if !rotation && x.given("q") {
         warnings.push(
             "aggregation: `q` (moment of inertia) has no effect without \"rotation\": true".into(),
-        );
-    }
-    if k0_ignored {
-        warnings.push(
-            "aggregation: `K0` (initial rotational temperature) has no effect without \"rotation\": true; \
-             those points ignore it"
-                .into(),
         );
     }
     Ok((spec, x.params, warnings))
@@ -2124,39 +2119,13 @@ mod tests {
             panic!()
         };
         assert_eq!((ag.q, ag.rotation, ag.k0), (0.4, true, None));
-        // K0 without rotation: ignored with a warning (it was refused), so
-        // that rotation can be a list beside a K0; the rotation = false
-        // point is the one without K0, and a bad K0 is still refused.
-        let both = Manifest::from_json(
-            r#"{"name": "a", "scene": "aggregation", "dim": 2, "L": 10, "phi": 0.1, "rotation": [false, true], "K0": 2, "t_max": 10, "seeds": 1}"#,
-        )
-        .unwrap();
-        assert!(
-            both.warnings
-                .iter()
-                .any(|w| w.contains("`K0` (initial rotational temperature) has no effect")),
-            "{:?}",
-            both.warnings
-        );
-        let plain = Manifest::from_json(
-            r#"{"name": "a", "scene": "aggregation", "dim": 2, "L": 10, "phi": 0.1, "t_max": 10, "seeds": 1}"#,
-        )
-        .unwrap();
-        assert_eq!(both.points[0].params, plain.points[0].params);
-        let SceneSpec::Aggregation(off) = both.points[0].spec else {
-            panic!()
-        };
-        let SceneSpec::Aggregation(on) = both.points[1].spec else {
-            panic!()
-        };
-        assert_eq!(
-            (off.rotation, off.k0, on.rotation, on.k0),
-            (false, None, true, Some(2.0))
-        );
         let p = problems(
-            r#"{"name": "a", "scene": "aggregation", "dim": 2, "L": 10, "phi": 0.1, "K0": -1, "t_max": 10, "seeds": 1}"#,
+            r#"{"name": "a", "scene": "aggregation", "dim": 2, "L": 10, "phi": 0.1, "K0": 1, "t_max": 10, "seeds": 1}"#,
         );
-        assert!(p.iter().any(|m| m.contains("K0 = -1")), "{p:?}");
+        assert!(
+            p.iter().any(|m| m.contains("only with \"rotation\": true")),
+            "{p:?}"
+        );
         let m = Manifest::from_json(
             r#"{"name": "v", "scene": "viscoelastic_explosion", "L": 40, "t_max": 5, "integrator": "verlet", "seeds": 1}"#,
         )
