@@ -494,13 +494,13 @@ pub fn explosion_front_reach(v0: f64, t: f64, d: f64) -> f64 {
 /// to 10^-2, sigma = 2 and inf, hopping): it stays within
 /// 2 + 15 l + C (...)^(1/(D+1)), l the free path through the gas at rest,
 /// C = 2.2 up to r = 0.5 and rising to 3.2 at r = 0.9, at phi 0.1 - 0.4 in
-/// 2D and 0.1 - 0.25 in 3D (at most 0.80 of it in those runs; a review's
+/// 2D and 0.1 - 0.2 in 3D (at most 0.80 of it in those runs; a review's
 /// 120 realizations reached 0.85 at phi = 0.4, r = 0.9, delta = 10^-2, and
 /// 0.92 at phi = 0.45, outside the gate), where the front first outruns
 /// the shell's law (t of 10 - 100) and then settles to about 1.6 times the
 /// law's radius (r = 0.1). None outside what was measured: r > 0.9 (the
 /// blast stays elastic longer), phi < 0.1 (the fastest particles run ahead
-/// ballistically for many free paths) or above 0.4, sigma < 1, or
+/// ballistically for many free paths) or above 0.4 (0.2 in 3D), sigma < 1, or
 /// delta > 10^-2 v0.
 pub fn inelastic_front_reach(
     gas: &GasSpec,
@@ -510,7 +510,7 @@ pub fn inelastic_front_reach(
 ) -> Option<f64> {
     let r = restitution.r0;
     let measured = r <= 0.9
-        && (0.1..=0.4).contains(&gas.phi)
+        && (0.1..=if gas.dim == 2 { 0.4 } else { 0.2 }).contains(&gas.phi)
         && restitution.sigma >= 1.0
         && v0 > 0.0
         && restitution.delta <= 1e-2 * v0;

@@ -472,6 +472,14 @@ impl Problem {
         }
     }
 
+    /// The refused value, for a value problem.
+    fn value(&self) -> Option<&str> {
+        match self {
+            Problem::Value { value, .. } => Some(value),
+            _ => None,
+        }
+    }
+
     fn keys(&self) -> Vec<String> {
         match self {
             Problem::Syntax { .. } => vec![],
@@ -578,29 +586,37 @@ pub struct Manifest {
 impl Manifest {
     /// Both phases at once. When the first phase refuses the manifest, the
     /// second still checks what the first left standing, and its problems
-    /// are added, except those the first phase's dropped keys cause: any
-    /// problem of a key it named where it named it (a key of the wrong type
-    /// is not also reported missing there), and at the top level, where
-    /// the key is dropped from every point, its being missing anywhere. A
-    /// misspelt `betta` in one point no longer hides `beta = 7` in another,
-    /// nor `"L": "ten"` in one point a missing L in another (until session
-    /// 13 they did, found by reviews).
+    /// are added, except those the first phase's dropped keys cause: a key
+    /// it named reported missing where it named it (a key of the wrong type
+    /// is not also reported missing there) or anywhere when it named it at
+    /// the top level (dropped from every point), and the same value of that
+    /// key refused again where it was. A misspelt `betta` in one point no
+    /// longer hides `beta = 7` in another, `"L": "ten"` in one point a
+    /// missing L in another, `"r": [0.5, "x", 3]` its r = 3, nor `"LL"`
+    /// beside it an `"L": -5` (until session 13 they did, found by reviews).
     pub fn from_json(text: &str) -> Result<Manifest, ManifestError> {
         match RawManifest::parse_provisional(text) {
             Ok(raw) => raw.expand(),
             Err((mut refused, Some(raw))) => {
                 if let Err(more) = raw.expand() {
-                    let named: Vec<(String, &str)> = refused
+                    // (key, location, refused value) of every first-phase problem.
+                    let named: Vec<(String, &str, Option<&str>)> = refused
                         .problems
                         .iter()
-                        .flat_map(|p| p.keys().into_iter().map(move |k| (k, p.location())))
+                        .flat_map(|p| {
+                            p.keys()
+                                .into_iter()
+                                .map(move |k| (k, p.location(), p.value()))
+                        })
                         .collect();
                     let caused = |p: &Problem| {
+                        let missing = matches!(p, Problem::Missing { .. });
                         p.keys().iter().any(|k| {
-                            named.iter().any(|(n, at)| {
+                            named.iter().any(|(n, at, v)| {
                                 n == k
-                                    && (*at == p.location()
-                                        || (at.is_empty() && matches!(p, Problem::Missing { .. })))
+                                    && ((*at == p.location()
+                                        && (missing || (v.is_some() && *v == p.value())))
+                                        || (at.is_empty() && missing))
                             })
                         })
                     };
@@ -2268,6 +2284,22 @@ mod tests {
         assert_eq!(p.len(), 2, "{p:?}");
         assert!(p[0].contains("points[0]: L = \"ten\""), "{p:?}");
         assert!(p[1].contains("points[1]") && p[1].contains("L"), "{p:?}");
+        // Nor does one bad element of a list hide another, nor a misspelt
+        // key's suggestion the value of the key it suggests.
+        let short =
+            r#""name": "t", "scene": "free_cooling", "dim": 2, "phi": 0.1, "t_max": 1, "seeds": 1"#;
+        let p = problems(&format!(r#"{{{short}, "L": 10, "r": [0.5, "x", 3]}}"#));
+        assert_eq!(p.len(), 2, "{p:?}");
+        assert!(
+            p.iter().any(|m| m.contains("r = 3 is not allowed")),
+            "{p:?}"
+        );
+        let p = problems(&format!(r#"{{{short}, "r": 0.5, "L": -5, "LL": 10}}"#));
+        assert_eq!(p.len(), 2, "{p:?}");
+        assert!(
+            p.iter().any(|m| m.contains("L = -5 is not allowed")),
+            "{p:?}"
+        );
     }
 
     #[test]

@@ -251,8 +251,11 @@ pub fn status(
     let plan = Plan::new(&m).map_err(|e| e.to_string())?;
     // A manifest that `sweep run` would refuse here (another sweep, or
     // points or seeds with results dropped): said, not counted against.
+    // (For the directory's own copy only where it has no sweep.json: its
+    // ensemble file may then block a run.)
     let refused = match (manifest, dir.check_compatible(&plan)) {
         (Some(_), Err(e)) => Some(e.to_string()),
+        (None, Err(e)) if !dir.record().exists() => Some(e.to_string()),
         _ => None,
     };
     let scan = dir.scan(&plan, false);

@@ -299,7 +299,7 @@ fn changed_manifest_is_refused_and_fresh_discards() {
     assert!(
         err.contains("tiny.h5 exists, but")
             && err.contains("has no sweep.json")
-            && err.contains("20 of its 20 realizations (4 points) are not jobs of this manifest")
+            && err.contains("20 of the 20 realizations it holds are not jobs of this manifest")
             && err.contains("and every job file"),
         "{err}"
     );

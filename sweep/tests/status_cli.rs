@@ -325,4 +325,25 @@ fn status_of_a_given_manifest_plans_that_manifest() {
         s(&tmp.path().join("nowhere")),
     ]);
     assert!(text.contains("cost unknown"), "{text}");
+    // `status DIR` of a directory without sweep.json whose ensemble file
+    // holds a realization without its job file: run would refuse, and
+    // status says so (a review found it silent).
+    let bare = tmp.path().join("bare");
+    fs::create_dir_all(bare.join("jobs")).unwrap();
+    for f in ["st.h5", "manifest.json"] {
+        fs::copy(out.join(f), bare.join(f)).unwrap();
+    }
+    let jobs: Vec<_> = fs::read_dir(out.join("jobs"))
+        .unwrap()
+        .map(|f| f.unwrap().path())
+        .collect();
+    for f in &jobs[1..] {
+        fs::copy(f, bare.join("jobs").join(f.file_name().unwrap())).unwrap();
+    }
+    let (text, _) = ok(&["status", s(&bare)]);
+    assert!(
+        text.contains("`sweep run` would refuse this manifest here")
+            && text.contains("1 of the 6 realizations it holds is not"),
+        "{text}"
+    );
 }

@@ -275,9 +275,8 @@ impl SweepDir {
                 if let Some(lost) = self.realizations_not_rebuilt(&ensemble, plan) {
                     return Err(DirError::Incompatible(format!(
                         "{} exists, but {dir} has no sweep.json (the record of the sweep that wrote it) \
-                         and {lost} are not jobs of this manifest with a job file here: writing the \
-                         ensemble would lose them. Move the file away or use another --out (`sweep run \
-                         --fresh` discards it, and every job file of {dir}, too)",
+                         and {lost}: writing the ensemble would lose them. Move the file away or use \
+                         another --out (`sweep run --fresh` discards it, and every job file of {dir}, too)",
                         ensemble.display()
                     )));
                 }
@@ -358,7 +357,13 @@ impl SweepDir {
             }
         }
         let total: usize = held.values().map(Vec::len).sum();
-        (lost > 0).then(|| format!("{lost} of its {total} realizations ({} points)", held.len()))
+        (lost > 0).then(|| {
+            format!(
+                "{lost} of the {total} realizations it holds {} not jobs of this manifest with a job \
+                 file here",
+                if lost == 1 { "is" } else { "are" }
+            )
+        })
     }
 
     /// Records the plan's points and seeds (merged with what is there) and a
