@@ -460,7 +460,6 @@ impl fmt::Display for Problem {
 }
 
 impl Problem {
-    /// The keys this problem is about (an unknown key's suggestion too).
     /// Where in the manifest ("points[1]: ", or "" at the top level and
     /// for problems of the whole manifest).
     fn location(&self) -> &str {
@@ -480,6 +479,7 @@ impl Problem {
         }
     }
 
+    /// The keys this problem is about (an unknown key's suggestion too).
     fn keys(&self) -> Vec<String> {
         match self {
             Problem::Syntax { .. } => vec![],
