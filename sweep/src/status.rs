@@ -346,17 +346,22 @@ pub fn status(
     // Points not started: the work estimate, at the job time per unit of
     // estimated work of the finished jobs (a review found "about 1.5 s
     // left (+ 8 points ..., cost unknown)" where 10 s were left).
-    let work = |pi: usize| crate::cost::expected_work(&plan.points[pi].spec);
-    let estimated_done: f64 = (0..points.len())
-        .map(|pi| work(pi) * points[pi].finished as f64)
+    let work: Vec<f64> = plan
+        .points
+        .iter()
+        .map(|p| crate::cost::expected_work(&p.spec))
+        .collect();
+    let estimated_done: f64 = points
+        .iter()
+        .zip(&work)
+        .map(|(p, w)| w * p.finished as f64)
         .sum();
     let spent: f64 = points.iter().fold(0.0, |a, p| a + p.cpu_seconds);
     let per_work = (estimated_done > 0.0 && spent > 0.0).then(|| spent / estimated_done);
     if let Some(per_work) = per_work {
-        for (pi, p) in points.iter_mut().enumerate() {
+        for (p, w) in points.iter_mut().zip(&work) {
             if p.cpu_seconds_left.is_none() && p.planned > p.finished {
-                p.cpu_seconds_left_estimated =
-                    Some(per_work * work(pi) * (p.planned - p.finished) as f64);
+                p.cpu_seconds_left_estimated = Some(per_work * w * (p.planned - p.finished) as f64);
             }
         }
     }
