@@ -235,35 +235,41 @@ impl Figure {
     }
     /// Add `y = prefactor * x^exponent` over `x_range`, dashed, with `label` in the legend.
     pub fn power_law(
-        mut self,
+        self,
         label: impl Into<String>,
         prefactor: f64,
         exponent: f64,
         x_range: (f64, f64),
     ) -> Self {
-        self.power_laws.push(PowerLaw {
-            label: label.into(),
-            prefactor,
-            exponent,
-            x_range,
-            colour: None,
-        });
-        self
+        self.law(label.into(), prefactor, exponent, x_range, None)
     }
     /// As [`Self::power_law`], drawn in palette colour `colour` (a fit to
     /// the curve of that colour).
     pub fn fitted_law(
-        mut self,
+        self,
         label: impl Into<String>,
         prefactor: f64,
         exponent: f64,
         x_range: (f64, f64),
         colour: usize,
     ) -> Self {
-        self = self.power_law(label, prefactor, exponent, x_range);
-        if let Some(last) = self.power_laws.last_mut() {
-            last.colour = Some(colour);
-        }
+        self.law(label.into(), prefactor, exponent, x_range, Some(colour))
+    }
+    fn law(
+        mut self,
+        label: String,
+        prefactor: f64,
+        exponent: f64,
+        x_range: (f64, f64),
+        colour: Option<usize>,
+    ) -> Self {
+        self.power_laws.push(PowerLaw {
+            label,
+            prefactor,
+            exponent,
+            x_range,
+            colour,
+        });
         self
     }
     /// Logical (SVG) size in pixels; default 800 x 600.
