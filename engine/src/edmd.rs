@@ -841,6 +841,12 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.queue.set(i, f64::INFINITY);
     }
 
+    /// Whether the event loop's cells are the cells of `grid` (a grid
+    /// over the same box).
+    pub fn cells_are(&self, grid: &CellGrid<D>) -> bool {
+        grid.per_axis == self.grid.per_axis
+    }
+
     /// The other particles in the 3^D squares of `squares` around `i`'s
     /// square (its own square excluded), at the current time: the hopping
     /// rule's neighbours (physics.md section 5: squares of side d; a grid
@@ -853,7 +859,7 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
     /// at phi = 0.05 particles 2.3 d away counted as neighbours.
     pub fn surrounding(&self, i: usize, squares: &CellGrid<D>, out: &mut Vec<usize>) {
         out.clear();
-        if squares.per_axis == self.grid.per_axis {
+        if self.cells_are(squares) {
             let own = self.ev[i].cell as usize;
             self.grid.for_each_neighbour(own, |c| {
                 if c != own {

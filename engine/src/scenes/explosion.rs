@@ -178,9 +178,7 @@ impl<const D: usize> State<D> {
                  collisions in collisions_per_active; the count cannot be recovered",
                 c.version()
             )));
-        } else if spec.kappa.is_some()
-            && CellGrid::<D>::new(spec.gas.side, 1.0).per_axis != sim.grid.per_axis
-        {
+        } else if spec.kappa.is_some() && !sim.cells_are(&hopping_squares(spec.gas.side)) {
             // Where the event cells are not the unit squares (dilute gases)
             // the older build counted the hopping rule's neighbours in the
             // cells: resuming would mix the two rules in one run (found by
@@ -239,8 +237,7 @@ fn run_d<const D: usize>(
         st.sim.hook_every = Some(spec.n_check);
     }
     let mut neighbours = vec![];
-    // The hopping rule's squares of side d (floor(L) per axis).
-    let squares = CellGrid::<D>::new(side, 1.0);
+    let squares = hopping_squares::<D>(side);
     for (k, &t) in times.iter().enumerate().skip(first) {
         while stop == StopReason::Completed && !st.sim.run_until(t, max_coll, progress)? {
             if std::mem::take(&mut st.sim.paused) {
@@ -401,6 +398,12 @@ fn energy_drift_note(en: &[f64]) -> Option<String> {
              sample {k}; every collision conserves it. Please report it with the manifest and seed"
         )
     })
+}
+
+/// The hopping rule's squares of side d: floor(L) per axis, as the
+/// cluster boxes.
+fn hopping_squares<const D: usize>(side: f64) -> CellGrid<D> {
+    CellGrid::new(side, 1.0)
 }
 
 /// The hopping rule (physics.md section 5), applied to every moving
