@@ -815,6 +815,9 @@ pub fn run(args: &FitArgs) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+    use crate::store::Observable;
+    use std::collections::BTreeMap;
 
     /// A real error under 5e-5 is not printed as 0.0000.
     #[test]
@@ -824,10 +827,6 @@ mod tests {
         assert_eq!(error_text(0.0), "0.0000");
         assert_eq!(error_text(f64::NAN), "NaN");
     }
-
-    use super::*;
-    use crate::store::Observable;
-    use std::collections::BTreeMap;
 
     #[test]
     fn sample_times_in_four_digits() {
