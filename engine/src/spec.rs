@@ -285,13 +285,13 @@ impl GasSpec {
     }
 
     pub fn validate(&self, errs: &mut Vec<ParamError>) {
-        if self.dim != 2 && self.dim != 3 {
+        let dim_ok = self.dim == 2 || self.dim == 3;
+        if !dim_ok {
             errs.push(ParamError::new(
                 "dim",
                 self.dim,
                 "dim = 2 (disks) or 3 (spheres)",
             ));
-            return;
         }
         if !(self.side.is_finite() && self.side > 2.0) {
             errs.push(ParamError::new(
@@ -299,6 +299,22 @@ impl GasSpec {
                 self.side,
                 "L > 2 particle diameters (finite)",
             ));
+        }
+        if !dim_ok {
+            // Found: `"dim": 4` hid `"L": -5` and `"phi": 0.9`. Without a
+            // dimension, phi is held to the loosest bound (disks').
+            let cp = close_packing(2);
+            if !(self.phi.is_finite() && self.phi > 0.0 && self.phi < cp) {
+                errs.push(ParamError::new(
+                    "phi",
+                    self.phi,
+                    format!(
+                        "0 < phi < {cp} (random close packing in 2D; {} in 3D)",
+                        close_packing(3)
+                    ),
+                ));
+            }
+            return;
         }
         let cp = close_packing(self.dim);
         if !(self.phi.is_finite() && self.phi > 0.0 && self.phi < cp) {

@@ -2366,6 +2366,34 @@ mod tests {
         assert_eq!(p.len(), 1, "{p:?}");
     }
 
+    /// Found: a bad `dim` stopped the gas's checks, so `"dim": 4` hid
+    /// `"L": -5` (and phi, whose bound depends on dim) in every scene.
+    #[test]
+    fn a_bad_dim_hides_no_other_problem() {
+        for (scene, extra, more) in [
+            ("free_cooling", r#""r": 0.5, "#, ""),
+            ("explosion", r#""r": 0.5, "#, ""),
+            ("aggregation", "", ""),
+            ("viscoelastic_explosion", r#""h": -1, "#, "h = -1"),
+        ] {
+            let p = problems(&format!(
+                r#"{{"name": "t", "scene": "{scene}", "dim": 4, "L": -5, "phi": 0.9, {extra}"t_max": 1, "seeds": 1}}"#
+            ));
+            for start in ["dim = 4", "L = -5", "phi = 0.9", more] {
+                assert!(
+                    p.iter().any(|m| m.starts_with(start)),
+                    "{scene}: {start}: {p:?}"
+                );
+            }
+        }
+        // Without a dimension phi is held to the loosest bound: 0.7 would
+        // be refused in 3D but not in 2D, so it is not reported.
+        let p = problems(
+            r#"{"name": "t", "scene": "free_cooling", "dim": 5, "L": 10, "phi": 0.7, "r": 0.5, "t_max": 1, "seeds": 1}"#,
+        );
+        assert_eq!(p.len(), 1, "{p:?}");
+    }
+
     #[test]
     fn nan_and_strings_refused() {
         let p = problems(

@@ -201,13 +201,15 @@ impl ViscoelasticSpec {
     /// Every problem with the parameters, each naming its manifest key.
     pub fn validate(&self) -> Vec<ParamError> {
         let mut errs = vec![];
-        if self.dim != 2 && self.dim != 3 {
+        // A bad dim hides only phi (whose bound depends on it), not L or
+        // the material parameters.
+        let dim_ok = self.dim == 2 || self.dim == 3;
+        if !dim_ok {
             errs.push(ParamError::new(
                 "dim",
                 self.dim,
                 "dim = 2 (disks) or 3 (spheres)",
             ));
-            return errs;
         }
         if !(self.side.is_finite() && self.side >= 8.0) {
             errs.push(ParamError::new(
@@ -216,17 +218,18 @@ impl ViscoelasticSpec {
                 "L >= 8 particle radii (finite): room for the impulse particles and three neighbour cells",
             ));
         }
-        let lim = insertion_limit(self.dim);
+        // Without a dimension, phi is held to the loosest bound (disks').
+        let phi_dim = if dim_ok { self.dim } else { 2 };
+        let lim = insertion_limit(phi_dim);
         if !(self.phi.is_finite() && self.phi > 0.0 && self.phi <= lim) {
             errs.push(ParamError::new(
                 "phi",
                 self.phi,
                 format!(
-                    "0 < phi <= {lim} (random insertion of the particles at rest in {}D)",
-                    self.dim
+                    "0 < phi <= {lim} (random insertion of the particles at rest in {phi_dim}D)"
                 ),
             ));
-        } else if self.side.is_finite() && self.side >= 8.0 {
+        } else if dim_ok && self.side.is_finite() && self.side >= 8.0 {
             let n = self.n_particles();
             if n < self.n_impulse() + 1 {
                 errs.push(ParamError::new(
