@@ -37,7 +37,7 @@ use crate::plan::{shard_of, Job, Plan};
 use crate::progress::{Counters, EtaModel, JobProgress, Reporter};
 use crate::provenance;
 use crate::store::checkpoint::JobCheckpoint;
-use crate::store::dir::{DirError, JobLeftovers, ManifestCopy, SweepDir};
+use crate::store::dir::{DirError, JobLeftovers, Lock, ManifestCopy, SweepDir};
 use crate::store::job::NewFiles;
 use crate::store::{write_ensemble, JobRecord};
 use engine::{Checkpoint, CheckpointSink, EngineError};
@@ -714,7 +714,7 @@ pub fn run(
     phase("planned");
     // Read-only checks first: a refused run touches nothing.
     if !opts.fresh {
-        dir.check_compatible(plan)?;
+        dir.check_compatible(plan, Lock::NotYet)?;
     }
     dir.create()?;
     let _lock = match opts.shard {
@@ -729,7 +729,7 @@ pub fn run(
         }
         dir.discard(Some(&plan.name))?;
     } else {
-        dir.check_compatible(plan)?; // again, now that we hold the lock
+        dir.check_compatible(plan, Lock::Held)?; // again, now that we hold the lock
     }
     phase("locked");
     // A shard may be an array task of an older submission (see ManifestCopy).
@@ -924,7 +924,7 @@ pub fn assemble(plan: &Plan, manifest_text: &str, dir: &SweepDir) -> Result<Path
             dir.root.display()
         )));
     }
-    dir.check_compatible(plan)?;
+    dir.check_compatible(plan, Lock::NotYet)?;
     let _lock = dir.lock_exclusive("sweep assemble")?;
     dir.write_record(plan, manifest_text, ManifestCopy::UnlessCovered)?;
     assemble_locked(plan, manifest_text, dir, HashMap::new())

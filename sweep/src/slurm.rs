@@ -54,6 +54,7 @@
 use crate::errln;
 use crate::manifest::Manifest;
 use crate::plan::{shard_of, Plan};
+use crate::store::dir::Lock;
 use crate::store::SweepDir;
 use anyhow::{bail, Context, Result};
 use fs2::FileExt;
@@ -666,7 +667,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
         None => std::env::current_exe().context("cannot find the path of the sweep binary")?,
     };
     let dir = SweepDir::new(&out);
-    dir.check_compatible(&plan)?;
+    dir.check_compatible(&plan, Lock::NotYet)?;
 
     let sd = SlurmDir::new(&out);
     fs::create_dir_all(sd.logs())
@@ -777,7 +778,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
     dir.create()?;
     match dir.lock_shared() {
         Ok(_dir_lock) => {
-            dir.check_compatible(&plan)?; // again, now that we hold the lock
+            dir.check_compatible(&plan, Lock::Held)?; // again, now that we hold the lock
             dir.write_record(&plan, &text, crate::store::dir::ManifestCopy::Replace)?;
         }
         Err(crate::store::dir::DirError::Locked { dir, holder }) => errln!(

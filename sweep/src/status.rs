@@ -22,6 +22,7 @@
 
 use crate::manifest::Manifest;
 use crate::plan::Plan;
+use crate::store::dir::Lock;
 use crate::store::{ensemble_seeds, mean_stderr_count, SweepDir};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
@@ -252,8 +253,9 @@ pub fn status(
     // A manifest that `sweep run` would refuse here (another sweep, or
     // points or seeds with results dropped): said, not counted against.
     // (For the directory's own copy only where it has no sweep.json: its
-    // ensemble file may then block a run.)
-    let refused = match (manifest, dir.check_compatible(&plan)) {
+    // ensemble file may then block a run.) Without the lock, so a file that
+    // a run may be writing is not called unreadable (reported below anyway).
+    let refused = match (manifest, dir.check_compatible(&plan, Lock::NotYet)) {
         (Some(_), Err(e)) => Some(e.to_string()),
         (None, Err(e)) if !dir.record().exists() => Some(e.to_string()),
         _ => None,

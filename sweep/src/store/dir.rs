@@ -35,6 +35,29 @@ pub enum ManifestCopy {
     UnlessCovered,
 }
 
+/// Whether the caller of [`SweepDir::check_compatible`] holds the directory
+/// lock, which decides what an unreadable `DIR/<name>.h5` means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lock {
+    /// Not yet (the check before the lock, so that a refused run touches
+    /// nothing, and `sweep status`): a run or assembly holding the lock may
+    /// be writing the file, so one that cannot be read is left to the check
+    /// under the lock.
+    NotYet,
+    /// Held: nobody writes the file now, so one that cannot be read is
+    /// refused (it may hold realizations the assembly would lose).
+    Held,
+}
+
+/// Which realizations of an existing ensemble file an assembly keeps,
+/// i.e. which may be in the file without a refusal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Keeps {
+    /// Without `sweep.json`: jobs of the plan whose job file is here (the
+    /// file may come from any sweep of that name).
+    PlannedJobs,
+}
+
 /// Record file format version.
 const RECORD_FORMAT: &str = "granular-sweep/dir/1";
 
@@ -258,9 +281,11 @@ impl SweepDir {
         }
     }
 
-    /// Refuses a plan that drops points or seeds the directory already holds.
-    /// Read-only: call before touching anything.
-    pub fn check_compatible(&self, plan: &Plan) -> Result<(), DirError> {
+    /// Refuses a plan that drops points or seeds the directory already holds,
+    /// or whose assembly would lose realizations of `DIR/<name>.h5`.
+    /// Read-only: call before touching anything, with [`Lock::NotYet`], and
+    /// again with [`Lock::Held`] once the directory lock is taken.
+    pub fn check_compatible(&self, plan: &Plan, lock: Lock) -> Result<(), DirError> {
         let dir = self.root.display();
         let Some(rec) = self.read_record()? else {
             // An ensemble file without the record of the sweep that wrote it
@@ -270,18 +295,7 @@ impl SweepDir {
             // word). Refused unless every realization it holds is a job of
             // this plan whose job file is here, so that nothing it holds is
             // lost (a copied directory without sweep.json still assembles).
-            let ensemble = self.ensemble(&plan.name);
-            if ensemble.exists() {
-                if let Some(lost) = self.realizations_not_rebuilt(&ensemble, plan) {
-                    return Err(DirError::Incompatible(format!(
-                        "{} exists, but {dir} has no sweep.json (the record of the sweep that wrote it) \
-                         and {lost}: writing the ensemble would lose them. Move the file away or use \
-                         another --out (`sweep run --fresh` discards it, and every job file of {dir}, too)",
-                        ensemble.display()
-                    )));
-                }
-            }
-            return Ok(());
+            return self.check_ensemble(plan, Keeps::PlannedJobs, lock);
         };
         if rec.name != plan.name {
             return Err(DirError::Incompatible(format!(
@@ -337,33 +351,62 @@ impl SweepDir {
         )))
     }
 
-    /// What of the ensemble file `path` a plan's assembly from this
-    /// directory would not write again (realizations of points or seeds the
-    /// plan lacks, or whose job file is not in `jobs/`), as words, or
-    /// `None` when it would write all of it again. An unreadable file
-    /// counts as lost.
-    fn realizations_not_rebuilt(&self, path: &Path, plan: &Plan) -> Option<String> {
-        let held = match crate::store::h5::ensemble_seeds(path) {
-            Ok(h) => h,
-            Err(e) => return Some(format!("realizations this build cannot read ({e})")),
-        };
-        let mut lost = 0usize;
-        for (id, seeds) in &held {
-            let point = plan.point_by_id(id);
-            for &seed in seeds {
-                let kept = point.is_some_and(|p| p.seeds.contains(&seed))
-                    && self.job_file(&crate::plan::job_id(id, seed)).exists();
-                lost += usize::from(!kept);
-            }
+    /// Refuses when `DIR/<name>.h5` holds realizations that an assembly of
+    /// `plan` from this directory would lose, those `keeps` does not keep
+    /// (an unreadable file counts as lost under the lock only).
+    fn check_ensemble(&self, plan: &Plan, keeps: Keeps, lock: Lock) -> Result<(), DirError> {
+        let ensemble = self.ensemble(&plan.name);
+        if !ensemble.exists() {
+            return Ok(());
         }
-        let total: usize = held.values().map(Vec::len).sum();
-        (lost > 0).then(|| {
-            format!(
-                "{lost} of the {total} realizations it holds {} not jobs of this manifest with a job \
-                 file here",
-                if lost == 1 { "is" } else { "are" }
-            )
-        })
+        let lost = match crate::store::h5::ensemble_seeds(&ensemble) {
+            Ok(held) => {
+                let mut lost = 0usize;
+                for (id, seeds) in &held {
+                    let point = plan.point_by_id(id);
+                    for &seed in seeds {
+                        let has_file = || self.job_file(&crate::plan::job_id(id, seed)).exists();
+                        let kept = match keeps {
+                            Keeps::PlannedJobs => {
+                                point.is_some_and(|p| p.seeds.contains(&seed)) && has_file()
+                            }
+                        };
+                        lost += usize::from(!kept);
+                    }
+                }
+                if lost == 0 {
+                    return Ok(());
+                }
+                let total: usize = held.values().map(Vec::len).sum();
+                let what: String = match (keeps, lost) {
+                    (Keeps::PlannedJobs, 1) => {
+                        "is not a job of this manifest with a job file here".into()
+                    }
+                    (Keeps::PlannedJobs, _) => {
+                        "are not jobs of this manifest with a job file here".into()
+                    }
+                };
+                format!("{lost} of the {total} realizations it holds {what}")
+            }
+            // Another run or assembly may be writing it: the check under
+            // the lock decides (else the user is told the file is
+            // unreadable instead of that the directory is in use).
+            Err(_) if lock == Lock::NotYet => return Ok(()),
+            Err(e) => format!("realizations this build cannot read ({e})"),
+        };
+        let dir = self.root.display();
+        let record = match keeps {
+            Keeps::PlannedJobs => {
+                format!(", but {dir} has no sweep.json (the record of the sweep that wrote it)")
+            }
+        };
+        Err(DirError::Incompatible(format!(
+            "{} exists{record} and {lost}: writing the ensemble from {} would lose them for good. \
+             Move the file away or use another --out (`sweep run --fresh` discards it, and every job \
+             file of {dir}, too)",
+            ensemble.display(),
+            self.jobs().display()
+        )))
     }
 
     /// Records the plan's points and seeds (merged with what is there) and a
@@ -629,6 +672,27 @@ mod tests {
         );
         let m = crate::manifest::Manifest::from_json(&text).unwrap();
         (text.clone(), Plan::new(&m).unwrap())
+    }
+
+    /// Before the lock a run or assembly holding it may be writing the
+    /// ensemble file: one that cannot be read is left to the check under
+    /// the lock, which refuses it (found: the run said "realizations this
+    /// build cannot read" instead of that the directory was in use).
+    #[test]
+    fn an_unreadable_ensemble_is_refused_only_under_the_lock() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = SweepDir::new(tmp.path());
+        dir.create().unwrap();
+        let (_, plan) = manifest(2);
+        fs::write(dir.ensemble(&plan.name), b"half an HDF5 file").unwrap();
+        dir.check_compatible(&plan, Lock::NotYet).unwrap();
+        let e = dir.check_compatible(&plan, Lock::Held).unwrap_err();
+        assert!(
+            e.to_string().contains("m.h5 exists")
+                && e.to_string()
+                    .contains("realizations this build cannot read"),
+            "{e}"
+        );
     }
 
     /// An array task of an older submission (2 seeds) starting after a
