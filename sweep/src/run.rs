@@ -926,6 +926,10 @@ pub fn assemble(plan: &Plan, manifest_text: &str, dir: &SweepDir) -> Result<Path
     }
     dir.check_compatible(plan, Lock::NotYet)?;
     let _lock = dir.lock_exclusive("sweep assemble")?;
+    // Again under the lock, like `run`: the ensemble file (or the record)
+    // may have changed since, and before the lock one that cannot be read
+    // was let pass.
+    dir.check_compatible(plan, Lock::Held)?;
     dir.write_record(plan, manifest_text, ManifestCopy::UnlessCovered)?;
     assemble_locked(plan, manifest_text, dir, HashMap::new())
 }
