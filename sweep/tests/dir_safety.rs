@@ -54,6 +54,14 @@ fn refused(args: &[&str]) -> String {
     err
 }
 
+fn copy_jobs(from: &Path, to: &Path) {
+    fs::create_dir_all(to.join("jobs")).unwrap();
+    for f in fs::read_dir(from.join("jobs")).unwrap() {
+        let f = f.unwrap().path();
+        fs::copy(&f, to.join("jobs").join(f.file_name().unwrap())).unwrap();
+    }
+}
+
 /// Found: with another process holding the directory (and writing its
 /// ensemble file), `run` read the half-written file before taking the lock
 /// and refused with "realizations this build cannot read" instead of saying
@@ -92,4 +100,74 @@ fn a_file_being_written_is_left_to_the_lock() {
     }
     let err = run_ok(&["run", s(&m), "--out", s(&out), "--fresh"]);
     assert!(err.contains("4 jobs run now"), "{err}");
+}
+
+/// Found: an ensemble file merged elsewhere (4 seeds) copied into a
+/// directory with its sweep.json and the job files of 2 seeds was replaced
+/// by the 2-seed assembly of `sweep run` without a word. Realizations
+/// without a job file that the manifest plans are computed again (a job
+/// file deleted or torn is recomputed, bitwise the same), and those whose
+/// job file is here are no reason to refuse, planned or not (an older,
+/// smaller assembly may run after a newer one; the job files keep them).
+#[test]
+fn a_larger_ensemble_copied_in_is_not_replaced() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (two, four) = (manifest(tmp.path(), 2), manifest(tmp.path(), 4));
+    let big = tmp.path().join("big");
+    run_ok(&["run", s(&four), "--out", s(&big), "--jobs", "2"]);
+    let seeds = |d: &Path| sweep::store::ensemble_seeds(&d.join("safe.h5")).unwrap();
+    let copied_in = |d: &Path| {
+        run_ok(&["run", s(&two), "--out", s(d), "--jobs", "2"]);
+        fs::copy(big.join("safe.h5"), d.join("safe.h5")).unwrap();
+        fs::read(d.join("safe.h5")).unwrap()
+    };
+
+    let small = tmp.path().join("small");
+    let merged = copied_in(&small);
+    for cmd in ["run", "assemble"] {
+        let err = refused(&[cmd, s(&two), "--out", s(&small)]);
+        assert!(
+            err.contains(&format!("{} exists", small.join("safe.h5").display()))
+                && err.contains("4 of the 8 realizations it holds have no job file in")
+                && err.contains("and are not jobs of this manifest")
+                && err.contains("would lose them for good")
+                && err.contains("Move the file away")
+                && err.contains("another --out")
+                && err.contains("--fresh` discards it"),
+            "{cmd}: {err}"
+        );
+        assert_eq!(fs::read(small.join("safe.h5")).unwrap(), merged, "{cmd}");
+    }
+    // The larger plan computes them again.
+    let err = run_ok(&["run", s(&four), "--out", s(&small)]);
+    assert!(
+        err.contains("4 jobs run now, 4 were already finished"),
+        "{err}"
+    );
+    assert_eq!(seeds(&small), seeds(&big));
+
+    // With the job files of the file here the smaller plan assembles (what
+    // it leaves out stays in jobs/), and the larger one writes all again.
+    let older = tmp.path().join("older");
+    copied_in(&older);
+    copy_jobs(&big, &older);
+    let err = run_ok(&["run", s(&two), "--out", s(&older)]);
+    assert!(
+        err.contains("0 jobs run now, 4 were already finished"),
+        "{err}"
+    );
+    assert_eq!(seeds(&older).values().map(Vec::len).sum::<usize>(), 4);
+    let err = run_ok(&["run", s(&four), "--out", s(&older)]);
+    assert!(
+        err.contains("0 jobs run now, 8 were already finished"),
+        "{err}"
+    );
+    assert_eq!(seeds(&older), seeds(&big));
+
+    // --fresh still discards a file it would lose.
+    let other = tmp.path().join("other");
+    copied_in(&other);
+    let err = run_ok(&["run", s(&two), "--out", s(&other), "--fresh"]);
+    assert!(err.contains("4 jobs run now"), "{err}");
+    assert_eq!(seeds(&other).values().map(Vec::len).sum::<usize>(), 4);
 }

@@ -7,7 +7,9 @@
 //! holds: with content-derived ids that is exactly the case where the
 //! manifest changed the meaning of existing jobs (e.g. `t_max` or `r` was
 //! edited), and assembling would silently mix or orphan results. Such runs
-//! are refused; `--fresh` discards the old results instead.
+//! are refused; `--fresh` discards the old results instead. Nor may a run
+//! replace an ensemble file `DIR/<name>.h5` holding realizations that its
+//! assembly from `DIR/jobs/` would lose for good.
 //!
 //! **Locking.** `DIR/.lock` is held with `flock` for the whole run:
 //! exclusively by `run`, `assemble` and `--fresh`, shared by `--shard` runs
@@ -56,6 +58,13 @@ enum Keeps {
     /// Without `sweep.json`: jobs of the plan whose job file is here (the
     /// file may come from any sweep of that name).
     PlannedJobs,
+    /// With `sweep.json`: those whose job file is here, planned or not, and
+    /// the jobs of the plan (a missing or torn job file is computed again,
+    /// bitwise the same, before the assembly). An assembly of an older,
+    /// smaller `sweep slurm` submission may run after a newer, larger one
+    /// (see [`ManifestCopy::UnlessCovered`]); what it leaves out is still in
+    /// `DIR/jobs/`, and a later assembly writes it.
+    PlannedOrJobFiles,
 }
 
 /// Record file format version.
@@ -303,6 +312,11 @@ impl SweepDir {
                 rec.name, plan.name, rec.name
             )));
         }
+        // With the record too: an ensemble file copied in that holds more
+        // than DIR/jobs/ (merged from a cluster, its job files left there)
+        // would be replaced by the smaller assembly (found: it was, without
+        // a word). Checked before the points, whose remedy is --fresh.
+        self.check_ensemble(plan, Keeps::PlannedOrJobFiles, lock)?;
         let mut lines = vec![];
         for (id, rp) in &rec.points {
             let done = |seeds: &[u64]| {
@@ -365,11 +379,11 @@ impl SweepDir {
                 for (id, seeds) in &held {
                     let point = plan.point_by_id(id);
                     for &seed in seeds {
+                        let planned = point.is_some_and(|p| p.seeds.contains(&seed));
                         let has_file = || self.job_file(&crate::plan::job_id(id, seed)).exists();
                         let kept = match keeps {
-                            Keeps::PlannedJobs => {
-                                point.is_some_and(|p| p.seeds.contains(&seed)) && has_file()
-                            }
+                            Keeps::PlannedJobs => planned && has_file(),
+                            Keeps::PlannedOrJobFiles => planned || has_file(),
                         };
                         lost += usize::from(!kept);
                     }
@@ -378,6 +392,7 @@ impl SweepDir {
                     return Ok(());
                 }
                 let total: usize = held.values().map(Vec::len).sum();
+                let jobs = self.jobs();
                 let what: String = match (keeps, lost) {
                     (Keeps::PlannedJobs, 1) => {
                         "is not a job of this manifest with a job file here".into()
@@ -385,6 +400,16 @@ impl SweepDir {
                     (Keeps::PlannedJobs, _) => {
                         "are not jobs of this manifest with a job file here".into()
                     }
+                    (Keeps::PlannedOrJobFiles, n) => format!(
+                        "{} no job file in {} and {} of this manifest",
+                        if n == 1 { "has" } else { "have" },
+                        jobs.display(),
+                        if n == 1 {
+                            "is not a job"
+                        } else {
+                            "are not jobs"
+                        }
+                    ),
                 };
                 format!("{lost} of the {total} realizations it holds {what}")
             }
@@ -399,6 +424,7 @@ impl SweepDir {
             Keeps::PlannedJobs => {
                 format!(", but {dir} has no sweep.json (the record of the sweep that wrote it)")
             }
+            Keeps::PlannedOrJobFiles => String::new(),
         };
         Err(DirError::Incompatible(format!(
             "{} exists{record} and {lost}: writing the ensemble from {} would lose them for good. \
@@ -683,16 +709,23 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let dir = SweepDir::new(tmp.path());
         dir.create().unwrap();
-        let (_, plan) = manifest(2);
+        let (text, plan) = manifest(2);
         fs::write(dir.ensemble(&plan.name), b"half an HDF5 file").unwrap();
-        dir.check_compatible(&plan, Lock::NotYet).unwrap();
-        let e = dir.check_compatible(&plan, Lock::Held).unwrap_err();
-        assert!(
-            e.to_string().contains("m.h5 exists")
-                && e.to_string()
-                    .contains("realizations this build cannot read"),
-            "{e}"
-        );
+        for with_record in [false, true] {
+            if with_record {
+                dir.write_record(&plan, &text, ManifestCopy::Replace)
+                    .unwrap();
+            }
+            dir.check_compatible(&plan, Lock::NotYet)
+                .unwrap_or_else(|e| panic!("record {with_record}: {e}"));
+            let e = dir.check_compatible(&plan, Lock::Held).unwrap_err();
+            assert!(
+                e.to_string().contains("m.h5 exists")
+                    && e.to_string()
+                        .contains("realizations this build cannot read"),
+                "record {with_record}: {e}"
+            );
+        }
     }
 
     /// An array task of an older submission (2 seeds) starting after a
