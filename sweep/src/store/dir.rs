@@ -7,7 +7,9 @@
 //! holds: with content-derived ids that is exactly the case where the
 //! manifest changed the meaning of existing jobs (e.g. `t_max` or `r` was
 //! edited), and assembling would silently mix or orphan results. Such runs
-//! are refused; `--fresh` discards the old results instead.
+//! are refused; `--fresh` discards the old results instead. Nor may a run
+//! replace an ensemble file `DIR/<name>.h5` holding realizations that its
+//! assembly from `DIR/jobs/` would lose for good.
 //!
 //! **Locking.** `DIR/.lock` is held with `flock` for the whole run:
 //! exclusively by `run`, `assemble` and `--fresh`, shared by `--shard` runs
@@ -33,6 +35,36 @@ pub enum ManifestCopy {
     /// A shard or an assembly, which may belong to an older submission:
     /// only if the copy does not plan more.
     UnlessCovered,
+}
+
+/// Whether the caller of [`SweepDir::check_compatible`] holds the directory
+/// lock, which decides what an unreadable `DIR/<name>.h5` means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lock {
+    /// Not yet (the check before the lock, so that a refused run touches
+    /// nothing, and `sweep status`): a run or assembly holding the lock may
+    /// be writing the file, so one that cannot be read is left to the check
+    /// under the lock.
+    NotYet,
+    /// Held: nobody writes the file now, so one that cannot be read is
+    /// refused (it may hold realizations the assembly would lose).
+    Held,
+}
+
+/// Which realizations of an existing ensemble file an assembly keeps,
+/// i.e. which may be in the file without a refusal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Keeps {
+    /// Without `sweep.json`: jobs of the plan whose job file is here (the
+    /// file may come from any sweep of that name).
+    PlannedJobs,
+    /// With `sweep.json`: those whose job file is here, planned or not, and
+    /// the jobs of the plan (a missing or torn job file is computed again,
+    /// bitwise the same, before the assembly). An assembly of an older,
+    /// smaller `sweep slurm` submission may run after a newer, larger one
+    /// (see [`ManifestCopy::UnlessCovered`]); what it leaves out is still in
+    /// `DIR/jobs/`, and a later assembly writes it.
+    PlannedOrJobFiles,
 }
 
 /// Record file format version.
@@ -258,9 +290,11 @@ impl SweepDir {
         }
     }
 
-    /// Refuses a plan that drops points or seeds the directory already holds.
-    /// Read-only: call before touching anything.
-    pub fn check_compatible(&self, plan: &Plan) -> Result<(), DirError> {
+    /// Refuses a plan that drops points or seeds the directory already holds,
+    /// or whose assembly would lose realizations of `DIR/<name>.h5`.
+    /// Read-only: call before touching anything, with [`Lock::NotYet`], and
+    /// again with [`Lock::Held`] once the directory lock is taken.
+    pub fn check_compatible(&self, plan: &Plan, lock: Lock) -> Result<(), DirError> {
         let dir = self.root.display();
         let Some(rec) = self.read_record()? else {
             // An ensemble file without the record of the sweep that wrote it
@@ -270,18 +304,7 @@ impl SweepDir {
             // word). Refused unless every realization it holds is a job of
             // this plan whose job file is here, so that nothing it holds is
             // lost (a copied directory without sweep.json still assembles).
-            let ensemble = self.ensemble(&plan.name);
-            if ensemble.exists() {
-                if let Some(lost) = self.realizations_not_rebuilt(&ensemble, plan) {
-                    return Err(DirError::Incompatible(format!(
-                        "{} exists, but {dir} has no sweep.json (the record of the sweep that wrote it) \
-                         and {lost}: writing the ensemble would lose them. Move the file away or use \
-                         another --out (`sweep run --fresh` discards it, and every job file of {dir}, too)",
-                        ensemble.display()
-                    )));
-                }
-            }
-            return Ok(());
+            return self.check_ensemble(plan, Keeps::PlannedJobs, lock);
         };
         if rec.name != plan.name {
             return Err(DirError::Incompatible(format!(
@@ -289,6 +312,11 @@ impl SweepDir {
                 rec.name, plan.name, rec.name
             )));
         }
+        // With the record too: an ensemble file copied in that holds more
+        // than DIR/jobs/ (merged from a cluster, its job files left there)
+        // would be replaced by the smaller assembly (found: it was, without
+        // a word). Checked before the points, whose remedy is --fresh.
+        self.check_ensemble(plan, Keeps::PlannedOrJobFiles, lock)?;
         let mut lines = vec![];
         for (id, rp) in &rec.points {
             let done = |seeds: &[u64]| {
@@ -337,33 +365,74 @@ impl SweepDir {
         )))
     }
 
-    /// What of the ensemble file `path` a plan's assembly from this
-    /// directory would not write again (realizations of points or seeds the
-    /// plan lacks, or whose job file is not in `jobs/`), as words, or
-    /// `None` when it would write all of it again. An unreadable file
-    /// counts as lost.
-    fn realizations_not_rebuilt(&self, path: &Path, plan: &Plan) -> Option<String> {
-        let held = match crate::store::h5::ensemble_seeds(path) {
-            Ok(h) => h,
-            Err(e) => return Some(format!("realizations this build cannot read ({e})")),
-        };
-        let mut lost = 0usize;
-        for (id, seeds) in &held {
-            let point = plan.point_by_id(id);
-            for &seed in seeds {
-                let kept = point.is_some_and(|p| p.seeds.contains(&seed))
-                    && self.job_file(&crate::plan::job_id(id, seed)).exists();
-                lost += usize::from(!kept);
-            }
+    /// Refuses when `DIR/<name>.h5` holds realizations that an assembly of
+    /// `plan` from this directory would lose, those `keeps` does not keep
+    /// (an unreadable file counts as lost under the lock only).
+    fn check_ensemble(&self, plan: &Plan, keeps: Keeps, lock: Lock) -> Result<(), DirError> {
+        let ensemble = self.ensemble(&plan.name);
+        if !ensemble.exists() {
+            return Ok(());
         }
-        let total: usize = held.values().map(Vec::len).sum();
-        (lost > 0).then(|| {
-            format!(
-                "{lost} of the {total} realizations it holds {} not jobs of this manifest with a job \
-                 file here",
-                if lost == 1 { "is" } else { "are" }
-            )
-        })
+        let lost = match crate::store::h5::ensemble_seeds(&ensemble) {
+            Ok(held) => {
+                let mut lost = 0usize;
+                for (id, seeds) in &held {
+                    let point = plan.point_by_id(id);
+                    for &seed in seeds {
+                        let planned = point.is_some_and(|p| p.seeds.contains(&seed));
+                        let has_file = || self.job_file(&crate::plan::job_id(id, seed)).exists();
+                        let kept = match keeps {
+                            Keeps::PlannedJobs => planned && has_file(),
+                            Keeps::PlannedOrJobFiles => planned || has_file(),
+                        };
+                        lost += usize::from(!kept);
+                    }
+                }
+                if lost == 0 {
+                    return Ok(());
+                }
+                let total: usize = held.values().map(Vec::len).sum();
+                let jobs = self.jobs();
+                let what: String = match (keeps, lost) {
+                    (Keeps::PlannedJobs, 1) => {
+                        "is not a job of this manifest with a job file here".into()
+                    }
+                    (Keeps::PlannedJobs, _) => {
+                        "are not jobs of this manifest with a job file here".into()
+                    }
+                    (Keeps::PlannedOrJobFiles, n) => format!(
+                        "{} no job file in {} and {} of this manifest",
+                        if n == 1 { "has" } else { "have" },
+                        jobs.display(),
+                        if n == 1 {
+                            "is not a job"
+                        } else {
+                            "are not jobs"
+                        }
+                    ),
+                };
+                format!("{lost} of the {total} realizations it holds {what}")
+            }
+            // Another run or assembly may be writing it: the check under
+            // the lock decides (else the user is told the file is
+            // unreadable instead of that the directory is in use).
+            Err(_) if lock == Lock::NotYet => return Ok(()),
+            Err(e) => format!("realizations this build cannot read ({e})"),
+        };
+        let dir = self.root.display();
+        let record = match keeps {
+            Keeps::PlannedJobs => {
+                format!(", but {dir} has no sweep.json (the record of the sweep that wrote it)")
+            }
+            Keeps::PlannedOrJobFiles => String::new(),
+        };
+        Err(DirError::Incompatible(format!(
+            "{} exists{record} and {lost}: writing the ensemble from {} would lose them for good. \
+             Move the file away or use another --out (`sweep run --fresh` discards it, and every job \
+             file of {dir}, too)",
+            ensemble.display(),
+            self.jobs().display()
+        )))
     }
 
     /// Records the plan's points and seeds (merged with what is there) and a
@@ -629,6 +698,34 @@ mod tests {
         );
         let m = crate::manifest::Manifest::from_json(&text).unwrap();
         (text.clone(), Plan::new(&m).unwrap())
+    }
+
+    /// Before the lock a run or assembly holding it may be writing the
+    /// ensemble file: one that cannot be read is left to the check under
+    /// the lock, which refuses it (found: the run said "realizations this
+    /// build cannot read" instead of that the directory was in use).
+    #[test]
+    fn an_unreadable_ensemble_is_refused_only_under_the_lock() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = SweepDir::new(tmp.path());
+        dir.create().unwrap();
+        let (text, plan) = manifest(2);
+        fs::write(dir.ensemble(&plan.name), b"half an HDF5 file").unwrap();
+        for with_record in [false, true] {
+            if with_record {
+                dir.write_record(&plan, &text, ManifestCopy::Replace)
+                    .unwrap();
+            }
+            dir.check_compatible(&plan, Lock::NotYet)
+                .unwrap_or_else(|e| panic!("record {with_record}: {e}"));
+            let e = dir.check_compatible(&plan, Lock::Held).unwrap_err();
+            assert!(
+                e.to_string().contains("m.h5 exists")
+                    && e.to_string()
+                        .contains("realizations this build cannot read"),
+                "record {with_record}: {e}"
+            );
+        }
     }
 
     /// An array task of an older submission (2 seeds) starting after a

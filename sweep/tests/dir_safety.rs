@@ -1,0 +1,173 @@
+//! What `sweep run` and `sweep assemble` do with an ensemble file already in
+//! the directory: a file another process may be writing is not called
+//! unreadable before the lock is taken (the lock decides), and one holding
+//! realizations without a job file is never replaced by a smaller assembly.
+
+use assert_cmd::Command;
+use std::fs;
+use std::path::{Path, PathBuf};
+use sweep::store::SweepDir;
+
+/// 4 tiny jobs (2 points x 2 seeds); `seeds` is replaced for larger plans.
+const TINY: &str = r#"{
+  "name": "safe", "scene": "free_cooling", "dim": 2, "L": 12, "phi": 0.15,
+  "r": [0.9, 0.7], "delta": 1e-4, "t_max": 30, "samples": 12, "seeds": 2
+}"#;
+
+fn manifest(dir: &Path, seeds: u64) -> PathBuf {
+    let p = dir.join(format!("safe-{seeds}.json"));
+    fs::write(
+        &p,
+        TINY.replace("\"seeds\": 2", &format!("\"seeds\": {seeds}")),
+    )
+    .unwrap();
+    p
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Success and stderr of `sweep args`.
+fn sweep(args: &[&str]) -> (bool, String) {
+    let o = Command::cargo_bin("sweep")
+        .unwrap()
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn run_ok(args: &[&str]) -> String {
+    let (ok, err) = sweep(args);
+    assert!(ok, "sweep {args:?} failed:\n{err}");
+    err
+}
+
+/// `sweep args` must fail; its stderr.
+fn refused(args: &[&str]) -> String {
+    let (ok, err) = sweep(args);
+    assert!(!ok, "sweep {args:?} was not refused:\n{err}");
+    err
+}
+
+fn copy_jobs(from: &Path, to: &Path) {
+    fs::create_dir_all(to.join("jobs")).unwrap();
+    for f in fs::read_dir(from.join("jobs")).unwrap() {
+        let f = f.unwrap().path();
+        fs::copy(&f, to.join("jobs").join(f.file_name().unwrap())).unwrap();
+    }
+}
+
+/// Found: with another process holding the directory (and writing its
+/// ensemble file), `run` read the half-written file before taking the lock
+/// and refused with "realizations this build cannot read" instead of saying
+/// the directory is in use. Once the lock is free, the check under it still
+/// refuses an unreadable file, for `assemble` as for `run`.
+#[test]
+fn a_file_being_written_is_left_to_the_lock() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = manifest(tmp.path(), 2);
+    let out = tmp.path().join("out");
+    run_ok(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
+    // Without the record, whose absence makes the check read the file.
+    fs::remove_file(out.join("sweep.json")).unwrap();
+    let ensemble = out.join("safe.h5");
+    let torn = b"the first bytes of an ensemble file being written".to_vec();
+    fs::write(&ensemble, &torn).unwrap();
+
+    let writer = SweepDir::new(&out).lock_exclusive("a writer").unwrap();
+    for cmd in ["run", "assemble"] {
+        let err = refused(&[cmd, s(&m), "--out", s(&out)]);
+        assert!(
+            err.contains("is in use by another sweep process") && err.contains("`a writer`"),
+            "{cmd}: {err}"
+        );
+        assert!(!err.contains("cannot read"), "{cmd}: {err}");
+    }
+    drop(writer);
+
+    for cmd in ["assemble", "run"] {
+        let err = refused(&[cmd, s(&m), "--out", s(&out)]);
+        assert!(
+            err.contains("safe.h5 exists") && err.contains("realizations this build cannot read"),
+            "{cmd}: {err}"
+        );
+        assert_eq!(fs::read(&ensemble).unwrap(), torn, "{cmd} touched the file");
+    }
+    let err = run_ok(&["run", s(&m), "--out", s(&out), "--fresh"]);
+    assert!(err.contains("4 jobs run now"), "{err}");
+}
+
+/// Found: an ensemble file merged elsewhere (4 seeds) copied into a
+/// directory with its sweep.json and the job files of 2 seeds was replaced
+/// by the 2-seed assembly of `sweep run` without a word. Realizations
+/// without a job file that the manifest plans are computed again (a job
+/// file deleted or torn is recomputed, bitwise the same), and those whose
+/// job file is here are no reason to refuse, planned or not (an older,
+/// smaller assembly may run after a newer one; the job files keep them).
+#[test]
+fn a_larger_ensemble_copied_in_is_not_replaced() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (two, four) = (manifest(tmp.path(), 2), manifest(tmp.path(), 4));
+    let big = tmp.path().join("big");
+    run_ok(&["run", s(&four), "--out", s(&big), "--jobs", "2"]);
+    let seeds = |d: &Path| sweep::store::ensemble_seeds(&d.join("safe.h5")).unwrap();
+    let copied_in = |d: &Path| {
+        run_ok(&["run", s(&two), "--out", s(d), "--jobs", "2"]);
+        fs::copy(big.join("safe.h5"), d.join("safe.h5")).unwrap();
+        fs::read(d.join("safe.h5")).unwrap()
+    };
+
+    let small = tmp.path().join("small");
+    let merged = copied_in(&small);
+    for cmd in ["run", "assemble"] {
+        let err = refused(&[cmd, s(&two), "--out", s(&small)]);
+        assert!(
+            err.contains(&format!("{} exists", small.join("safe.h5").display()))
+                && err.contains("4 of the 8 realizations it holds have no job file in")
+                && err.contains("and are not jobs of this manifest")
+                && err.contains("would lose them for good")
+                && err.contains("Move the file away")
+                && err.contains("another --out")
+                && err.contains("--fresh` discards it"),
+            "{cmd}: {err}"
+        );
+        assert_eq!(fs::read(small.join("safe.h5")).unwrap(), merged, "{cmd}");
+    }
+    // The larger plan computes them again.
+    let err = run_ok(&["run", s(&four), "--out", s(&small)]);
+    assert!(
+        err.contains("4 jobs run now, 4 were already finished"),
+        "{err}"
+    );
+    assert_eq!(seeds(&small), seeds(&big));
+
+    // With the job files of the file here the smaller plan assembles (what
+    // it leaves out stays in jobs/), and the larger one writes all again.
+    let older = tmp.path().join("older");
+    copied_in(&older);
+    copy_jobs(&big, &older);
+    let err = run_ok(&["run", s(&two), "--out", s(&older)]);
+    assert!(
+        err.contains("0 jobs run now, 4 were already finished"),
+        "{err}"
+    );
+    assert_eq!(seeds(&older).values().map(Vec::len).sum::<usize>(), 4);
+    let err = run_ok(&["run", s(&four), "--out", s(&older)]);
+    assert!(
+        err.contains("0 jobs run now, 8 were already finished"),
+        "{err}"
+    );
+    assert_eq!(seeds(&older), seeds(&big));
+
+    // --fresh still discards a file it would lose.
+    let other = tmp.path().join("other");
+    copied_in(&other);
+    let err = run_ok(&["run", s(&two), "--out", s(&other), "--fresh"]);
+    assert!(err.contains("4 jobs run now"), "{err}");
+    assert_eq!(seeds(&other).values().map(Vec::len).sum::<usize>(), 4);
+}
