@@ -1,6 +1,6 @@
 //! What `sweep run` and `sweep assemble` do with an ensemble file already in
-//! the directory: a file another process may be writing is not called
-//! unreadable before the lock is taken (the lock decides), and one holding
+//! the directory: one that cannot be read is judged under the lock (a
+//! directory in use is reported as such first), and one holding
 //! realizations without a job file is never replaced by a smaller assembly.
 
 use assert_cmd::Command;

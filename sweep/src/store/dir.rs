@@ -413,9 +413,10 @@ impl SweepDir {
                 };
                 format!("{lost} of the {total} realizations it holds {what}")
             }
-            // Another run or assembly may be writing it: the check under
-            // the lock decides (else the user is told the file is
-            // unreadable instead of that the directory is in use).
+            // The check under the lock decides: the directory may be in
+            // use, which the user should hear first. (Assemblies write a
+            // temporary file and rename it, so a reader never sees one
+            // half written; this one is damaged or from another build.)
             Err(_) if lock == Lock::NotYet => return Ok(()),
             Err(e) => format!("realizations this build cannot read ({e})"),
         };
@@ -700,10 +701,9 @@ mod tests {
         (text.clone(), Plan::new(&m).unwrap())
     }
 
-    /// Before the lock a run or assembly holding it may be writing the
-    /// ensemble file: one that cannot be read is left to the check under
-    /// the lock, which refuses it (found: the run said "realizations this
-    /// build cannot read" instead of that the directory was in use).
+    /// An ensemble file that cannot be read is left to the check under the
+    /// lock, which refuses it (found: a run into a directory in use said
+    /// "realizations this build cannot read" instead of that it was in use).
     #[test]
     fn an_unreadable_ensemble_is_refused_only_under_the_lock() {
         let tmp = tempfile::tempdir().unwrap();
