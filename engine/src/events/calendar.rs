@@ -72,8 +72,6 @@ const EMPTY: Bucket = Bucket {
 pub struct EventQueue {
     /// Per particle: the stamp of its live entry, 0 if it has none.
     stamp: Vec<u32>,
-    /// Per particle, one bit: has a live event (for `len`).
-    live: Vec<u64>,
     next_stamp: u32,
     /// When `next_stamp` reaches this, live entries are renumbered.
     stamp_limit: u32,
@@ -162,7 +160,6 @@ impl EventQueue {
         let chunks = (n * 5 / 4).div_ceil(CHUNK) + m / 2;
         Self {
             stamp: vec![0; n],
-            live: vec![0; n.div_ceil(64)],
             next_stamp: 1,
             stamp_limit: u32::MAX,
             cur: Vec::with_capacity(2 * per_bucket as usize),
@@ -264,15 +261,11 @@ impl EventQueue {
         } else if self.soon.peek().is_some_and(|r| particle_of(r.0) == i) {
             self.soon.pop();
         }
-        let (w, bit) = (i / 64, 1u64 << (i % 64));
-        let word = self.live[w];
-        self.len -= usize::from(word & bit != 0);
+        self.len -= usize::from(self.stamp[i] != 0);
         if t == f64::INFINITY {
             self.stamp[i] = 0;
-            self.live[w] = word & !bit;
             return;
         }
-        self.live[w] = word | bit;
         self.len += 1;
         if self.next_stamp >= self.stamp_limit {
             self.renumber();
@@ -461,7 +454,6 @@ impl EventQueue {
     pub fn bytes_per_particle(&self) -> usize {
         let n = self.stamp.len().max(1);
         (self.stamp.capacity() * 4
-            + self.live.capacity() * 8
             + self.cur.capacity() * 16
             + self.soon.capacity() * 16
             + self.touched.capacity() * 8
