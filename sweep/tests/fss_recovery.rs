@@ -77,6 +77,9 @@ fn growing_observables_with_negative_theta_work() {
     // R(t) ~ t^{1/3}-like growth: theta = -1/3.
     let mut spec = SyntheticSpec::new(-1.0 / 3.0, 1.0);
     spec.eta = 0.0; // saturation at late times
+                    // 128 seeds: with 32, z's error (0.05) was near the tolerance, and the
+                    // test passed or failed by chance (1.35 sigma off).
+    spec.n_seeds = 128;
     let r = analyse(
         &generate(&spec),
         &AnalysisOptions {
@@ -87,6 +90,7 @@ fn growing_observables_with_negative_theta_work() {
     .unwrap();
     assert!((r.theta + 1.0 / 3.0).abs() < 0.03, "{r:#?}");
     assert!((r.z - 1.0).abs() < 0.06, "{r:#?}");
+    assert!((r.z - 1.0).abs() < 3.0 * r.z_err, "{r:#?}");
 }
 
 #[test]
@@ -132,4 +136,35 @@ fn a_failed_window_variant_is_reported() {
         r.warnings,
         r.window_variants
     );
+}
+
+/// With weakly correlated neighbouring samples the error of a point
+/// interpolated between two samples is smaller than the samples' own (two
+/// independent means averaged). Interpolating the errors linearly had S
+/// prefer z where two sizes' grids are offset by half a sample: at
+/// correlation 0 and 60 times, z came out 1.512 (noise-averaged) against
+/// 1.5 and its error bar covered the truth in 3 of 60 ensembles (audit,
+/// session 14). The interpolated error now uses the neighbours' measured
+/// correlation.
+#[test]
+fn uncorrelated_samples_do_not_bias_z() {
+    let mut misses = vec![];
+    for seed in 1..=4 {
+        let mut spec = SyntheticSpec::new(1.0, 1.5);
+        spec.correlation = 0.0;
+        spec.n_seeds = 16;
+        spec.seed = seed;
+        let r = analyse(
+            &generate(&spec),
+            &AnalysisOptions {
+                n_bootstrap: 60,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        if (r.z - 1.5).abs() > 3.0 * r.z_err {
+            misses.push((seed, r.z, r.z_err));
+        }
+    }
+    assert!(misses.is_empty(), "z off by more than 3 sigma: {misses:?}");
 }

@@ -21,9 +21,13 @@
 //! This is the pairwise variant of the Houdayer-Hartmann measure (and the
 //! error-weighted form of Bhattacharjee and Seno's): S is about 1 when the
 //! curves agree within their errors and grows quadratically with the
-//! mismatch. sigma_q(u) is interpolated linearly between the bracketing
-//! points (neighbouring times of one ensemble are strongly correlated, so
-//! it is not reduced as it would be for independent points).
+//! mismatch. sigma_q(u) is the error of the interpolated value: with
+//! weight w between bracketing points a and b,
+//! sigma^2 = (1-w)^2 sigma_a^2 + w^2 sigma_b^2 + 2 w (1-w) rho_ab sigma_a sigma_b,
+//! rho_ab the correlation between the two times estimated from the
+//! realizations (1, i.e. linear interpolation of sigma, without them).
+//! Assuming rho = 1 for weakly correlated neighbours overstated the error
+//! between samples and biased z toward half-sample grid offsets.
 //!
 //! Points with T <= 0, non-finite values, t <= 0 or stderr <= 0 are left
 //! out (a zero error would give an infinite weight). A point (theta, z)
@@ -47,6 +51,10 @@ pub struct LogCurve {
     pub ln_y: Vec<f64>,
     /// stderr / T.
     pub sigma: Vec<f64>,
+    /// Correlation between the errors of neighbouring kept samples (k, k + 1),
+    /// estimated from the realizations; empty when unknown (then 1 is
+    /// assumed: fully correlated, the conservative choice).
+    pub rho: Vec<f64>,
 }
 
 impl LogCurve {
@@ -58,7 +66,9 @@ impl LogCurve {
             ln_t: Vec::new(),
             ln_y: Vec::new(),
             sigma: Vec::new(),
+            rho: Vec::new(),
         };
+        let mut kept = Vec::new();
         for i in 0..s.time.len() {
             let (t, y, e) = (s.time[i], s.mean[i], s.stderr[i]);
             let ok = t > 0.0
@@ -73,9 +83,32 @@ impl LogCurve {
                 c.ln_t.push(t.ln());
                 c.ln_y.push(y.ln());
                 c.sigma.push(e / y);
+                kept.push(i);
             }
         }
+        if s.realizations.len() >= 3 {
+            c.rho = kept
+                .windows(2)
+                .map(|k| correlation(&s.realizations, k[0], k[1]))
+                .collect();
+        }
         c
+    }
+
+    /// Error of the linear interpolation between kept samples k - 1 and k
+    /// with weight w on k: the interpolated value is a weighted sum of two
+    /// correlated means, so its variance is
+    /// (1-w)^2 sa^2 + w^2 sb^2 + 2 w (1-w) rho sa sb. Interpolating the
+    /// errors linearly (rho = 1) overstates it between samples, most for
+    /// weakly correlated neighbours, and then S prefers z where the grids of
+    /// two sizes are offset by half a sample: a bias of z.
+    #[inline]
+    fn sigma_between(&self, k: usize, w: f64) -> f64 {
+        let (sa, sb) = (self.sigma[k - 1], self.sigma[k]);
+        let rho = self.rho.get(k - 1).copied().unwrap_or(1.0);
+        let var =
+            (1.0 - w).powi(2) * sa * sa + w * w * sb * sb + 2.0 * w * (1.0 - w) * rho * sa * sb;
+        var.max(0.0).sqrt()
     }
 
     /// Linear interpolation of (ln y, sigma) at ln t = `lt`, if inside the range.
@@ -91,7 +124,7 @@ impl LogCurve {
         let w = if b > a { (lt - a) / (b - a) } else { 0.0 };
         Some((
             self.ln_y[k - 1] + w * (self.ln_y[k] - self.ln_y[k - 1]),
-            self.sigma[k - 1] + w * (self.sigma[k] - self.sigma[k - 1]),
+            self.sigma_between(k, w),
         ))
     }
 
@@ -118,7 +151,7 @@ impl LogCurve {
         }
         Some((
             self.ln_y[k - 1] + w * (self.ln_y[k] - self.ln_y[k - 1]),
-            self.sigma[k - 1] + w * (self.sigma[k] - self.sigma[k - 1]),
+            self.sigma_between(k, w),
             weight,
         ))
     }
@@ -130,6 +163,29 @@ impl LogCurve {
             return 1.0;
         }
         (self.ln_t[n - 1] - self.ln_t[0]) / (n - 1) as f64
+    }
+}
+
+/// Pearson correlation across realizations of the values at times a and b
+/// (1 when undefined: the old, conservative assumption).
+fn correlation(rs: &[Vec<f64>], a: usize, b: usize) -> f64 {
+    let n = rs.len() as f64;
+    let (ma, mb) = (
+        rs.iter().map(|r| r[a]).sum::<f64>() / n,
+        rs.iter().map(|r| r[b]).sum::<f64>() / n,
+    );
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for r in rs {
+        let (da, db) = (r[a] - ma, r[b] - mb);
+        sab += da * db;
+        saa += da * da;
+        sbb += db * db;
+    }
+    let c = sab / (saa * sbb).sqrt();
+    if c.is_finite() {
+        c.clamp(-1.0, 1.0)
+    } else {
+        1.0
     }
 }
 
@@ -312,6 +368,7 @@ mod tests {
             ln_t: vec![0.0, 1.0, 2.0],
             ln_y: vec![0.0, 2.0, 4.0],
             sigma: vec![1.0, 1.0, 3.0],
+            rho: vec![],
         };
         assert_eq!(c.interpolate(1.5), Some((3.0, 2.0)));
         assert_eq!(c.interpolate(2.0), Some((4.0, 3.0)));
