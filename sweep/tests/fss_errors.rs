@@ -139,6 +139,48 @@ fn with_two_realizations_the_bootstrap_is_parametric() {
     for (v, e) in [(r.theta, r.theta_err), (r.z, r.z_err)] {
         assert!(e > 1e-4 * v && e < 0.5 * v, "{v} ± {e}");
     }
+    // Those errors ignore the correlation between times and were 10-40x
+    // too small (analysis audit, session 14): the result says so.
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("parametric bootstrap") && w.contains("not to be published")),
+        "{:?}",
+        r.warnings
+    );
+}
+
+/// Few realizations give unreliable bootstrap errors, and realizations
+/// that end early (NaN) make the replicates see other data than the fit:
+/// both are said (before session 14 neither was, and `sweep fit` warned of
+/// the second while the collapse did not).
+#[test]
+fn few_seeds_and_missing_samples_are_warned_of() {
+    let warned =
+        |r: &sweep::fss::CollapseResult, what: &str| r.warnings.iter().any(|w| w.contains(what));
+    let mut spec = SyntheticSpec::new(1.0, 1.5);
+    spec.n_seeds = 4;
+    let r = analyse(&generate(&spec), &opts(20)).unwrap();
+    assert!(warned(&r, "only 4 realizations"), "{:?}", r.warnings);
+    spec.n_seeds = 8;
+    let mut series = generate(&spec);
+    let r = analyse(&series, &opts(20)).unwrap();
+    assert!(
+        !warned(&r, "realizations for some size"),
+        "{:?}",
+        r.warnings
+    );
+    assert!(!warned(&r, "NaN"), "{:?}", r.warnings);
+    let last = series[3].realizations[0].len();
+    for k in last - 10..last {
+        series[3].realizations[1][k] = f64::NAN;
+    }
+    let r = analyse(&series, &opts(20)).unwrap();
+    assert!(
+        warned(&r, "missing (NaN) samples (L = 64: 1 of 8)"),
+        "{:?}",
+        r.warnings
+    );
 }
 
 #[test]

@@ -205,6 +205,69 @@ fn resample(
         .collect()
 }
 
+/// What the ensembles themselves say about the errors (analysis audit,
+/// session 14, synthetic data of known exponents, 1-sigma coverage of the
+/// quoted errors against the 68% they should have):
+/// * a parametric bootstrap (a size with fewer than 3 stored realizations)
+///   redraws every time independently and ignores their correlation: with
+///   2 seeds the errors were 13x (theta) and 41x (z) too small;
+/// * with few realizations the bootstrap's spread is itself noisy: 8 seeds
+///   covered 60%, 4 seeds z 52% (rms error/quoted 1.5), while 3 seeds
+///   quoted errors about 3x too large;
+/// * a realization that ended early (NaN) leaves the stored mean over the
+///   survivors at the late times, while each replicate's recomputed mean
+///   drops those times: the replicates then measure other data than the fit.
+fn sample_warnings(series: &[SizeSeries], kind: &str) -> Vec<String> {
+    let mut w = vec![];
+    let size = |s: &SizeSeries| format!("{}", (s.l * 1e4).round() / 1e4);
+    if kind == "parametric" {
+        let few: Vec<String> = series
+            .iter()
+            .filter(|s| s.realizations.len() < 3)
+            .map(|s| format!("L = {} ({})", size(s), s.realizations.len()))
+            .collect();
+        w.push(format!(
+            "the errors are from a parametric bootstrap (sizes with fewer than 3 stored \
+             realizations: {}): it ignores the correlation between times and gave errors 10-40x \
+             too small on synthetic data; not to be published (run at least 8 seeds per size)",
+            few.join(", ")
+        ));
+    } else if kind == "realizations" {
+        let fewest = series
+            .iter()
+            .map(|s| s.realizations.len())
+            .min()
+            .unwrap_or(0);
+        if fewest < 8 {
+            w.push(format!(
+                "only {fewest} realizations for some size: bootstrap errors from fewer than 8 \
+                 seeds are unreliable (synthetic data: with 4 seeds z's error was about 1.5x too \
+                 small, with 3 about 3x too large; with 8, 1.2x too small)"
+            ));
+        }
+    }
+    let ended: Vec<String> = series
+        .iter()
+        .filter_map(|s| {
+            let k = s
+                .realizations
+                .iter()
+                .filter(|r| r.iter().any(|x| !x.is_finite()))
+                .count();
+            (k > 0).then(|| format!("L = {}: {k} of {}", size(s), s.realizations.len()))
+        })
+        .collect();
+    if !ended.is_empty() {
+        w.push(format!(
+            "realizations with missing (NaN) samples ({}): the stored mean there is over the \
+             others, while the bootstrap's recomputed means leave those times out; restrict the \
+             times to where every realization has data (--t-max)",
+            ended.join("; ")
+        ));
+    }
+    w
+}
+
 /// Collapse optimum, direct fit and late-time fit of one sample.
 type Estimates = (Optimum, Option<PowerFit>, Option<PowerFit>);
 
@@ -394,6 +457,7 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
         ));
     }
     warnings.extend(variant_failures);
+    warnings.extend(sample_warnings(series, kind));
     for (name, fixed, v) in [
         ("theta", c.fix_theta.is_some(), &thetas),
         ("z", c.fix_z.is_some(), &zs),

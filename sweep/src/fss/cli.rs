@@ -422,7 +422,7 @@ pub fn render_text(reports: &[GroupReport]) -> String {
                 "quality S".into(),
                 format!("{:.3}", c.quality),
                 format!(
-                    "1 = within errors; {} pairs, x in [{}, {}]",
+                    "about 1 = within errors (exact scaling gave 0.2-3); {} pairs, x in [{}, {}]",
                     c.n_pairs,
                     fmt_x(c.x_window.0),
                     fmt_x(c.x_window.1)
