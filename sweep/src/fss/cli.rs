@@ -624,7 +624,8 @@ pub fn plot_collapse(
     }
     if r.eta.is_finite() {
         f = f.power_law(
-            format!("∝ x^−η, η = {} (x ≫ 1)", short_err(r.eta, r.eta_err)),
+            // No superscript eta exists in Unicode: the caret showed as text.
+            format!("slope −η at x ≫ 1, η = {}", short_err(r.eta, r.eta_err)),
             r.late_prefactor,
             -r.eta,
             r.late_x_range,
