@@ -2,14 +2,19 @@
 //! window, for every point of an ensemble file, with errors from the
 //! scatter between realizations.
 //!
-//! Why per realization: the samples of one realization are strongly
-//! correlated in time, so the formal error of a least-squares fit to a mean
-//! curve is far too small. Each realization is fitted on its own (ordinary
-//! least squares of ln y against ln t over the window) and the exponent is
-//! the mean of the per-seed slopes with the standard error of that mean,
-//! the honest error for independent seeds. The slope of the ensemble mean
-//! is reported beside it (it differs from the mean slope when realizations
-//! scatter strongly, e.g. in clustered gases).
+//! Two exponents, both with errors from independent seeds, since the
+//! samples of one realization are strongly correlated in time and the
+//! formal error of a least-squares fit to one curve is far too small:
+//!
+//! * the slope of ln <y> (the ensemble mean) against ln t, the exponent of
+//!   the law physics is about (Haff's law, finite-size scaling), with a
+//!   jackknife error over realizations ([`jackknife`]);
+//! * the mean of the per-seed slopes (each realization fitted on its own),
+//!   with its standard error: the exponent of exp<ln y>. It differs from
+//!   the first when realizations scatter strongly (clustered gases).
+//!
+//! A quadratic term in ln t ([`Curvature`]) tests whether the window holds
+//! one power law at all, and a window under [`MIN_DECADES`] is warned about.
 
 use crate::store::{read_ensemble, PointData};
 use crate::{errln, outln};
@@ -67,8 +72,21 @@ pub struct PointFit {
     /// false: the formal OLS error of one curve, far too small (see the
     /// module doc), shown so but not to be published.
     pub error_from_seeds: bool,
-    /// Slope of ln(mean y) against ln t over the mean's usable samples.
+    /// Slope of ln(mean y) against ln t over the mean's usable samples: the
+    /// exponent of the ensemble mean <y>, what Haff's law and finite-size
+    /// scaling are about. `exponent` is that of exp<ln y> instead; the two
+    /// differ when realizations scatter strongly.
     pub exponent_of_mean: f64,
+    /// Jackknife error of `exponent_of_mean` over realizations (see
+    /// [`jackknife`]); null with fewer than two.
+    pub exponent_of_mean_err: Option<f64>,
+    /// Realizations the jackknife left out in turn (0: no error bar).
+    pub jackknife_realizations: usize,
+    /// Decades of t the fits span: log10 of `t_range`'s ratio.
+    pub decades: f64,
+    /// Whether ln(mean y) is straight in ln t over the window; null with
+    /// fewer than two realizations or four samples of the mean.
+    pub curvature: Option<Curvature>,
     /// Realizations fitted: those with at least [`MIN_SAMPLES`] usable
     /// samples in the window.
     pub realizations: usize,
@@ -101,6 +119,32 @@ pub struct PointFit {
     /// values left out, few samples, a window much narrower than asked.
     pub warnings: Vec<String>,
 }
+
+/// The curvature test of a fit: ln(mean y) = c + a u + b u^2 with
+/// u = ln t - (the centre of the mean's fitted range in ln t). A power law
+/// has b = 0; a significant b means the local exponent d ln<y>/d ln t =
+/// a + 2 b u drifts over the window, and the fitted exponent is then an
+/// average that depends on the window chosen (a crossover, or corrections
+/// to scaling), not the exponent of a law.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Curvature {
+    pub b: f64,
+    /// Jackknife error of b over realizations.
+    pub b_err: f64,
+    /// |b| / b_err beyond which b is significant: Student's t at 3 sigma
+    /// for the realizations there are (see [`three_sigma_threshold`]).
+    pub threshold: f64,
+    /// The local exponent a + 2 b u at the mean's first and last fitted time.
+    pub local_slope_start: f64,
+    pub local_slope_end: f64,
+    /// b is significant: the exponent drifts over the window (warned about).
+    pub drifts: bool,
+}
+
+/// A window spanning fewer decades of t than this is warned about: over a
+/// factor of 3 or less in t a power law cannot be told from its neighbours
+/// (any smooth curve is straight in log-log over a short enough interval).
+pub const MIN_DECADES: f64 = 0.5;
 
 /// In-window values of one point's realizations that a log-log fit cannot
 /// use.
@@ -177,6 +221,124 @@ fn ols(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
         .map(|(a, b)| (b - intercept - slope * a).powi(2))
         .sum();
     Some((slope, intercept, (rss / (nf - 2.0) / sxx).sqrt()))
+}
+
+/// Least squares of y = c0 + a u + b u^2 with u = x - `centre`: (c0, a, b).
+/// At least 4 samples (one degree of freedom left), else None.
+fn quadratic(x: &[f64], y: &[f64], centre: f64) -> Option<(f64, f64, f64)> {
+    if x.len() < 4 {
+        return None;
+    }
+    // Normal equations M (c0, a, b) = v, M_jk = sum u^(j+k), v_j = sum u^j y.
+    let mut s = [0.0; 5];
+    let mut v = [0.0; 3];
+    for (&xi, &yi) in x.iter().zip(y) {
+        let u = xi - centre;
+        let mut p = 1.0;
+        for (k, sk) in s.iter_mut().enumerate() {
+            *sk += p;
+            if k < 3 {
+                v[k] += p * yi;
+            }
+            p *= u;
+        }
+    }
+    let m = [[s[0], s[1], s[2]], [s[1], s[2], s[3]], [s[2], s[3], s[4]]];
+    let det3 = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det3(m);
+    // Singular (samples at fewer than 3 distinct times) or not finite.
+    if d.is_nan() || d.abs() <= 1e-12 * s[0] * s[2] * s[4] {
+        return None;
+    }
+    // Cramer's rule: column k replaced by v.
+    let solve = |k: usize| {
+        let mut mk = m;
+        for (row, vj) in mk.iter_mut().zip(v) {
+            row[k] = vj;
+        }
+        det3(mk) / d
+    };
+    Some((solve(0), solve(1), solve(2)))
+}
+
+/// Jackknife standard error, over realizations, of a statistic of the
+/// ensemble-mean curve: each realization is left out in turn, the mean of
+/// the others recomputed at the window's samples and `stat` evaluated on
+/// its log-log samples; the error is sqrt((n-1)/n sum (s_i - s_bar)^2).
+/// Why a jackknife: the slope of a mean curve is a nonlinear function of
+/// the realizations, and its formal least-squares error ignores that the
+/// samples of one curve are correlated in time; leaving out whole
+/// realizations keeps those correlations (Efron & Tibshirani, *An
+/// Introduction to the Bootstrap*, ch. 11). None with fewer than two rows
+/// or when a replicate cannot be evaluated.
+fn jackknife(
+    time: &[f64],
+    rows: &[&[f64]],
+    idx: &[usize],
+    stat: impl Fn(&LogSamples) -> Option<f64>,
+) -> Option<f64> {
+    let n = rows.len();
+    if n < 2 {
+        return None;
+    }
+    let mut reps = Vec::with_capacity(n);
+    let mut m = vec![f64::NAN; time.len()];
+    for i in 0..n {
+        for &k in idx {
+            let (sum, count) = rows
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != i)
+                .filter_map(|(_, r)| r.get(k).copied().filter(|v| v.is_finite()))
+                .fold((0.0, 0usize), |(s, c), v| (s + v, c + 1));
+            m[k] = if count == 0 {
+                f64::NAN
+            } else {
+                sum / count as f64
+            };
+        }
+        reps.push(stat(&log_samples(time, &m, idx))?);
+    }
+    let nf = n as f64;
+    let bar = reps.iter().sum::<f64>() / nf;
+    let ss: f64 = reps.iter().map(|s| (s - bar).powi(2)).sum();
+    Some(((nf - 1.0) / nf * ss).sqrt())
+}
+
+/// |b| / (its error) above which a curvature estimated from `n`
+/// realizations is significant: the two-sided 99.73 % quantile ("3 sigma")
+/// of Student's t with n - 1 degrees of freedom, since an error from few
+/// seeds is itself uncertain (with 3 seeds, |t| > 3 happens by chance 10 %
+/// of the time). The tabulated entry at the largest dof not above ours
+/// (conservative); 3 from 120 dof on.
+fn three_sigma_threshold(n: usize) -> f64 {
+    const T: [(usize, f64); 16] = [
+        (1, 235.8),
+        (2, 19.21),
+        (3, 9.22),
+        (4, 6.62),
+        (5, 5.51),
+        (6, 4.91),
+        (7, 4.53),
+        (8, 4.28),
+        (9, 4.09),
+        (10, 3.96),
+        (11, 3.85),
+        (12, 3.76),
+        (15, 3.59),
+        (20, 3.42),
+        (30, 3.27),
+        (60, 3.13),
+    ];
+    let dof = n.saturating_sub(1).max(1);
+    match T.iter().rev().find(|(d, _)| *d <= dof) {
+        Some(&(_, t)) if dof < 120 => t,
+        _ => 3.0,
+    }
 }
 
 /// Log-log samples of one series at the window's sample indices: its
@@ -480,6 +642,33 @@ fn unusable_warning(
     w
 }
 
+/// The curvature test of the mean's log-log samples `mean`, its error from
+/// a jackknife over `rows` (see [`Curvature`]). A drift of the local slope
+/// below 1e-6 over the window is rounding, not curvature (exact power laws).
+fn curvature_test(
+    time: &[f64],
+    rows: &[&[f64]],
+    idx: &[usize],
+    mean: &LogSamples,
+) -> Option<Curvature> {
+    let (&x0, &x1) = (mean.x.first()?, mean.x.last()?);
+    let centre = (x0 + x1) / 2.0;
+    let (_, a, b) = quadratic(&mean.x, &mean.y, centre)?;
+    let b_err = jackknife(time, rows, idx, |s| {
+        quadratic(&s.x, &s.y, centre).map(|q| q.2)
+    })?;
+    let threshold = three_sigma_threshold(rows.len());
+    let (start, end) = (a + 2.0 * b * (x0 - centre), a + 2.0 * b * (x1 - centre));
+    Some(Curvature {
+        b,
+        b_err,
+        threshold,
+        local_slope_start: start,
+        local_slope_end: end,
+        drifts: b.abs() > threshold * b_err && (end - start).abs() > 1e-6,
+    })
+}
+
 /// Fit one point. Only positive, finite values enter a log-log fit: the
 /// others are counted, and named in `warnings`. A realization is fitted on
 /// at least [`MIN_SAMPLES`] such samples; the point is skipped (with the
@@ -573,6 +762,17 @@ pub fn fit_point(p: &PointData, observable: &str, window: (f64, f64)) -> Result<
             warnings,
         ));
     };
+    // The slope of the mean and its curvature, with errors from leaving
+    // out realizations (those with a finite value in the window) in turn.
+    let jack_rows: Vec<&[f64]> = o
+        .realizations
+        .iter()
+        .filter(|r| idx.iter().any(|&k| r.get(k).is_some_and(|v| v.is_finite())))
+        .map(|r| &r[..])
+        .collect();
+    let slope_of = |s: &LogSamples| ols(&s.x, &s.y).map(|f| f.0);
+    let exponent_of_mean_err = jackknife(&p.time, &jack_rows, &idx, slope_of);
+    let curvature = curvature_test(&p.time, &jack_rows, &idx, &mean);
     let n = fitted.len();
     let (exponent, exponent_err) = match n {
         0 => (slope_mean, formal),
@@ -618,6 +818,34 @@ pub fn fit_point(p: &PointData, observable: &str, window: (f64, f64)) -> Result<
         }
         w += ": the exponent is poorly determined";
         warnings.push(w);
+    } else if span_used < MIN_DECADES {
+        warnings.push(format!(
+            "the fit of {observable} spans only {span_used:.2} decades of t (t = {}..{}, a factor \
+             {:.2}): over less than {MIN_DECADES} decades any smooth curve looks like a power \
+             law, and the exponent means little; widen the window",
+            four_digits(t_range.0),
+            four_digits(t_range.1),
+            t_range.1 / t_range.0
+        ));
+    }
+    if let Some(c) = curvature.as_ref().filter(|c| c.drifts) {
+        let (t0, t1) = (p.time[mean.used[0]], p.time[mean.used[mean.used.len() - 1]]);
+        warnings.push(format!(
+            "the local exponent of <{observable}> drifts over the window: ln <{observable}> is \
+             curved in ln t (quadratic term b = {:.4} +- {}, {:.1} standard errors, jackknife over \
+             {} realizations; significant beyond {:.2}), its local slope going from {:.3} at \
+             t = {} to {:.3} at t = {}: not one power law over t = {lo}..{hi}, and the exponent is \
+             a window average; fit a narrower window, or a law with corrections",
+            c.b,
+            error_text(c.b_err),
+            c.b.abs() / c.b_err,
+            jack_rows.len(),
+            c.threshold,
+            c.local_slope_start,
+            four_digits(t0),
+            c.local_slope_end,
+            four_digits(t1),
+        ));
     }
     Ok(PointFit {
         point: p.id.clone(),
@@ -626,6 +854,14 @@ pub fn fit_point(p: &PointData, observable: &str, window: (f64, f64)) -> Result<
         exponent_err,
         error_from_seeds: n >= 2,
         exponent_of_mean: slope_mean,
+        exponent_of_mean_err,
+        jackknife_realizations: if exponent_of_mean_err.is_some() {
+            jack_rows.len()
+        } else {
+            0
+        },
+        decades: span_used,
+        curvature,
         realizations: n,
         samples: idx.len(),
         prefactor_of_mean: intercept_mean.exp(),
@@ -749,10 +985,12 @@ pub fn run(args: &FitArgs) -> Result<()> {
         outln!("{}", serde_json::to_string_pretty(&fits)?)?;
         return Ok(());
     }
+    let y = &args.observable;
     outln!(
-        "{}: {} ~ t^a over t = {}..{} (a: mean of per-realization slopes +- its standard error)",
+        "{}: <{y}> ~ t^a over t = {}..{}\n  a: slope of ln <{y}> (the ensemble mean, the law's exponent) \
+         +- jackknife error over seeds\n  mean of per-seed slopes: of ln {y} in each realization \
+         (the exponent of exp<ln {y}>) +- its standard error over seeds",
         ens.name,
-        args.observable,
         args.window.0,
         args.window.1
     )?;
@@ -778,14 +1016,23 @@ pub fn run(args: &FitArgs) -> Result<()> {
                     };
                     used += &format!("; {} of {} values {kind} left out", u.total(), u.values);
                 }
+                let of_mean = match f.exponent_of_mean_err {
+                    Some(e) => format!(
+                        "+- {} (jackknife over {} seeds)",
+                        error_text(e),
+                        f.jackknife_realizations
+                    ),
+                    None => "(no error bar)*".into(),
+                };
                 outln!(
-                    "{} {}  {label:<40} a = {:.4} +- {}{}  (slope of mean {:.4}; {}{used})",
+                    "{} {}  {label:<40} slope of <{y}>: a = {:.4} {of_mean}; \
+                     mean of per-seed slopes: {:.4} +- {}{}  ({}{used})",
                     if f.warnings.is_empty() { " " } else { "!" },
                     f.point,
+                    f.exponent_of_mean,
                     f.exponent,
                     error_text(f.exponent_err),
                     if f.error_from_seeds { "" } else { "*" },
-                    f.exponent_of_mean,
                     f.counts()
                 )?;
             }
@@ -797,7 +1044,8 @@ pub fn run(args: &FitArgs) -> Result<()> {
     }
     if fits.iter().any(|f| !f.error_from_seeds) {
         outln!(
-            "  * fewer than two realizations: the error is the formal least-squares error of one curve, \
+            "  * fewer than two realizations: no jackknife (no error bar on the slope of <{y}>, no \
+             curvature test), and the per-seed error is the formal least-squares error of one curve, \
              which ignores that its samples are correlated (far too small); run more seeds for an error bar"
         )?;
     }
@@ -807,7 +1055,8 @@ pub fn run(args: &FitArgs) -> Result<()> {
     });
     if warned {
         outln!(
-            "  ! see the warnings on stderr: values left out, few samples, or a window much narrower than asked"
+            "  ! see the warnings on stderr: values left out, few samples, a window much narrower than \
+             asked or under half a decade, or a local exponent drifting over the window"
         )?;
     }
     Ok(())
@@ -1018,6 +1267,184 @@ mod tests {
         // A window inside the samples: covered, nothing to say.
         let f = fit_point(&p, "R", (1.0, 500.0)).unwrap();
         assert!(f.covers_window && f.warnings.is_empty(), "{f:?}");
+    }
+
+    /// Standard normal deviates from a fixed seed (Box-Muller).
+    fn normals(seed: u64) -> impl FnMut() -> f64 {
+        use rand_core::{RngCore, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+        move || {
+            let u = |r: &mut rand_xoshiro::Xoshiro256PlusPlus| {
+                ((r.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+            };
+            let (a, b) = (u(&mut rng), u(&mut rng));
+            (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+        }
+    }
+
+    /// `seeds` realizations of ln y = c_i + a_i ln t + b u^2 + noise, with
+    /// u = ln t - ln t_mid and c_i, a_i, noise Gaussian (sd `sc`, `sa`,
+    /// `sn`) around 0, `a`.
+    #[allow(clippy::too_many_arguments)]
+    fn ensemble(
+        g: &mut impl FnMut() -> f64,
+        time: &[f64],
+        seeds: usize,
+        a: f64,
+        b: f64,
+        t_mid: f64,
+        (sc, sa, sn): (f64, f64, f64),
+    ) -> PointData {
+        let rows = (0..seeds)
+            .map(|_| {
+                let (c, ai) = (sc * g(), a + sa * g());
+                time.iter()
+                    .map(|t| {
+                        let u = (t / t_mid).ln();
+                        (c + ai * t.ln() + b * u * u + sn * g()).exp()
+                    })
+                    .collect()
+            })
+            .collect();
+        point(rows, time.to_vec())
+    }
+
+    /// The slope of <y> gets a jackknife error that is the spread of that
+    /// slope over independent ensembles (not a factor 2 off, not the
+    /// per-seed stderr), and a pure power law with noise almost never
+    /// trips the curvature warning.
+    #[test]
+    fn jackknife_error_of_the_slope_of_the_mean_is_its_spread() {
+        let time: Vec<f64> = (0..25).map(|k| 10f64 * 1.33f64.powi(k)).collect();
+        let mut g = normals(7);
+        let (mut slopes, mut var_jack, mut var_seeds, mut drifts) = (vec![], 0.0, 0.0, 0);
+        let m = 400;
+        for _ in 0..m {
+            let p = ensemble(&mut g, &time, 8, -1.2, 0.0, 1.0, (1.0, 0.05, 0.05));
+            let f = fit_point(&p, "R", (10.0, 1e4)).unwrap();
+            assert_eq!(f.jackknife_realizations, 8);
+            slopes.push(f.exponent_of_mean);
+            var_jack += f.exponent_of_mean_err.unwrap().powi(2) / m as f64;
+            var_seeds += f.exponent_err.powi(2) / m as f64;
+            let c = f.curvature.as_ref().unwrap();
+            drifts += c.drifts as usize;
+            assert_eq!(c.drifts, f.warnings.iter().any(|w| w.contains("drifts")));
+        }
+        let mean = slopes.iter().sum::<f64>() / m as f64;
+        let var_true = slopes.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / (m - 1) as f64;
+        let ratio = (var_jack / var_true).sqrt();
+        // Prefactors scattering by e^{+-1} weigh the mean towards few seeds:
+        // its slope scatters more than the per-seed slopes' mean.
+        assert!(var_jack > 1.5 * var_seeds, "{var_jack} {var_seeds}");
+        assert!(
+            (0.85..1.2).contains(&ratio),
+            "jackknife / true spread = {ratio}"
+        );
+        // Seeds whose slopes scatter by s make <y> steeper by s^2 ln t
+        // (lognormal mean), here at the window's centre ln t = ln 316.
+        let expected = -1.2 + 0.05f64.powi(2) * 316f64.ln();
+        assert!((mean - expected).abs() < 0.004, "{mean} vs {expected}");
+        // 3 sigma (Student's t for 8 seeds): 0.3 % false alarms for Gaussian
+        // estimates; 1 % here (4), where prefactors weigh the mean towards
+        // few seeds and slopes that scatter curve <y> a little.
+        assert!(
+            drifts <= 10,
+            "{drifts} of {m} pure power laws warned as curved"
+        );
+    }
+
+    /// Identical realizations: leaving one out changes nothing, error 0;
+    /// a pure power law is not curved.
+    #[test]
+    fn identical_seeds_have_no_jackknife_error() {
+        let time: Vec<f64> = (0..20).map(|k| 1.7f64.powi(k)).collect();
+        let r: Vec<f64> = time.iter().map(|t| 3.0 * t.powf(-1.2)).collect();
+        let p = point(vec![r.clone(); 5], time.clone());
+        let f = fit_point(&p, "R", (1.0, 1e5)).unwrap();
+        assert!((f.exponent_of_mean + 1.2).abs() < 1e-12, "{f:?}");
+        assert!(f.exponent_of_mean_err.unwrap() < 1e-12, "{f:?}");
+        assert_eq!(f.jackknife_realizations, 5);
+        let c = f.curvature.unwrap();
+        assert!(!c.drifts && c.b.abs() < 1e-12 && c.b_err < 1e-12, "{c:?}");
+        assert!(f.warnings.is_empty(), "{:?}", f.warnings);
+        // One realization: no jackknife, no curvature test.
+        let p = point(vec![r], time);
+        let f = fit_point(&p, "R", (1.0, 1e5)).unwrap();
+        assert_eq!(
+            (f.exponent_of_mean_err, f.jackknife_realizations),
+            (None, 0)
+        );
+        assert!(f.curvature.is_none());
+    }
+
+    /// Found with free cooling over t = 1..1e5 (local slopes -0.44 to -1.40,
+    /// printed as a clean a = -1.22 +- 0.04): a law curved in log-log is
+    /// warned about, with its local slopes at the window's ends.
+    #[test]
+    fn a_curved_law_warns_that_the_exponent_drifts() {
+        // ln y = c_i + a ln t + b u^2, u centred on the window: the local
+        // slope a + 2 b u runs from a - b ln(hi/lo) to a + b ln(hi/lo).
+        let time: Vec<f64> = (0..30).map(|k| 1.5f64.powi(k)).collect();
+        let (lo, hi) = (1.0, *time.last().unwrap());
+        let t_mid = (lo * hi).sqrt();
+        let b = -0.03;
+        let mut g = normals(3);
+        let p = ensemble(&mut g, &time, 8, -1.0, b, t_mid, (0.3, 0.02, 0.05));
+        let f = fit_point(&p, "R", (lo, hi)).unwrap();
+        let c = f.curvature.clone().unwrap();
+        let half = (hi / lo).ln() / 2.0;
+        let (start, end) = (-1.0 - 2.0 * b * half, -1.0 + 2.0 * b * half);
+        assert!(c.drifts, "{c:?}");
+        assert!((c.b - b).abs() < 0.005, "{c:?}");
+        assert!(
+            (c.local_slope_start - start).abs() < 0.03,
+            "{c:?} vs {start}"
+        );
+        assert!((c.local_slope_end - end).abs() < 0.03, "{c:?} vs {end}");
+        let w = f.warnings.iter().find(|w| w.contains("drifts")).unwrap();
+        assert!(
+            w.starts_with("the local exponent of <R> drifts over the window")
+                && w.contains(&format!("from {:.3} at t = 1 to", c.local_slope_start))
+                && w.contains("jackknife over 8 realizations"),
+            "{w}"
+        );
+    }
+
+    /// A window of 0.4 decades with plenty of samples: warned about (the
+    /// old warning only compared with the window asked).
+    #[test]
+    fn a_window_under_half_a_decade_is_warned_about() {
+        let time: Vec<f64> = (0..200).map(|k| 1.05f64.powi(k)).collect();
+        let r: Vec<f64> = time.iter().map(|t| t.powf(0.5)).collect();
+        let p = point(vec![r.clone(), r], time);
+        let f = fit_point(&p, "R", (100.0, 250.0)).unwrap();
+        assert!((f.decades - 0.38).abs() < 0.02, "{f:?}");
+        assert_eq!(f.warnings.len(), 1, "{:?}", f.warnings);
+        assert!(
+            f.warnings[0].starts_with("the fit of R spans only 0.38 decades of t (t = ")
+                && f.warnings[0].contains("widen the window"),
+            "{:?}",
+            f.warnings
+        );
+        let f = fit_point(&p, "R", (100.0, 400.0)).unwrap();
+        assert!(f.warnings.is_empty(), "{:?}", f.warnings);
+    }
+
+    #[test]
+    fn curvature_threshold_is_students_t_at_three_sigma() {
+        assert_eq!(three_sigma_threshold(2), 235.8);
+        assert_eq!(three_sigma_threshold(10), 4.09);
+        // 13 degrees of freedom: the entry for 12, the larger.
+        assert_eq!(three_sigma_threshold(14), 3.76);
+        assert_eq!(three_sigma_threshold(1000), 3.0);
+        // The quadratic fit recovers an exact parabola.
+        let x: Vec<f64> = (0..6).map(|k| k as f64).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|u| 1.0 - 2.0 * (u - 2.5) + 0.25 * (u - 2.5).powi(2))
+            .collect();
+        let (c0, a, b) = quadratic(&x, &y, 2.5).unwrap();
+        assert!((c0 - 1.0).abs() < 1e-12 && (a + 2.0).abs() < 1e-12 && (b - 0.25).abs() < 1e-12);
     }
 
     #[test]
