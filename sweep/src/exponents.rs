@@ -87,6 +87,10 @@ pub struct PointFit {
     /// Whether ln(mean y) is straight in ln t over the window; null with
     /// fewer than two realizations or four samples of the mean.
     pub curvature: Option<Curvature>,
+    /// The same test of ln y in each realization, for `exponent`: b the
+    /// mean of the per-seed quadratic terms, `b_err` its standard error;
+    /// null with fewer than two realizations of four samples.
+    pub curvature_per_seed: Option<Curvature>,
     /// Realizations fitted: those with at least [`MIN_SAMPLES`] usable
     /// samples in the window.
     pub realizations: usize,
@@ -657,16 +661,58 @@ fn curvature_test(
     let b_err = jackknife(time, rows, idx, |s| {
         quadratic(&s.x, &s.y, centre).map(|q| q.2)
     })?;
-    let threshold = three_sigma_threshold(rows.len());
-    let (start, end) = (a + 2.0 * b * (x0 - centre), a + 2.0 * b * (x1 - centre));
-    Some(Curvature {
+    Some(Curvature::new(
+        a,
         b,
         b_err,
-        threshold,
-        local_slope_start: start,
-        local_slope_end: end,
-        drifts: b.abs() > threshold * b_err && (end - start).abs() > 1e-6,
-    })
+        rows.len(),
+        x0 - centre,
+        x1 - centre,
+    ))
+}
+
+/// The curvature test per realization: each of `rows` fitted with the
+/// quadratic on the same centre as the mean's, b the mean of their b_i,
+/// its error their standard error (independent seeds, as for `exponent`).
+/// Why both tests: the mean curve can be dominated by a few seeds late in
+/// a clustered gas and so be too noisy to show a drift each seed has.
+fn curvature_per_seed(rows: &[&LogSamples], mean: &LogSamples) -> Option<Curvature> {
+    let (&x0, &x1) = (mean.x.first()?, mean.x.last()?);
+    let centre = (x0 + x1) / 2.0;
+    let q: Vec<(f64, f64, f64)> = rows
+        .iter()
+        .filter_map(|s| quadratic(&s.x, &s.y, centre))
+        .collect();
+    if q.len() < 2 {
+        return None;
+    }
+    let (a, _) = seed_mean_stderr(&q.iter().map(|q| q.1).collect::<Vec<_>>());
+    let (b, b_err) = seed_mean_stderr(&q.iter().map(|q| q.2).collect::<Vec<_>>());
+    Some(Curvature::new(
+        a,
+        b,
+        b_err,
+        q.len(),
+        x0 - centre,
+        x1 - centre,
+    ))
+}
+
+impl Curvature {
+    /// From the quadratic's a and b, b's error from `n` realizations, and
+    /// the window's ends in u.
+    fn new(a: f64, b: f64, b_err: f64, n: usize, u0: f64, u1: f64) -> Curvature {
+        let threshold = three_sigma_threshold(n);
+        let (start, end) = (a + 2.0 * b * u0, a + 2.0 * b * u1);
+        Curvature {
+            b,
+            b_err,
+            threshold,
+            local_slope_start: start,
+            local_slope_end: end,
+            drifts: b.abs() > threshold * b_err && (end - start).abs() > 1e-6,
+        }
+    }
 }
 
 /// Fit one point. Only positive, finite values enter a log-log fit: the
@@ -773,6 +819,8 @@ pub fn fit_point(p: &PointData, observable: &str, window: (f64, f64)) -> Result<
     let slope_of = |s: &LogSamples| ols(&s.x, &s.y).map(|f| f.0);
     let exponent_of_mean_err = jackknife(&p.time, &jack_rows, &idx, slope_of);
     let curvature = curvature_test(&p.time, &jack_rows, &idx, &mean);
+    let fitted_rows: Vec<&LogSamples> = fitted.iter().map(|(j, _)| &rows[*j]).collect();
+    let per_seed = curvature_per_seed(&fitted_rows, &mean);
     let n = fitted.len();
     let (exponent, exponent_err) = match n {
         0 => (slope_mean, formal),
@@ -828,23 +876,36 @@ pub fn fit_point(p: &PointData, observable: &str, window: (f64, f64)) -> Result<
             t_range.1 / t_range.0
         ));
     }
-    if let Some(c) = curvature.as_ref().filter(|c| c.drifts) {
-        let (t0, t1) = (p.time[mean.used[0]], p.time[mean.used[mean.used.len() - 1]]);
-        warnings.push(format!(
-            "the local exponent of <{observable}> drifts over the window: ln <{observable}> is \
-             curved in ln t (quadratic term b = {:.4} +- {}, {:.1} standard errors, jackknife over \
-             {} realizations; significant beyond {:.2}), its local slope going from {:.3} at \
-             t = {} to {:.3} at t = {}: not one power law over t = {lo}..{hi}, and the exponent is \
-             a window average; fit a narrower window, or a law with corrections",
+    let (t0, t1) = (p.time[mean.used[0]], p.time[mean.used[mean.used.len() - 1]]);
+    let drift = |c: &Curvature, what: String, errors: String| {
+        format!(
+            "the local exponent of {what} drifts over the window: it is curved in ln t \
+             (quadratic term b = {:.4} +- {}, {:.1} standard errors, {errors}; significant beyond \
+             {:.2}), its local slope going from {:.3} at t = {} to {:.3} at t = {}: not one power \
+             law over t = {lo}..{hi}, and the exponent is a window average; fit a narrower window, \
+             or a law with corrections",
             c.b,
             error_text(c.b_err),
             c.b.abs() / c.b_err,
-            jack_rows.len(),
             c.threshold,
             c.local_slope_start,
             four_digits(t0),
             c.local_slope_end,
             four_digits(t1),
+        )
+    };
+    if let Some(c) = curvature.as_ref().filter(|c| c.drifts) {
+        warnings.push(drift(
+            c,
+            format!("ln <{observable}> (the slope of <{observable}>)"),
+            format!("jackknife over {} realizations", jack_rows.len()),
+        ));
+    }
+    if let Some(c) = per_seed.as_ref().filter(|c| c.drifts) {
+        warnings.push(drift(
+            c,
+            format!("ln {observable} in each realization (the mean of per-seed slopes)"),
+            format!("mean over {} realizations", fitted_rows.len()),
         ));
     }
     Ok(PointFit {
@@ -862,6 +923,7 @@ pub fn fit_point(p: &PointData, observable: &str, window: (f64, f64)) -> Result<
         },
         decades: span_used,
         curvature,
+        curvature_per_seed: per_seed,
         realizations: n,
         samples: idx.len(),
         prefactor_of_mean: intercept_mean.exp(),
@@ -1327,8 +1389,14 @@ mod tests {
             var_jack += f.exponent_of_mean_err.unwrap().powi(2) / m as f64;
             var_seeds += f.exponent_err.powi(2) / m as f64;
             let c = f.curvature.as_ref().unwrap();
-            drifts += c.drifts as usize;
-            assert_eq!(c.drifts, f.warnings.iter().any(|w| w.contains("drifts")));
+            let per_seed = f.curvature_per_seed.as_ref().unwrap();
+            drifts += c.drifts as usize + per_seed.drifts as usize;
+            let warned = |what: &str| f.warnings.iter().any(|w| w.contains(what));
+            assert_eq!(c.drifts, warned("(the slope of <R>) drifts"));
+            assert_eq!(
+                per_seed.drifts,
+                warned("(the mean of per-seed slopes) drifts")
+            );
         }
         let mean = slopes.iter().sum::<f64>() / m as f64;
         let var_true = slopes.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / (m - 1) as f64;
@@ -1345,10 +1413,10 @@ mod tests {
         let expected = -1.2 + 0.05f64.powi(2) * 316f64.ln();
         assert!((mean - expected).abs() < 0.004, "{mean} vs {expected}");
         // 3 sigma (Student's t for 8 seeds): 0.3 % false alarms for Gaussian
-        // estimates; 1 % here (4), where prefactors weigh the mean towards
-        // few seeds and slopes that scatter curve <y> a little.
+        // estimates; 1 % here for the mean, where prefactors weigh it
+        // towards few seeds and slopes that scatter curve <y> a little.
         assert!(
-            drifts <= 10,
+            drifts <= 12,
             "{drifts} of {m} pure power laws warned as curved"
         );
     }
@@ -1364,8 +1432,9 @@ mod tests {
         assert!((f.exponent_of_mean + 1.2).abs() < 1e-12, "{f:?}");
         assert!(f.exponent_of_mean_err.unwrap() < 1e-12, "{f:?}");
         assert_eq!(f.jackknife_realizations, 5);
-        let c = f.curvature.unwrap();
-        assert!(!c.drifts && c.b.abs() < 1e-12 && c.b_err < 1e-12, "{c:?}");
+        for c in [f.curvature.unwrap(), f.curvature_per_seed.unwrap()] {
+            assert!(!c.drifts && c.b.abs() < 1e-12 && c.b_err < 1e-12, "{c:?}");
+        }
         assert!(f.warnings.is_empty(), "{:?}", f.warnings);
         // One realization: no jackknife, no curvature test.
         let p = point(vec![r], time);
@@ -1374,7 +1443,7 @@ mod tests {
             (f.exponent_of_mean_err, f.jackknife_realizations),
             (None, 0)
         );
-        assert!(f.curvature.is_none());
+        assert!(f.curvature.is_none() && f.curvature_per_seed.is_none());
     }
 
     /// Found with free cooling over t = 1..1e5 (local slopes -0.44 to -1.40,
@@ -1401,9 +1470,23 @@ mod tests {
             "{c:?} vs {start}"
         );
         assert!((c.local_slope_end - end).abs() < 0.03, "{c:?} vs {end}");
-        let w = f.warnings.iter().find(|w| w.contains("drifts")).unwrap();
+        // Each seed is curved the same way: the per-seed test sees it too.
+        let per_seed = f.curvature_per_seed.clone().unwrap();
         assert!(
-            w.starts_with("the local exponent of <R> drifts over the window")
+            per_seed.drifts && (per_seed.b - b).abs() < 0.005,
+            "{per_seed:?}"
+        );
+        assert!(
+            (per_seed.local_slope_start - start).abs() < 0.03,
+            "{per_seed:?}"
+        );
+        assert_eq!(f.warnings.len(), 2, "{:?}", f.warnings);
+        assert!(f.warnings[1].starts_with(
+            "the local exponent of ln R in each realization (the mean of per-seed slopes) drifts"
+        ));
+        let w = &f.warnings[0];
+        assert!(
+            w.starts_with("the local exponent of ln <R> (the slope of <R>) drifts over the window")
                 && w.contains(&format!("from {:.3} at t = 1 to", c.local_slope_start))
                 && w.contains("jackknife over 8 realizations"),
             "{w}"
