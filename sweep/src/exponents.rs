@@ -124,17 +124,20 @@ pub struct PointFit {
     pub warnings: Vec<String>,
 }
 
-/// The curvature test of a fit: ln(mean y) = c + a u + b u^2 with
-/// u = ln t - (the centre of the mean's fitted range in ln t). A power law
-/// has b = 0; a significant b means the local exponent d ln<y>/d ln t =
-/// a + 2 b u drifts over the window, and the fitted exponent is then an
+/// The curvature test of a fit: ln(mean y) (or ln y of each realization)
+/// = c + a u + b u^2 with u = ln t - (the centre of the mean's fitted range
+/// in ln t). A power law has b = 0; a significant b means the local
+/// exponent d ln<y>/d ln t = a + 2 b u drifts over the window, and the fitted exponent is then an
 /// average that depends on the window chosen (a crossover, or corrections
 /// to scaling), not the exponent of a law.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Curvature {
     pub b: f64,
-    /// Jackknife error of b over realizations.
+    /// Error of b from the realizations: a jackknife for the mean curve,
+    /// the standard error of the mean of the b_i per realization.
     pub b_err: f64,
+    /// Realizations b_err comes from.
+    pub realizations: usize,
     /// |b| / b_err beyond which b is significant: Student's t at 3 sigma
     /// for the realizations there are (see [`three_sigma_threshold`]).
     pub threshold: f64,
@@ -707,6 +710,7 @@ impl Curvature {
         Curvature {
             b,
             b_err,
+            realizations: n,
             threshold,
             local_slope_start: start,
             local_slope_end: end,
@@ -898,14 +902,14 @@ pub fn fit_point(p: &PointData, observable: &str, window: (f64, f64)) -> Result<
         warnings.push(drift(
             c,
             format!("ln <{observable}> (the slope of <{observable}>)"),
-            format!("jackknife over {} realizations", jack_rows.len()),
+            format!("jackknife over {} realizations", c.realizations),
         ));
     }
     if let Some(c) = per_seed.as_ref().filter(|c| c.drifts) {
         warnings.push(drift(
             c,
             format!("ln {observable} in each realization (the mean of per-seed slopes)"),
-            format!("mean over {} realizations", fitted_rows.len()),
+            format!("mean over {} realizations", c.realizations),
         ));
     }
     Ok(PointFit {
@@ -1104,7 +1108,10 @@ pub fn run(args: &FitArgs) -> Result<()> {
             Err(_) => {}
         }
     }
-    if fits.iter().any(|f| !f.error_from_seeds) {
+    if fits
+        .iter()
+        .any(|f| !f.error_from_seeds || f.exponent_of_mean_err.is_none())
+    {
         outln!(
             "  * fewer than two realizations: no jackknife (no error bar on the slope of <{y}>, no \
              curvature test), and the per-seed error is the formal least-squares error of one curve, \
