@@ -409,17 +409,20 @@ pub fn run(args: &PlotArgs) -> Result<()> {
             // it gives no curve). With more curves than colours (they
             // repeat after 8) the fits are left out of the legend, which
             // would crowd out the plot, and printed instead.
-            let text = if f.error_from_seeds {
-                format!(
-                    "a = {:.3} +- {:.3} ({} seeds)",
-                    f.exponent, f.exponent_err, f.realizations
-                )
-            } else {
+            // The line drawn is the mean's law, so the label gives the
+            // slope of the mean and its jackknife error (it gave the mean
+            // of per-seed slopes, another exponent: -1.60 against the
+            // line's -1.28 in fss_2d at L = 56).
+            let text = match f.exponent_of_mean_err {
+                Some(e) => format!(
+                    "a = {:.3} +- {e:.3} ({} seeds)",
+                    f.exponent_of_mean, f.jackknife_realizations
+                ),
                 // One curve's formal error is no error bar (see `exponents`).
-                format!(
+                None => format!(
                     "a = {:.3} ({} seed, no error bar)",
-                    f.exponent, f.realizations
-                )
+                    f.exponent_of_mean, f.realizations
+                ),
             };
             let in_legend = drawn.len() <= crate::plot::PALETTE.len();
             if !in_legend {
