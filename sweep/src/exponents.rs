@@ -321,9 +321,9 @@ fn jackknife(
 /// of Student's t with n - 1 degrees of freedom, since an error from few
 /// seeds is itself uncertain (with 3 seeds, |t| > 3 happens by chance 10 %
 /// of the time). The tabulated entry at the largest dof not above ours
-/// (conservative); 3 from 120 dof on.
+/// (conservative; 3.06, the entry at 120, beyond it: the limit is 3.00).
 fn three_sigma_threshold(n: usize) -> f64 {
-    const T: [(usize, f64); 16] = [
+    const T: [(usize, f64); 17] = [
         (1, 235.8),
         (2, 19.21),
         (3, 9.22),
@@ -340,12 +340,13 @@ fn three_sigma_threshold(n: usize) -> f64 {
         (20, 3.42),
         (30, 3.27),
         (60, 3.13),
+        (120, 3.06),
     ];
     let dof = n.saturating_sub(1).max(1);
-    match T.iter().rev().find(|(d, _)| *d <= dof) {
-        Some(&(_, t)) if dof < 120 => t,
-        _ => 3.0,
-    }
+    T.iter()
+        .rev()
+        .find(|(d, _)| *d <= dof)
+        .map_or(T[0].1, |&(_, t)| t)
 }
 
 /// Log-log samples of one series at the window's sample indices: its
@@ -821,8 +822,12 @@ pub fn fit_point(p: &PointData, observable: &str, window: (f64, f64)) -> Result<
         .map(|r| &r[..])
         .collect();
     let slope_of = |s: &LogSamples| ols(&s.x, &s.y).map(|f| f.0);
-    let exponent_of_mean_err = jackknife(&p.time, &jack_rows, &idx, slope_of);
-    let curvature = curvature_test(&p.time, &jack_rows, &idx, &mean);
+    // Over the samples the mean's own fit used (found: with a NaN in one
+    // realization the mean is NaN there and its fit drops the time, which
+    // the replicates, averaging the others, kept: an error bar of 3e-4 for
+    // a slope that no replicate changes).
+    let exponent_of_mean_err = jackknife(&p.time, &jack_rows, &mean.used, slope_of);
+    let curvature = curvature_test(&p.time, &jack_rows, &mean.used, &mean);
     let fitted_rows: Vec<&LogSamples> = fitted.iter().map(|(j, _)| &rows[*j]).collect();
     let per_seed = curvature_per_seed(&fitted_rows, &mean);
     let n = fitted.len();
@@ -1138,6 +1143,41 @@ mod tests {
     use std::collections::BTreeMap;
 
     /// A real error under 5e-5 is not printed as 0.0000.
+    /// Found by the session-14 review: with a NaN in one realization the
+    /// mean is NaN at that time and its fit drops it, but the jackknife's
+    /// replicates (means of the others) kept it, giving an error to a slope
+    /// no replicate can change. Identical power-law seeds except at that
+    /// time: the slope of the mean is exact, its error and b's must be 0.
+    #[test]
+    fn the_jackknife_uses_the_samples_of_the_mean_s_fit() {
+        let time: Vec<f64> = (0..20).map(|k| 1.5f64.powi(k)).collect();
+        let n_t = time.len();
+        let base: Vec<f64> = time.iter().map(|t| 2.0 * t.powf(-1.0)).collect();
+        let mut rows = vec![base.clone(); 6];
+        rows[0][10] = f64::NAN;
+        for (j, r) in rows.iter_mut().enumerate().skip(1) {
+            r[10] *= 1.0 + j as f64;
+        }
+        let mean: Vec<f64> = (0..n_t)
+            .map(|k| rows.iter().map(|r| r[k]).sum::<f64>() / rows.len() as f64)
+            .collect();
+        let p = PointData {
+            time: time.clone(),
+            seeds: (0..6).collect(),
+            observables: vec![crate::store::Observable {
+                name: "R".into(),
+                stderr: vec![0.0; n_t],
+                mean,
+                realizations: rows,
+            }],
+            ..PointData::new("p".into(), BTreeMap::new(), "{}".into(), 1, String::new())
+        };
+        let f = fit_point(&p, "R", (1.0, 1e4)).unwrap();
+        assert!((f.exponent_of_mean + 1.0).abs() < 1e-12, "{f:?}");
+        assert!(f.exponent_of_mean_err.unwrap() < 1e-12, "{f:?}");
+        assert!(f.curvature.as_ref().unwrap().b_err < 1e-12, "{f:?}");
+    }
+
     #[test]
     fn small_errors_keep_their_digits() {
         assert_eq!(error_text(0.0166), "0.0166");
@@ -1526,7 +1566,7 @@ mod tests {
         assert_eq!(three_sigma_threshold(10), 4.09);
         // 13 degrees of freedom: the entry for 12, the larger.
         assert_eq!(three_sigma_threshold(14), 3.76);
-        assert_eq!(three_sigma_threshold(1000), 3.0);
+        assert_eq!(three_sigma_threshold(1000), 3.06);
         // The quadratic fit recovers an exact parabola.
         let x: Vec<f64> = (0..6).map(|k| k as f64).collect();
         let y: Vec<f64> = x

@@ -47,7 +47,8 @@ pub struct PlotArgs {
     #[arg(long)]
     pub snapshot_zoom: bool,
     /// Overlay, for every point, the power law fitted to its mean over the
-    /// window `t_lo:t_hi`, with the exponent of `sweep fit` in the legend.
+    /// window `t_lo:t_hi`, with its slope and jackknife error (`sweep fit`'s
+    /// "slope of <y>") in the legend.
     #[arg(long, value_parser = crate::exponents::parse_window)]
     pub fit: Option<(f64, f64)>,
     /// Scaled time axis x = t * PARAM^EXP (e.g. `lambda^1.5`), for collapses.

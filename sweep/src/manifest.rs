@@ -2379,7 +2379,10 @@ mod tests {
             let p = problems(&format!(
                 r#"{{"name": "t", "scene": "{scene}", "dim": 4, "L": -5, "phi": 0.9, {extra}"t_max": 1, "seeds": 1}}"#
             ));
-            for start in ["dim = 4", "L = -5", "phi = 0.9", more] {
+            for start in ["dim = 4", "L = -5", "phi = 0.9", more]
+                .into_iter()
+                .filter(|m| !m.is_empty())
+            {
                 assert!(
                     p.iter().any(|m| m.starts_with(start)),
                     "{scene}: {start}: {p:?}"

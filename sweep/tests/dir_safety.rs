@@ -73,7 +73,7 @@ fn a_file_being_written_is_left_to_the_lock() {
     let m = manifest(tmp.path(), 2);
     let out = tmp.path().join("out");
     run_ok(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
-    // Without the record, whose absence makes the check read the file.
+    // Without the record (the check reads the file either way).
     fs::remove_file(out.join("sweep.json")).unwrap();
     let ensemble = out.join("safe.h5");
     let torn = b"the first bytes of an ensemble file being written".to_vec();

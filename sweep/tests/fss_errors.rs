@@ -181,6 +181,16 @@ fn few_seeds_and_missing_samples_are_warned_of() {
         "{:?}",
         r.warnings
     );
+    // The advice (--t-max below the missing samples) silences it.
+    let o = AnalysisOptions {
+        collapse: CollapseOptions {
+            t_max: Some(0.99 * series[3].time[last - 10]),
+            ..Default::default()
+        },
+        ..opts(20)
+    };
+    let r = analyse(&series, &o).unwrap();
+    assert!(!warned(&r, "NaN"), "{:?}", r.warnings);
 }
 
 #[test]

@@ -10,8 +10,9 @@
 //! * **Lazy deletion.** An entry is `(time, particle, stamp)` packed in one
 //!   `u128`; each particle keeps only the stamp of its live entry (4 bytes),
 //!   stamps being drawn from one counter. `set` writes the new stamp and
-//!   pushes a new entry; the old entry dies without being touched (no read
-//!   of any per-particle array but one bit for `len`). Dead entries are
+//!   pushes a new entry; the old entry dies without being touched (no other
+//!   per-particle memory is read: the stamp, 0 without an entry, also keeps
+//!   `len`). Dead entries are
 //!   dropped when their bucket becomes current, or by an amortised
 //!   compaction once they outnumber the live ones (memory stays bounded).
 //! * **Batched validation.** When a bucket becomes current, all its entries

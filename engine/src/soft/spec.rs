@@ -226,7 +226,12 @@ impl ViscoelasticSpec {
                 "phi",
                 self.phi,
                 format!(
-                    "0 < phi <= {lim} (random insertion of the particles at rest in {phi_dim}D)"
+                    "0 < phi <= {lim} (random insertion of the particles at rest in {phi_dim}D{})",
+                    if dim_ok {
+                        String::new()
+                    } else {
+                        format!("; {} in 3D", insertion_limit(3))
+                    }
                 ),
             ));
         } else if dim_ok && self.side.is_finite() && self.side >= 8.0 {

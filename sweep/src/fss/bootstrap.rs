@@ -217,7 +217,10 @@ fn resample(
 /// * a realization that ended early (NaN) leaves the stored mean over the
 ///   survivors at the late times, while each replicate's recomputed mean
 ///   drops those times: the replicates then measure other data than the fit.
-fn sample_warnings(series: &[SizeSeries], kind: &str) -> Vec<String> {
+fn sample_warnings(series: &[SizeSeries], kind: &str, c: &CollapseOptions) -> Vec<String> {
+    // Only the times the collapse keeps (`LogCurve::new`'s limits): the
+    // warning's own advice, --t-max, must silence it.
+    let kept = |t: f64| c.t_min.is_none_or(|a| t >= a) && c.t_max.is_none_or(|b| t <= b);
     let mut w = vec![];
     let size = |s: &SizeSeries| format!("{}", (s.l * 1e4).round() / 1e4);
     if kind == "parametric" {
@@ -252,7 +255,11 @@ fn sample_warnings(series: &[SizeSeries], kind: &str) -> Vec<String> {
             let k = s
                 .realizations
                 .iter()
-                .filter(|r| r.iter().any(|x| !x.is_finite()))
+                .filter(|r| {
+                    r.iter()
+                        .zip(&s.time)
+                        .any(|(x, &t)| kept(t) && !x.is_finite())
+                })
                 .count();
             (k > 0).then(|| format!("L = {}: {k} of {}", size(s), s.realizations.len()))
         })
@@ -457,7 +464,7 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
         ));
     }
     warnings.extend(variant_failures);
-    warnings.extend(sample_warnings(series, kind));
+    warnings.extend(sample_warnings(series, kind, c));
     for (name, fixed, v) in [
         ("theta", c.fix_theta.is_some(), &thetas),
         ("z", c.fix_z.is_some(), &zs),

@@ -25,7 +25,7 @@
 //! weight w between bracketing points a and b,
 //! sigma^2 = (1-w)^2 sigma_a^2 + w^2 sigma_b^2 + 2 w (1-w) rho_ab sigma_a sigma_b,
 //! rho_ab the correlation between the two times estimated from the
-//! realizations (1, i.e. linear interpolation of sigma, without them).
+//! realizations (1, i.e. linear interpolation of sigma, with fewer than 8).
 //! Assuming rho = 1 for weakly correlated neighbours overstated the error
 //! between samples and biased z toward half-sample grid offsets.
 //!
@@ -52,7 +52,7 @@ pub struct LogCurve {
     /// stderr / T.
     pub sigma: Vec<f64>,
     /// Correlation between the errors of neighbouring kept samples (k, k + 1),
-    /// estimated from the realizations; empty when unknown (then 1 is
+    /// estimated from 8 or more realizations; empty otherwise (then 1 is
     /// assumed: fully correlated, the conservative choice).
     pub rho: Vec<f64>,
 }
@@ -86,7 +86,12 @@ impl LogCurve {
                 kept.push(i);
             }
         }
-        if s.realizations.len() >= 3 {
+        // From fewer realizations a sample correlation is mostly noise
+        // (from 3 it lies near +-1 as often as not, and -1 would shrink the
+        // interpolated error to |sigma_a - sigma_b| / 2; session-14 review):
+        // then the conservative 1. Clamping it at 0 instead biased z again
+        // where the true correlation is 0.
+        if s.realizations.len() >= MIN_REALIZATIONS_FOR_RHO {
             c.rho = kept
                 .windows(2)
                 .map(|k| correlation(&s.realizations, k[0], k[1]))
@@ -165,6 +170,9 @@ impl LogCurve {
         (self.ln_t[n - 1] - self.ln_t[0]) / (n - 1) as f64
     }
 }
+
+/// Realizations needed to estimate the correlation of neighbouring samples.
+const MIN_REALIZATIONS_FOR_RHO: usize = 8;
 
 /// Pearson correlation across realizations of the values at times a and b
 /// (1 when undefined: the old, conservative assumption).

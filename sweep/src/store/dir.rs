@@ -59,11 +59,11 @@ enum Keeps {
     /// file may come from any sweep of that name).
     PlannedJobs,
     /// With `sweep.json`: those whose job file is here, planned or not, and
-    /// the jobs of the plan (a missing or torn job file is computed again,
-    /// bitwise the same, before the assembly). An assembly of an older,
-    /// smaller `sweep slurm` submission may run after a newer, larger one
-    /// (see [`ManifestCopy::UnlessCovered`]); what it leaves out is still in
-    /// `DIR/jobs/`, and a later assembly writes it.
+    /// the jobs of the plan (a missing or torn job file is computed again
+    /// before the assembly: bitwise the same with the same build). Seeds
+    /// the record holds but the plan drops are refused by the record check
+    /// that follows; job files the record does not list (copied in) hold
+    /// what the plan leaves out, and a later assembly writes it.
     PlannedOrJobFiles,
 }
 
