@@ -77,6 +77,11 @@ fn collapse_writes_plots_and_json() {
         text.contains("theta") && text.contains("±") && text.contains("quality S"),
         "{text}"
     );
+    // The times used are said (only x ranges were, session 14's audit).
+    assert!(text.contains("times used           all"), "{text}");
+    args.t_min = Some(2.5);
+    let text = render_text(&execute(&args).unwrap());
+    assert!(text.contains("times used           t >= 2.5"), "{text}");
 }
 
 #[test]

@@ -159,7 +159,10 @@ fn interval(v: &[f64]) -> Option<(f64, f64)> {
 fn outlier_warning(name: &str, v: &[f64]) -> Option<String> {
     let (lo, hi) = interval(v)?;
     let (sd, half) = (std_dev(v), 0.5 * (hi - lo));
-    (sd > 1.5 * half && half > 0.0).then(|| {
+    // A round-off width (every replicate at the edge of the search range)
+    // is no interval: found "245.7 times the half-width of [0.100, 0.100]".
+    let resolved = half > 1e-9 * lo.abs().max(hi.abs());
+    (sd > 1.5 * half && resolved).then(|| {
         format!(
             "the bootstrap error of {name} ({sd:.3}, a standard deviation) is {:.1} times the half-width \
              of its 68% interval [{lo:.3}, {hi:.3}]: a few replicates lie far out; quote the interval \

@@ -325,6 +325,11 @@ pub fn fmt_err(v: f64, e: f64) -> String {
     if !(e.is_finite() && e > 0.0) {
         return format!("{v:.4}");
     }
+    // Replicates pinned at one value (z at the edge of its range): a
+    // round-off spread printed "0.1000000000 ± 0.0000000000".
+    if e <= 1e-9 * v.abs() {
+        return format!("{v:.4} ± 0");
+    }
     let d = (1 - e.log10().floor() as i64).clamp(0, 10) as usize;
     format!("{v:.d$} ± {e:.d$}")
 }
@@ -427,6 +432,17 @@ pub fn render_text(reports: &[GroupReport]) -> String {
                     fmt_x(c.x_window.0),
                     fmt_x(c.x_window.1)
                 ),
+            ),
+            (
+                "times used".into(),
+                // Said (it was not: only x ranges were printed).
+                match c.t_window {
+                    (None, None) => "all".to_string(),
+                    (Some(a), None) => format!("t >= {a}"),
+                    (None, Some(b)) => format!("t <= {b}"),
+                    (Some(a), Some(b)) => format!("{a} <= t <= {b}"),
+                },
+                "--t-min / --t-max; x = t / L^z".into(),
             ),
             (
                 "theta, direct fit".into(),
@@ -687,4 +703,19 @@ pub fn plot_quality_profile(
             .line_only(),
         );
     Ok(f.save(base)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fmt_err;
+
+    /// Replicates pinned at the edge of the search range spread by
+    /// round-off only: found printed as "0.1000000000 ± 0.0000000000".
+    #[test]
+    fn a_round_off_error_is_printed_as_zero() {
+        assert_eq!(fmt_err(0.1, 1.4e-17), "0.1000 ± 0");
+        assert_eq!(fmt_err(4.25, 0.97), "4.25 ± 0.97");
+        assert_eq!(fmt_err(1.2889, 0.0098), "1.2889 ± 0.0098");
+        assert_eq!(fmt_err(1.0, 0.0), "1.0000");
+    }
 }
