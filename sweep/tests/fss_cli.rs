@@ -8,10 +8,13 @@ use sweep::fss::cli::{execute, render_json, render_text, CollapseArgs};
 use sweep::fss::reader::write_file;
 use sweep::fss::synthetic::{generate, SyntheticSpec};
 
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fss_cli_{}_{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A scratch directory, removed when the test ends (they were left in
+/// the system's temporary directory, about 20 per test run).
+fn tmp(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("fss_cli_{name}_"))
+        .tempdir()
+        .unwrap()
 }
 
 fn ensemble(path: &std::path::Path, theta: f64, z: f64, r0: &str, seed: u64) {
@@ -30,7 +33,8 @@ fn ensemble(path: &std::path::Path, theta: f64, z: f64, r0: &str, seed: u64) {
 
 #[test]
 fn collapse_writes_plots_and_json() {
-    let dir = tmp("one");
+    let scratch = tmp("one");
+    let dir = scratch.path();
     let file = dir.join("cooling.h5");
     ensemble(&file, 1.0, 1.5, "0.9", 3);
     let mut args = CollapseArgs::new(vec![file.clone()]);
@@ -47,11 +51,7 @@ fn collapse_writes_plots_and_json() {
     for p in &r.plots {
         let meta = std::fs::metadata(p).unwrap();
         assert!(meta.len() > 1000, "{p:?} is too small");
-        assert_eq!(
-            p.parent().unwrap(),
-            dir.as_path(),
-            "plots go next to the input"
-        );
+        assert_eq!(p.parent().unwrap(), dir, "plots go next to the input");
     }
     assert!(r
         .plots
@@ -86,7 +86,8 @@ fn collapse_writes_plots_and_json() {
 
 #[test]
 fn plot_dir_is_honoured() {
-    let dir = tmp("pd");
+    let scratch = tmp("pd");
+    let dir = scratch.path();
     let file = dir.join("e.h5");
     ensemble(&file, 0.9, 1.5, "0.9", 4);
     let mut args = CollapseArgs::new(vec![file]);
@@ -101,7 +102,8 @@ fn plot_dir_is_honoured() {
 
 #[test]
 fn mixed_groups_are_refused_and_group_by_splits_them() {
-    let dir = tmp("mixed");
+    let scratch = tmp("mixed");
+    let dir = scratch.path();
     let a = dir.join("a.h5");
     let b = dir.join("b.h5");
     ensemble(&a, 1.0, 1.5, "0.9", 5);
@@ -193,7 +195,8 @@ fn clap_parses_the_documented_flags() {
 /// to the same exponents; a lambda = 0 point cannot be a size and is skipped.
 #[test]
 fn another_parameter_can_play_the_size() {
-    let dir = tmp("lambda");
+    let scratch = tmp("lambda");
+    let dir = scratch.path();
     let file = dir.join("blast.h5");
     let mut spec = SyntheticSpec::new(-0.5, 1.5);
     spec.n_seeds = 16;
@@ -274,7 +277,8 @@ fn another_parameter_can_play_the_size() {
 /// replaced everything after the last dot), each overwriting the last.
 #[test]
 fn group_by_values_and_file_names_with_dots_keep_every_plot() {
-    let dir = tmp("dots");
+    let scratch = tmp("dots");
+    let dir = scratch.path();
     let a = dir.join("fc.r0.9.h5");
     let b = dir.join("fc.r0.8.h5");
     ensemble(&a, 1.0, 1.5, "0.9", 7);
@@ -300,5 +304,4 @@ fn group_by_values_and_file_names_with_dots_keep_every_plot() {
             }
         }
     }
-    let _ = std::fs::remove_dir_all(dir);
 }

@@ -5,16 +5,18 @@
 //! realizations, fixed-length strings).
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 
 use hdf5_metno as hdf5;
 use sweep::fss::reader::{layout, read_file, read_files, write_file};
 use sweep::fss::synthetic::{generate, SyntheticSpec};
 
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fss_hdf5_{}_{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A scratch directory, removed when the test ends (they were left in
+/// the system's temporary directory).
+fn tmp(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("fss_hdf5_{name}_"))
+        .tempdir()
+        .unwrap()
 }
 
 #[test]
@@ -29,7 +31,8 @@ fn round_trip_preserves_every_number_and_parameter() {
         .iter()
         .map(|s| (format!("p{}", s.l), s.clone()))
         .collect();
-    let path = tmp("rt").join("ens.h5");
+    let scratch = tmp("rt");
+    let path = scratch.path().join("ens.h5");
     write_file(&path, "T", &points).unwrap();
     let (back, skipped) = read_file(&path, "T").unwrap();
     assert!(skipped.is_empty());
@@ -53,7 +56,8 @@ fn round_trip_preserves_every_number_and_parameter() {
 
 #[test]
 fn files_from_other_codes_attributes_only_and_no_realizations() {
-    let path = tmp("other").join("other.h5");
+    let scratch = tmp("other");
+    let path = scratch.path().join("other.h5");
     {
         let f = hdf5::File::create(&path).unwrap();
         let points = f.create_group(layout::POINTS).unwrap();
@@ -107,7 +111,8 @@ fn files_from_other_codes_attributes_only_and_no_realizations() {
 
 #[test]
 fn params_json_wins_and_numbers_are_normalised() {
-    let path = tmp("json").join("j.h5");
+    let scratch = tmp("json");
+    let path = scratch.path().join("j.h5");
     {
         let f = hdf5::File::create(&path).unwrap();
         let g = f.create_group("points/a").unwrap();
@@ -156,7 +161,8 @@ fn params_json_wins_and_numbers_are_normalised() {
 
 #[test]
 fn malformed_files_get_messages_naming_the_problem() {
-    let dir = tmp("bad");
+    let scratch = tmp("bad");
+    let dir = scratch.path();
     let not_h5 = dir.join("x.h5");
     std::fs::write(&not_h5, "hello").unwrap();
     let e = read_file(&not_h5, "T").unwrap_err().to_string();
