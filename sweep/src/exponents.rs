@@ -1142,7 +1142,6 @@ mod tests {
     use crate::store::Observable;
     use std::collections::BTreeMap;
 
-    /// A real error under 5e-5 is not printed as 0.0000.
     /// Found by the session-14 review: with a NaN in one realization the
     /// mean is NaN at that time and its fit drops it, but the jackknife's
     /// replicates (means of the others) kept it, giving an error to a slope
@@ -1178,6 +1177,7 @@ mod tests {
         assert!(f.curvature.as_ref().unwrap().b_err < 1e-12, "{f:?}");
     }
 
+    /// A real error under 5e-5 is not printed as 0.0000.
     #[test]
     fn small_errors_keep_their_digits() {
         assert_eq!(error_text(0.0166), "0.0166");
