@@ -300,30 +300,23 @@ impl GasSpec {
                 "L > 2 particle diameters (finite)",
             ));
         }
-        if !dim_ok {
-            // Found: `"dim": 4` hid `"L": -5` and `"phi": 0.9`. Without a
-            // dimension, phi is held to the loosest bound (disks').
-            let cp = close_packing(2);
-            if !(self.phi.is_finite() && self.phi > 0.0 && self.phi < cp) {
-                errs.push(ParamError::new(
-                    "phi",
-                    self.phi,
-                    format!(
-                        "0 < phi < {cp} (random close packing in 2D; {} in 3D)",
-                        close_packing(3)
-                    ),
-                ));
-            }
-            return;
-        }
-        let cp = close_packing(self.dim);
+        // Found: `"dim": 4` hid `"L": -5` and `"phi": 0.9`. Without a
+        // dimension, phi is held to the loosest bound (disks'), and the
+        // checks of N, which need one, are left out.
+        let phi_dim = if dim_ok { self.dim } else { 2 };
+        let cp = close_packing(phi_dim);
         if !(self.phi.is_finite() && self.phi > 0.0 && self.phi < cp) {
+            let other = if dim_ok {
+                String::new()
+            } else {
+                format!("; {} in 3D", close_packing(3))
+            };
             errs.push(ParamError::new(
                 "phi",
                 self.phi,
-                format!("0 < phi < {cp} (random close packing in {}D)", self.dim),
+                format!("0 < phi < {cp} (random close packing in {phi_dim}D{other})"),
             ));
-        } else if self.side.is_finite() && self.n_particles_f64() > MAX_PARTICLES as f64 {
+        } else if dim_ok && self.side.is_finite() && self.n_particles_f64() > MAX_PARTICLES as f64 {
             let n = self.n_particles_f64();
             let bytes = hard_sphere_bytes(self, 0.0);
             let memory = if bytes.is_finite() {
@@ -341,7 +334,7 @@ impl GasSpec {
                     crate::error::readable_number(self.side.to_string()),
                 ),
             ));
-        } else if self.side.is_finite() && self.side > 2.0 && self.n_particles() < 2 {
+        } else if dim_ok && self.side.is_finite() && self.side > 2.0 && self.n_particles() < 2 {
             errs.push(ParamError::new(
                 "phi",
                 self.phi,
