@@ -221,9 +221,9 @@ fn resample(
 ///   survivors at the late times, while each replicate's recomputed mean
 ///   drops those times: the replicates then measure other data than the fit.
 fn sample_warnings(series: &[SizeSeries], kind: &str, c: &CollapseOptions) -> Vec<String> {
-    // Only the times the collapse keeps (`LogCurve::new`'s limits): the
-    // warning's own advice, --t-max, must silence it.
-    let kept = |t: f64| c.t_min.is_none_or(|a| t >= a) && c.t_max.is_none_or(|b| t <= b);
+    // Only the times the collapse keeps: the warning's own advice, --t-max,
+    // must silence it.
+    let kept = |t: f64| super::quality::in_time_window(t, c.t_min, c.t_max);
     let mut w = vec![];
     let size = |s: &SizeSeries| format!("{}", (s.l * 1e4).round() / 1e4);
     if kind == "parametric" {

@@ -57,6 +57,11 @@ pub struct LogCurve {
     pub rho: Vec<f64>,
 }
 
+/// t_min <= t <= t_max, either bound optional: the times a collapse keeps.
+pub fn in_time_window(t: f64, t_min: Option<f64>, t_max: Option<f64>) -> bool {
+    t_min.is_none_or(|a| t >= a) && t_max.is_none_or(|b| t <= b)
+}
+
 impl LogCurve {
     /// Keep the usable points of `s` with t_min <= t <= t_max.
     pub fn new(s: &SizeSeries, t_min: Option<f64>, t_max: Option<f64>) -> LogCurve {
@@ -77,8 +82,7 @@ impl LogCurve {
                 && y.is_finite()
                 && e > 0.0
                 && e.is_finite()
-                && t_min.is_none_or(|a| t >= a)
-                && t_max.is_none_or(|b| t <= b);
+                && in_time_window(t, t_min, t_max);
             if ok {
                 c.ln_t.push(t.ln());
                 c.ln_y.push(y.ln());
