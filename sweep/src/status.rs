@@ -253,8 +253,8 @@ pub fn status(
     // A manifest that `sweep run` would refuse here (another sweep, or
     // points or seeds with results dropped): said, not counted against.
     // (For the directory's own copy only where it has no sweep.json: its
-    // ensemble file may then block a run.) Without the lock, so a file that
-    // a run may be writing is not called unreadable (reported below anyway).
+    // ensemble file may then block a run.) As before the lock: an unreadable
+    // file is not a refusal here (it is reported below anyway).
     let refused = match (manifest, dir.check_compatible(&plan, Lock::NotYet)) {
         (Some(_), Err(e)) => Some(e.to_string()),
         (None, Err(e)) if !dir.record().exists() => Some(e.to_string()),

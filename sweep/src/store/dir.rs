@@ -42,12 +42,12 @@ pub enum ManifestCopy {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Lock {
     /// Not yet (the check before the lock, so that a refused run touches
-    /// nothing, and `sweep status`): a run or assembly holding the lock may
-    /// be writing the file, so one that cannot be read is left to the check
-    /// under the lock.
+    /// nothing, and `sweep status`): the directory may be in use, which the
+    /// lock reports first, so a file that cannot be read is left to the
+    /// check under the lock.
     NotYet,
-    /// Held: nobody writes the file now, so one that cannot be read is
-    /// refused (it may hold realizations the assembly would lose).
+    /// Held: a file that cannot be read is refused (it may hold
+    /// realizations the assembly would lose).
     Held,
 }
 
@@ -373,6 +373,7 @@ impl SweepDir {
         if !ensemble.exists() {
             return Ok(());
         }
+        let jobs = self.jobs();
         let lost = match crate::store::h5::ensemble_seeds(&ensemble) {
             Ok(held) => {
                 let mut lost = 0usize;
@@ -392,7 +393,6 @@ impl SweepDir {
                     return Ok(());
                 }
                 let total: usize = held.values().map(Vec::len).sum();
-                let jobs = self.jobs();
                 let what: String = match (keeps, lost) {
                     (Keeps::PlannedJobs, 1) => {
                         "is not a job of this manifest with a job file here".into()
@@ -432,7 +432,7 @@ impl SweepDir {
              Move the file away or use another --out (`sweep run --fresh` discards it, and every job \
              file of {dir}, too)",
             ensemble.display(),
-            self.jobs().display()
+            jobs.display()
         )))
     }
 
