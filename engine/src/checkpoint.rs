@@ -39,7 +39,11 @@ const MAGIC: &[u8; 8] = b"GECKPT\0\0";
 /// recovered, and the job starts again, as does a hopping run whose event
 /// cells are not the unit squares (the older build's hopping rule counted
 /// the cells' particles).
-pub const FORMAT_VERSION: u32 = 3;
+/// 4: the event loop no longer keeps the time by which every particle had
+/// collided once (free cooling's initial collision time is now kinetic
+/// theory, as the other scenes'). Older versions are still read, that
+/// number skipped.
+pub const FORMAT_VERSION: u32 = 4;
 /// The oldest version this build reads.
 const OLDEST_READ_VERSION: u32 = 1;
 /// The format version in a checkpoint's header (after the magic).

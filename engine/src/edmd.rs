@@ -118,8 +118,6 @@ pub struct Edmd<const D: usize, L: CollisionLaw<D>> {
     rate_check: bool,
     rate_window_start: f64,
     rate_window_collisions: u64,
-    /// Time at which every particle had collided once on average (-1 until then).
-    pub first_collision_time: f64,
     progress_pending: u64,
     /// Events since the last synchronisation (which re-sorts memory by cell).
     events_since_sync: u64,
@@ -249,7 +247,6 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             rate_check,
             rate_window_start: 0.0,
             rate_window_collisions: 0,
-            first_collision_time: -1.0,
             progress_pending: 0,
             events_since_sync: 0,
             front_limit: None,
@@ -765,9 +762,6 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
         self.collisions += 1;
         self.active_collisions += u64::from(!ambient_pair);
         self.progress_pending += 1;
-        if self.first_collision_time < 0.0 && 2 * self.collisions >= self.p.len() as u64 {
-            self.first_collision_time = self.time();
-        }
         if tracked && !ambient_pair {
             // A collision involving an active (type I) particle activates both.
             for k in [i, j] {
@@ -1285,7 +1279,6 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             self.burst_eps,
             self.omega0,
             self.rate_window_start,
-            self.first_collision_time,
             self.max_radius,
         ] {
             w.f64(x);
@@ -1382,11 +1375,15 @@ impl<const D: usize, L: CollisionLaw<D>> Edmd<D, L> {
             &mut s.burst_eps,
             &mut s.omega0,
             &mut s.rate_window_start,
-            &mut s.first_collision_time,
-            &mut s.max_radius,
         ] {
             *x = r.f64()?;
         }
+        if r.version < 4 {
+            // The time by which every particle had collided once, no longer
+            // kept (see `FORMAT_VERSION`).
+            r.f64()?;
+        }
+        s.max_radius = r.f64()?;
         for x in [
             &mut s.collisions,
             &mut s.events,

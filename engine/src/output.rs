@@ -79,12 +79,11 @@ pub struct Realization {
     /// Total events processed (collisions, cell crossings, stale events).
     pub events: u64,
     /// The initial mean time between collisions of a particle (the unit
-    /// users rescale time by). Free cooling: measured (the time by which
-    /// every particle had collided once on average). Aggregation: the Enskog mean
-    /// free time at T = 1. Explosions, hard and viscoelastic: the mean free
-    /// time of an impulse particle in the resting gas,
-    /// [`crate::theory::impulse_mean_free_time`]. The last two are the same
-    /// for every seed and sample grid.
+    /// users rescale time by), from kinetic theory, the same for every seed
+    /// and sample grid. Free cooling and aggregation: the Enskog mean free
+    /// time at T = 1 (see [`crate::scenes::free_cooling::mean_free_time`]).
+    /// Explosions, hard and viscoelastic: the mean free time of an impulse
+    /// particle in the resting gas, [`crate::theory::impulse_mean_free_time`].
     pub initial_collision_time: f64,
     pub stop: StopReason,
     /// Things the user should know (dense start by lattice, collapse risk).

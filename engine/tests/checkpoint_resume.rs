@@ -381,3 +381,35 @@ fn a_version_2_checkpoint_of_dilute_hopping_is_refused() {
         other => panic!("resumed: {other:?}"),
     }
 }
+
+/// A free-cooling checkpoint of format version 3, whose event loop still
+/// kept the time by which every particle had collided once
+/// (`data/free_cooling_v3.ckpt`: 2D, L = 30, phi = 0.2, r = 0.5,
+/// delta = 1e-4, t = 0.5..5, 8 samples, seed 1, the fifth safe point, by
+/// 96ad748), resumes into this build's uninterrupted run bit for bit, its
+/// initial collision time now kinetic theory's.
+#[test]
+fn a_version_3_free_cooling_checkpoint_resumes() {
+    let spec = SceneSpec::FreeCooling(FreeCoolingSpec {
+        gas: GasSpec {
+            dim: 2,
+            side: 30.0,
+            phi: 0.2,
+        },
+        law: LawSpec::Smooth(Restitution {
+            r0: 0.5,
+            delta: 1e-4,
+            sigma: f64::INFINITY,
+        }),
+        k0: None,
+        grid: common::grid(0.5, 5.0, 8),
+        max_collisions: None,
+        extras: Extras::default(),
+    });
+    let c = Checkpoint::from_bytes(include_bytes!("data/free_cooling_v3.ckpt").to_vec()).unwrap();
+    assert_eq!(c.version(), 3);
+    assert!(c.belongs_to(&spec, 1));
+    let whole = engine::run(&spec, 1, &Silent).unwrap();
+    let resumed = engine::run_resumable(&spec, 1, &Silent, Some(c), &mut NoCheckpoints).unwrap();
+    assert_eq!(text(&resumed), text(&whole));
+}

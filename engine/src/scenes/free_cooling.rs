@@ -51,7 +51,14 @@ pub fn run(
     }
 }
 
-/// Enskog mean free time at T = 1 for this gas.
+/// Enskog mean free time at T = 1 for this gas: the initial collision time
+/// it records. Not measured: an inelastic gas cools while its particles
+/// collide once, which stretched the measured time by 3-12 % at r =
+/// 0.9-0.5 in a dilute 2D gas (builds before session 15; found by a user
+/// audit), and its collision rate at a given T changes within the first
+/// collision per particle (at r = 0.1, 3 % within the first quarter),
+/// so no short measurement is independent of r. Users who want the
+/// measured rate have `collisions_per_particle`.
 pub fn mean_free_time(spec: &FreeCoolingSpec) -> f64 {
     let g = &spec.gas;
     1.0 / theory::collision_frequency(g.dim, g.number_density(), g.realised_phi(), 1.0)
@@ -246,13 +253,6 @@ impl Run<'_> {
             values: cpp,
         });
         series.extend(extra_series);
-        let tau0 = if sim.first_collision_time > 0.0 {
-            sim.first_collision_time
-        } else if sim.collisions > 0 {
-            sim.time() * n as f64 / (2.0 * sim.collisions as f64)
-        } else {
-            f64::INFINITY
-        };
         Ok(Realization {
             time: times[..temp.len()].to_vec(),
             series,
@@ -261,7 +261,7 @@ impl Run<'_> {
             n_particles: n,
             collisions: sim.collisions,
             events: sim.events,
-            initial_collision_time: if tau0.is_finite() { tau0 } else { 0.0 },
+            initial_collision_time: mean_free_time(spec),
             stop,
             notes,
         })
