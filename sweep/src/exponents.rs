@@ -141,9 +141,18 @@ pub struct Curvature {
     /// |b| / b_err beyond which b is significant: Student's t at 3 sigma
     /// for the realizations there are (see [`three_sigma_threshold`]).
     pub threshold: f64,
-    /// The local exponent a + 2 b u at the mean's first and last fitted time.
+    /// The local exponent over the first and the last third (in ln t) of
+    /// the mean's fitted range: the slope of the log-log samples there (of
+    /// the mean curve; for the per-seed test the mean of the seeds').
+    /// Measured, not the quadratic's a + 2 b u at the ends, which a law
+    /// curved otherwise than a parabola misrepresents (found: Haff's law
+    /// over t = 1..10, whose local slope runs from -0.05 to -0.37, gave
+    /// +0.003 to -0.325).
     pub local_slope_start: f64,
     pub local_slope_end: f64,
+    /// The times those slopes span: [t_a, t_b] of the first third and
+    /// [t_c, t_d] of the last.
+    pub local_slope_times: [f64; 4],
     /// b is significant: the exponent drifts over the window (warned about).
     pub drifts: bool,
 }
@@ -191,6 +200,28 @@ impl Unusable {
         .map(|(n, what)| format!("{n} {what}"))
         .collect::<Vec<_>>()
         .join(", ")
+    }
+}
+
+/// `-0.049 (over t = 1..2.154) to -0.370 (over t = 4.642..10)`: the
+/// measured local slopes of `c` and the times they span, or, where the
+/// window's thirds hold too few samples to measure them, the quadratic's at
+/// the fitted range's ends `t0` and `t1`.
+fn slopes_text(c: &Curvature, t0: f64, t1: f64) -> String {
+    let [ta, tb, tc, td] = c.local_slope_times.map(four_digits);
+    if c.local_slope_times[0].is_nan() {
+        format!(
+            "{:.3} at t = {} to {:.3} at t = {} (the quadratic's)",
+            c.local_slope_start,
+            four_digits(t0),
+            c.local_slope_end,
+            four_digits(t1)
+        )
+    } else {
+        format!(
+            "{:.3} (over t = {ta}..{tb}) to {:.3} (over t = {tc}..{td})",
+            c.local_slope_start, c.local_slope_end
+        )
     }
 }
 
@@ -665,14 +696,33 @@ fn curvature_test(
     let b_err = jackknife(time, rows, idx, |s| {
         quadratic(&s.x, &s.y, centre).map(|q| q.2)
     })?;
-    Some(Curvature::new(
-        a,
-        b,
-        b_err,
-        rows.len(),
-        x0 - centre,
-        x1 - centre,
-    ))
+    let ends = end_slopes(mean, x0, x1);
+    Some(Curvature::new(a, b, b_err, rows.len(), x0 - centre, x1 - centre).with_ends(ends, x0, x1))
+}
+
+/// The slopes of `s`'s log-log samples over the first and the last third
+/// of `x0..x1` (ln t), each from at least two samples (least squares).
+fn end_slopes(s: &LogSamples, x0: f64, x1: f64) -> Option<(f64, f64)> {
+    let w = (x1 - x0) / 3.0;
+    let slope_in = |lo: f64, hi: f64| {
+        let (x, y): (Vec<f64>, Vec<f64>) =
+            s.x.iter()
+                .zip(&s.y)
+                .filter(|(x, _)| (lo..=hi).contains(*x))
+                .map(|(x, y)| (*x, *y))
+                .unzip();
+        if x.len() < 2 {
+            return None;
+        }
+        let nf = x.len() as f64;
+        let (mx, my) = (x.iter().sum::<f64>() / nf, y.iter().sum::<f64>() / nf);
+        let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+        let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
+        (sxx > 0.0).then(|| sxy / sxx)
+    };
+    // A little slack so that samples on a third's edge count despite rounding.
+    let eps = 1e-9 * (x1 - x0).abs().max(1.0);
+    Some((slope_in(x0, x0 + w + eps)?, slope_in(x1 - w - eps, x1)?))
 }
 
 /// The curvature test per realization: each of `rows` fitted with the
@@ -692,17 +742,33 @@ fn curvature_per_seed(rows: &[&LogSamples], mean: &LogSamples) -> Option<Curvatu
     }
     let (a, _) = seed_mean_stderr(&q.iter().map(|q| q.1).collect::<Vec<_>>());
     let (b, b_err) = seed_mean_stderr(&q.iter().map(|q| q.2).collect::<Vec<_>>());
-    Some(Curvature::new(
-        a,
-        b,
-        b_err,
-        q.len(),
-        x0 - centre,
-        x1 - centre,
-    ))
+    let ends: Vec<(f64, f64)> = rows.iter().filter_map(|s| end_slopes(s, x0, x1)).collect();
+    let mean_ends = (!ends.is_empty()).then(|| {
+        let k = ends.len() as f64;
+        (
+            ends.iter().map(|e| e.0).sum::<f64>() / k,
+            ends.iter().map(|e| e.1).sum::<f64>() / k,
+        )
+    });
+    Some(
+        Curvature::new(a, b, b_err, q.len(), x0 - centre, x1 - centre).with_ends(mean_ends, x0, x1),
+    )
 }
 
 impl Curvature {
+    /// With the local slopes measured over the thirds of `x0..x1` (ln t)
+    /// where there are any (else the quadratic's at the ends stay; see
+    /// [`Curvature::local_slope_start`]).
+    fn with_ends(mut self, ends: Option<(f64, f64)>, x0: f64, x1: f64) -> Curvature {
+        if let Some((start, end)) = ends {
+            let w = (x1 - x0) / 3.0;
+            self.local_slope_start = start;
+            self.local_slope_end = end;
+            self.local_slope_times = [x0, x0 + w, x1 - w, x1].map(f64::exp);
+        }
+        self
+    }
+
     /// From the quadratic's a and b, b's error from `n` realizations, and
     /// the window's ends in u.
     fn new(a: f64, b: f64, b_err: f64, n: usize, u0: f64, u1: f64) -> Curvature {
@@ -715,6 +781,7 @@ impl Curvature {
             threshold,
             local_slope_start: start,
             local_slope_end: end,
+            local_slope_times: [f64::NAN; 4],
             drifts: b.abs() > threshold * b_err && (end - start).abs() > 1e-6,
         }
     }
@@ -890,17 +957,13 @@ pub fn fit_point(p: &PointData, observable: &str, window: (f64, f64)) -> Result<
         format!(
             "the local exponent of {what} drifts over the window: it is curved in ln t \
              (quadratic term b = {:.4} +- {}, {:.1} standard errors, {errors}; significant beyond \
-             {:.2}), its local slope going from {:.3} at t = {} to {:.3} at t = {}: not one power \
-             law over t = {lo}..{hi}, and the exponent is a window average; fit a narrower window, \
-             or a law with corrections",
+             {:.2}), its local slope going from {}: not one power law over t = {lo}..{hi}, and the \
+             exponent is a window average; fit a narrower window, or a law with corrections",
             c.b,
             error_text(c.b_err),
             c.b.abs() / c.b_err,
             c.threshold,
-            c.local_slope_start,
-            four_digits(t0),
-            c.local_slope_end,
-            four_digits(t1),
+            slopes_text(c, t0, t1),
         )
     };
     if let Some(c) = curvature.as_ref().filter(|c| c.drifts) {
@@ -1508,8 +1571,13 @@ mod tests {
         let p = ensemble(&mut g, &time, 8, -1.0, b, t_mid, (0.3, 0.02, 0.05));
         let f = fit_point(&p, "R", (lo, hi)).unwrap();
         let c = f.curvature.clone().unwrap();
+        // The local slopes are measured over the first and last thirds in
+        // ln t, centred at u = -+2/3 of the half-width.
         let half = (hi / lo).ln() / 2.0;
-        let (start, end) = (-1.0 - 2.0 * b * half, -1.0 + 2.0 * b * half);
+        let (start, end) = (
+            -1.0 - 2.0 * b * half * 2.0 / 3.0,
+            -1.0 + 2.0 * b * half * 2.0 / 3.0,
+        );
         assert!(c.drifts, "{c:?}");
         assert!((c.b - b).abs() < 0.005, "{c:?}");
         assert!(
@@ -1534,8 +1602,54 @@ mod tests {
         let w = &f.warnings[0];
         assert!(
             w.starts_with("the local exponent of ln <R> (the slope of <R>) drifts over the window")
-                && w.contains(&format!("from {:.3} at t = 1 to", c.local_slope_start))
+                && w.contains(&format!(
+                    "from {:.3} (over t = 1..{}) to",
+                    c.local_slope_start,
+                    four_digits(c.local_slope_times[1])
+                ))
                 && w.contains("jackknife over 8 realizations"),
+            "{w}"
+        );
+    }
+
+    /// The drift warning's local slopes are the data's, over the window's
+    /// first and last thirds, not the quadratic's at its ends (found by a
+    /// user audit: Haff's law over t = 1..10 was said to go from +0.003,
+    /// where T falls with slope -0.05).
+    #[test]
+    fn drift_warning_gives_the_measured_local_slopes() {
+        // Haff's law T = (1 + t / 5)^-2: local slope -2 (t/5) / (1 + t/5),
+        // -0.33 at t = 1 and -1.33 at t = 10.
+        let time: Vec<f64> = (0..16).map(|k| 10f64.powf(k as f64 / 15.0)).collect();
+        let haff = |t: f64| (1.0 + t / 5.0).powi(-2);
+        let mut g = normals(11);
+        let rows = (0..8)
+            .map(|_| time.iter().map(|&t| haff(t) * (0.002 * g()).exp()).collect())
+            .collect();
+        let f = fit_point(&point(rows, time.clone()), "R", (1.0, 10.0)).unwrap();
+        let c = f.curvature.clone().unwrap();
+        assert!(c.drifts, "{c:?}");
+        // The exact curve's least-squares slope over each third.
+        let exact = LogSamples {
+            x: time.iter().map(|t| t.ln()).collect(),
+            y: time.iter().map(|&t| haff(t).ln()).collect(),
+            ..Default::default()
+        };
+        let (x0, x1) = (0.0, 10f64.ln());
+        let (start, end) = end_slopes(&exact, x0, x1).unwrap();
+        assert!((c.local_slope_start - start).abs() < 0.01, "{c:?} vs {start}");
+        assert!((c.local_slope_end - end).abs() < 0.01, "{c:?} vs {end}");
+        // The quadratic's slope at t = 1 is another number.
+        let (_, a, b) = quadratic(&exact.x, &exact.y, x1 / 2.0).unwrap();
+        assert!((a - b * x1 - start).abs() > 0.05, "{} vs {start}", a - b * x1);
+        assert_eq!(c.local_slope_times[0], 1.0);
+        assert!((c.local_slope_times[3] - 10.0).abs() < 1e-9);
+        let w = &f.warnings[0];
+        assert!(
+            w.contains(&format!(
+                "from {:.3} (over t = 1..2.154) to {:.3} (over t = 4.642..10)",
+                c.local_slope_start, c.local_slope_end
+            )),
             "{w}"
         );
     }
