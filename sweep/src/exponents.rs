@@ -1624,7 +1624,11 @@ mod tests {
         let haff = |t: f64| (1.0 + t / 5.0).powi(-2);
         let mut g = normals(11);
         let rows = (0..8)
-            .map(|_| time.iter().map(|&t| haff(t) * (0.002 * g()).exp()).collect())
+            .map(|_| {
+                time.iter()
+                    .map(|&t| haff(t) * (0.002 * g()).exp())
+                    .collect()
+            })
             .collect();
         let f = fit_point(&point(rows, time.clone()), "R", (1.0, 10.0)).unwrap();
         let c = f.curvature.clone().unwrap();
@@ -1637,11 +1641,18 @@ mod tests {
         };
         let (x0, x1) = (0.0, 10f64.ln());
         let (start, end) = end_slopes(&exact, x0, x1).unwrap();
-        assert!((c.local_slope_start - start).abs() < 0.01, "{c:?} vs {start}");
+        assert!(
+            (c.local_slope_start - start).abs() < 0.01,
+            "{c:?} vs {start}"
+        );
         assert!((c.local_slope_end - end).abs() < 0.01, "{c:?} vs {end}");
         // The quadratic's slope at t = 1 is another number.
         let (_, a, b) = quadratic(&exact.x, &exact.y, x1 / 2.0).unwrap();
-        assert!((a - b * x1 - start).abs() > 0.05, "{} vs {start}", a - b * x1);
+        assert!(
+            (a - b * x1 - start).abs() > 0.05,
+            "{} vs {start}",
+            a - b * x1
+        );
         assert_eq!(c.local_slope_times[0], 1.0);
         assert!((c.local_slope_times[3] - 10.0).abs() < 1e-9);
         let w = &f.warnings[0];

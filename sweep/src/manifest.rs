@@ -1496,6 +1496,7 @@ fn build_free_cooling(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bu
         return Err(problems);
     }
     warnings.extend(collapse_warning(&restitution));
+    warnings.extend(ordered_start_warning(&gas));
 
     if law.rotation_decoupled() {
         warnings.push(
@@ -1783,7 +1784,25 @@ fn build_aggregation(a: &[(&'static Key, Scalar)], location: &str) -> Result<Bui
             "aggregation: `q` (moment of inertia) has no effect without \"rotation\": true".into(),
         );
     }
+    warnings.extend(ordered_start_warning(&gas));
     Ok((spec, x.params, warnings))
+}
+
+/// Above the elastic fluid's limit (see [`engine::init::fluid_limit`]) a
+/// lattice start does not melt: the gas starts partly ordered, which a user
+/// asking for a dense gas should know before the campaign, not from the
+/// realization's notes (found by a user audit at phi = 0.6 in 3D).
+fn ordered_start_warning(gas: &GasSpec) -> Option<String> {
+    let limit = engine::init::fluid_limit(gas.dim);
+    let (phase, particle) = engine::init::beyond_fluid_limit(gas.dim);
+    (gas.phi > limit).then(|| {
+        format!(
+            "phi = {} is above the {}D hard-{particle} fluid's limit {limit}: its elastic \
+             equilibrium is {phase}, so the lattice start is not melted into a fluid (the gas \
+             starts partly ordered)",
+            gas.phi, gas.dim,
+        )
+    })
 }
 
 /// Viscoelastic explosion (force-based MD): keys -> `ViscoelasticSpec` with
@@ -2048,6 +2067,27 @@ mod tests {
         let w = warnings(&format!(r#"{{{ex}, "n_check": 50}}"#));
         assert!(w.iter().any(|w| w.contains("`n_check`")), "{w:?}");
         assert!(warnings(&format!(r#"{{{ex}, "n_check": 50, "kappa": 0.3}}"#)).is_empty());
+    }
+
+    /// A gas denser than the elastic fluid's limit (0.494 for spheres,
+    /// 0.700 for disks) is warned about: its lattice start does not melt
+    /// (found by a user audit at phi = 0.6 in 3D, whose note said "melted").
+    /// Below the limit, above the insertion limit, no warning.
+    #[test]
+    fn a_gas_beyond_the_fluid_limit_warns_that_it_starts_ordered() {
+        let warnings = |scene: &str, dim: usize, phi: f64| {
+            Manifest::from_json(&format!(
+                r#"{{"name": "d", "scene": "{scene}", "dim": {dim}, "L": 20, "phi": {phi}, "r": 0.9, "delta": 1e-4, "t_max": 10, "seeds": 1}}"#
+            ))
+            .unwrap()
+            .warnings
+        };
+        let ordered = |w: &[String]| w.iter().any(|w| w.contains("not melted into a fluid"));
+        let w = warnings("free_cooling", 3, 0.6);
+        assert!(ordered(&w) && w[0].contains("0.494"), "{w:?}");
+        assert!(ordered(&warnings("free_cooling", 2, 0.75)));
+        assert!(!ordered(&warnings("free_cooling", 3, 0.45)));
+        assert!(!ordered(&warnings("free_cooling", 2, 0.65)));
     }
 
     /// Both explosion scenes warn when the front can get farther than the

@@ -7,7 +7,8 @@ use crate::error::EngineError;
 use crate::geometry::vector::Vector;
 use crate::geometry::PeriodicBox;
 use crate::init::{
-    insertion_limit, lattice_positions, random_positions, thermal_spins, thermal_velocities,
+    beyond_fluid_limit, fluid_limit, insertion_limit, lattice_positions, random_positions,
+    thermal_spins, thermal_velocities,
 };
 use crate::laws::Smooth;
 use crate::output::Silent;
@@ -78,9 +79,19 @@ pub fn positions<const D: usize>(
     } else {
         format!("random insertion failed at phi = {phi} in this small box")
     };
+    let how = if phi > fluid_limit(D) {
+        let (phase, particle) = beyond_fluid_limit(D);
+        format!(
+            "then given {EQUILIBRATION_COLLISIONS_PER_PARTICLE} elastic collisions per particle, \
+             which do not melt it: phi is above the {D}D hard-{particle} fluid's limit {} (the \
+             elastic equilibrium there is {phase}), so the gas starts partly ordered",
+            fluid_limit(D),
+        )
+    } else {
+        format!("melted by {EQUILIBRATION_COLLISIONS_PER_PARTICLE} elastic collisions per particle")
+    };
     notes.push(format!(
-        "{why}: started from a lattice (FCC in 3D, staggered rows in 2D) with random vacancies, \
-         melted by {EQUILIBRATION_COLLISIONS_PER_PARTICLE} elastic collisions per particle"
+        "{why}: started from a lattice (FCC in 3D, staggered rows in 2D) with random vacancies, {how}"
     ));
     Ok(sim.positions_now())
 }
