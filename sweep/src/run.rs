@@ -717,6 +717,7 @@ pub fn run(
         dir.check_compatible(plan, Lock::NotYet)?;
     }
     dir.create()?;
+    dir.check_writable()?;
     let _lock = match opts.shard {
         Some(s) => dir.lock_shard("sweep run --shard", s.index, s.count)?,
         None => dir.lock_exclusive("sweep run")?,

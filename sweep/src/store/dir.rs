@@ -103,6 +103,13 @@ pub enum DirError {
     Incompatible(String),
     #[error("{path}: {message}")]
     Corrupt { path: String, message: String },
+    /// A directory the run saves into refused a file before any work.
+    #[error(
+        "cannot write in {dir} ({cause}); the run saves its results there, so it did not start. \
+         Make the directory writable (permissions, a read-only or full file system, a quota, \
+         `chattr -i`) or use another --out"
+    )]
+    Unwritable { dir: String, cause: std::io::Error },
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> DirError + '_ {
@@ -274,6 +281,24 @@ impl SweepDir {
         Ok(DirLock {
             _files: vec![main, shard],
         })
+    }
+
+    /// Refuses, before any work, a directory the run cannot save into
+    /// (found: with `DIR/jobs/` immutable every job ran, then nothing was
+    /// saved): creates and removes a probe file in `DIR`, `DIR/jobs/` and
+    /// `DIR/checkpoints/` (call after [`Self::create`]).
+    pub fn check_writable(&self) -> Result<(), DirError> {
+        let name = format!(".{PROBE}.tmp-{}", std::process::id());
+        for d in [self.root.clone(), self.jobs(), self.checkpoints()] {
+            let p = d.join(&name);
+            let unwritable = |cause| DirError::Unwritable {
+                dir: d.display().to_string(),
+                cause,
+            };
+            fs::write(&p, b"probe").map_err(unwritable)?;
+            fs::remove_file(&p).map_err(unwritable)?;
+        }
+        Ok(())
     }
 
     pub fn read_record(&self) -> Result<Option<DirRecord>, DirError> {
@@ -688,6 +713,9 @@ fn listing(d: &Path) -> std::collections::HashSet<String> {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect()
 }
+
+/// The name of [`SweepDir::check_writable`]'s probe files (as temporaries).
+const PROBE: &str = "sweep-write-probe";
 
 #[cfg(test)]
 mod tests {
