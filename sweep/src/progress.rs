@@ -7,13 +7,16 @@
 use crate::errln;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 /// Counters shared with the workers.
 #[derive(Default)]
 pub struct Counters {
     pub collisions: AtomicU64,
+    /// Set to stop the run (a result could not be saved): workers take no
+    /// new job, and the engine stops the running ones at its next report.
+    pub cancel: AtomicBool,
 }
 
 /// Implements the engine's progress callback for one job.
@@ -22,6 +25,9 @@ pub struct JobProgress<'a>(pub &'a Counters);
 impl engine::Progress for JobProgress<'_> {
     fn collisions(&self, n: u64) {
         self.0.collisions.fetch_add(n, Ordering::Relaxed);
+    }
+    fn cancelled(&self) -> bool {
+        self.0.cancel.load(Ordering::Relaxed)
     }
 }
 

@@ -7,10 +7,14 @@
 //! results over an unbounded channel, so workers never wait on the disk,
 //! writes each job file atomically (kill -9 loses at most the running jobs
 //! and the last 10 ms of results: the writer drains the channel in batches),
-//! and drives the progress display. The ensemble is assembled from the job
-//! files (or this run's records, kept in memory) in plan order, seeds
-//! ascending, so it is identical for any `--jobs`, any interruption and any
-//! sharding.
+//! and drives the progress display. A job file that cannot be written (a
+//! full disk, a quota) stops the run at once: the writer sets
+//! [`Counters::cancel`], workers take no new job and the engine stops the
+//! running ones; what was saved stays, and a rerun resumes from it (the
+//! run refuses a directory it cannot write in before any work, too). The
+//! ensemble is assembled from the job files (or this run's records, kept in
+//! memory) in plan order, seeds ascending, so it is identical for any
+//! `--jobs`, any interruption and any sharding.
 //!
 //! **Overhead.** The summary reports the time outside the engine two ways:
 //! the share of the process's CPU time (from its start: loading, planning,
@@ -286,6 +290,9 @@ pub enum RunError {
     Pool(usize, String),
     #[error("{0}")]
     Assemble(String),
+    /// A job file could not be written, so the run stopped (see [`saving_failed`]).
+    #[error("{0}")]
+    Saving(String),
 }
 
 /// What running one job in this process produced.
@@ -591,7 +598,10 @@ struct Tally {
     resumed: usize,
     /// By point: realizations that ended early.
     stopped_early: BTreeMap<usize, EarlyStops>,
+    /// The first job file that could not be written, and the ids of the
+    /// jobs whose results were lost so (the run stops at the first).
     save_err: Option<DirError>,
+    lost: Vec<String>,
 }
 
 /// The one thread that saves results and drives the progress display.
@@ -652,8 +662,13 @@ impl Writer<'_> {
             }
             return;
         };
+        if outcome.result.is_err() && self.counters.cancel.load(Ordering::Relaxed) {
+            // Cancelled (or failing as the run stops): not run, rerun later.
+            return;
+        }
+        let plan = self.plan;
+        let j = &plan.jobs[job];
         let t = &mut self.t;
-        let j = &self.plan.jobs[job];
         t.engine_seconds += outcome.engine_seconds;
         t.engine_cpu_seconds += outcome.engine_cpu_seconds;
         t.checkpoint_seconds += outcome.checkpoint_seconds;
@@ -667,8 +682,9 @@ impl Writer<'_> {
                     checkpoint: outcome.resumed || outcome.checkpoints > 0,
                 };
                 if let Err(e) = self.dir.save_job_clearing(&self.job_files, &rec, clear) {
-                    t.save_err.get_or_insert(e);
+                    self.stop_after_failed_save(&rec.job_id, e);
                 }
+                let t = &mut self.t;
                 t.ran += 1;
                 t.stopped_early
                     .entry(j.point)
@@ -681,7 +697,7 @@ impl Writer<'_> {
                 }
             }
             Err(msg) => {
-                let p = &self.plan.points[j.point];
+                let p = &plan.points[j.point];
                 let text = format!("job {} ({} seed {}): {msg}", j.id, p.params_json, j.seed);
                 self.reporter.println(&format!("error: {text}"));
                 let _ = self.dir.save_failure(j, &text);
@@ -691,6 +707,66 @@ impl Writer<'_> {
         self.reporter
             .job_done(self.counters, j.point, outcome.engine_seconds, ok);
     }
+
+    /// A job file could not be written (disk full, quota): the others
+    /// would most likely be lost too, so the run stops at once, through
+    /// the cancellation the workers and the engine watch.
+    fn stop_after_failed_save(&mut self, job_id: &str, e: DirError) {
+        if self.t.save_err.is_none() {
+            self.counters.cancel.store(true, Ordering::Relaxed);
+            self.reporter.println(&format!(
+                "error: {}; stopping the run (the running jobs are cancelled)",
+                with_causes(&e)
+            ));
+            self.t.save_err = Some(e);
+        }
+        self.t.lost.push(job_id.to_string());
+    }
+}
+
+/// The error of a run stopped because a job file could not be written
+/// (`e`): what was saved and lost, and that a rerun resumes.
+fn saving_failed(
+    dir: &SweepDir,
+    e: &DirError,
+    t: &Tally,
+    already: usize,
+    not_run: usize,
+) -> RunError {
+    let saved = t.ran - t.lost.len();
+    let lost = match t.lost.as_slice() {
+        [one] => format!("the result of job {one} was lost"),
+        more => format!(
+            "the results of {} jobs were lost ({})",
+            more.len(),
+            more.join(", ")
+        ),
+    };
+    let already = match already {
+        0 => String::new(),
+        n => format!(" ({n} were already finished)"),
+    };
+    RunError::Saving(format!(
+        "{}; the run stopped there: {saved} {} of this run finished and {} saved in {}{already}, {lost}, \
+         and {not_run} {} not run. Fix the cause (a full disk, a quota, permissions) and rerun the same \
+         command: it resumes from the saved job files",
+        with_causes(e),
+        if saved == 1 { "job" } else { "jobs" },
+        if saved == 1 { "was" } else { "were" },
+        dir.jobs().display(),
+        if not_run == 1 { "was" } else { "were" },
+    ))
+}
+
+/// `e` and its causes, as `Error: {:#}` prints them ("path: OS error").
+fn with_causes(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(&format!(": {c}"));
+        cause = c.source();
+    }
+    text
 }
 
 /// Runs `plan` into `dir`. The manifest must already be validated.
@@ -839,7 +915,7 @@ pub fn run(
                             log: &log,
                         };
                         let cpu0 = provenance::thread_cpu_seconds();
-                        loop {
+                        while !counters.cancel.load(Ordering::Relaxed) {
                             let i = next.fetch_add(1, Ordering::Relaxed);
                             let Some(&k) = todo.get(i) else { break };
                             let outcome = run_job(plan, &plan.jobs[k], counters, &cfg);
@@ -861,8 +937,9 @@ pub fn run(
             writer.thread().unpark(); // it need not wait out its nap
             writer.join().expect("writer thread")
         });
-        if let Some(e) = tally.save_err {
-            return Err(e.into());
+        if let Some(e) = tally.save_err.take() {
+            let not_run = todo.len() - tally.ran - tally.failed.len();
+            return Err(saving_failed(dir, &e, &tally, scan.finished.len(), not_run));
         }
         summary.ran = tally.ran;
         summary.failed = tally.failed;

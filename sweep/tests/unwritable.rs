@@ -1,11 +1,14 @@
 //! `sweep run` where results cannot be saved. Found: with `DIR/jobs/`
 //! immutable every job ran (4.4 s), then the first job file failed and
 //! nothing was saved. A directory that cannot be written is refused before
-//! any work.
+//! any work; a job file that fails mid-run (disk full, quota) stops the run
+//! at once, keeping what was saved, and a rerun resumes.
 //!
-//! A real file-system condition that holds for root too (chmod does not):
-//! `DIR/jobs` a symlink to `/proc/sys` (a directory no one can create files
-//! in).
+//! Both use real file-system conditions that hold for root too (chmod does
+//! not): `DIR/jobs` a symlink to `/proc/sys` (a directory no one can create
+//! files in), and a file size limit (`ulimit -f`, with SIGXFSZ ignored so
+//! writes fail with EFBIG as they would with ENOSPC) that the small job
+//! files fit and the large ones do not.
 
 use assert_cmd::Command;
 use std::fs;
@@ -31,6 +34,14 @@ fn outcome(cmd: &mut Command) -> (bool, String) {
         o.status.success(),
         String::from_utf8_lossy(&o.stderr).into_owned(),
     )
+}
+
+/// Files `DIR/jobs/*.ext`.
+fn job_files(out: &Path, ext: &str) -> usize {
+    fs::read_dir(out.join("jobs"))
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().path().extension() == Some(ext.as_ref()))
+        .count()
 }
 
 #[test]
@@ -65,4 +76,62 @@ fn a_jobs_directory_that_cannot_be_written_is_refused_before_any_work() {
     );
     assert!(!err.contains("jobs done"), "jobs were run: {err}");
     assert!(!out.join("sweep.json").exists(), "the record was written");
+}
+
+#[test]
+fn a_job_file_that_cannot_be_written_stops_the_run_and_a_rerun_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = tmp.path().join("mixed.json");
+    fs::write(&m, MIXED).unwrap();
+    let out = tmp.path().join("out");
+    // 32 blocks: 16 KB (dash) or 32 KB (bash), either between the sizes.
+    let (ok, err) = outcome(
+        Command::new("sh")
+            .args(["-c", r#"trap '' XFSZ; ulimit -f 32 && exec "$0" "$@""#])
+            .arg(assert_cmd::cargo::cargo_bin("sweep"))
+            .args(["run", s(&m), "--out", s(&out), "--jobs", "1", "--plain"]),
+    );
+    assert!(!ok, "{err}");
+    let jobs = out.join("jobs");
+    assert!(
+        err.contains("File too large")
+            && err.contains(&format!(
+                "8 jobs of this run finished and were saved in {}",
+                jobs.display()
+            ))
+            && (err.contains("was lost") || err.contains("were lost"))
+            && err.contains("rerun the same command: it resumes from the saved job files"),
+        "{err}"
+    );
+    // Stopped at once: of the 24 jobs after the last saved one, the one
+    // that failed and at most those finished meanwhile have run.
+    let not_run: usize = err
+        .split(" not run")
+        .next()
+        .and_then(|head| head.rsplit(", and ").next())
+        .and_then(|n| n.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no count of jobs not run: {err}"));
+    assert!(not_run >= 20, "{not_run} not run: {err}");
+    assert_eq!(job_files(&out, "job"), 8);
+    assert_eq!(
+        job_files(&out, "failed"),
+        0,
+        "cancelled jobs are no failures"
+    );
+
+    let (ok, err) = outcome(Command::cargo_bin("sweep").unwrap().args([
+        "run",
+        s(&m),
+        "--out",
+        s(&out),
+        "--jobs",
+        "2",
+    ]));
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("24 jobs run now, 8 were already finished, 0 unfinished"),
+        "{err}"
+    );
+    assert!(out.join("mixed.h5").exists());
 }
