@@ -290,7 +290,8 @@ pub enum RunError {
     Pool(usize, String),
     #[error("{0}")]
     Assemble(String),
-    /// A job file could not be written, so the run stopped (see [`saving_failed`]).
+    /// A job file could not be written, so the run stopped: what was saved
+    /// and lost, and that a rerun resumes.
     #[error("{0}")]
     Saving(String),
 }
