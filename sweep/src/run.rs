@@ -790,6 +790,7 @@ pub fn run(
     };
     phase("planned");
     // Read-only checks first: a refused run touches nothing.
+    dir.check_manifest_copy(plan, manifest_text)?;
     if !opts.fresh {
         dir.check_compatible(plan, Lock::NotYet)?;
     }
@@ -1003,6 +1004,7 @@ pub fn assemble(plan: &Plan, manifest_text: &str, dir: &SweepDir) -> Result<Path
             dir.root.display()
         )));
     }
+    dir.check_manifest_copy(plan, manifest_text)?;
     dir.check_compatible(plan, Lock::NotYet)?;
     let _lock = dir.lock_exclusive("sweep assemble")?;
     // Again under the lock, like `run`: the ensemble file (or the record)

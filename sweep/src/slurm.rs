@@ -667,6 +667,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
         None => std::env::current_exe().context("cannot find the path of the sweep binary")?,
     };
     let dir = SweepDir::new(&out);
+    dir.check_manifest_copy(&plan, &text)?;
     dir.check_compatible(&plan, Lock::NotYet)?;
 
     let sd = SlurmDir::new(&out);

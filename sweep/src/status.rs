@@ -250,12 +250,16 @@ pub fn status(
     };
     let m = Manifest::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     let plan = Plan::new(&m).map_err(|e| e.to_string())?;
-    // A manifest that `sweep run` would refuse here (another sweep, or
-    // points or seeds with results dropped): said, not counted against.
+    // A manifest that `sweep run` would refuse here (another sweep, points
+    // or seeds with results dropped, a manifest.json no sweep wrote): said,
+    // not counted against.
     // (For the directory's own copy only where it has no sweep.json: its
     // ensemble file may then block a run.) As before the lock: an unreadable
     // file is not a refusal here (it is reported below anyway).
-    let refused = match (manifest, dir.check_compatible(&plan, Lock::NotYet)) {
+    let check = dir
+        .check_manifest_copy(&plan, &text)
+        .and_then(|()| dir.check_compatible(&plan, Lock::NotYet));
+    let refused = match (manifest, check) {
         (Some(_), Err(e)) => Some(e.to_string()),
         (None, Err(e)) if !dir.record().exists() => Some(e.to_string()),
         _ => None,

@@ -1,7 +1,8 @@
-//! What `sweep run` and `sweep assemble` do with an ensemble file already in
-//! the directory: one that cannot be read is judged under the lock (a
-//! directory in use is reported as such first), and one holding
-//! realizations without a job file is never replaced by a smaller assembly.
+//! What `sweep run` and `sweep assemble` do with files already in the
+//! directory: an ensemble file that cannot be read is judged under the lock
+//! (a directory in use is reported as such first), one holding realizations
+//! without a job file is never replaced by a smaller assembly, and a
+//! `manifest.json` no sweep wrote is never replaced.
 
 use assert_cmd::Command;
 use std::fs;
@@ -170,4 +171,58 @@ fn a_larger_ensemble_copied_in_is_not_replaced() {
     let err = run_ok(&["run", s(&two), "--out", s(&other), "--fresh"]);
     assert!(err.contains("4 jobs run now"), "{err}");
     assert_eq!(seeds(&other).values().map(Vec::len).sum::<usize>(), 4);
+}
+
+/// Found: a user's own `manifest.json` in a directory without sweep.json
+/// was silently replaced by the run's copy. Refused before any work (with
+/// `--fresh` and by `assemble` too); a copy of the manifest run, byte for
+/// byte or formatted otherwise, is the run's own and goes on.
+#[test]
+fn a_manifest_json_no_sweep_wrote_is_not_replaced() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = manifest(tmp.path(), 2);
+    let out = tmp.path().join("user");
+    fs::create_dir_all(out.join("jobs")).unwrap();
+    let mine = out.join("manifest.json");
+    let precious = r#"{"my": "own manifest, precious"}"#;
+    fs::write(&mine, precious).unwrap();
+    for args in [
+        vec!["run", s(&m), "--out", s(&out)],
+        vec!["run", s(&m), "--out", s(&out), "--fresh"],
+        vec!["assemble", s(&m), "--out", s(&out)],
+    ] {
+        let err = refused(&args);
+        assert!(
+            err.contains(&format!(
+                "{} is not the copy of this manifest",
+                mine.display()
+            )) && err.contains("has no sweep.json")
+                && err.contains("the run would replace it")
+                && err.contains("Move it away, or use another --out"),
+            "{args:?}: {err}"
+        );
+        assert_eq!(fs::read_to_string(&mine).unwrap(), precious, "{args:?}");
+        assert!(!out.join("sweep.json").exists(), "{args:?}");
+        assert_eq!(fs::read_dir(out.join("jobs")).unwrap().count(), 0);
+    }
+    let o = Command::cargo_bin("sweep")
+        .unwrap()
+        .args(["status", s(&m), "--out", s(&out)])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("`sweep run` would refuse this manifest here")
+            && text.contains("is not the copy of this manifest"),
+        "{text}"
+    );
+    // The manifest run, as it is or formatted otherwise.
+    fs::copy(&m, &mine).unwrap();
+    run_ok(&["run", s(&m), "--out", s(&out)]);
+    let other = tmp.path().join("other");
+    fs::create_dir(&other).unwrap();
+    let value: serde_json::Value = serde_json::from_str(&fs::read_to_string(&m).unwrap()).unwrap();
+    fs::write(other.join("manifest.json"), value.to_string()).unwrap();
+    let err = run_ok(&["run", s(&m), "--out", s(&other)]);
+    assert!(err.contains("4 jobs run now"), "{err}");
 }

@@ -110,6 +110,13 @@ pub enum DirError {
          `chattr -i`) or use another --out"
     )]
     Unwritable { dir: String, cause: std::io::Error },
+    /// `DIR/manifest.json` that the run would replace was not written by a sweep.
+    #[error(
+        "{path} is not the copy of this manifest that `sweep run` keeps there ({dir} has no sweep.json, \
+         so no sweep wrote it), and the run would replace it. Move it away, or use another --out \
+         (if it is a copy an earlier run left, delete it)"
+    )]
+    ForeignManifest { path: String, dir: String },
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> DirError + '_ {
@@ -299,6 +306,30 @@ impl SweepDir {
             fs::remove_file(&p).map_err(unwritable)?;
         }
         Ok(())
+    }
+
+    /// Refuses a `DIR/manifest.json` that the run would replace and that no
+    /// sweep wrote (found: a user's own manifest.json was silently
+    /// replaced): one in a directory without `sweep.json` that is neither
+    /// `manifest_text` nor a manifest planning the same jobs. Read-only:
+    /// call before touching anything, with `--fresh` too.
+    pub fn check_manifest_copy(&self, plan: &Plan, manifest_text: &str) -> Result<(), DirError> {
+        let p = self.manifest_copy();
+        if self.record().exists() {
+            return Ok(());
+        }
+        let text = match fs::read(&p) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+            Err(e) => return Err(io(&p)(e)),
+        };
+        if text == manifest_text.as_bytes() || plans_the_same(&text, plan) {
+            return Ok(());
+        }
+        Err(DirError::ForeignManifest {
+            path: p.display().to_string(),
+            dir: self.root.display().to_string(),
+        })
     }
 
     pub fn read_record(&self) -> Result<Option<DirRecord>, DirError> {
@@ -716,6 +747,20 @@ fn listing(d: &Path) -> std::collections::HashSet<String> {
 
 /// The name of [`SweepDir::check_writable`]'s probe files (as temporaries).
 const PROBE: &str = "sweep-write-probe";
+
+/// Whether `DIR/manifest.json` holds a manifest that plans exactly the jobs
+/// of `plan` (the same copy, formatted otherwise).
+fn plans_the_same(text: &[u8], plan: &Plan) -> bool {
+    let Some(other) = std::str::from_utf8(text)
+        .ok()
+        .and_then(|t| crate::manifest::Manifest::from_json(t).ok())
+        .and_then(|m| Plan::new(&m).ok())
+    else {
+        return false;
+    };
+    let jobs = |p: &Plan| -> Vec<String> { p.jobs.iter().map(|j| j.id.clone()).collect() };
+    other.name == plan.name && jobs(&other) == jobs(plan)
+}
 
 #[cfg(test)]
 mod tests {
