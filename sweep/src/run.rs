@@ -759,6 +759,29 @@ fn saving_failed(
     ))
 }
 
+/// The warning about files `--fresh` left in the sweep's subdirectories
+/// (not written by a sweep, so not its to delete).
+fn foreign_left(files: &[PathBuf]) -> String {
+    let shown: Vec<String> = files
+        .iter()
+        .take(5)
+        .map(|f| f.display().to_string())
+        .collect();
+    format!(
+        "--fresh kept {} {} that no sweep writes: {}{}; move {} away if {} not belong there",
+        files.len(),
+        if files.len() == 1 { "file" } else { "files" },
+        shown.join(", "),
+        if files.len() > 5 { ", ..." } else { "" },
+        if files.len() == 1 { "it" } else { "them" },
+        if files.len() == 1 {
+            "it does"
+        } else {
+            "they do"
+        },
+    )
+}
+
 /// `e` and its causes, as `Error: {:#}` prints them ("path: OS error").
 fn with_causes(e: &dyn std::error::Error) -> String {
     let mut text = e.to_string();
@@ -806,7 +829,10 @@ pub fn run(
                 "--fresh cannot be combined with --shard (shards share one directory)".into(),
             ));
         }
-        dir.discard(Some(&plan.name))?;
+        let foreign = dir.discard(Some(&plan.name))?;
+        if !foreign.is_empty() {
+            errln!("warning: {}", foreign_left(&foreign));
+        }
     } else {
         dir.check_compatible(plan, Lock::Held)?; // again, now that we hold the lock
     }

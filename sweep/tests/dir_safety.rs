@@ -1,8 +1,9 @@
 //! What `sweep run` and `sweep assemble` do with files already in the
 //! directory: an ensemble file that cannot be read is judged under the lock
 //! (a directory in use is reported as such first), one holding realizations
-//! without a job file is never replaced by a smaller assembly, and a
-//! `manifest.json` no sweep wrote is never replaced.
+//! without a job file is never replaced by a smaller assembly, a
+//! `manifest.json` no sweep wrote is never replaced, and `--fresh` deletes
+//! only the files sweeps write.
 
 use assert_cmd::Command;
 use std::fs;
@@ -225,4 +226,42 @@ fn a_manifest_json_no_sweep_wrote_is_not_replaced() {
     fs::write(other.join("manifest.json"), value.to_string()).unwrap();
     let err = run_ok(&["run", s(&m), "--out", s(&other)]);
     assert!(err.contains("4 jobs run now"), "{err}");
+}
+
+/// Found: `--fresh` deleted `jobs/` and `checkpoints/` whole, a user's
+/// `jobs/mydata.csv` and `checkpoints/mine.txt` with them. Only the files
+/// sweeps write go (job files by their names); the others stay and are
+/// named, in a sweep's directory as in one that never was.
+#[test]
+fn fresh_deletes_only_the_files_sweeps_write() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = manifest(tmp.path(), 2);
+    let (swept, bare) = (tmp.path().join("swept"), tmp.path().join("bare"));
+    run_ok(&["run", s(&m), "--out", s(&swept)]);
+    fs::create_dir_all(bare.join("checkpoints")).unwrap();
+    fs::create_dir_all(bare.join("jobs")).unwrap();
+    for out in [&swept, &bare] {
+        let mine = [
+            out.join("jobs").join("mydata.csv"),
+            out.join("checkpoints").join("mine.txt"),
+            out.join("notes.txt"),
+        ];
+        for f in &mine {
+            fs::write(f, "mine").unwrap();
+        }
+        let err = run_ok(&["run", s(&m), "--out", s(out), "--fresh"]);
+        assert!(
+            err.contains("4 jobs run now, 0 were already finished")
+                && err.contains("--fresh kept 2 files that no sweep writes")
+                && err.contains(&mine[0].display().to_string())
+                && err.contains(&mine[1].display().to_string()),
+            "{}: {err}",
+            out.display()
+        );
+        for f in &mine {
+            assert_eq!(fs::read_to_string(f).unwrap(), "mine", "{}", f.display());
+        }
+        let jobs = fs::read_dir(out.join("jobs")).unwrap().count();
+        assert_eq!(jobs, 5, "4 job files and mydata.csv");
+    }
 }

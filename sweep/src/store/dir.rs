@@ -544,26 +544,38 @@ impl SweepDir {
         old.len() > new.len() && new.is_subset(&old)
     }
 
-    /// Deletes results (jobs, failures, checkpoints, ensemble, record) for `--fresh`.
-    pub fn discard(&self, name: Option<&str>) -> Result<(), DirError> {
-        for d in [self.jobs(), self.checkpoints()] {
-            if d.exists() {
-                fs::remove_dir_all(&d).map_err(io(&d))?;
-            }
+    /// Deletes what sweeps wrote here, for `--fresh`: job, failure and
+    /// checkpoint files and their temporaries (by their names), the
+    /// ensemble and the record, and the manifest copy where the record says
+    /// a sweep wrote it. Anything else stays (found: `--fresh` deleted a
+    /// user's `jobs/mydata.csv`); returns what stayed in `DIR/jobs/` and
+    /// `DIR/checkpoints/`, for the user to hear about.
+    pub fn discard(&self, name: Option<&str>) -> Result<Vec<PathBuf>, DirError> {
+        let mut foreign = vec![];
+        for (d, own) in [
+            (self.jobs(), is_job_dir_file as fn(&str) -> bool),
+            (self.checkpoints(), is_checkpoint_dir_file),
+        ] {
+            foreign.extend(remove_own_files(&d, own)?);
         }
-        let mut files = vec![self.record(), self.manifest_copy()];
+        let mut files = vec![self.record()];
         if let Some(rec) = self.read_record().ok().flatten() {
+            files.push(self.manifest_copy());
             files.push(self.ensemble(&rec.name));
         }
         if let Some(n) = name {
             files.push(self.ensemble(n));
         }
+        // The record last: until it goes, a failed discard leaves the
+        // manifest copy known as the sweep's.
+        files.reverse();
         for f in files {
             if f.exists() {
                 fs::remove_file(&f).map_err(io(&f))?;
             }
         }
-        self.create()
+        self.create()?;
+        Ok(foreign)
     }
 
     /// The planned jobs whose job file is present, unverified (job files are
@@ -585,7 +597,9 @@ impl SweepDir {
             for d in [self.jobs(), self.checkpoints()] {
                 for e in fs::read_dir(d).into_iter().flatten().flatten() {
                     let name = e.file_name().to_string_lossy().to_string();
-                    if name.starts_with('.') && name.contains(".tmp-") {
+                    if temporary_of(&name).is_some_and(|of| {
+                        of == PROBE || is_job_dir_file(of) || is_checkpoint_dir_file(of)
+                    }) {
                         let _ = fs::remove_file(e.path());
                     }
                 }
@@ -762,6 +776,63 @@ fn plans_the_same(text: &[u8], plan: &Plan) -> bool {
     other.name == plan.name && jobs(&other) == jobs(plan)
 }
 
+/// The file a temporary of the atomic writes (`.<name>.tmp-<pid>`) stands for.
+fn temporary_of(name: &str) -> Option<&str> {
+    let (of, pid) = name.strip_prefix('.')?.rsplit_once(".tmp-")?;
+    (!pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit())).then_some(of)
+}
+
+/// Whether `stem` is a job id: a point id (hex digits) and a seed.
+fn is_job_id(stem: &str) -> bool {
+    let Some((point, seed)) = stem.split_once('-') else {
+        return false;
+    };
+    point.len() == crate::plan::POINT_ID_LEN
+        && point.bytes().all(|b| b.is_ascii_hexdigit())
+        && !seed.is_empty()
+        && seed.bytes().all(|b| b.is_ascii_digit())
+}
+
+/// Whether `name` in `DIR/jobs/` is a file sweeps write there: a job or
+/// failure file, a temporary of one, or a probe.
+fn is_job_dir_file(name: &str) -> bool {
+    let own = |n: &str| {
+        [".job", ".failed"]
+            .iter()
+            .any(|ext| n.strip_suffix(ext).is_some_and(is_job_id))
+    };
+    own(name) || temporary_of(name).is_some_and(|of| of == PROBE || own(of))
+}
+
+/// Whether `name` in `DIR/checkpoints/` is a file sweeps write there: a
+/// checkpoint, a temporary of one, or a probe.
+fn is_checkpoint_dir_file(name: &str) -> bool {
+    let own = |n: &str| n.strip_suffix(".ckpt").is_some_and(is_job_id);
+    own(name) || temporary_of(name).is_some_and(|of| of == PROBE || own(of))
+}
+
+/// Removes the files of directory `d` that `own` names (none if `d` is
+/// absent); returns the others (subdirectories included), which stay.
+fn remove_own_files(d: &Path, own: fn(&str) -> bool) -> Result<Vec<PathBuf>, DirError> {
+    let entries = match fs::read_dir(d) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(vec![]),
+        Err(e) => return Err(io(d)(e)),
+    };
+    let mut foreign = vec![];
+    for e in entries {
+        let path = e.map_err(io(d))?.path();
+        let name = path.file_name().unwrap_or_default().to_string_lossy();
+        if own(&name) && !path.is_dir() {
+            fs::remove_file(&path).map_err(io(&path))?;
+        } else {
+            foreign.push(path);
+        }
+    }
+    foreign.sort();
+    Ok(foreign)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -830,5 +901,36 @@ mod tests {
         dir.write_record(&plan4, &four, ManifestCopy::UnlessCovered)
             .unwrap();
         assert_eq!(copy(), four);
+    }
+
+    /// `--fresh` and the scan delete by name: job, failure and checkpoint
+    /// files and their temporaries, never a user's file that looks alike.
+    #[test]
+    fn own_files_are_told_by_their_names() {
+        let id = "0123456789abcdef-17";
+        for own in [
+            format!("{id}.job"),
+            format!("{id}.failed"),
+            format!(".{id}.job.tmp-4242"),
+            ".sweep-write-probe.tmp-1".into(),
+        ] {
+            assert!(is_job_dir_file(&own), "{own}");
+        }
+        for foreign in [
+            "mydata.csv".to_string(),
+            "notes.job".into(),
+            "0123456789abcdef.job".into(),
+            "0123456789abcdef-x.job".into(),
+            "0123456789abcde-1.job".into(),
+            ".mydata.csv.tmp-1".into(),
+            format!(".{id}.job.tmp-"),
+            format!("{id}.ckpt"),
+        ] {
+            assert!(!is_job_dir_file(&foreign), "{foreign}");
+        }
+        assert!(is_checkpoint_dir_file(&format!("{id}.ckpt")));
+        assert!(is_checkpoint_dir_file(&format!(".{id}.ckpt.tmp-9")));
+        assert!(!is_checkpoint_dir_file("mine.txt"));
+        assert!(!is_checkpoint_dir_file(&format!("{id}.job")));
     }
 }
