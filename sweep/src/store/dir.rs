@@ -11,6 +11,13 @@
 //! replace an ensemble file `DIR/<name>.h5` holding realizations that its
 //! assembly from `DIR/jobs/` would lose for good.
 //!
+//! **Files it did not write.** A sweep deletes or replaces only the files
+//! sweeps write: `--fresh` goes by their names (job, failure and checkpoint
+//! files, their temporaries, the ensemble, the record and, with the record,
+//! the manifest copy) and keeps the rest; a `manifest.json` in a directory
+//! without `sweep.json` is a user's unless it is the manifest run, and a
+//! run that would replace it is refused.
+//!
 //! **Locking.** `DIR/.lock` is held with `flock` for the whole run:
 //! exclusively by `run`, `assemble` and `--fresh`, shared by `--shard` runs
 //! (which also hold `DIR/.lock-shard-<i>-of-<n>` exclusively), so shards of
