@@ -11,6 +11,13 @@
 //! replace an ensemble file `DIR/<name>.h5` holding realizations that its
 //! assembly from `DIR/jobs/` would lose for good.
 //!
+//! **Files it did not write.** A sweep deletes or replaces only the files
+//! sweeps write: `--fresh` goes by their names (job, failure and checkpoint
+//! files, their temporaries, the ensemble, the record and, with the record,
+//! the manifest copy) and keeps the rest; a `manifest.json` in a directory
+//! without `sweep.json` is a user's unless it is the manifest run, and a
+//! run that would replace it is refused.
+//!
 //! **Locking.** `DIR/.lock` is held with `flock` for the whole run:
 //! exclusively by `run`, `assemble` and `--fresh`, shared by `--shard` runs
 //! (which also hold `DIR/.lock-shard-<i>-of-<n>` exclusively), so shards of
@@ -103,6 +110,20 @@ pub enum DirError {
     Incompatible(String),
     #[error("{path}: {message}")]
     Corrupt { path: String, message: String },
+    /// A directory the run saves into refused a file before any work.
+    #[error(
+        "cannot write in {dir} ({cause}); the run saves its results there, so it did not start. \
+         Make the directory writable (permissions, a read-only or full file system, a quota, \
+         `chattr -i`) or use another --out"
+    )]
+    Unwritable { dir: String, cause: std::io::Error },
+    /// `DIR/manifest.json` that the run would replace was not written by a sweep.
+    #[error(
+        "{path} is not the copy of this manifest that `sweep run` keeps there ({dir} has no sweep.json, \
+         so no sweep wrote it), and the run would replace it. Move it away, or use another --out \
+         (if it is a copy an earlier run left, delete it)"
+    )]
+    ForeignManifest { path: String, dir: String },
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> DirError + '_ {
@@ -273,6 +294,48 @@ impl SweepDir {
         Self::write_holder(&mut shard, what);
         Ok(DirLock {
             _files: vec![main, shard],
+        })
+    }
+
+    /// Refuses, before any work, a directory the run cannot save into
+    /// (found: with `DIR/jobs/` immutable every job ran, then nothing was
+    /// saved): creates and removes a probe file in `DIR`, `DIR/jobs/` and
+    /// `DIR/checkpoints/` (call after [`Self::create`]).
+    pub fn check_writable(&self) -> Result<(), DirError> {
+        let name = format!(".{PROBE}.tmp-{}", std::process::id());
+        for d in [self.root.clone(), self.jobs(), self.checkpoints()] {
+            let p = d.join(&name);
+            let unwritable = |cause| DirError::Unwritable {
+                dir: d.display().to_string(),
+                cause,
+            };
+            fs::write(&p, b"probe").map_err(unwritable)?;
+            fs::remove_file(&p).map_err(unwritable)?;
+        }
+        Ok(())
+    }
+
+    /// Refuses a `DIR/manifest.json` that the run would replace and that no
+    /// sweep wrote (found: a user's own manifest.json was silently
+    /// replaced): one in a directory without `sweep.json` that is neither
+    /// `manifest_text` nor a manifest planning the same jobs. Read-only:
+    /// call before touching anything, with `--fresh` too.
+    pub fn check_manifest_copy(&self, plan: &Plan, manifest_text: &str) -> Result<(), DirError> {
+        let p = self.manifest_copy();
+        if self.record().exists() {
+            return Ok(());
+        }
+        let text = match fs::read(&p) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+            Err(e) => return Err(io(&p)(e)),
+        };
+        if text == manifest_text.as_bytes() || plans_the_same(&text, plan) {
+            return Ok(());
+        }
+        Err(DirError::ForeignManifest {
+            path: p.display().to_string(),
+            dir: self.root.display().to_string(),
         })
     }
 
@@ -488,26 +551,38 @@ impl SweepDir {
         old.len() > new.len() && new.is_subset(&old)
     }
 
-    /// Deletes results (jobs, failures, checkpoints, ensemble, record) for `--fresh`.
-    pub fn discard(&self, name: Option<&str>) -> Result<(), DirError> {
-        for d in [self.jobs(), self.checkpoints()] {
-            if d.exists() {
-                fs::remove_dir_all(&d).map_err(io(&d))?;
-            }
+    /// Deletes what sweeps wrote here, for `--fresh`: job, failure and
+    /// checkpoint files and their temporaries (by their names), the
+    /// ensemble and the record, and the manifest copy where the record says
+    /// a sweep wrote it. Anything else stays (found: `--fresh` deleted a
+    /// user's `jobs/mydata.csv`); returns what stayed in `DIR/jobs/` and
+    /// `DIR/checkpoints/`, for the user to hear about.
+    pub fn discard(&self, name: Option<&str>) -> Result<Vec<PathBuf>, DirError> {
+        let mut foreign = vec![];
+        for (d, own) in [
+            (self.jobs(), is_job_dir_file as fn(&str) -> bool),
+            (self.checkpoints(), is_checkpoint_dir_file),
+        ] {
+            foreign.extend(remove_own_files(&d, own)?);
         }
-        let mut files = vec![self.record(), self.manifest_copy()];
+        let mut files = vec![self.record()];
         if let Some(rec) = self.read_record().ok().flatten() {
+            files.push(self.manifest_copy());
             files.push(self.ensemble(&rec.name));
         }
         if let Some(n) = name {
             files.push(self.ensemble(n));
         }
+        // The record last: until it goes, a failed discard leaves the
+        // manifest copy known as the sweep's.
+        files.reverse();
         for f in files {
             if f.exists() {
                 fs::remove_file(&f).map_err(io(&f))?;
             }
         }
-        self.create()
+        self.create()?;
+        Ok(foreign)
     }
 
     /// The planned jobs whose job file is present, unverified (job files are
@@ -529,7 +604,9 @@ impl SweepDir {
             for d in [self.jobs(), self.checkpoints()] {
                 for e in fs::read_dir(d).into_iter().flatten().flatten() {
                     let name = e.file_name().to_string_lossy().to_string();
-                    if name.starts_with('.') && name.contains(".tmp-") {
+                    if temporary_of(&name).is_some_and(|of| {
+                        of == PROBE || is_job_dir_file(of) || is_checkpoint_dir_file(of)
+                    }) {
                         let _ = fs::remove_file(e.path());
                     }
                 }
@@ -689,6 +766,80 @@ fn listing(d: &Path) -> std::collections::HashSet<String> {
         .collect()
 }
 
+/// The name of [`SweepDir::check_writable`]'s probe files (as temporaries).
+const PROBE: &str = "sweep-write-probe";
+
+/// Whether `DIR/manifest.json` holds a manifest that plans exactly the jobs
+/// of `plan` (the same copy, formatted otherwise).
+fn plans_the_same(text: &[u8], plan: &Plan) -> bool {
+    let Some(other) = std::str::from_utf8(text)
+        .ok()
+        .and_then(|t| crate::manifest::Manifest::from_json(t).ok())
+        .and_then(|m| Plan::new(&m).ok())
+    else {
+        return false;
+    };
+    let jobs = |p: &Plan| -> Vec<String> { p.jobs.iter().map(|j| j.id.clone()).collect() };
+    other.name == plan.name && jobs(&other) == jobs(plan)
+}
+
+/// The file a temporary of the atomic writes (`.<name>.tmp-<pid>`) stands for.
+fn temporary_of(name: &str) -> Option<&str> {
+    let (of, pid) = name.strip_prefix('.')?.rsplit_once(".tmp-")?;
+    (!pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit())).then_some(of)
+}
+
+/// Whether `stem` is a job id: a point id (hex digits) and a seed.
+fn is_job_id(stem: &str) -> bool {
+    let Some((point, seed)) = stem.split_once('-') else {
+        return false;
+    };
+    point.len() == crate::plan::POINT_ID_LEN
+        && point.bytes().all(|b| b.is_ascii_hexdigit())
+        && !seed.is_empty()
+        && seed.bytes().all(|b| b.is_ascii_digit())
+}
+
+/// Whether `name` in `DIR/jobs/` is a file sweeps write there: a job or
+/// failure file, a temporary of one, or a probe.
+fn is_job_dir_file(name: &str) -> bool {
+    let own = |n: &str| {
+        [".job", ".failed"]
+            .iter()
+            .any(|ext| n.strip_suffix(ext).is_some_and(is_job_id))
+    };
+    own(name) || temporary_of(name).is_some_and(|of| of == PROBE || own(of))
+}
+
+/// Whether `name` in `DIR/checkpoints/` is a file sweeps write there: a
+/// checkpoint, a temporary of one, or a probe.
+fn is_checkpoint_dir_file(name: &str) -> bool {
+    let own = |n: &str| n.strip_suffix(".ckpt").is_some_and(is_job_id);
+    own(name) || temporary_of(name).is_some_and(|of| of == PROBE || own(of))
+}
+
+/// Removes the files of directory `d` that `own` names (none if `d` is
+/// absent); returns the others (subdirectories included), which stay.
+fn remove_own_files(d: &Path, own: fn(&str) -> bool) -> Result<Vec<PathBuf>, DirError> {
+    let entries = match fs::read_dir(d) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(vec![]),
+        Err(e) => return Err(io(d)(e)),
+    };
+    let mut foreign = vec![];
+    for e in entries {
+        let path = e.map_err(io(d))?.path();
+        let name = path.file_name().unwrap_or_default().to_string_lossy();
+        if own(&name) && !path.is_dir() {
+            fs::remove_file(&path).map_err(io(&path))?;
+        } else {
+            foreign.push(path);
+        }
+    }
+    foreign.sort();
+    Ok(foreign)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -757,5 +908,36 @@ mod tests {
         dir.write_record(&plan4, &four, ManifestCopy::UnlessCovered)
             .unwrap();
         assert_eq!(copy(), four);
+    }
+
+    /// `--fresh` and the scan delete by name: job, failure and checkpoint
+    /// files and their temporaries, never a user's file that looks alike.
+    #[test]
+    fn own_files_are_told_by_their_names() {
+        let id = "0123456789abcdef-17";
+        for own in [
+            format!("{id}.job"),
+            format!("{id}.failed"),
+            format!(".{id}.job.tmp-4242"),
+            ".sweep-write-probe.tmp-1".into(),
+        ] {
+            assert!(is_job_dir_file(&own), "{own}");
+        }
+        for foreign in [
+            "mydata.csv".to_string(),
+            "notes.job".into(),
+            "0123456789abcdef.job".into(),
+            "0123456789abcdef-x.job".into(),
+            "0123456789abcde-1.job".into(),
+            ".mydata.csv.tmp-1".into(),
+            format!(".{id}.job.tmp-"),
+            format!("{id}.ckpt"),
+        ] {
+            assert!(!is_job_dir_file(&foreign), "{foreign}");
+        }
+        assert!(is_checkpoint_dir_file(&format!("{id}.ckpt")));
+        assert!(is_checkpoint_dir_file(&format!(".{id}.ckpt.tmp-9")));
+        assert!(!is_checkpoint_dir_file("mine.txt"));
+        assert!(!is_checkpoint_dir_file(&format!("{id}.job")));
     }
 }
