@@ -86,6 +86,12 @@ pub struct StatusReport {
     pub ensemble_exists: bool,
     /// Realizations the ensemble file holds (`None`: no file, or unreadable).
     pub ensemble_realizations: Option<usize>,
+    /// Of those, the jobs of this manifest (an edited manifest's file can
+    /// hold only other points' or seeds').
+    pub ensemble_of_manifest: Option<usize>,
+    /// The sweep processes holding this directory's locks now, as their
+    /// lock files name them (see `SweepDir::users`).
+    pub in_use_by: Vec<String>,
     /// Finished realizations (job files) the ensemble file lacks (0 without a file).
     pub ensemble_missing: usize,
     /// Whether the ensemble file holds every finished realization (false
@@ -132,6 +138,8 @@ pub const DEFAULT_TARGET_OBSERVABLES: [&str; 2] = ["T", "R"];
 pub struct EnsembleCheck {
     /// Realizations the file holds.
     pub held: usize,
+    /// Of those, jobs of the plan.
+    pub of_plan: usize,
     /// Finished realizations of the plan the file lacks.
     pub missing: usize,
 }
@@ -151,8 +159,17 @@ pub fn compare_ensemble(
                 .is_none_or(|seeds| seeds.binary_search(&j.seed).is_err())
         })
         .count();
+    let of_plan = plan
+        .jobs
+        .iter()
+        .filter(|j| {
+            held.get(&plan.points[j.point].id)
+                .is_some_and(|seeds| seeds.binary_search(&j.seed).is_ok())
+        })
+        .count();
     EnsembleCheck {
         held: held.values().map(Vec::len).sum(),
+        of_plan,
         missing,
     }
 }
@@ -420,11 +437,13 @@ pub fn status(
     let ens_path = dir.ensemble(&plan.name);
     let ensemble_exists = ens_path.exists();
     let (mut realizations, mut missing, mut up_to_date, mut ens_error) = (None, 0, None, None);
+    let mut of_manifest = None;
     if ensemble_exists {
         match ensemble_seeds(&ens_path) {
             Ok(held) => {
                 let c = compare_ensemble(&plan, &scan.finished, &held);
                 realizations = Some(c.held);
+                of_manifest = Some(c.of_plan);
                 missing = c.missing;
                 up_to_date = Some(c.missing == 0);
             }
@@ -458,6 +477,8 @@ pub fn status(
         }),
         ensemble_exists,
         ensemble_realizations: realizations,
+        ensemble_of_manifest: of_manifest,
+        in_use_by: dir.users(),
         ensemble_missing: missing,
         ensemble_update: (up_to_date == Some(false) && refused.is_none())
             .then(|| update_command(dir, &path, all_finished)),
@@ -497,7 +518,22 @@ pub fn render(r: &StatusReport) -> String {
         },
         r.failed,
         crate::cost::human_seconds(r.cpu_seconds),
-        if r.finished < r.planned {
+        if r.finished < r.planned && r.points_without_estimate == r.points.len() {
+            // Nothing finished anywhere: "about 0 s left (+ ...)" misread.
+            format!(
+                ", job time left {}",
+                match r.cpu_seconds_left_estimated {
+                    Some(e) if e > 0.0 => format!(
+                        "about {} by the work estimate of `sweep check` (no realization \
+                         finished yet to scale it by)",
+                        crate::cost::human_seconds(e)
+                    ),
+                    _ => "unknown until a realization finishes (`sweep check MANIFEST` \
+                          estimates it)"
+                        .to_string(),
+                }
+            )
+        } else if r.finished < r.planned {
             format!(
                 ", about {} job time left{}",
                 crate::cost::human_seconds(r.cpu_seconds_left),
@@ -536,7 +572,14 @@ pub fn render(r: &StatusReport) -> String {
         },
         match (r.ensemble_up_to_date, &r.ensemble_error) {
             (None, _) => "not yet written".to_string(),
-            (Some(true), _) => "written".to_string(),
+            (Some(true), _) => match (r.ensemble_realizations, r.ensemble_of_manifest) {
+                (Some(held), Some(ours)) if ours < held => format!(
+                    "written, holding {held} realizations, {} of them not jobs of this manifest \
+                     (other points or seeds: was the manifest changed?)",
+                    held - ours
+                ),
+                _ => "written".to_string(),
+            },
             (Some(false), Some(e)) => format!("unreadable ({e})"),
             (Some(false), None) => format!(
                 "OUT OF DATE: it holds {} realizations and lacks {} finished ones",
@@ -545,6 +588,9 @@ pub fn render(r: &StatusReport) -> String {
             ),
         }
     );
+    for user in &r.in_use_by {
+        let _ = writeln!(s, "  in use now by {user}");
+    }
     if let Some(why) = &r.refused {
         let why = why.replace('\n', "\n    ");
         let _ = writeln!(s, "  `sweep run` would refuse this manifest here: {why}");

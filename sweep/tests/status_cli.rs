@@ -324,7 +324,12 @@ fn status_of_a_given_manifest_plans_that_manifest() {
         "--out",
         s(&tmp.path().join("nowhere")),
     ]);
-    assert!(text.contains("cost unknown"), "{text}");
+    // Nothing finished anywhere: not "about 0 s left (+ ..., cost unknown)".
+    assert!(
+        text.contains("job time left unknown until a realization finishes")
+            && !text.contains("about 0 s"),
+        "{text}"
+    );
     // `status DIR` of a directory without sweep.json whose ensemble file
     // holds a realization without its job file: run would refuse, and
     // status says so (a review found it silent).
@@ -346,4 +351,49 @@ fn status_of_a_given_manifest_plans_that_manifest() {
             && text.contains("1 of the 6 realizations it holds is not"),
         "{text}"
     );
+}
+
+/// Found by a user audit: with an edited manifest (r changed) `status` said
+/// "ensemble file written" of a file holding none of its realizations, and
+/// nothing said that a run was using the directory.
+#[test]
+fn status_says_whose_realizations_the_file_holds_and_who_uses_the_directory() {
+    use fs2::FileExt;
+    use std::io::Write;
+    let tmp = tempfile::tempdir().unwrap();
+    let m = manifest(tmp.path(), "st.json", TINY);
+    let out = tmp.path().join("out");
+    ok(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
+    let edited = manifest(
+        tmp.path(),
+        "st_r.json",
+        &TINY.replace("[0.9, 0.7]", "[0.9, 0.6]"),
+    );
+    let (text, _) = ok(&["status", s(&edited), "--out", s(&out)]);
+    assert!(
+        text.contains(
+            "ensemble file written, holding 6 realizations, 3 of them not jobs of this manifest"
+        ),
+        "{text}"
+    );
+    let json = status_json(&out, &[]);
+    assert_eq!(json["ensemble_of_manifest"], 6, "{json}");
+    assert_eq!(json["in_use_by"], serde_json::json!([]), "{json}");
+    // A process holding the directory's lock, as a run does.
+    let mut lock = fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open(out.join(".lock"))
+        .unwrap();
+    lock.try_lock_exclusive().unwrap();
+    lock.set_len(0).unwrap();
+    writeln!(lock, "`sweep run st.json`, pid 1 on test, since now").unwrap();
+    let (text, _) = ok(&["status", s(&out)]);
+    assert!(
+        text.contains("in use now by `sweep run st.json`, pid 1 on test, since now"),
+        "{text}"
+    );
+    lock.unlock().unwrap();
+    let (text, _) = ok(&["status", s(&out)]);
+    assert!(!text.contains("in use now"), "{text}");
 }

@@ -245,6 +245,39 @@ impl SweepDir {
         let _ = f.flush();
     }
 
+    /// Who holds this directory's locks now (a run, an assembly, shards),
+    /// as their lock files say, for `sweep status`. Each existing lock file
+    /// is probed with a shared lock, which fails only against an exclusive
+    /// holder and is let go at once (a run starting in that instant would
+    /// be told the directory is in use; it can be started again).
+    pub fn users(&self) -> Vec<String> {
+        let mut files = vec![self.lock_path()];
+        if let Ok(rd) = fs::read_dir(&self.root) {
+            let mut shards: Vec<PathBuf> = rd
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    p.file_name()
+                        .and_then(|n| n.to_str())
+                        .is_some_and(|n| n.starts_with(".lock-shard-"))
+                })
+                .collect();
+            shards.sort();
+            files.extend(shards);
+        }
+        files
+            .iter()
+            .filter_map(|p| {
+                let mut f = fs::File::open(p).ok()?;
+                if FileExt::try_lock_shared(&f).is_ok() {
+                    let _ = FileExt::unlock(&f);
+                    None
+                } else {
+                    Some(Self::holder(&mut f))
+                }
+            })
+            .collect()
+    }
+
     /// Exclusive lock for `run`, `assemble`, `--fresh`.
     pub fn lock_exclusive(&self, what: &str) -> Result<DirLock, DirError> {
         let p = self.lock_path();
