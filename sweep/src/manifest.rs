@@ -646,9 +646,16 @@ fn levenshtein(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
+/// Names a user may write for a key that no edit distance finds: `D` is
+/// one letter from `L` but means the dimension (found by a user audit).
+const KEY_ALIASES: &[(&str, &str)] = &[("d", "dim"), ("dimension", "dim"), ("dims", "dim")];
+
 /// The nearest known key, if close enough to be a plausible typo.
 pub fn suggest(unknown: &str) -> Option<String> {
     let lower = unknown.to_lowercase();
+    if let Some((_, k)) = KEY_ALIASES.iter().find(|(a, _)| *a == lower) {
+        return Some(k.to_string());
+    }
     let mut best: Option<(usize, &str)> = None;
     for k in known_keys() {
         let d = if k.to_lowercase() == lower {
@@ -874,6 +881,9 @@ impl RawManifest {
     /// failed), which phase 2 can still check for ranges, so that one run of
     /// `sweep check` lists every problem rather than the first phase's.
     fn parse_provisional(text: &str) -> Result<RawManifest, (ManifestError, Option<RawManifest>)> {
+        // A UTF-8 byte order mark (Windows editors write one) is not JSON:
+        // it was "JSON syntax error at line 1, column 1: expected value".
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let parsed = serde_json::from_str(text)
             .or_else(|e| match mark_non_finite_literals(text) {
                 Some(marked) => serde_json::from_str(&marked).map_err(|_| e),
@@ -1248,6 +1258,19 @@ fn parse_params(
                         vals.push(s);
                     }
                 }
+                // A list inside the list is shown as written (`r: [[0.9]]`
+                // was reported as `r = [0.9]`; found by a user audit).
+                Err(allowed) if it.is_array() => problems.push(Problem::Value {
+                    field: k.clone(),
+                    value: json_repr(v),
+                    allowed: format!(
+                        "{allowed} ({}), or a list of them (a flat list: its entry {} is itself a list)",
+                        key.doc,
+                        json_repr(it)
+                    ),
+                    location: loc.into(),
+                    points: 1,
+                }),
                 Err(allowed) => problems.push(Problem::Value {
                     field: k.clone(),
                     value: json_repr(it),
@@ -2245,6 +2268,47 @@ mod tests {
     /// session 13 every later problem naming that key was dropped, found
     /// by a review), and the point where the key was misspelt is not also
     /// told the key is missing.
+    /// A user audit: `D` was taken for a typo of `L`.
+    #[test]
+    fn d_suggests_dim() {
+        assert_eq!(suggest("D").as_deref(), Some("dim"));
+        assert_eq!(suggest("d").as_deref(), Some("dim"));
+        assert_eq!(suggest("Dimension").as_deref(), Some("dim"));
+        // Typos still find their key.
+        assert_eq!(suggest("l").as_deref(), Some("L"));
+        assert_eq!(suggest("phii").as_deref(), Some("phi"));
+        assert_eq!(suggest("betta").as_deref(), Some("beta"));
+        let p = problems(&OK.replace(r#""dim": 2"#, r#""D": 2"#));
+        assert!(
+            p.iter()
+                .any(|m| m == "unknown key `D`; did you mean `dim`?"),
+            "{p:?}"
+        );
+    }
+
+    /// A user audit: a UTF-8 byte order mark was "JSON syntax error at
+    /// line 1, column 1: expected value".
+    #[test]
+    fn a_leading_byte_order_mark_is_skipped() {
+        let with_bom = format!("\u{feff}{OK}");
+        let m = Manifest::from_json(&with_bom).unwrap();
+        assert_eq!(m, Manifest::from_json(OK).unwrap());
+        // Only at the start: elsewhere it is still not JSON.
+        assert!(!problems(&format!("{OK}\u{feff}")).is_empty());
+    }
+
+    /// A user audit: `r: [[0.9]]` was reported as `r = [0.9]`.
+    #[test]
+    fn a_nested_list_is_shown_as_written() {
+        let p = problems(&OK.replace(r#""r": [0.9, 0.5]"#, r#""r": [[0.9]]"#));
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert!(p[0].starts_with("r = [[0.9]] is not allowed: "), "{p:?}");
+        assert!(p[0].contains("its entry [0.9] is itself a list"), "{p:?}");
+        // A bad entry of a flat list is still named alone.
+        let p = problems(&OK.replace(r#""r": [0.9, 0.5]"#, r#""r": [0.9, 3]"#));
+        assert!(p[0].starts_with("r = 3 is not allowed"), "{p:?}");
+    }
+
     #[test]
     fn a_misspelt_key_hides_no_other_point_s_range_error() {
         let base = r#""name": "t", "scene": "free_cooling", "dim": 3, "L": 16, "phi": 0.05, "r": 0.7, "delta": 1e-3, "t_max": 50, "seeds": 3"#;
