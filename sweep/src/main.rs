@@ -220,12 +220,13 @@ fn real_main() -> Result<()> {
             let fit = budget.parallel(opts.jobs);
             if fit < opts.jobs {
                 errln!(
-                    "sweep: running at most {fit} jobs at once instead of {}: a job needs up to {}; {}",
+                    "sweep: running at most {fit} {} at once instead of {}: a job needs up to {}; {}",
+                    if fit == 1 { "job" } else { "jobs" },
                     opts.jobs,
                     engine::spec::human_bytes(budget.largest),
                     budget.available.as_ref().map_or(String::new(), |a| format!(
                         "{} available ({})",
-                        engine::spec::human_bytes(a.bytes),
+                        a.amount(),
                         a.source
                     ))
                 );
@@ -558,6 +559,23 @@ const ASSUMED_RATE: f64 = 1.0e6;
 /// whose particles were nearly all moving).
 const ASSUMED_PARTICLE_STEP_RATE: f64 = 2.0e7;
 
+/// How many jobs `sweep check`'s time estimate runs at once: one per core,
+/// unless fewer fit in memory (`in_memory`, [`sweep::memory::Budget::parallel`])
+/// or the plan has fewer jobs; with the reason when it is below `cores`.
+/// The estimate divided by the cores even when memory let one job run at a
+/// time (found by a user audit: "up to 1 such jobs at once" and "about 2
+/// min on 2 cores").
+fn check_workers(cores: usize, in_memory: usize, jobs: usize) -> (usize, Option<&'static str>) {
+    let cores = cores.max(1);
+    if in_memory < cores && in_memory <= jobs {
+        (in_memory.max(1), Some("as many as fit in memory"))
+    } else if jobs < cores {
+        (jobs.max(1), Some("the plan has no more"))
+    } else {
+        (cores, None)
+    }
+}
+
 fn print_check(
     plan: &Plan,
     calibration: Option<Calibration>,
@@ -586,6 +604,7 @@ fn print_check(
     }
     let cpu = total_coll / r + overhead;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let (workers, limited_by) = check_workers(cores, budget.parallel(cores), plan.jobs.len());
     if json {
         let (work_key, rate_key) = if collisions {
             ("expected_collisions", "collisions_per_second")
@@ -662,7 +681,7 @@ fn print_check(
         None => String::new(),
     };
     outln!(
-        "estimated cost: {:.2e} {unit} at {:.2e} {unit}/s ({}){overhead_text} = {} CPU, about {} on {} cores",
+        "estimated cost: {:.2e} {unit} at {:.2e} {unit}/s ({}){overhead_text} = {} CPU, about {} on {} cores{}",
         total_coll,
         r,
         if rate.is_some() {
@@ -671,8 +690,12 @@ fn print_check(
             "assumed"
         },
         sweep::cost::human_seconds(cpu),
-        sweep::cost::human_seconds(cpu / cores as f64),
-        cores
+        sweep::cost::human_seconds(cpu / workers as f64),
+        cores,
+        limited_by.map_or(String::new(), |why| format!(
+            ", {workers} {} at a time ({why})",
+            if workers == 1 { "job" } else { "jobs" }
+        ))
     )?;
     outln!("{}", budget.describe())?;
     // How far each scene's count can be trusted (measured where stated).

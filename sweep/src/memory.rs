@@ -19,9 +19,40 @@ use engine::spec::human_bytes;
 pub struct Available {
     pub bytes: f64,
     pub source: String,
+    /// `SWEEP_MEMORY` in the unit it was written in (`20 GiB` for `20G`).
+    pub written: Option<String>,
 }
 
-/// Parses `24G`, `512M`, `1.5T`, `100000` (bytes; binary multiples).
+impl Available {
+    /// The amount for messages: `23.8 GB`, or with `SWEEP_MEMORY` the
+    /// value as written, then in the unit of the estimates (`20 GiB = 21.5
+    /// GB`: `20G` was shown as "21.5 GB" alone, which reads as a wrong
+    /// number; found by a user audit).
+    pub fn amount(&self) -> String {
+        match &self.written {
+            Some(w) => format!("{w} = {}", human_bytes(self.bytes)),
+            None => human_bytes(self.bytes),
+        }
+    }
+}
+
+/// `SWEEP_MEMORY` as [`parse_size`] reads it, in its own unit: `24 GiB`,
+/// `512 MiB`, `100000 bytes`.
+pub fn size_as_written(s: &str) -> Option<String> {
+    parse_size(s)?;
+    let t = s.trim();
+    let unit = match t.chars().last()?.to_ascii_uppercase() {
+        'K' => "KiB",
+        'M' => "MiB",
+        'G' => "GiB",
+        'T' => "TiB",
+        _ => return Some(format!("{t} bytes")),
+    };
+    Some(format!("{} {unit}", t[..t.len() - 1].trim()))
+}
+
+/// Parses `24G`, `512M`, `1.5T`, `100000` (bytes; binary multiples:
+/// G = 2^30 bytes, so `24G` is 24 GiB = 25.8 GB).
 pub fn parse_size(s: &str) -> Option<f64> {
     let t = s.trim();
     let (num, mult) = match t.char_indices().last()? {
@@ -54,6 +85,7 @@ pub fn available() -> Result<Option<Available>, String> {
             Some(bytes) => Ok(Some(Available {
                 bytes,
                 source: "SWEEP_MEMORY".into(),
+                written: size_as_written(&v),
             })),
             None => Err(format!(
                 "SWEEP_MEMORY = {v:?}: give the memory sweep may use, e.g. 24G, 512M or a number of bytes"
@@ -70,6 +102,7 @@ pub fn available() -> Result<Option<Available>, String> {
             best = Some(Available {
                 bytes: kb * 1024.0,
                 source: "MemAvailable in /proc/meminfo".into(),
+                written: None,
             });
         }
     }
@@ -90,6 +123,7 @@ pub fn available() -> Result<Option<Available>, String> {
                 best = Some(Available {
                     bytes: room,
                     source: format!("the cgroup limit {dir}/memory.max less memory.current"),
+                    written: None,
                 });
             }
         }
@@ -146,7 +180,7 @@ impl Budget {
                     p.n_particles as f64,
                     human_bytes(*b),
                     *b / (p.n_particles.max(1) as f64),
-                    human_bytes(a.bytes),
+                    a.amount(),
                     a.source
                 )
             })
@@ -177,12 +211,15 @@ impl Budget {
     /// One line for `sweep check`.
     pub fn describe(&self) -> String {
         let avail = match &self.available {
-            Some(a) => format!(
-                "{} available ({}): up to {} such jobs at once",
-                human_bytes(a.bytes),
-                a.source,
-                self.at_once(a.bytes)
-            ),
+            Some(a) => {
+                let n = self.at_once(a.bytes);
+                format!(
+                    "{} available ({}): up to {n} such {} at once",
+                    a.amount(),
+                    a.source,
+                    if n == 1.0 { "job" } else { "jobs" }
+                )
+            }
             None => "available memory unknown".into(),
         };
         format!(
@@ -231,6 +268,7 @@ mod tests {
             available: Some(Available {
                 bytes: available,
                 source: "test".into(),
+                written: None,
             }),
         };
         // 100 MB: the baseline and 36 jobs of 1 MB, not one job of 65 MB.
@@ -244,6 +282,33 @@ mod tests {
         // Room for one job only (or less: still one, as before).
         assert_eq!(budget(baseline + 1.5e6).parallel(8), 1);
         assert_eq!(budget(baseline).parallel(8), 1);
+    }
+
+    /// A user audit: `SWEEP_MEMORY=20G` (20 GiB) was shown as "21.5 GB"
+    /// alone; and "up to 1 such jobs".
+    #[test]
+    fn sweep_memory_is_shown_as_written() {
+        assert_eq!(size_as_written("20G").as_deref(), Some("20 GiB"));
+        assert_eq!(size_as_written(" 1.5t ").as_deref(), Some("1.5 TiB"));
+        assert_eq!(size_as_written("512M").as_deref(), Some("512 MiB"));
+        assert_eq!(size_as_written("100000").as_deref(), Some("100000 bytes"));
+        assert_eq!(size_as_written("12Q"), None);
+        let a = Available {
+            bytes: parse_size("20G").unwrap(),
+            source: "SWEEP_MEMORY".into(),
+            written: size_as_written("20G"),
+        };
+        assert_eq!(a.amount(), "20 GiB = 21.5 GB");
+        let one = Budget {
+            per_point: vec![14.9e9],
+            largest: 14.9e9,
+            available: Some(a),
+        };
+        let d = one.describe();
+        assert!(
+            d.ends_with("20 GiB = 21.5 GB available (SWEEP_MEMORY): up to 1 such job at once"),
+            "{d}"
+        );
     }
 
     #[test]

@@ -124,3 +124,71 @@ fn aggregation_is_priced_at_its_own_measured_rate() {
     let v = check_json(m, &["--no-measure"]);
     assert!(!v["rate_measured"].as_bool().unwrap(), "{v}");
 }
+
+/// `sweep check`'s text for `manifest` with `SWEEP_MEMORY` set to `memory`.
+fn check_text(manifest: &str, memory: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.json");
+    std::fs::write(&m, manifest).unwrap();
+    let o = Command::cargo_bin("sweep")
+        .unwrap()
+        .args(["check", m.to_str().unwrap(), "--no-measure"])
+        .env("SWEEP_MEMORY", memory)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).to_string()
+}
+
+/// Found by a user audit: with room for one job at a time `check` said "up
+/// to 1 such jobs at once" and gave the time on all cores.
+#[test]
+fn the_time_estimate_runs_as_many_jobs_as_fit_in_memory() {
+    // Three jobs of about 127 MB (64 MB of it the shared baseline).
+    let m = r#"{"name": "mem", "scene": "free_cooling", "dim": 2, "L": 1000, "phi": 0.2, "r": 0.9,
+                "delta": 1e-4, "t_max": 100, "samples": 5, "seeds": 3}"#;
+    let cost = |text: &str| -> (String, String) {
+        let line = text
+            .lines()
+            .find(|l| l.starts_with("estimated cost: "))
+            .unwrap_or_else(|| panic!("{text}"));
+        let cpu = line
+            .split(" = ")
+            .last()
+            .unwrap()
+            .split(" CPU")
+            .next()
+            .unwrap();
+        let wall = line
+            .split(", about ")
+            .nth(1)
+            .unwrap()
+            .split(" on ")
+            .next()
+            .unwrap();
+        (cpu.to_string(), wall.to_string())
+    };
+    let one = check_text(m, "150M");
+    assert!(
+        one.contains("150 MiB = 157.3 MB available (SWEEP_MEMORY): up to 1 such job at once"),
+        "{one}"
+    );
+    let (cpu, wall) = cost(&one);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if cores > 1 {
+        assert!(
+            one.contains(", 1 job at a time (as many as fit in memory)"),
+            "{one}"
+        );
+    }
+    assert_eq!(wall, cpu, "{one}");
+    // With room for all, the time is shared among the cores.
+    let all = check_text(m, "8G");
+    assert!(
+        all.contains("up to ") && !all.contains("at a time (as many as fit"),
+        "{all}"
+    );
+    if cores > 1 && cores <= 3 {
+        assert_ne!(cost(&all).1, cpu, "{all}");
+    }
+}

@@ -514,7 +514,8 @@ fn huge_boxes_are_decided_up_front() {
         "not enough memory; nothing was run",
         "N = 2.228e9 particles need about",
         "GB per job",
-        "only 25.8 GB is available (SWEEP_MEMORY)",
+        // As written (G = GiB), then in the unit of the estimate.
+        "only 24 GiB = 25.8 GB is available (SWEEP_MEMORY)",
     ]);
     assert!(!o.out.exists());
     // 10^7 particles: about 2.5 GB per job, which fits in 24 GiB: accepted.
@@ -541,7 +542,7 @@ fn huge_boxes_are_decided_up_front() {
     o.refused_with(&[
         "not enough memory",
         "N = 9.707e6 particles",
-        "1.1 GB is available",
+        "1 GiB = 1.1 GB is available",
     ]);
     assert!(o.seconds < 10.0 && !o.out.exists());
 }
@@ -561,7 +562,7 @@ fn jobs_that_fit_one_by_one_run_one_by_one() {
     o.completed();
     assert!(
         o.stderr
-            .contains("running at most 1 jobs at once instead of 2"),
+            .contains("running at most 1 job at once instead of 2: a job needs up to"),
         "{}",
         o.stderr
     );
