@@ -21,7 +21,7 @@ use crate::fss::fit::nelder_mead;
 use crate::plot::{Curve, Figure};
 use crate::store::{read_ensemble, PointData};
 use crate::{errln, outln};
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug, Clone)]
@@ -274,8 +274,7 @@ pub fn run(args: &BckArgs) -> Result<()> {
         bail!("--tolerance {} must be a positive number", args.tolerance);
     }
     crate::status::warn_if_stale(&args.file);
-    let ens =
-        read_ensemble(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
+    let ens = read_ensemble(&args.file)?; // the error names the file
     let labels = crate::figures::point_labels(&ens.points);
     let chosen: Vec<(usize, &PointData)> = ens
         .points

@@ -366,12 +366,7 @@ fn real_main() -> Result<()> {
             csv,
             json,
         } => {
-            if !file.is_file() {
-                bail!(
-                    "{}: no such file (give an ensemble file DIR/<name>.h5)",
-                    file.display()
-                );
-            }
+            sweep::store::require_ensemble_file(&file)?;
             sweep::status::warn_if_stale(&file);
             let e = sweep::store::read_ensemble(&file)?;
             let pts = sweep::export::select(&e, point.as_deref()).map_err(anyhow::Error::msg)?;
@@ -434,7 +429,12 @@ fn real_main() -> Result<()> {
         }
         Command::Keys => out!("{}", sweep::manifest::describe_keys())?,
         Command::Plot(a) => sweep::figures::run(&a)?,
-        Command::Fit(a) => sweep::exponents::run(&a)?,
+        Command::Fit(a) => {
+            // As plot, bck and export say it (exponents::run adds "reading
+            // FILE" to the error, which names the file already).
+            sweep::store::require_ensemble_file(&a.file)?;
+            sweep::exponents::run(&a)?
+        }
         Command::Bck(a) => sweep::bck::run(&a)?,
         Command::Collapse(a) => sweep::fss::cli::run(&a)?,
         Command::Accuracy(a) => sweep::accuracy::run(&a)?,

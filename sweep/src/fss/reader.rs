@@ -176,6 +176,9 @@ pub fn read_file_sized(
     observable: &str,
     size: &SizeParam,
 ) -> Result<(Vec<SizeSeries>, Vec<String>), FssError> {
+    if let Some(message) = crate::store::not_an_ensemble_file(path) {
+        return Err(read_err(path, message));
+    }
     let file =
         hdf5::File::open(path).map_err(|e| read_err(path, format!("cannot open as HDF5: {e}")))?;
     let points = file.group(layout::POINTS).map_err(|_| {

@@ -466,7 +466,6 @@ pub struct PointData {
 }
 
 impl PointData {
-    /// A numeric parameter (`"inf"` reads as infinity).
     /// A point with its parameters and no data yet.
     pub fn new(
         id: String,
@@ -496,6 +495,8 @@ impl PointData {
         }
     }
 
+    /// A numeric parameter (`"inf"` reads as infinity; `N` is the number
+    /// of particles when no parameter of that name is stored).
     pub fn param_f64(&self, key: &str) -> Option<f64> {
         // N is derived (an attribute, not a manifest parameter), yet a size
         // as good as L: `plot --scale-x N^-1` said "N = absent".
@@ -602,6 +603,7 @@ fn split(flat: Vec<f64>, row: usize) -> Vec<Vec<f64>> {
 /// ascending), read without the data: cheap enough to compare a file with
 /// the job files of its directory.
 pub fn ensemble_seeds(path: &Path) -> Result<BTreeMap<String, Vec<u64>>, StoreError> {
+    require_ensemble_file(path)?;
     let read = || -> h5::Result<BTreeMap<String, Vec<u64>>> {
         let f = h5::File::open(path)?;
         let pts = f.group(POINTS)?;
@@ -622,7 +624,33 @@ pub fn ensemble_seeds(path: &Path) -> Result<BTreeMap<String, Vec<u64>>, StoreEr
 
 /// Reads an ensemble file written by [`write_ensemble`].
 pub fn read_ensemble(path: &Path) -> Result<Ensemble, StoreError> {
+    require_ensemble_file(path)?;
     read_file(path).map_err(|e| err(path, e))
+}
+
+/// What is wrong with `path` as an ensemble file before HDF5 opens it:
+/// [`not_an_ensemble_file`], as a [`StoreError`].
+pub fn require_ensemble_file(path: &Path) -> Result<(), StoreError> {
+    match not_an_ensemble_file(path) {
+        Some(message) => Err(err(path, message)),
+        None => Ok(()),
+    }
+}
+
+/// Why `path` cannot be an ensemble file (missing, a directory), or None
+/// when it is a file. `fit`, `plot`, `bck` and `collapse` printed HDF5's
+/// own message for a missing file ("H5Fopen(): unable to open file: unable
+/// to open file: name = ..., errno = 2, ...") where `export` said "no such
+/// file" (found by a user audit): every reader says this now.
+pub fn not_an_ensemble_file(path: &Path) -> Option<String> {
+    const GIVE: &str = "give an ensemble file DIR/<name>.h5";
+    if path.is_dir() {
+        Some(format!("is a directory ({GIVE})"))
+    } else if !path.exists() {
+        Some(format!("no such file ({GIVE})"))
+    } else {
+        None
+    }
 }
 
 fn read_file(path: &Path) -> h5::Result<Ensemble> {

@@ -87,8 +87,9 @@ pub mod job;
 
 pub use dir::SweepDir;
 pub use h5::{
-    ensemble_seeds, missing_at_some, observable_names, read_ensemble, write_ensemble, Ensemble,
-    HistogramData, Observable, PointData, SnapshotData,
+    ensemble_seeds, missing_at_some, not_an_ensemble_file, observable_names, read_ensemble,
+    require_ensemble_file, write_ensemble, Ensemble, HistogramData, Observable, PointData,
+    SnapshotData,
 };
 pub use job::JobRecord;
 
