@@ -305,3 +305,58 @@ fn group_by_values_and_file_names_with_dots_keep_every_plot() {
         }
     }
 }
+
+/// A user audit: a collapse of R labelled its direct fit `T ~ t^-theta`.
+#[test]
+fn the_direct_fit_names_the_observable_collapsed() {
+    let scratch = tmp("direct_label");
+    let file = scratch.path().join("blast.h5");
+    let mut spec = SyntheticSpec::new(-0.5, 1.5);
+    spec.n_seeds = 4;
+    let points: Vec<_> = generate(&spec)
+        .into_iter()
+        .map(|s| (format!("L={}", s.l), s))
+        .collect();
+    write_file(&file, "R", &points).unwrap();
+    let mut args = CollapseArgs::new(vec![file]);
+    args.observable = "R".into();
+    args.n_bootstrap = 0;
+    args.no_plots = true;
+    let text = render_text(&execute(&args).unwrap());
+    let line = text
+        .lines()
+        .find(|l| l.contains("theta, direct fit"))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(line.contains("R ~ t^-theta, x in ["), "{line}");
+    assert!(!text.contains("T ~"), "{text}");
+}
+
+/// A user audit: `--group-by foo` ran, labelling its one group
+/// `[foo=<absent>]`, and `--ignore foo` was accepted silently; both name
+/// the option, the name and the parameters the points have.
+#[test]
+fn group_by_and_ignore_refuse_a_parameter_no_point_has() {
+    let scratch = tmp("unknown_param");
+    let file = scratch.path().join("cooling.h5");
+    ensemble(&file, 1.0, 1.5, "0.9", 5);
+    let mut args = CollapseArgs::new(vec![file]);
+    args.n_bootstrap = 0;
+    args.no_plots = true;
+    args.group_by = vec!["foo".into()];
+    let err = format!("{:#}", execute(&args).unwrap_err());
+    assert!(
+        err.starts_with("--group-by foo: no point has a parameter foo; the points have: L, "),
+        "{err}"
+    );
+    assert!(err.contains("r0") && err.contains("phi"), "{err}");
+    args.group_by = vec!["r0".into()];
+    args.ignore = vec!["phi".into(), "bar".into()];
+    let err = format!("{:#}", execute(&args).unwrap_err());
+    assert!(
+        err.starts_with("--ignore bar: no point has a parameter bar"),
+        "{err}"
+    );
+    // Known names still work.
+    args.ignore = vec!["phi".into()];
+    assert_eq!(execute(&args).unwrap().len(), 1);
+}

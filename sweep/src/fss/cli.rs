@@ -15,7 +15,7 @@ use anyhow::{bail, Context};
 use serde::Serialize;
 
 use super::bootstrap::{analyse, AnalysisOptions, CollapseResult};
-use super::data::{group_series, Group, SizeParam, SizeSeries};
+use super::data::{check_param_names, group_series, Group, SizeParam, SizeSeries};
 use super::fit::{log_curves, profile_z, CollapseOptions, Optimum};
 use super::quality::XWindow;
 use super::reader::read_files_sized;
@@ -62,7 +62,7 @@ pub struct CollapseArgs {
     /// Parameters whose differences between sizes are acceptable (comma-separated keys).
     #[arg(long, value_delimiter = ',')]
     pub ignore: Vec<String>,
-    /// Upper end in x of the direct power-law fit T ~ t^-theta (default: lowest quarter of the x range, in ln x).
+    /// Upper end in x of the direct power-law fit OBS ~ t^-theta of the observable (default: lowest quarter of the x range, in ln x).
     #[arg(long)]
     pub pl_x_max: Option<f64>,
     /// Lower end in x of the late-time fit f ~ x^-eta (default: highest quarter of the x range).
@@ -233,6 +233,8 @@ pub fn execute(args: &CollapseArgs) -> anyhow::Result<Vec<GroupReport>> {
             skipped.join("; ")
         );
     }
+    check_param_names(&series, "--group-by", &args.group_by)?;
+    check_param_names(&series, "--ignore", &args.ignore)?;
     // The size parameter differs between sizes by construction.
     let mut ignore = args.ignore.clone();
     ignore.push(args.size.key.clone());
@@ -447,8 +449,10 @@ pub fn render_text(reports: &[GroupReport]) -> String {
             (
                 "theta, direct fit".into(),
                 fmt_err(c.theta_direct, c.theta_direct_err),
+                // Of the observable collapsed (it said `T ~` of R too).
                 format!(
-                    "T ~ t^-theta, x in [{}, {}]",
+                    "{} ~ t^-theta, x in [{}, {}]",
+                    r.observable,
                     fmt_x(c.direct_x_range.0),
                     fmt_x(c.direct_x_range.1)
                 ),

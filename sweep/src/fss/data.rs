@@ -264,6 +264,46 @@ impl Group {
     }
 }
 
+/// Refuse a name of `option` (`--group-by`, `--ignore`) that no point of
+/// `series` has as a parameter: grouping by it put every point in one group
+/// labelled `foo=<absent>`, and ignoring it did nothing, silently (found by a
+/// user audit). A parameter that only some points have is a real value
+/// (absent at the others) and passes.
+pub fn check_param_names(
+    series: &[SizeSeries],
+    option: &str,
+    names: &[String],
+) -> Result<(), FssError> {
+    let known: BTreeSet<&str> = series
+        .iter()
+        .flat_map(|s| s.params.keys().map(String::as_str))
+        .collect();
+    // The reader also gives the point's bookkeeping attributes; they are
+    // not parameters to list.
+    use crate::store::names;
+    let bookkeeping = [
+        names::INDEX,
+        names::N_REALIZATIONS,
+        names::NOTES,
+        names::STOP,
+        names::REALIZATION_STOPS,
+    ];
+    for name in names {
+        if !known.contains(name.as_str()) {
+            return Err(FssError::UnknownParameter(format!(
+                "{option} {name}: no point has a parameter {name}; the points have: {}",
+                known
+                    .iter()
+                    .copied()
+                    .filter(|k| !bookkeeping.contains(k))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Split `series` into groups by the values of `group_by`, and check that
 /// within each group all parameters except the size-dependent ones (and
 /// `ignore`) agree and every L appears once. A group needs two sizes.
@@ -412,6 +452,27 @@ mod tests {
             format!("L{l}"),
         )
         .unwrap()
+    }
+
+    /// A user audit: `--group-by foo` ran and labelled the group
+    /// `[foo=<absent>]`, `--ignore foo` passed silently.
+    #[test]
+    fn unknown_parameter_names_are_refused() {
+        let series = vec![
+            s(8.0, &[("r", "0.9")]),
+            s(16.0, &[("r", "0.9"), ("kappa", "1")]),
+        ];
+        let err = check_param_names(&series, "--group-by", &["foo".into()]).unwrap_err();
+        assert!(matches!(err, FssError::UnknownParameter(_)));
+        assert_eq!(
+            err.to_string(),
+            "--group-by foo: no point has a parameter foo; the points have: L, kappa, r"
+        );
+        let err = check_param_names(&series, "--ignore", &["r".into(), "bar".into()]).unwrap_err();
+        assert!(err.to_string().starts_with("--ignore bar: "), "{err}");
+        // Present at some points only: a value like any other.
+        check_param_names(&series, "--group-by", &["kappa".into(), "r".into()]).unwrap();
+        check_param_names(&series, "--ignore", &[]).unwrap();
     }
 
     #[test]

@@ -48,6 +48,9 @@ pub enum FssError {
     },
     #[error("{path}: {message}")]
     Read { path: String, message: String },
+    /// A parameter name given to an option that no point has.
+    #[error("{0}")]
+    UnknownParameter(String),
     #[error("no collapse possible: {0}")]
     NoOverlap(String),
     #[error("{0}")]
