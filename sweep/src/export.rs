@@ -50,24 +50,29 @@ fn point_json(p: &PointData) -> Value {
 pub fn select<'a>(e: &'a Ensemble, point: Option<&str>) -> Result<Vec<&'a PointData>, String> {
     match point {
         None => Ok(e.points.iter().collect()),
-        Some(id) => {
-            let m: Vec<&PointData> = e.points.iter().filter(|p| p.id.starts_with(id)).collect();
-            match m.len() {
-                1 => Ok(m),
-                0 => Err(format!(
-                    "no point {id} in the file; points: {}",
-                    e.points
-                        .iter()
-                        .map(|p| p.id.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )),
-                _ => Err(format!(
-                    "point prefix {id} is ambiguous ({} points match)",
-                    m.len()
-                )),
-            }
-        }
+        Some(id) => Ok(vec![by_prefix(&e.points, id)?]),
+    }
+}
+
+/// The one point of `points` whose id starts with `prefix` (`--point` of
+/// `export` and `plot`): none or several are refused, naming the ids. Plot
+/// drew every match of an ambiguous prefix where export refused it (found
+/// by a user audit).
+pub fn by_prefix<'a>(points: &'a [PointData], prefix: &str) -> Result<&'a PointData, String> {
+    let m: Vec<&PointData> = points.iter().filter(|p| p.id.starts_with(prefix)).collect();
+    let ids = |ps: &mut dyn Iterator<Item = &PointData>| {
+        ps.map(|p| p.id.as_str()).collect::<Vec<_>>().join(", ")
+    };
+    match m.len() {
+        1 => Ok(m[0]),
+        0 => Err(format!(
+            "--point {prefix}: no point {prefix} in the file; points: {}",
+            ids(&mut points.iter())
+        )),
+        n => Err(format!(
+            "--point {prefix}: the prefix is ambiguous, {n} points match: {}; give more of the id",
+            ids(&mut m.into_iter())
+        )),
     }
 }
 
@@ -189,6 +194,30 @@ pub fn left_out(points: &[&PointData], csv: bool) -> Option<String> {
 mod tests {
     use super::*;
     use crate::store::HistogramData;
+
+    /// A user audit: an ambiguous prefix names the points it matches.
+    #[test]
+    fn a_point_prefix_must_match_one_point() {
+        let p = |id: &str| {
+            PointData::new(
+                id.into(),
+                Default::default(),
+                "{}".into(),
+                10,
+                String::new(),
+            )
+        };
+        let points = vec![p("5b34"), p("5efb"), p("6f50")];
+        assert_eq!(by_prefix(&points, "5e").unwrap().id, "5efb");
+        assert_eq!(
+            by_prefix(&points, "5").unwrap_err(),
+            "--point 5: the prefix is ambiguous, 2 points match: 5b34, 5efb; give more of the id"
+        );
+        assert_eq!(
+            by_prefix(&points, "7").unwrap_err(),
+            "--point 7: no point 7 in the file; points: 5b34, 5efb, 6f50"
+        );
+    }
 
     /// Found by a review: `export --csv` dropped the velocity and mass
     /// distributions without a word.

@@ -31,7 +31,7 @@ pub struct PlotArgs {
     /// Where to write the figures (default: next to the file).
     #[arg(long)]
     pub plot_dir: Option<PathBuf>,
-    /// Only these points (id or id prefix; repeatable); legends then name
+    /// Only these points (id or unique id prefix; repeatable); legends then name
     /// what varies among them. Default: all.
     #[arg(long)]
     pub point: Vec<String>,
@@ -212,13 +212,41 @@ pub fn point_labels(points: &[crate::store::PointData]) -> Vec<String> {
         .collect()
 }
 
+/// Refuse a parameter that no point has (`--scale-x foo^1` left every
+/// point out, saying "foo = absent cannot scale a log axis"; found by a
+/// user audit). `N` is always there (see [`PointData::param_f64`]). A
+/// parameter that some points have is left to [`Scaling::factors`].
+fn check_param_name(points: &[PointData], option: &str, key: &str, given: &str) -> Result<()> {
+    if key == "N" || points.iter().any(|p| p.params.contains_key(key)) {
+        return Ok(());
+    }
+    let mut known: BTreeSet<&str> = points
+        .iter()
+        .flat_map(|p| p.params.keys().map(String::as_str))
+        .collect();
+    known.insert("N");
+    bail!(
+        "{option} {given}: no point has a parameter {key}; the points have: {}",
+        known.into_iter().collect::<Vec<_>>().join(", ")
+    )
+}
+
 pub fn run(args: &PlotArgs) -> Result<()> {
     crate::status::warn_if_stale(&args.file);
-    let mut ens =
-        read_ensemble(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
+    let mut ens = read_ensemble(&args.file)?; // the error names the file
     if !args.point.is_empty() {
-        ens.points
-            .retain(|p| args.point.iter().any(|x| p.id.starts_with(x.as_str())));
+        // One point per --point, as `export` takes it (an ambiguous prefix
+        // drew every point it matched).
+        let mut keep = BTreeSet::new();
+        for x in &args.point {
+            keep.insert(
+                crate::export::by_prefix(&ens.points, x)
+                    .map_err(anyhow::Error::msg)?
+                    .id
+                    .clone(),
+            );
+        }
+        ens.points.retain(|p| keep.contains(&p.id));
     }
     if ens.points.is_empty() {
         bail!(
@@ -238,6 +266,14 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         errln!("note: {note}");
     }
     let scale = args.scaling()?;
+    if let Some((key, _)) = &scale.x {
+        check_param_name(
+            &ens.points,
+            "--scale-x",
+            key,
+            args.scale_x.as_deref().unwrap_or(key),
+        )?;
+    }
     // What each point contributes: its curve (t = 0 has no place on a log
     // x axis) and the values a log y axis could not show.
     struct Drawn<'a> {
@@ -299,12 +335,20 @@ pub fn run(args: &PlotArgs) -> Result<()> {
             bail!(
                 "{obs} in {} {}",
                 args.file.display(),
-                crate::store::histogram_is_not_a_series("plot")
+                crate::store::histogram_is_not_a_series_in(
+                    "plot",
+                    obs,
+                    crate::store::observable_names(&ens.points)
+                )
             );
         }
-        let available = crate::store::observable_names(&ens.points);
+        // A plain list (it was printed as a Rust set, {"E", "Na", ...}).
+        let available = crate::store::observable_names(&ens.points)
+            .into_iter()
+            .collect::<Vec<_>>()
+            .join(", ");
         bail!(
-            "no point of {} has observable {obs}; it has: {available:?}",
+            "no point of {} has observable {obs}; it has: {available}",
             args.file.display()
         );
     }

@@ -692,3 +692,111 @@ fn plot_and_collapse_say_a_histogram_is_not_a_series() {
     assert!(err.contains("is a histogram per sample time"), "{err}");
     assert!(!err.contains("has shape"), "{err}");
 }
+
+/// Found by a user audit: `plot --scale-x foo^1` left every point out
+/// ("foo = absent cannot scale a log axis") and listed the observables as
+/// a Rust set (`{"E", "Na", ...}`); `plot --point P` drew every point of
+/// an ambiguous prefix, which `export --point` refuses.
+#[test]
+fn plot_names_unknown_parameters_observables_and_ambiguous_points_plainly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = explosion(tmp.path());
+    let f = file.to_str().unwrap();
+    let plots = tmp.path().join("plots");
+    let p = plots.to_str().unwrap();
+    let err = fails(&[
+        "plot",
+        f,
+        "--plot-dir",
+        p,
+        "--observable",
+        "R",
+        "--scale-x",
+        "foo^1",
+    ]);
+    assert!(
+        err.contains("--scale-x foo^1: no point has a parameter foo; the points have: L, N, "),
+        "{err}"
+    );
+    assert!(err.contains("lambda") && !err.contains("absent"), "{err}");
+    let err = fails(&["plot", f, "--plot-dir", p, "--observable", "nope"]);
+    let list = err
+        .split("it has: ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!(list.contains("R, ") && !list.contains(['{', '"']), "{err}");
+    // The empty prefix matches both points.
+    for cmd in ["plot", "export"] {
+        let err = fails(&[cmd, f, "--point="]);
+        assert!(
+            err.contains("--point : the prefix is ambiguous, 2 points match: "),
+            "{cmd}: {err}"
+        );
+    }
+}
+
+/// Found by a user audit: a missing file gave fit, plot and bck HDF5's own
+/// message, twice over ("reading F: F: H5Fopen(): unable to open file:
+/// unable to open file: name = ..."), where export said "no such file".
+#[test]
+fn every_reader_says_no_such_file_alike() {
+    let tmp = tempfile::tempdir().unwrap();
+    let missing = tmp.path().join("none.h5");
+    let m = missing.to_str().unwrap();
+    let want = format!("Error: {m}: no such file (give an ensemble file DIR/<name>.h5)\n");
+    for args in [
+        vec!["fit", m, "--window", "1:10"],
+        vec!["plot", m],
+        vec!["bck", m, "--window", "1:10"],
+        vec!["export", m],
+        vec!["collapse", m],
+    ] {
+        let err = fails(&args);
+        assert!(err.ends_with(&want), "{args:?}: {err}");
+        assert!(
+            !err.contains("H5F") && !err.contains("reading"),
+            "{args:?}: {err}"
+        );
+    }
+    let d = tmp.path().to_str().unwrap();
+    let err = fails(&["plot", d]);
+    assert!(
+        err.contains(&format!(
+            "{d}: is a directory (give an ensemble file DIR/<name>.h5)"
+        )),
+        "{err}"
+    );
+}
+
+/// Found by a user audit: the advice for a histogram named `M_max`
+/// (aggregation's) in a file whose moment is `cluster_M_max`.
+#[test]
+fn the_histogram_advice_names_the_series_the_file_stores() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = ensemble(
+        tmp.path(),
+        "cl",
+        r#"{"name": "cl", "scene": "free_cooling", "dim": 2, "L": [16, 20], "phi": 0.2, "r": 0.9, "delta": 1e-4, "t_max": 5, "samples": 5, "seeds": 2, "clusters": true}"#,
+    );
+    let f = file.to_str().unwrap();
+    let plots = tmp.path().join("plots");
+    for cmd in ["plot", "collapse"] {
+        let err = fails(&[
+            cmd,
+            f,
+            "--observable",
+            "cluster_mass_distribution",
+            "--plot-dir",
+            plots.to_str().unwrap(),
+        ]);
+        assert!(
+            err.contains("is a histogram per sample time"),
+            "{cmd}: {err}"
+        );
+        assert!(err.contains("`cluster_M_max`"), "{cmd}: {err}");
+        assert!(
+            !err.contains("`M_max`") && !err.contains("kurtosis"),
+            "{cmd}: {err}"
+        );
+    }
+}

@@ -47,6 +47,20 @@ pub mod layout {
     pub const SIZE: &str = "L";
 }
 
+/// The series of a point group (members with a `mean` and no `edges`),
+/// for the histogram hint.
+fn series_names(g: &hdf5::Group) -> Vec<String> {
+    g.member_names()
+        .unwrap_or_default()
+        .into_iter()
+        .filter(|n| {
+            g.group(n).is_ok_and(|m| {
+                m.link_exists(layout::MEAN) && !m.link_exists(crate::store::names::EDGES)
+            })
+        })
+        .collect()
+}
+
 fn read_err(path: &Path, message: impl Into<String>) -> FssError {
     FssError::Read {
         path: path.display().to_string(),
@@ -219,7 +233,11 @@ pub fn read_file_sized(
                 format!(
                     "/{}/{id}/{observable} {}",
                     layout::POINTS,
-                    crate::store::histogram_is_not_a_series("collapse")
+                    crate::store::histogram_is_not_a_series_in(
+                        "collapse",
+                        observable,
+                        series_names(&g).iter().map(String::as_str)
+                    )
                 ),
             ));
         }

@@ -162,21 +162,78 @@ pub mod prov {
     pub const RESUMED_JOBS: &str = "resumed_jobs";
 }
 
+/// What `fit`, `plot` and `collapse` say of a histogram asked for as a
+/// series: "is a histogram per sample time ...", the advice naming the
+/// command (`fit`, `plot`, `collapse`). Without the file at hand it names
+/// the moments of every histogram; [`histogram_is_not_a_series_in`] names
+/// those the file stores.
+pub fn histogram_is_not_a_series(command: &str) -> String {
+    format!(
+        "is a histogram per sample time (a distribution, not a time series): {command} a series such as its \
+         moments instead (`kurtosis`, `a2` of velocity_distribution; `M_max` of mass_distribution, \
+         `cluster_M_max` of cluster_mass_distribution), or read it with `sweep export FILE --json`"
+    )
+}
+
+/// The series stored with each histogram (engine/src/scenes/extras.rs and
+/// aggregation.rs): its moments, which `fit`, `plot` and `collapse` take.
+const HISTOGRAM_MOMENTS: &[(&str, &[&str])] = &[
+    ("velocity_distribution", &["kurtosis", "a2"]),
+    ("mass_distribution", &["M_max", "mean_mass"]),
+    (
+        "cluster_mass_distribution",
+        &[
+            "cluster_M_max",
+            "cluster_mean_size",
+            "cluster_weight_average_size",
+        ],
+    ),
+];
+
+/// [`histogram_is_not_a_series`] for `histogram` in a file whose points
+/// store the series `stored`: the advice names the histogram's moments
+/// that are there (it suggested `M_max`, an aggregation series, in a file
+/// with `cluster_M_max`; found by a user audit), or else every series.
+pub fn histogram_is_not_a_series_in<'a>(
+    command: &str,
+    histogram: &str,
+    stored: impl IntoIterator<Item = &'a str>,
+) -> String {
+    let stored: std::collections::BTreeSet<&str> = stored.into_iter().collect();
+    let moments: Vec<&str> = HISTOGRAM_MOMENTS
+        .iter()
+        .filter(|(h, _)| *h == histogram)
+        .flat_map(|(_, m)| m.iter().copied())
+        .filter(|m| stored.contains(m))
+        .collect();
+    let quoted = |names: Vec<&str>| {
+        names
+            .iter()
+            .map(|n| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let advice = if !moments.is_empty() {
+        format!("a series such as its moments instead ({})", quoted(moments))
+    } else if !stored.is_empty() {
+        format!(
+            "one of the file's series instead ({})",
+            quoted(stored.into_iter().collect())
+        )
+    } else {
+        "a series instead".to_string()
+    };
+    format!(
+        "is a histogram per sample time (a distribution, not a time series): {command} {advice}, \
+         or read it with `sweep export FILE --json`"
+    )
+}
+
 /// Mean, standard error and count of `rows` (each one realization), column
 /// by column, summing in row order (deterministic). Rows may be shorter than
 /// others (a realization that stopped early, e.g. an explosion front that
 /// reached the boundary): column j uses the rows that reach it. With one
 /// contributing row stderr is 0, never NaN.
-/// What `fit`, `plot` and `collapse` say of a histogram asked for as a
-/// series: "is a histogram per sample time ...", the advice naming the
-/// command (`fit`, `plot`, `collapse`).
-pub fn histogram_is_not_a_series(command: &str) -> String {
-    format!(
-        "is a histogram per sample time (a distribution, not a time series): {command} a series such as its \
-         moments instead (`kurtosis`, `a2`, `M_max`), or read it with `sweep export FILE --json`"
-    )
-}
-
 pub fn mean_stderr(rows: &[&[f64]]) -> (Vec<f64>, Vec<f64>) {
     let (m, s, _) = mean_stderr_count(rows);
     (m, s)
@@ -212,6 +269,33 @@ pub fn mean_stderr_count(rows: &[&[f64]]) -> (Vec<f64>, Vec<f64>, Vec<u64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A user audit: the hint named `M_max` (aggregation's) in a file that
+    /// stores `cluster_M_max`.
+    #[test]
+    fn the_histogram_hint_names_the_moments_the_file_stores() {
+        let stored = ["T", "cluster_M_max", "cluster_mean_size", "n_clusters"];
+        let h = histogram_is_not_a_series_in("plot", "cluster_mass_distribution", stored);
+        assert!(
+            h.contains("its moments instead (`cluster_M_max`, `cluster_mean_size`)"),
+            "{h}"
+        );
+        assert!(!h.contains("`M_max`") && !h.contains("kurtosis"), "{h}");
+        let h = histogram_is_not_a_series_in("collapse", "mass_distribution", ["M_max", "S"]);
+        assert!(
+            h.contains("collapse a series such as its moments instead (`M_max`)"),
+            "{h}"
+        );
+        // None of its moments stored: the series there are.
+        let h = histogram_is_not_a_series_in("fit", "velocity_distribution", ["T"]);
+        assert!(h.contains("one of the file's series instead (`T`)"), "{h}");
+        // The generic text names each moment with its histogram.
+        let g = histogram_is_not_a_series("fit");
+        assert!(
+            g.contains("`cluster_M_max` of cluster_mass_distribution"),
+            "{g}"
+        );
+    }
 
     #[test]
     fn stderr_definition() {
