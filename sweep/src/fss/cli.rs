@@ -56,10 +56,12 @@ pub struct CollapseArgs {
     /// Hold z at this value and fit theta only.
     #[arg(long)]
     pub fix_z: Option<f64>,
-    /// Collapse each combination of these parameters separately (comma-separated keys).
+    /// Collapse each combination of these parameters separately (comma-separated keys;
+    /// a key that no point has is refused).
     #[arg(long, value_delimiter = ',')]
     pub group_by: Vec<String>,
-    /// Parameters whose differences between sizes are acceptable (comma-separated keys).
+    /// Parameters whose differences between sizes are acceptable (comma-separated keys;
+    /// a key that no point has is refused).
     #[arg(long, value_delimiter = ',')]
     pub ignore: Vec<String>,
     /// Upper end in x of the direct power-law fit OBS ~ t^-theta of the observable (default: lowest quarter of the x range, in ln x).
