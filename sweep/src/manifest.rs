@@ -825,7 +825,13 @@ fn json_repr(v: &Value) -> String {
     }
     let s = v.to_string();
     if s.len() > 40 {
-        format!("{}...", &s[..37])
+        // At a character boundary: `&s[..37]` panicked inside a multi-byte
+        // character (`"phi": ["aééé..."]`).
+        let mut end = 37;
+        while !s.is_char_boundary(end) {
+            end -= 1;
+        }
+        format!("{}...", &s[..end])
     } else {
         s
     }
@@ -2295,6 +2301,19 @@ mod tests {
         assert_eq!(m, Manifest::from_json(OK).unwrap());
         // Only at the start: elsewhere it is still not JSON.
         assert!(!problems(&format!("{OK}\u{feff}")).is_empty());
+    }
+
+    /// A long value is cut at a character boundary (it panicked when byte
+    /// 37 fell inside a multi-byte character).
+    #[test]
+    fn a_long_non_ascii_value_is_shortened_without_a_panic() {
+        let long = format!("a{}", "é".repeat(30));
+        let p = problems(&OK.replace(r#""phi": 0.1"#, &format!(r#""phi": ["{long}"]"#)));
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert!(
+            p[0].starts_with(r#"phi = "aéééé"#) && p[0].contains("... is not allowed"),
+            "{p:?}"
+        );
     }
 
     /// A user audit: `r: [[0.9]]` was reported as `r = [0.9]`.
