@@ -18,7 +18,7 @@
 
 use crate::store::{read_ensemble, PointData};
 use crate::{errln, outln};
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug, Clone)]
@@ -439,7 +439,11 @@ pub fn no_fit_reason(points: &[&PointData], observable: &str, window: (f64, f64)
         {
             return format!(
                 "{observable} {}",
-                crate::store::histogram_is_not_a_series("fit")
+                crate::store::histogram_is_not_a_series_in(
+                    "fit",
+                    observable,
+                    crate::store::observable_names(points.iter().copied())
+                )
             );
         }
         let available: Vec<&str> = crate::store::observable_names(points.iter().copied())
@@ -1068,8 +1072,7 @@ pub fn print_warnings<'a>(
 
 pub fn run(args: &FitArgs) -> Result<()> {
     crate::status::warn_if_stale(&args.file);
-    let ens =
-        read_ensemble(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
+    let ens = read_ensemble(&args.file)?;
     let outcomes: Vec<Result<PointFit, Skipped>> = ens
         .points
         .iter()

@@ -429,12 +429,7 @@ fn real_main() -> Result<()> {
         }
         Command::Keys => out!("{}", sweep::manifest::describe_keys())?,
         Command::Plot(a) => sweep::figures::run(&a)?,
-        Command::Fit(a) => {
-            // As plot, bck and export say it (exponents::run adds "reading
-            // FILE" to the error, which names the file already).
-            sweep::store::require_ensemble_file(&a.file)?;
-            sweep::exponents::run(&a)?
-        }
+        Command::Fit(a) => sweep::exponents::run(&a)?,
         Command::Bck(a) => sweep::bck::run(&a)?,
         Command::Collapse(a) => sweep::fss::cli::run(&a)?,
         Command::Accuracy(a) => sweep::accuracy::run(&a)?,

@@ -162,19 +162,6 @@ pub mod prov {
     pub const RESUMED_JOBS: &str = "resumed_jobs";
 }
 
-/// What `fit`, `plot` and `collapse` say of a histogram asked for as a
-/// series: "is a histogram per sample time ...", the advice naming the
-/// command (`fit`, `plot`, `collapse`). Without the file at hand it names
-/// the moments of every histogram; [`histogram_is_not_a_series_in`] names
-/// those the file stores.
-pub fn histogram_is_not_a_series(command: &str) -> String {
-    format!(
-        "is a histogram per sample time (a distribution, not a time series): {command} a series such as its \
-         moments instead (`kurtosis`, `a2` of velocity_distribution; `M_max` of mass_distribution, \
-         `cluster_M_max` of cluster_mass_distribution), or read it with `sweep export FILE --json`"
-    )
-}
-
 /// The series stored with each histogram (engine/src/scenes/extras.rs and
 /// aggregation.rs): its moments, which `fit`, `plot` and `collapse` take.
 const HISTOGRAM_MOMENTS: &[(&str, &[&str])] = &[
@@ -190,9 +177,10 @@ const HISTOGRAM_MOMENTS: &[(&str, &[&str])] = &[
     ),
 ];
 
-/// [`histogram_is_not_a_series`] for `histogram` in a file whose points
-/// store the series `stored`: the advice names the histogram's moments
-/// that are there (it suggested `M_max`, an aggregation series, in a file
+/// What `fit`, `plot` and `collapse` (`command`) say of `histogram` asked
+/// for as a series, in a file whose points store the series `stored`: "is
+/// a histogram per sample time ...", the advice naming the histogram's
+/// moments that are there (it suggested `M_max`, an aggregation series, in a file
 /// with `cluster_M_max`; found by a user audit), or else every series.
 pub fn histogram_is_not_a_series_in<'a>(
     command: &str,
@@ -289,12 +277,6 @@ mod tests {
         // None of its moments stored: the series there are.
         let h = histogram_is_not_a_series_in("fit", "velocity_distribution", ["T"]);
         assert!(h.contains("one of the file's series instead (`T`)"), "{h}");
-        // The generic text names each moment with its histogram.
-        let g = histogram_is_not_a_series("fit");
-        assert!(
-            g.contains("`cluster_M_max` of cluster_mass_distribution"),
-            "{g}"
-        );
     }
 
     #[test]
