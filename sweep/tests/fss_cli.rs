@@ -236,6 +236,8 @@ fn another_parameter_can_play_the_size() {
     assert_eq!(reports[0].size, "lambda^-1");
     let text = render_text(&reports);
     assert!(text.contains("lambda^-1 = "), "{text}");
+    // The scaling variable is named with the size parameter (it said L).
+    assert!(text.contains("x = t / (lambda^-1)^z"), "{text}");
     assert!(sweep::fss::data::SizeParam::parse("lambda^0").is_err());
     assert!(sweep::fss::data::SizeParam::parse("^2").is_err());
     assert_eq!(

@@ -446,7 +446,8 @@ pub fn render_text(reports: &[GroupReport]) -> String {
                     (None, Some(b)) => format!("t <= {b}"),
                     (Some(a), Some(b)) => format!("{a} <= t <= {b}"),
                 },
-                "--t-min / --t-max; x = t / L^z".into(),
+                // The size parameter named (it said L for `--size lambda^-1` too).
+                format!("--t-min / --t-max; x = t / {}^z", size_power(&r.size)),
             ),
             (
                 "theta, direct fit".into(),
@@ -602,6 +603,16 @@ pub fn plot_raw(
         );
     }
     Ok(f.save(base)?)
+}
+
+/// `L`, or `(lambda^-1)` for a size parameter with an exponent, to be
+/// raised to a power in a formula.
+fn size_power(size: &str) -> String {
+    if size.contains('^') {
+        format!("({size})")
+    } else {
+        size.to_string()
+    }
 }
 
 /// Collapsed curves y = L^{z theta} T versus x = t / L^z, with the fitted
