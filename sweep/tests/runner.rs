@@ -256,6 +256,14 @@ fn changed_manifest_is_refused_and_fresh_discards() {
             && err.contains("--fresh"),
         "{err}"
     );
+    // The edit is named (a user audit had to find it in the parameters).
+    assert!(
+        err.contains(
+            "the manifest's nearest point differs in t_first (0.03 here, 0.04 in the manifest), \
+             t_max (30.0 here, 40.0 in the manifest)"
+        ),
+        "{err}"
+    );
     assert_eq!(
         fs::read(out.join("tiny.h5")).unwrap(),
         before,

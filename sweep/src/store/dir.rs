@@ -93,6 +93,43 @@ pub struct RecordPoint {
     pub seeds: Vec<u64>,
 }
 
+/// `; the manifest's nearest point differs in r (0.9 here, 0.8 in the
+/// manifest)`: what changed, for a finished point the plan lacks, when a
+/// point of the plan differs from it in at most three parameters (the
+/// refusal printed the parameters alone, leaving the user to find the edit;
+/// found by a user audit). Empty otherwise.
+fn nearest_difference(params_json: &str, plan: &Plan) -> String {
+    type Map = serde_json::Map<String, serde_json::Value>;
+    let parse = |s: &str| serde_json::from_str::<Map>(s).ok();
+    let Some(old) = parse(params_json) else {
+        return String::new();
+    };
+    let differing = |new: &Map| -> Vec<String> {
+        let keys: std::collections::BTreeSet<&String> = old.keys().chain(new.keys()).collect();
+        let shown =
+            |v: Option<&serde_json::Value>| v.map_or("absent".to_string(), |v| v.to_string());
+        keys.into_iter()
+            .filter(|k| old.get(*k) != new.get(*k))
+            .map(|k| {
+                format!(
+                    "{k} ({} here, {} in the manifest)",
+                    shown(old.get(k)),
+                    shown(new.get(k))
+                )
+            })
+            .collect()
+    };
+    plan.points
+        .iter()
+        .filter_map(|p| parse(&p.params_json))
+        .map(|new| differing(&new))
+        .filter(|d| !d.is_empty() && d.len() <= 3)
+        .min_by_key(Vec::len)
+        .map_or(String::new(), |d| {
+            format!("; the manifest's nearest point differs in {}", d.join(", "))
+        })
+}
+
 /// Errors about the directory, worded for the user.
 #[derive(Debug, thiserror::Error)]
 pub enum DirError {
@@ -426,8 +463,9 @@ impl SweepDir {
                     let n = done(&rp.seeds);
                     if n > 0 {
                         lines.push(format!(
-                            "point {id} {} ({n} finished realizations) is not in the manifest",
-                            rp.params_json
+                            "point {id} {} ({n} finished realizations) is not in the manifest{}",
+                            rp.params_json,
+                            nearest_difference(&rp.params_json, plan)
                         ));
                     }
                 }
