@@ -135,3 +135,28 @@ fn a_job_file_that_cannot_be_written_stops_the_run_and_a_rerun_resumes() {
     );
     assert!(out.join("mixed.h5").exists());
 }
+
+/// A probe whose write fails (here a file size limit of 0: the file is
+/// created, its first byte refused) is removed, not left in DIR for good
+/// (found by a review: each attempt left a `.sweep-write-probe...` file
+/// there, which neither a later run nor `--fresh` removed).
+#[test]
+fn a_failed_probe_leaves_no_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = tmp.path().join("mixed.json");
+    fs::write(&m, MIXED).unwrap();
+    let out = tmp.path().join("out");
+    let (ok, err) = outcome(
+        Command::new("sh")
+            .args(["-c", r#"trap '' XFSZ; ulimit -f 0 && exec "$0" "$@""#])
+            .arg(assert_cmd::cargo::cargo_bin("sweep"))
+            .args(["run", s(&m), "--out", s(&out), "--jobs", "1", "--plain"]),
+    );
+    assert!(!ok && err.contains("cannot write in"), "{err}");
+    let probes: Vec<_> = fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains("sweep-write-probe"))
+        .collect();
+    assert!(probes.is_empty(), "{probes:?}");
+}

@@ -319,7 +319,7 @@ impl SweepDir {
     pub fn lock_exclusive(&self, what: &str) -> Result<DirLock, DirError> {
         let p = self.lock_path();
         let mut f = self.open_lock(&p)?;
-        if FileExt::try_lock_exclusive(&f).is_err() {
+        if !lock_soon(&f, true) {
             return Err(DirError::Locked {
                 dir: self.root.display().to_string(),
                 holder: Self::holder(&mut f),
@@ -334,7 +334,7 @@ impl SweepDir {
     pub fn lock_shared(&self) -> Result<DirLock, DirError> {
         let p = self.lock_path();
         let mut f = self.open_lock(&p)?;
-        if FileExt::try_lock_shared(&f).is_err() {
+        if !lock_soon(&f, false) {
             return Err(DirError::Locked {
                 dir: self.root.display().to_string(),
                 holder: Self::holder(&mut f),
@@ -347,7 +347,7 @@ impl SweepDir {
     pub fn lock_shard(&self, what: &str, i: usize, n: usize) -> Result<DirLock, DirError> {
         let p = self.lock_path();
         let mut main = self.open_lock(&p)?;
-        if FileExt::try_lock_shared(&main).is_err() {
+        if !lock_soon(&main, false) {
             return Err(DirError::Locked {
                 dir: self.root.display().to_string(),
                 holder: Self::holder(&mut main),
@@ -355,7 +355,7 @@ impl SweepDir {
         }
         let sp = self.root.join(format!(".lock-shard-{i}-of-{n}"));
         let mut shard = self.open_lock(&sp)?;
-        if FileExt::try_lock_exclusive(&shard).is_err() {
+        if !lock_soon(&shard, true) {
             return Err(DirError::Locked {
                 dir: format!("{} (shard {i}/{n})", self.root.display()),
                 holder: Self::holder(&mut shard),
@@ -371,16 +371,34 @@ impl SweepDir {
     /// (found: with `DIR/jobs/` immutable every job ran, then nothing was
     /// saved): creates and removes a probe file in `DIR`, `DIR/jobs/` and
     /// `DIR/checkpoints/` (call after [`Self::create`]).
+    /// The probe's name holds the host and the time besides the pid, so
+    /// that processes on different hosts (shards over NFS, containers with
+    /// the same pids) never share one; one gone before its removal (another
+    /// run's clean-up) still proves the directory writable. A probe whose
+    /// write failed (a full disk) is removed as far as possible.
     pub fn check_writable(&self) -> Result<(), DirError> {
-        let name = format!(".{PROBE}.tmp-{}", std::process::id());
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        let host: String = crate::provenance::host()
+            .chars()
+            .filter(char::is_ascii_alphanumeric)
+            .collect();
+        let name = format!(".{PROBE}-{host}-{nanos}.tmp-{}", std::process::id());
         for d in [self.root.clone(), self.jobs(), self.checkpoints()] {
             let p = d.join(&name);
             let unwritable = |cause| DirError::Unwritable {
                 dir: d.display().to_string(),
                 cause,
             };
-            fs::write(&p, b"probe").map_err(unwritable)?;
-            fs::remove_file(&p).map_err(unwritable)?;
+            if let Err(e) = fs::write(&p, b"probe") {
+                let _ = fs::remove_file(&p);
+                return Err(unwritable(e));
+            }
+            match fs::remove_file(&p) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(unwritable(e)),
+                _ => {}
+            }
         }
         Ok(())
     }
@@ -636,6 +654,10 @@ impl SweepDir {
         ] {
             foreign.extend(remove_own_files(&d, own)?);
         }
+        // Probes a failed write left in DIR itself; the rest of DIR is
+        // judged file by file below.
+        let probe_in_root = |n: &str| temporary_of(n).is_some_and(is_probe);
+        remove_own_files(&self.root, probe_in_root)?;
         let mut files = vec![self.record()];
         if let Some(rec) = self.read_record().ok().flatten() {
             files.push(self.manifest_copy());
@@ -672,11 +694,14 @@ impl SweepDir {
     pub fn scan(&self, plan: &Plan, remove_corrupt: bool) -> Scan {
         let mut scan = Scan::default();
         if remove_corrupt {
-            for d in [self.jobs(), self.checkpoints()] {
+            // DIR itself for probes only (one left by a failed write).
+            for d in [self.root.clone(), self.jobs(), self.checkpoints()] {
                 for e in fs::read_dir(d).into_iter().flatten().flatten() {
                     let name = e.file_name().to_string_lossy().to_string();
                     if temporary_of(&name).is_some_and(|of| {
-                        of == PROBE || is_job_dir_file(of) || is_checkpoint_dir_file(of)
+                        is_probe(of)
+                            || (e.path().parent() != Some(self.root.as_path())
+                                && (is_job_dir_file(of) || is_checkpoint_dir_file(of)))
                     }) {
                         let _ = fs::remove_file(e.path());
                     }
@@ -850,7 +875,12 @@ fn plans_the_same(text: &[u8], plan: &Plan) -> bool {
     else {
         return false;
     };
-    let jobs = |p: &Plan| -> Vec<String> { p.jobs.iter().map(|j| j.id.clone()).collect() };
+    // As sets: listing the values of a key in another order plans the same
+    // jobs (found by a review: `"r": [0.5, 0.9]` was refused against
+    // `[0.9, 0.5]`).
+    let jobs = |p: &Plan| -> std::collections::BTreeSet<String> {
+        p.jobs.iter().map(|j| j.id.clone()).collect()
+    };
     other.name == plan.name && jobs(&other) == jobs(plan)
 }
 
@@ -879,14 +909,40 @@ fn is_job_dir_file(name: &str) -> bool {
             .iter()
             .any(|ext| n.strip_suffix(ext).is_some_and(is_job_id))
     };
-    own(name) || temporary_of(name).is_some_and(|of| of == PROBE || own(of))
+    own(name) || temporary_of(name).is_some_and(|of| is_probe(of) || own(of))
+}
+
+/// Takes the lock of `f` (exclusive or shared), trying for half a second:
+/// `sweep status` probes the locks for an instant (see [`SweepDir::users`]),
+/// and a run starting then must not be refused for it (found by a review:
+/// a shard was, naming a process long gone).
+fn lock_soon(f: &fs::File, exclusive: bool) -> bool {
+    for attempt in 0..10 {
+        let got = if exclusive {
+            FileExt::try_lock_exclusive(f)
+        } else {
+            FileExt::try_lock_shared(f)
+        };
+        if got.is_ok() {
+            return true;
+        }
+        if attempt < 9 {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+    }
+    false
+}
+
+/// Whether `of` (a temporary's stem) is a writability probe.
+fn is_probe(of: &str) -> bool {
+    of.starts_with(PROBE)
 }
 
 /// Whether `name` in `DIR/checkpoints/` is a file sweeps write there: a
 /// checkpoint, a temporary of one, or a probe.
 fn is_checkpoint_dir_file(name: &str) -> bool {
     let own = |n: &str| n.strip_suffix(".ckpt").is_some_and(is_job_id);
-    own(name) || temporary_of(name).is_some_and(|of| of == PROBE || own(of))
+    own(name) || temporary_of(name).is_some_and(|of| is_probe(of) || own(of))
 }
 
 /// Removes the files of directory `d` that `own` names (none if `d` is
@@ -921,6 +977,21 @@ mod tests {
         );
         let m = crate::manifest::Manifest::from_json(&text).unwrap();
         (text.clone(), Plan::new(&m).unwrap())
+    }
+
+    /// A manifest copy listing a key's values in another order plans the
+    /// same jobs (found by a review: it was refused as foreign).
+    #[test]
+    fn a_manifest_in_another_order_plans_the_same_jobs() {
+        let text = |r: &str| {
+            format!(
+                r#"{{"name": "m", "scene": "free_cooling", "dim": 2, "L": 10, "phi": 0.1, "r": {r}, "t_max": 1, "seeds": 2}}"#
+            )
+        };
+        let plan =
+            Plan::new(&crate::manifest::Manifest::from_json(&text("[0.9, 0.5]")).unwrap()).unwrap();
+        assert!(plans_the_same(text("[0.5, 0.9]").as_bytes(), &plan));
+        assert!(!plans_the_same(text("[0.5, 0.8]").as_bytes(), &plan));
     }
 
     /// An ensemble file that cannot be read is left to the check under the
