@@ -10,8 +10,9 @@ use crate::random::Stream;
 
 /// Above this phi an elastic hard-sphere gas in equilibrium is not a
 /// fluid: spheres freeze at 0.494 (fluid-crystal coexistence up to 0.545;
-/// Hoover & Ree, J. Chem. Phys. 49, 3609 (1968)), disks turn hexatic at
-/// 0.700 (Bernard & Krauth, PRL 107, 155704 (2011)). A lattice start there
+/// Hoover & Ree, J. Chem. Phys. 49, 3609 (1968)); disks meet liquid-
+/// hexatic coexistence at 0.700, hexatic at 0.716 and solid at 0.720
+/// (Bernard & Krauth, PRL 107, 155704 (2011)). A lattice start there
 /// keeps much of its order instead of melting.
 pub fn fluid_limit(dim: usize) -> f64 {
     if dim == 2 {
@@ -25,7 +26,7 @@ pub fn fluid_limit(dim: usize) -> f64 {
 /// particles' name: ("hexatic or solid", "disk") in 2D.
 pub fn beyond_fluid_limit(dim: usize) -> (&'static str, &'static str) {
     if dim == 2 {
-        ("hexatic or solid", "disk")
+        ("liquid-hexatic coexistence, hexatic or solid", "disk")
     } else {
         ("fluid-crystal coexistence or a crystal", "sphere")
     }

@@ -2309,11 +2309,6 @@ mod tests {
         );
     }
 
-    /// A misspelt or wrongly typed key hides nothing elsewhere: the other
-    /// points' values of the key it resembles are still checked (until
-    /// session 13 every later problem naming that key was dropped, found
-    /// by a review), and the point where the key was misspelt is not also
-    /// told the key is missing.
     /// A user audit: `D` was taken for a typo of `L`.
     #[test]
     fn d_suggests_dim() {
@@ -2368,6 +2363,11 @@ mod tests {
         assert!(p[0].starts_with("r = 3 is not allowed"), "{p:?}");
     }
 
+    /// A misspelt or wrongly typed key hides nothing elsewhere: the other
+    /// points' values of the key it resembles are still checked (until
+    /// session 13 every later problem naming that key was dropped, found
+    /// by a review), and the point where the key was misspelt is not also
+    /// told the key is missing.
     #[test]
     fn a_misspelt_key_hides_no_other_point_s_range_error() {
         let base = r#""name": "t", "scene": "free_cooling", "dim": 3, "L": 16, "phi": 0.05, "r": 0.7, "delta": 1e-3, "t_max": 50, "seeds": 3"#;

@@ -519,20 +519,11 @@ pub fn render(r: &StatusReport) -> String {
         r.failed,
         crate::cost::human_seconds(r.cpu_seconds),
         if r.finished < r.planned && r.points_without_estimate == r.points.len() {
-            // Nothing finished anywhere: "about 0 s left (+ ...)" misread.
-            format!(
-                ", job time left {}",
-                match r.cpu_seconds_left_estimated {
-                    Some(e) if e > 0.0 => format!(
-                        "about {} by the work estimate of `sweep check` (no realization \
-                         finished yet to scale it by)",
-                        crate::cost::human_seconds(e)
-                    ),
-                    _ => "unknown until a realization finishes (`sweep check MANIFEST` \
-                          estimates it)"
-                        .to_string(),
-                }
-            )
+            // Nothing finished anywhere: "about 0 s left (+ ...)" misread
+            // (and no finished job to scale the work estimate by).
+            ", job time left unknown until a realization finishes (`sweep check MANIFEST` \
+             estimates it)"
+                .to_string()
         } else if r.finished < r.planned {
             format!(
                 ", about {} job time left{}",

@@ -53,8 +53,8 @@ pub fn run(
 
 /// Enskog mean free time at T = 1 for this gas: the initial collision time
 /// it records. Not measured: an inelastic gas cools while its particles
-/// collide once, which stretched the measured time by 3-12 % at r =
-/// 0.9-0.5 in a dilute 2D gas (builds before session 15; found by a user
+/// collide once, which stretched the measured time by about 2-10 % at
+/// r = 0.9-0.5 (12 % at 0.3) in a dilute 2D gas (builds before session 15; found by a user
 /// audit), and its collision rate at a given T changes within the first
 /// collision per particle (at r = 0.1, 3 % within the first quarter),
 /// so no short measurement is independent of r. Users who want the
