@@ -289,7 +289,9 @@ pub fn check_param_names(
         names::REALIZATION_STOPS,
     ];
     for name in names {
-        if !known.contains(name.as_str()) {
+        // A bookkeeping attribute is refused too: `--group-by notes` grouped
+        // by the runs' notes (found by a helper).
+        if !known.contains(name.as_str()) || bookkeeping.contains(&name.as_str()) {
             return Err(FssError::UnknownParameter(format!(
                 "{option} {name}: no point has a parameter {name}; the points have: {}",
                 known
@@ -473,6 +475,11 @@ mod tests {
         // Present at some points only: a value like any other.
         check_param_names(&series, "--group-by", &["kappa".into(), "r".into()]).unwrap();
         check_param_names(&series, "--ignore", &[]).unwrap();
+        // Bookkeeping attributes the reader gives are not parameters.
+        let mut noted = s(8.0, &[("r", "0.9")]);
+        noted.params.insert("notes".into(), "lattice start".into());
+        let err = check_param_names(&[noted], "--group-by", &["notes".into()]).unwrap_err();
+        assert!(err.to_string().ends_with("the points have: L, r"), "{err}");
     }
 
     #[test]
