@@ -498,7 +498,13 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         }
     }
     let (dir, stem) = figure_place(&args.file, args.plot_dir.as_deref())?;
-    let suffix = if args.scaled() { "_scaled" } else { "" };
+    // With fitted laws drawn, a name of its own: the plain figure of the
+    // same observable is kept (found by a user audit: it was overwritten).
+    let suffix = format!(
+        "{}{}",
+        if args.scaled() { "_scaled" } else { "" },
+        if args.fit.is_some() { "_fit" } else { "" }
+    );
     let [svg, png] = fig.save(dir.join(format!("{stem}_{obs}{suffix}")))?;
     outln!("{}\n{}", svg.display(), png.display())?;
     if args.snapshots {

@@ -669,6 +669,13 @@ fn plot_names_curves_a_log_axis_cannot_show() {
                 "note: --fit: no fit drawn for point {inelastic} (r = 0.5): no realization has 3"
             )),
         "{err}"
+    ); // Under a name of its own: the plain figure stays (a user audit found
+       // it overwritten).
+    assert!(plots.join("ex_R_fit.svg").exists() && plots.join("ex_R_fit.png").exists());
+    assert_eq!(
+        std::fs::read_to_string(plots.join("ex_R.svg")).unwrap(),
+        svg,
+        "the plain figure was overwritten"
     );
 }
 
