@@ -239,8 +239,25 @@ pub struct Skipped {
 
 /// Ordinary least squares of y on x: (slope, intercept, slope standard error).
 fn ols(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
+    if x.len() < 3 {
+        return None;
+    }
+    let nf = x.len() as f64;
+    let (slope, intercept, sxx) = line(x, y)?;
+    let rss: f64 = x
+        .iter()
+        .zip(y)
+        .map(|(a, b)| (b - intercept - slope * a).powi(2))
+        .sum();
+    Some((slope, intercept, (rss / (nf - 2.0) / sxx).sqrt()))
+}
+
+/// The least-squares line through (x, y), from at least two samples at
+/// distinct x: (slope, intercept, sum of (x - mean x)^2). [`ols`] adds the
+/// slope's error; [`end_slopes`] takes the slopes of the window's thirds.
+fn line(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
     let n = x.len();
-    if n < 3 {
+    if n < 2 {
         return None;
     }
     let nf = n as f64;
@@ -252,13 +269,7 @@ fn ols(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
     }
     let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
     let slope = sxy / sxx;
-    let intercept = my - slope * mx;
-    let rss: f64 = x
-        .iter()
-        .zip(y)
-        .map(|(a, b)| (b - intercept - slope * a).powi(2))
-        .sum();
-    Some((slope, intercept, (rss / (nf - 2.0) / sxx).sqrt()))
+    Some((slope, my - slope * mx, sxx))
 }
 
 /// Least squares of y = c0 + a u + b u^2 with u = x - `centre`: (c0, a, b).
@@ -707,7 +718,6 @@ fn curvature_test(
 /// The slopes of `s`'s log-log samples over the first and the last third
 /// of `x0..x1` (ln t), each from at least two samples (least squares).
 fn end_slopes(s: &LogSamples, x0: f64, x1: f64) -> Option<(f64, f64)> {
-    let w = (x1 - x0) / 3.0;
     let slope_in = |lo: f64, hi: f64| {
         let (x, y): (Vec<f64>, Vec<f64>) =
             s.x.iter()
@@ -715,18 +725,19 @@ fn end_slopes(s: &LogSamples, x0: f64, x1: f64) -> Option<(f64, f64)> {
                 .filter(|(x, _)| (lo..=hi).contains(*x))
                 .map(|(x, y)| (*x, *y))
                 .unzip();
-        if x.len() < 2 {
-            return None;
-        }
-        let nf = x.len() as f64;
-        let (mx, my) = (x.iter().sum::<f64>() / nf, y.iter().sum::<f64>() / nf);
-        let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
-        let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
-        (sxx > 0.0).then(|| sxy / sxx)
+        line(&x, &y).map(|l| l.0)
     };
+    let [a, b, c, d] = thirds(x0, x1);
     // A little slack so that samples on a third's edge count despite rounding.
     let eps = 1e-9 * (x1 - x0).abs().max(1.0);
-    Some((slope_in(x0, x0 + w + eps)?, slope_in(x1 - w - eps, x1)?))
+    Some((slope_in(a, b + eps)?, slope_in(c - eps, d)?))
+}
+
+/// The ends of the first and the last third of `x0..x1`: [x0, x0 + w,
+/// x1 - w, x1] with w = (x1 - x0) / 3.
+fn thirds(x0: f64, x1: f64) -> [f64; 4] {
+    let w = (x1 - x0) / 3.0;
+    [x0, x0 + w, x1 - w, x1]
 }
 
 /// The curvature test per realization: each of `rows` fitted with the
@@ -765,10 +776,9 @@ impl Curvature {
     /// [`Curvature::local_slope_start`]).
     fn with_ends(mut self, ends: Option<(f64, f64)>, x0: f64, x1: f64) -> Curvature {
         if let Some((start, end)) = ends {
-            let w = (x1 - x0) / 3.0;
             self.local_slope_start = start;
             self.local_slope_end = end;
-            self.local_slope_times = [x0, x0 + w, x1 - w, x1].map(f64::exp);
+            self.local_slope_times = thirds(x0, x1).map(f64::exp);
         }
         self
     }
