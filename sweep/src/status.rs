@@ -151,22 +151,13 @@ pub fn compare_ensemble(
     finished: &[usize],
     held: &BTreeMap<String, Vec<u64>>,
 ) -> EnsembleCheck {
-    let missing = finished
-        .iter()
-        .filter(|&&k| {
-            let j = &plan.jobs[k];
-            held.get(&plan.points[j.point].id)
-                .is_none_or(|seeds| seeds.binary_search(&j.seed).is_err())
-        })
-        .count();
-    let of_plan = plan
-        .jobs
-        .iter()
-        .filter(|j| {
-            held.get(&plan.points[j.point].id)
-                .is_some_and(|seeds| seeds.binary_search(&j.seed).is_ok())
-        })
-        .count();
+    // Whether the file holds job `j`'s realization.
+    let holds = |j: &crate::plan::Job| {
+        held.get(&plan.points[j.point].id)
+            .is_some_and(|seeds| seeds.binary_search(&j.seed).is_ok())
+    };
+    let missing = finished.iter().filter(|&&k| !holds(&plan.jobs[k])).count();
+    let of_plan = plan.jobs.iter().filter(|j| holds(j)).count();
     EnsembleCheck {
         held: held.values().map(Vec::len).sum(),
         of_plan,
