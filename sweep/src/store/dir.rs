@@ -295,7 +295,7 @@ impl SweepDir {
                 .filter(|p| {
                     p.file_name()
                         .and_then(|n| n.to_str())
-                        .is_some_and(|n| n.starts_with(".lock-shard-"))
+                        .is_some_and(|n| n.starts_with(SHARD_LOCK))
                 })
                 .collect();
             shards.sort();
@@ -353,7 +353,7 @@ impl SweepDir {
                 holder: Self::holder(&mut main),
             });
         }
-        let sp = self.root.join(format!(".lock-shard-{i}-of-{n}"));
+        let sp = self.root.join(format!("{SHARD_LOCK}{i}-of-{n}"));
         let mut shard = self.open_lock(&sp)?;
         if !lock_soon(&shard, true) {
             return Err(DirError::Locked {
@@ -626,18 +626,25 @@ impl SweepDir {
     /// Whether `DIR/manifest.json` plans every job of `plan` and at least
     /// one more (an unreadable copy plans nothing).
     fn copy_plans_more_than(&self, plan: &Plan) -> bool {
-        let Some(copy) = fs::read_to_string(self.manifest_copy())
+        let Some(copy) = fs::read(self.manifest_copy())
             .ok()
-            .and_then(|t| crate::manifest::Manifest::from_json(&t).ok())
-            .and_then(|m| Plan::new(&m).ok())
+            .and_then(|t| plan_of(&t))
         else {
             return false;
         };
-        let jobs = |p: &Plan| -> std::collections::BTreeSet<(String, u64)> {
-            p.jobs.iter().map(|j| (j.id.clone(), j.seed)).collect()
-        };
-        let (old, new) = (jobs(&copy), jobs(plan));
+        let (old, new) = (job_ids(&copy), job_ids(plan));
         old.len() > new.len() && new.is_subset(&old)
+    }
+
+    /// Each directory a sweep writes files into, with the test of which of
+    /// its files are a sweep's: `--fresh` and the scan delete by these
+    /// (in DIR itself only probes; its other files are named one by one).
+    fn own_files(&self) -> [(PathBuf, OwnFile); 3] {
+        [
+            (self.root.clone(), is_root_probe),
+            (self.jobs(), is_job_dir_file),
+            (self.checkpoints(), is_checkpoint_dir_file),
+        ]
     }
 
     /// Deletes what sweeps wrote here, for `--fresh`: job, failure and
@@ -648,16 +655,13 @@ impl SweepDir {
     /// `DIR/checkpoints/`, for the user to hear about.
     pub fn discard(&self, name: Option<&str>) -> Result<Vec<PathBuf>, DirError> {
         let mut foreign = vec![];
-        for (d, own) in [
-            (self.jobs(), is_job_dir_file as fn(&str) -> bool),
-            (self.checkpoints(), is_checkpoint_dir_file),
-        ] {
-            foreign.extend(remove_own_files(&d, own)?);
+        for (d, own) in self.own_files() {
+            let kept = remove_own_files(&d, own)?;
+            // DIR's other files are judged one by one below.
+            if d != self.root {
+                foreign.extend(kept);
+            }
         }
-        // Probes a failed write left in DIR itself; the rest of DIR is
-        // judged file by file below.
-        let probe_in_root = |n: &str| temporary_of(n).is_some_and(is_probe);
-        remove_own_files(&self.root, probe_in_root)?;
         let mut files = vec![self.record()];
         if let Some(rec) = self.read_record().ok().flatten() {
             files.push(self.manifest_copy());
@@ -694,15 +698,11 @@ impl SweepDir {
     pub fn scan(&self, plan: &Plan, remove_corrupt: bool) -> Scan {
         let mut scan = Scan::default();
         if remove_corrupt {
-            // DIR itself for probes only (one left by a failed write).
-            for d in [self.root.clone(), self.jobs(), self.checkpoints()] {
+            // Stray temporaries (and probes) of the files sweeps write.
+            for (d, own) in self.own_files() {
                 for e in fs::read_dir(d).into_iter().flatten().flatten() {
                     let name = e.file_name().to_string_lossy().to_string();
-                    if temporary_of(&name).is_some_and(|of| {
-                        is_probe(of)
-                            || (e.path().parent() != Some(self.root.as_path())
-                                && (is_job_dir_file(of) || is_checkpoint_dir_file(of)))
-                    }) {
+                    if temporary_of(&name).is_some() && own(&name) {
                         let _ = fs::remove_file(e.path());
                     }
                 }
@@ -862,26 +862,30 @@ fn listing(d: &Path) -> std::collections::HashSet<String> {
         .collect()
 }
 
+/// The start of a shard's lock file's name (`.lock-shard-<i>-of-<n>`).
+const SHARD_LOCK: &str = ".lock-shard-";
+
 /// The name of [`SweepDir::check_writable`]'s probe files (as temporaries).
 const PROBE: &str = "sweep-write-probe";
 
 /// Whether `DIR/manifest.json` holds a manifest that plans exactly the jobs
 /// of `plan` (the same copy, formatted otherwise).
 fn plans_the_same(text: &[u8], plan: &Plan) -> bool {
-    let Some(other) = std::str::from_utf8(text)
-        .ok()
-        .and_then(|t| crate::manifest::Manifest::from_json(t).ok())
-        .and_then(|m| Plan::new(&m).ok())
-    else {
-        return false;
-    };
     // As sets: listing the values of a key in another order plans the same
     // jobs (found by a review: `"r": [0.5, 0.9]` was refused against
     // `[0.9, 0.5]`).
-    let jobs = |p: &Plan| -> std::collections::BTreeSet<String> {
-        p.jobs.iter().map(|j| j.id.clone()).collect()
-    };
-    other.name == plan.name && jobs(&other) == jobs(plan)
+    plan_of(text).is_some_and(|other| other.name == plan.name && job_ids(&other) == job_ids(plan))
+}
+
+/// The plan of a manifest's text (None if it is not a valid manifest).
+fn plan_of(text: &[u8]) -> Option<Plan> {
+    let m = crate::manifest::Manifest::from_json(std::str::from_utf8(text).ok()?).ok()?;
+    Plan::new(&m).ok()
+}
+
+/// The ids of `plan`'s jobs (each names its point and seed).
+fn job_ids(plan: &Plan) -> std::collections::BTreeSet<&str> {
+    plan.jobs.iter().map(|j| j.id.as_str()).collect()
 }
 
 /// The file a temporary of the atomic writes (`.<name>.tmp-<pid>`) stands for.
@@ -933,6 +937,14 @@ fn lock_soon(f: &fs::File, exclusive: bool) -> bool {
     false
 }
 
+/// Tells by its name whether a file of one directory is a sweep's.
+type OwnFile = fn(&str) -> bool;
+
+/// Whether `name` in DIR itself is a probe (one a failed write left).
+fn is_root_probe(name: &str) -> bool {
+    temporary_of(name).is_some_and(is_probe)
+}
+
 /// Whether `of` (a temporary's stem) is a writability probe.
 fn is_probe(of: &str) -> bool {
     of.starts_with(PROBE)
@@ -947,7 +959,7 @@ fn is_checkpoint_dir_file(name: &str) -> bool {
 
 /// Removes the files of directory `d` that `own` names (none if `d` is
 /// absent); returns the others (subdirectories included), which stay.
-fn remove_own_files(d: &Path, own: fn(&str) -> bool) -> Result<Vec<PathBuf>, DirError> {
+fn remove_own_files(d: &Path, own: OwnFile) -> Result<Vec<PathBuf>, DirError> {
     let entries = match fs::read_dir(d) {
         Ok(e) => e,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(vec![]),
