@@ -225,10 +225,7 @@ fn check_param_name(points: &[PointData], option: &str, key: &str, given: &str) 
         .flat_map(|p| p.params.keys().map(String::as_str))
         .collect();
     known.insert("N");
-    bail!(
-        "{option} {given}: no point has a parameter {key}; the points have: {}",
-        known.into_iter().collect::<Vec<_>>().join(", ")
-    )
+    bail!(crate::store::no_such_parameter(option, given, key, known))
 }
 
 pub fn run(args: &PlotArgs) -> Result<()> {

@@ -292,14 +292,11 @@ pub fn check_param_names(
         // A bookkeeping attribute is refused too: `--group-by notes` grouped
         // by the runs' notes (found by a helper).
         if !known.contains(name.as_str()) || bookkeeping.contains(&name.as_str()) {
-            return Err(FssError::UnknownParameter(format!(
-                "{option} {name}: no point has a parameter {name}; the points have: {}",
-                known
-                    .iter()
-                    .copied()
-                    .filter(|k| !bookkeeping.contains(k))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+            return Err(FssError::UnknownParameter(crate::store::no_such_parameter(
+                option,
+                name,
+                name,
+                known.iter().copied().filter(|k| !bookkeeping.contains(k)),
             )));
         }
     }

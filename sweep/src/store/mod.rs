@@ -162,6 +162,22 @@ pub mod prov {
     pub const RESUMED_JOBS: &str = "resumed_jobs";
 }
 
+/// `--scale-x foo^1: no point has a parameter foo; the points have: L, N,
+/// r`: the refusal of an option (`given` as written) that names a parameter
+/// `key` no point has, listing those they have (`known`, in order). Plot's
+/// `--scale-x` and collapse's `--group-by` and `--ignore` say it alike.
+pub fn no_such_parameter<'a>(
+    option: &str,
+    given: &str,
+    key: &str,
+    known: impl IntoIterator<Item = &'a str>,
+) -> String {
+    format!(
+        "{option} {given}: no point has a parameter {key}; the points have: {}",
+        known.into_iter().collect::<Vec<_>>().join(", ")
+    )
+}
+
 /// The series stored with each histogram (engine/src/scenes/extras.rs and
 /// aggregation.rs): its moments, which `fit`, `plot` and `collapse` take.
 const HISTOGRAM_MOMENTS: &[(&str, &[&str])] = &[
