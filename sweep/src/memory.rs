@@ -40,36 +40,42 @@ impl Available {
 /// `512 MiB`, `100000 bytes`.
 pub fn size_as_written(s: &str) -> Option<String> {
     parse_size(s)?;
+    Some(match split_size(s)? {
+        (num, Some((name, _))) => format!("{} {name}", num.trim()),
+        (num, None) => format!("{num} bytes"),
+    })
+}
+
+/// The suffixes of a size: binary multiples, with their names.
+const SIZE_UNITS: [(char, &str, i32); 4] = [
+    ('K', "KiB", 1),
+    ('M', "MiB", 2),
+    ('G', "GiB", 3),
+    ('T', "TiB", 4),
+];
+
+/// `s` trimmed as its number and its unit (name and multiple), if it has
+/// one; None for an unknown suffix. Read by [`parse_size`] and
+/// [`size_as_written`] alike.
+fn split_size(s: &str) -> Option<(&str, Option<(&'static str, f64)>)> {
     let t = s.trim();
-    let unit = match t.chars().last()?.to_ascii_uppercase() {
-        'K' => "KiB",
-        'M' => "MiB",
-        'G' => "GiB",
-        'T' => "TiB",
-        _ => return Some(format!("{t} bytes")),
-    };
-    Some(format!("{} {unit}", t[..t.len() - 1].trim()))
+    match t.char_indices().last()? {
+        (i, c) if c.is_ascii_alphabetic() => {
+            let &(_, name, power) = SIZE_UNITS
+                .iter()
+                .find(|(u, _, _)| *u == c.to_ascii_uppercase())?;
+            Some((&t[..i], Some((name, 1024f64.powi(power)))))
+        }
+        _ => Some((t, None)),
+    }
 }
 
 /// Parses `24G`, `512M`, `1.5T`, `100000` (bytes; binary multiples:
 /// G = 2^30 bytes, so `24G` is 24 GiB = 25.8 GB).
 pub fn parse_size(s: &str) -> Option<f64> {
-    let t = s.trim();
-    let (num, mult) = match t.char_indices().last()? {
-        (i, c) if c.is_ascii_alphabetic() => {
-            let m = match c.to_ascii_uppercase() {
-                'K' => 1024f64,
-                'M' => 1024f64.powi(2),
-                'G' => 1024f64.powi(3),
-                'T' => 1024f64.powi(4),
-                _ => return None,
-            };
-            (&t[..i], m)
-        }
-        _ => (t, 1.0),
-    };
+    let (num, unit) = split_size(s)?;
     let x: f64 = num.trim().parse().ok()?;
-    (x.is_finite() && x > 0.0).then_some(x * mult)
+    (x.is_finite() && x > 0.0).then_some(x * unit.map_or(1.0, |u| u.1))
 }
 
 fn read_trimmed(path: &str) -> Option<String> {
