@@ -36,6 +36,29 @@ fn outcome(cmd: &mut Command) -> (bool, String) {
     )
 }
 
+/// `sweep run MANIFEST --out OUT --jobs 1 --plain` under a file size
+/// limit of `blocks` (`ulimit -f`, SIGXFSZ ignored so that writes past it
+/// fail with EFBIG, as they would with ENOSPC): success and stderr.
+fn run_with_file_limit(blocks: u32, manifest: &Path, out: &Path) -> (bool, String) {
+    outcome(
+        Command::new("sh")
+            .args([
+                "-c",
+                &format!(r#"trap '' XFSZ; ulimit -f {blocks} && exec "$0" "$@""#),
+            ])
+            .arg(assert_cmd::cargo::cargo_bin("sweep"))
+            .args([
+                "run",
+                s(manifest),
+                "--out",
+                s(out),
+                "--jobs",
+                "1",
+                "--plain",
+            ]),
+    )
+}
+
 /// Files `DIR/jobs/*.ext`.
 fn job_files(out: &Path, ext: &str) -> usize {
     fs::read_dir(out.join("jobs"))
@@ -85,12 +108,7 @@ fn a_job_file_that_cannot_be_written_stops_the_run_and_a_rerun_resumes() {
     fs::write(&m, MIXED).unwrap();
     let out = tmp.path().join("out");
     // 32 blocks: 16 KB (dash) or 32 KB (bash), either between the sizes.
-    let (ok, err) = outcome(
-        Command::new("sh")
-            .args(["-c", r#"trap '' XFSZ; ulimit -f 32 && exec "$0" "$@""#])
-            .arg(assert_cmd::cargo::cargo_bin("sweep"))
-            .args(["run", s(&m), "--out", s(&out), "--jobs", "1", "--plain"]),
-    );
+    let (ok, err) = run_with_file_limit(32, &m, &out);
     assert!(!ok, "{err}");
     let jobs = out.join("jobs");
     assert!(
@@ -146,12 +164,7 @@ fn a_failed_probe_leaves_no_file() {
     let m = tmp.path().join("mixed.json");
     fs::write(&m, MIXED).unwrap();
     let out = tmp.path().join("out");
-    let (ok, err) = outcome(
-        Command::new("sh")
-            .args(["-c", r#"trap '' XFSZ; ulimit -f 0 && exec "$0" "$@""#])
-            .arg(assert_cmd::cargo::cargo_bin("sweep"))
-            .args(["run", s(&m), "--out", s(&out), "--jobs", "1", "--plain"]),
-    );
+    let (ok, err) = run_with_file_limit(0, &m, &out);
     assert!(!ok && err.contains("cannot write in"), "{err}");
     let probes: Vec<_> = fs::read_dir(&out)
         .unwrap()
