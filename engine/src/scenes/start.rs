@@ -1,6 +1,7 @@
 //! Initial configurations shared by the hard-sphere scenes: positions by
-//! random insertion, or at high density a lattice melted by elastic
-//! collisions (said in the realization's notes).
+//! random insertion, or at high density a lattice given elastic collisions,
+//! which melt it below the elastic fluid's limit (the realization's notes
+//! say which, and whether it then collides at the fluid's rate).
 
 use crate::edmd::Edmd;
 use crate::error::EngineError;
