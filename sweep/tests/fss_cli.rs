@@ -362,3 +362,61 @@ fn group_by_and_ignore_refuse_a_parameter_no_point_has() {
     args.ignore = vec!["phi".into()];
     assert_eq!(execute(&args).unwrap().len(), 1);
 }
+
+/// `--min-size` / `--max-size` collapse a chosen range of sizes (to see
+/// whether the exponents drift as the smallest boxes go), list the sizes
+/// left out, keep the plots of all sizes, and refuse a range with no size.
+#[test]
+fn a_range_of_sizes_can_be_chosen() {
+    let scratch = tmp("sizes");
+    let dir = scratch.path();
+    let file = dir.join("s.h5");
+    ensemble(&file, 1.0, 1.5, "0.9", 7);
+    let mut args = CollapseArgs::new(vec![file]);
+    args.n_bootstrap = 0;
+    args.min_size = Some(16.0);
+    let r = execute(&args).unwrap();
+    let text = render_text(&r);
+    assert!(text.contains("L = 16, 32, 64"), "{text}");
+    assert_eq!(r[0].skipped.len(), 1, "{:?}", r[0].skipped);
+    assert!(
+        r[0].skipped[0].contains("L = 8, below --min-size 16"),
+        "{:?}",
+        r[0].skipped
+    );
+    assert!(
+        r[0].plots
+            .iter()
+            .all(|p| p.to_string_lossy().contains("s_T_Lmin=16_")),
+        "{:?}",
+        r[0].plots
+    );
+    assert!(
+        (r[0].result.theta - 1.0).abs() < 0.05,
+        "{}",
+        r[0].result.theta
+    );
+
+    args.max_size = Some(32.0);
+    let r = execute(&args).unwrap();
+    assert!(
+        render_text(&r).contains("L = 16, 32 "),
+        "{}",
+        render_text(&r)
+    );
+    assert_eq!(r[0].skipped.len(), 2, "{:?}", r[0].skipped);
+
+    args.min_size = Some(100.0);
+    args.max_size = None;
+    let e = format!("{:#}", execute(&args).unwrap_err());
+    assert!(
+        e.contains("--min-size 100 leaves no size to collapse") && e.contains("L = 8, 16, 32, 64"),
+        "{e}"
+    );
+    args.max_size = Some(50.0);
+    let e = execute(&args).unwrap_err().to_string();
+    assert!(
+        e.contains("--min-size = 100 must not be above --max-size = 50"),
+        "{e}"
+    );
+}

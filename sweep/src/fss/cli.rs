@@ -36,6 +36,13 @@ pub struct CollapseArgs {
     /// lambda^(z theta) f(t lambda^z). Points where it is <= 0 are skipped.
     #[arg(long, default_value = "L", value_parser = SizeParam::parse, allow_hyphen_values = true)]
     pub size: SizeParam,
+    /// Leave out the sizes below this value of the size parameter (to see
+    /// whether the exponents drift as the smallest sizes go).
+    #[arg(long)]
+    pub min_size: Option<f64>,
+    /// Leave out the sizes above this value of the size parameter.
+    #[arg(long)]
+    pub max_size: Option<f64>,
     /// Ignore samples before this time.
     #[arg(long)]
     pub t_min: Option<f64>,
@@ -100,6 +107,8 @@ impl CollapseArgs {
             files,
             observable: "T".into(),
             size: SizeParam::default(),
+            min_size: None,
+            max_size: None,
             t_min: None,
             t_max: None,
             x_min: None,
@@ -131,6 +140,8 @@ impl CollapseArgs {
             Ok(())
         };
         for (n, v) in [
+            ("min-size", self.min_size),
+            ("max-size", self.max_size),
             ("t-min", self.t_min),
             ("t-max", self.t_max),
             ("x-min", self.x_min),
@@ -149,6 +160,11 @@ impl CollapseArgs {
         if let (Some(a), Some(b)) = (self.t_min, self.t_max) {
             if a >= b {
                 bail!("--t-min = {a} must be below --t-max = {b}");
+            }
+        }
+        if let (Some(a), Some(b)) = (self.min_size, self.max_size) {
+            if a > b {
+                bail!("--min-size = {a} must not be above --max-size = {b}");
             }
         }
         if let (Some(a), Some(b)) = (self.x_min, self.x_max) {
@@ -212,7 +228,8 @@ pub struct GroupReport {
 /// Run the analysis and write the plots; nothing is printed.
 pub fn execute(args: &CollapseArgs) -> anyhow::Result<Vec<GroupReport>> {
     let opts = args.options()?;
-    let (series, skipped) = read_files_sized(&args.files, &args.observable, &args.size)?;
+    let (series, mut skipped) = read_files_sized(&args.files, &args.observable, &args.size)?;
+    let series = sizes_chosen(args, series, &mut skipped)?;
     if series.is_empty() {
         let files = args
             .files
@@ -531,6 +548,47 @@ fn title(g: &Group) -> String {
     parts.join(", ")
 }
 
+/// The series whose size is within `--min-size` / `--max-size`; the others
+/// are listed in `skipped`. Refuses a range that leaves no size.
+fn sizes_chosen(
+    args: &CollapseArgs,
+    series: Vec<SizeSeries>,
+    skipped: &mut Vec<String>,
+) -> anyhow::Result<Vec<SizeSeries>> {
+    let (lo, hi) = (args.min_size, args.max_size);
+    if lo.is_none() && hi.is_none() {
+        return Ok(series);
+    }
+    let mut sizes: Vec<f64> = series.iter().map(|s| s.l).collect();
+    sizes.sort_by(f64::total_cmp);
+    sizes.dedup();
+    let (kept, left): (Vec<_>, Vec<_>) = series
+        .into_iter()
+        .partition(|s| lo.is_none_or(|a| s.l >= a) && hi.is_none_or(|b| s.l <= b));
+    let key = args.size.symbol();
+    if kept.is_empty() && !left.is_empty() {
+        let all: Vec<String> = sizes.iter().map(|l| l.to_string()).collect();
+        let given: Vec<String> = [("--min-size", lo), ("--max-size", hi)]
+            .iter()
+            .filter_map(|(name, v)| v.map(|v| format!("{name} {v}")))
+            .collect();
+        bail!(
+            "{} leaves no size to collapse: the points have {key} = {}",
+            given.join(" and "),
+            all.join(", ")
+        );
+    }
+    for s in &left {
+        let bound = if lo.is_some_and(|a| s.l < a) {
+            format!("below --min-size {}", lo.unwrap_or_default())
+        } else {
+            format!("above --max-size {}", hi.unwrap_or_default())
+        };
+        skipped.push(format!("{} ({key} = {}, {bound})", s.source, s.l));
+    }
+    Ok(kept)
+}
+
 fn plot_base(args: &CollapseArgs, g: &Group) -> PathBuf {
     let first = &args.files[0];
     let dir = args
@@ -542,6 +600,12 @@ fn plot_base(args: &CollapseArgs, g: &Group) -> PathBuf {
     for (k, v) in &g.key {
         name.push('_');
         name.push_str(&format!("{k}={v}"));
+    }
+    // A chosen range of sizes does not write over the plots of all sizes.
+    for (tag, bound) in [("min", args.min_size), ("max", args.max_size)] {
+        if let Some(b) = bound {
+            name.push_str(&format!("_{}{tag}={b}", args.size.key));
+        }
     }
     let name: String = name
         .chars()
