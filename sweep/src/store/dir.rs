@@ -22,7 +22,11 @@
 //! exclusively by `run`, `assemble` and `--fresh`, shared by `--shard` runs
 //! (which also hold `DIR/.lock-shard-<i>-of-<n>` exclusively), so shards of
 //! one Slurm array run side by side but never alongside a full run. flock
-//! is reliable on local file systems; on NFS it depends on the mount.
+//! is reliable on local file systems; on NFS it depends on the mount. The
+//! exclusive holder writes who it is into the lock file (for `sweep
+//! status` and the refusal of a second run); a lock file holding anything
+//! else than such a line (a user's own `DIR/.lock`) is refused, before any
+//! work, instead of being overwritten.
 
 use super::checkpoint::JobCheckpoint;
 use super::job::{read_verified, write_atomic, JobRecord, NewFiles};
@@ -161,6 +165,14 @@ pub enum DirError {
          (if it is a copy an earlier run left, delete it)"
     )]
     ForeignManifest { path: String, dir: String },
+    /// A lock file (`DIR/.lock`, `DIR/.lock-shard-<i>-of-<n>`) holds what
+    /// no sweep writes there; a sweep would replace it with its lock line.
+    #[error(
+        "{path} holds {content}, not a sweep's lock line (allowed there: an empty file, or one line \
+         like \"`sweep run`, pid 4242 on HOST, since TIME\"); a sweep writes its lock line into this \
+         file, which would replace what it holds, so nothing was run. Move it away, or use another --out"
+    )]
+    ForeignLock { path: String, content: String },
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> DirError + '_ {
@@ -247,14 +259,38 @@ impl SweepDir {
         Ok(())
     }
 
+    /// Opens (creating it if absent) the lock file `path`, refusing one
+    /// that holds anything but what sweeps write there (see
+    /// [`is_lock_text`]): the exclusive holder replaces the content with
+    /// its lock line, so a user's own `DIR/.lock` would be lost (found by
+    /// an audit). Shared holders refuse it too, so that shards of an array
+    /// do not run for hours before the assembly refuses.
     fn open_lock(&self, path: &Path) -> Result<fs::File, DirError> {
-        fs::OpenOptions::new()
+        let mut f = fs::OpenOptions::new()
             .read(true)
             .write(true)
             .create(true)
             .truncate(false)
             .open(path)
-            .map_err(io(path))
+            .map_err(io(path))?;
+        // A lock line is short: more than this is not one.
+        let mut head = Vec::new();
+        (&mut f)
+            .take(LOCK_TEXT_MAX as u64 + 1)
+            .read_to_end(&mut head)
+            .map_err(io(path))?;
+        if !is_lock_text(&head) {
+            let text = String::from_utf8_lossy(&head);
+            let mut shown: String = text.chars().take(60).collect();
+            if shown.len() < text.len() {
+                shown.push_str("...");
+            }
+            return Err(DirError::ForeignLock {
+                path: path.display().to_string(),
+                content: format!("{shown:?}"),
+            });
+        }
+        Ok(f)
     }
 
     fn holder(f: &mut fs::File) -> String {
@@ -865,6 +901,39 @@ fn listing(d: &Path) -> std::collections::HashSet<String> {
 /// The start of a shard's lock file's name (`.lock-shard-<i>-of-<n>`).
 const SHARD_LOCK: &str = ".lock-shard-";
 
+/// The longest content of a lock file that [`is_lock_text`] reads.
+const LOCK_TEXT_MAX: usize = 1024;
+
+/// Whether `text` is what a sweep leaves in a lock file: nothing (a shared
+/// holder creates the file without writing; an exclusive one empties it
+/// before writing), or the one line of `write_holder`, "`<what>`, pid
+/// <pid> on <host>, since <time>" (`<what>`: `sweep run`, `sweep
+/// assemble`, `sweep run --shard`, or a library caller's text). That line
+/// is unchanged since the first version, so lock files of earlier versions
+/// are taken as before.
+fn is_lock_text(text: &[u8]) -> bool {
+    let Ok(text) = std::str::from_utf8(text) else {
+        return false;
+    };
+    let line = text.trim();
+    if line.is_empty() {
+        return true;
+    }
+    let Some((what, rest)) = line.split_once("`, pid ") else {
+        return false;
+    };
+    let Some((pid, rest)) = rest.split_once(" on ") else {
+        return false;
+    };
+    text.len() <= LOCK_TEXT_MAX
+        && !line.contains('\n')
+        && what.len() > 1
+        && what.starts_with('`')
+        && !pid.is_empty()
+        && pid.bytes().all(|b| b.is_ascii_digit())
+        && rest.contains(", since ")
+}
+
 /// The name of [`SweepDir::check_writable`]'s probe files (as temporaries).
 const PROBE: &str = "sweep-write-probe";
 
@@ -1062,6 +1131,38 @@ mod tests {
         dir.write_record(&plan4, &four, ManifestCopy::UnlessCovered)
             .unwrap();
         assert_eq!(copy(), four);
+    }
+
+    /// What `write_holder` writes, and an empty file, are lock text; a
+    /// user's notes, a longer text or several lines are not.
+    #[test]
+    fn lock_text_is_told_from_a_users_file() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join(".lock");
+        let mut f = fs::File::create(&p).unwrap();
+        SweepDir::write_holder(&mut f, "sweep run --shard");
+        drop(f);
+        assert!(is_lock_text(&fs::read(&p).unwrap()));
+        for ok in [
+            "",
+            "\n",
+            "`sweep assemble`, pid 17 on login1.example, since 2025-12-31T23:59:59Z\n",
+            "`sweep run`, pid 1 on a host on b, since x",
+        ] {
+            assert!(is_lock_text(ok.as_bytes()), "{ok:?}");
+        }
+        for foreign in [
+            "my notes\n",
+            "make, pid 17 on h, since t",
+            "`sweep run`, pid x17 on h, since t",
+            "`sweep run`, pid 17 on h, since t\nmore notes\n",
+            "`sweep run`, pid 17 on h",
+        ] {
+            assert!(!is_lock_text(foreign.as_bytes()), "{foreign:?}");
+        }
+        let long = format!("`sweep run`, pid 1 on {}, since t", "h".repeat(2000));
+        assert!(!is_lock_text(long.as_bytes()));
+        assert!(!is_lock_text(b"`sweep run`, pid 1 on \xff, since t"));
     }
 
     /// `--fresh` and the scan delete by name: job, failure and checkpoint

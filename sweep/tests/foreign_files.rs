@@ -1,0 +1,107 @@
+//! Files of the user's at names a sweep uses for itself: `DIR/.lock` (and
+//! the shard locks `DIR/.lock-shard-<i>-of-<n>`) holding anything but a
+//! sweep's lock line is refused before any work instead of being
+//! overwritten, while lock files that earlier runs left (empty, or with
+//! their lock line) are used as before.
+
+use assert_cmd::Command;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// 4 tiny jobs (2 points x 2 seeds).
+const TINY: &str = r#"{
+  "name": "own", "scene": "free_cooling", "dim": 2, "L": 12, "phi": 0.15,
+  "r": [0.9, 0.7], "delta": 1e-4, "t_max": 30, "samples": 12, "seeds": 2
+}"#;
+
+fn setup() -> (tempfile::TempDir, PathBuf, PathBuf) {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = tmp.path().join("own.json");
+    fs::write(&m, TINY).unwrap();
+    let out = tmp.path().join("out");
+    (tmp, m, out)
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Success and stderr of `sweep args`.
+fn sweep(args: &[&str]) -> (bool, String) {
+    let o = Command::cargo_bin("sweep")
+        .unwrap()
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn job_files(out: &Path) -> usize {
+    fs::read_dir(out.join("jobs"))
+        .map(|rd| {
+            rd.flatten()
+                .filter(|e| e.file_name().to_string_lossy().ends_with(".job"))
+                .count()
+        })
+        .unwrap_or(0)
+}
+
+/// Found by an audit: a user's own `DIR/.lock` was replaced by the lock
+/// line of `sweep run`. Now `run`, `assemble` and shards refuse it, naming
+/// the file and what it holds, before any job runs, and leave it as it was.
+#[test]
+fn a_users_lock_file_is_refused_and_kept() {
+    let (_tmp, m, out) = setup();
+    fs::create_dir_all(&out).unwrap();
+    let mine = "my lock combination: 12-34-56\n";
+    for name in [".lock", ".lock-shard-1-of-2"] {
+        let lock = out.join(name);
+        fs::write(&lock, mine).unwrap();
+        for args in [
+            vec!["run", s(&m), "--out", s(&out), "--jobs", "1"],
+            vec!["run", s(&m), "--out", s(&out), "--shard", "1/2"],
+            vec!["assemble", s(&m), "--out", s(&out)],
+        ] {
+            if name != ".lock" && !args.contains(&"--shard") {
+                continue; // only a shard run uses the shard's lock
+            }
+            let (ok, err) = sweep(&args);
+            assert!(!ok, "{args:?} was not refused:\n{err}");
+            assert!(err.contains(s(&lock)), "{args:?}: {err}");
+            assert!(err.contains("my lock combination"), "{args:?}: {err}");
+            assert!(err.contains("Move it away"), "{args:?}: {err}");
+            assert_eq!(fs::read_to_string(&lock).unwrap(), mine, "{args:?}");
+            assert_eq!(job_files(&out), 0, "{args:?} ran jobs");
+        }
+        fs::remove_file(&lock).unwrap();
+    }
+}
+
+/// Lock files a sweep left: empty (a shared lock creates it so), or with
+/// the lock line of this or an earlier version, are taken as before.
+#[test]
+fn lock_files_a_sweep_left_are_used() {
+    let (_tmp, m, out) = setup();
+    fs::create_dir_all(&out).unwrap();
+    fs::write(out.join(".lock"), "").unwrap();
+    fs::write(
+        out.join(".lock-shard-1-of-2"),
+        "`sweep run --shard`, pid 4242 on node17, since 2026-01-02T03:04:05Z\n",
+    )
+    .unwrap();
+    let (ok, err) = sweep(&["run", s(&m), "--out", s(&out), "--shard", "1/2"]);
+    assert!(ok, "{err}");
+    fs::write(
+        out.join(".lock"),
+        "`sweep assemble`, pid 17 on login1.cluster.example, since 2025-12-31T23:59:59Z\n",
+    )
+    .unwrap();
+    let (ok, err) = sweep(&["run", s(&m), "--out", s(&out), "--jobs", "1"]);
+    assert!(ok, "{err}");
+    assert_eq!(job_files(&out), 4);
+    let line = fs::read_to_string(out.join(".lock")).unwrap();
+    assert!(line.starts_with("`sweep run`, pid "), "{line}");
+}
