@@ -2,7 +2,8 @@
 //! the shard locks `DIR/.lock-shard-<i>-of-<n>`) holding anything but a
 //! sweep's lock line is refused before any work instead of being
 //! overwritten, while lock files that earlier runs left (empty, or with
-//! their lock line) are used as before.
+//! their lock line) are used as before; and `DIR/<name>.h5.tmp`, the
+//! ensemble's temporary of earlier versions, is no longer deleted.
 
 use assert_cmd::Command;
 use std::fs;
@@ -104,4 +105,33 @@ fn lock_files_a_sweep_left_are_used() {
     assert_eq!(job_files(&out), 4);
     let line = fs::read_to_string(out.join(".lock")).unwrap();
     assert!(line.starts_with("`sweep run`, pid "), "{line}");
+}
+
+/// Found by an audit: writing the ensemble deleted `DIR/<name>.h5.tmp`
+/// first, a name in no sweep's namespace (no leading dot, no pid) that a
+/// user's file may have. It stays now; the ensemble goes through a hidden
+/// temporary of the sweep's own pattern, which is gone after the run.
+#[test]
+fn a_file_at_the_old_ensemble_temporary_name_stays() {
+    let (_tmp, m, out) = setup();
+    fs::create_dir_all(&out).unwrap();
+    let old_tmp = out.join("own.h5.tmp");
+    fs::write(&old_tmp, "my copy of the ensemble\n").unwrap();
+    // A temporary a killed assembly left (a pid no process has).
+    let stale = out.join(".own.h5.tmp-4194305");
+    fs::write(&stale, "torn").unwrap();
+    let (ok, err) = sweep(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
+    assert!(ok, "{err}");
+    assert!(out.join("own.h5").is_file());
+    assert_eq!(
+        fs::read_to_string(&old_tmp).unwrap(),
+        "my copy of the ensemble\n"
+    );
+    let names: Vec<String> = fs::read_dir(&out)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp"))
+        .collect();
+    assert_eq!(names, ["own.h5.tmp"], "temporaries left: {names:?}");
 }

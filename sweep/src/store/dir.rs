@@ -674,10 +674,11 @@ impl SweepDir {
 
     /// Each directory a sweep writes files into, with the test of which of
     /// its files are a sweep's: `--fresh` and the scan delete by these
-    /// (in DIR itself only probes; its other files are named one by one).
+    /// (in DIR itself only probes and ensemble temporaries; its other files
+    /// are named one by one).
     fn own_files(&self) -> [(PathBuf, OwnFile); 3] {
         [
-            (self.root.clone(), is_root_probe),
+            (self.root.clone(), is_root_temporary),
             (self.jobs(), is_job_dir_file),
             (self.checkpoints(), is_checkpoint_dir_file),
         ]
@@ -1009,9 +1010,14 @@ fn lock_soon(f: &fs::File, exclusive: bool) -> bool {
 /// Tells by its name whether a file of one directory is a sweep's.
 type OwnFile = fn(&str) -> bool;
 
-/// Whether `name` in DIR itself is a probe (one a failed write left).
-fn is_root_probe(name: &str) -> bool {
-    temporary_of(name).is_some_and(is_probe)
+/// Whether `name` in DIR itself is a temporary a sweep writes there and
+/// that a killed or failed write may leave: a probe, or the temporary of
+/// an ensemble file (`.<name>.h5.tmp-<pid>`, see
+/// [`super::h5::ensemble_temporary`]). Earlier versions' ensemble
+/// temporary `<name>.h5.tmp` is not among them: a user's file may have that
+/// name.
+fn is_root_temporary(name: &str) -> bool {
+    temporary_of(name).is_some_and(|of| is_probe(of) || of.ends_with(".h5"))
 }
 
 /// Whether `of` (a temporary's stem) is a writability probe.
@@ -1189,6 +1195,11 @@ mod tests {
             format!("{id}.ckpt"),
         ] {
             assert!(!is_job_dir_file(&foreign), "{foreign}");
+        }
+        assert!(is_root_temporary(".sweep-write-probe-h-1.tmp-7"));
+        assert!(is_root_temporary(".run.v2.h5.tmp-4242"));
+        for foreign in ["run.h5.tmp", "run.h5", ".run.h5.tmp-", ".notes.txt.tmp-1"] {
+            assert!(!is_root_temporary(foreign), "{foreign}");
         }
         assert!(is_checkpoint_dir_file(&format!("{id}.ckpt")));
         assert!(is_checkpoint_dir_file(&format!(".{id}.ckpt.tmp-9")));

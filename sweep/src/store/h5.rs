@@ -1,8 +1,8 @@
 //! Writes and reads the HDF5 ensemble file (layout: see the `store` module).
 //!
 //! The writer is called by one thread only (hdf5-metno serialises every HDF5
-//! call behind a global lock anyway). It writes `<file>.tmp` and renames it,
-//! so readers never see a half-written ensemble. [`read_ensemble`] is the
+//! call behind a global lock anyway). It writes `.<file>.tmp-<pid>` and
+//! renames it, so readers never see a half-written ensemble. [`read_ensemble`] is the
 //! reader other modules (status, export, plots, finite-size scaling) use.
 
 use super::{mean_stderr, names, prov, root, JobRecord, LAYOUT, POINTS, PROVENANCE};
@@ -146,18 +146,45 @@ impl Kit {
 }
 
 /// Writes the ensemble of `plan` from `records[i]` (the realizations of
-/// `plan.points[i]`, sorted by seed) to `path`, atomically.
+/// `plan.points[i]`, sorted by seed) to `path`, atomically, through the
+/// temporary [`ensemble_temporary`] (removed again if writing fails).
+///
+/// The caller holds the directory's exclusive lock (`sweep run`,
+/// `sweep assemble`), so no other sweep writes this ensemble now.
 pub fn write_ensemble(
     path: &Path,
     plan: &Plan,
     manifest_text: &str,
     records: &[Vec<JobRecord>],
 ) -> Result<(), StoreError> {
-    let tmp = path.with_extension("h5.tmp");
+    let tmp = ensemble_temporary(path);
+    // Removing a file at this name loses nothing: the name is the
+    // sweeps' own pattern for temporaries, hidden and ending in this
+    // process's id, and under the lock a file there can only be the
+    // temporary of an earlier process with the same id that was killed
+    // while writing (in containers, pids repeat). Earlier versions wrote
+    // `<file>.tmp` and deleted whatever had that name first, which may be
+    // a user's file (a copy of the ensemble kept aside; found by an
+    // audit); that name is left alone now. The file is then created with
+    // O_EXCL, so nothing that appears at the name meanwhile is truncated.
     let _ = std::fs::remove_file(&tmp);
-    write_file(&tmp, plan, manifest_text, records).map_err(|e| err(path, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| err(path, e))?;
-    Ok(())
+    let written = write_file(&tmp, plan, manifest_text, records)
+        .map_err(|e| err(path, e))
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| err(path, e)));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
+}
+
+/// The temporary an ensemble file `DIR/<file>` is written to:
+/// `DIR/.<file>.tmp-<pid>`, the pattern of the sweeps' other temporaries
+/// (a full run's scan and `--fresh` remove stray ones in DIR).
+pub fn ensemble_temporary(path: &Path) -> std::path::PathBuf {
+    let name = path
+        .file_name()
+        .map_or_else(|| "ensemble".into(), |n| n.to_string_lossy());
+    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
 
 fn write_file(
@@ -168,7 +195,7 @@ fn write_file(
 ) -> h5::Result<()> {
     let f = h5::File::with_options()
         .with_fcpl(|p| p.obj_track_times(false))
-        .create(path)?;
+        .create_excl(path)?;
     let kit = Kit::new()?;
     kit.attr_str(&f, root::LAYOUT, LAYOUT)?;
     kit.attr_str(&f, root::NAME, &plan.name)?;
