@@ -47,6 +47,16 @@
 //! A resubmission (`sweep slurm ... --submit` again) covers only the missing
 //! jobs and supersedes a still-pending assembly job of an earlier submission.
 //!
+//! **Files already there.** A submission writes no file that exists: its
+//! number is the first after the recorded ones none of whose files exist
+//! (see `new_submission_id`: a deleted `submissions.json` restarted the
+//! numbering at 001 over the scripts and task lists of the first
+//! submission, found by an audit), and each file is created with `O_EXCL`
+//! (`write_new`), refusing with its name what appeared meanwhile. Only
+//! `submissions.json` is replaced, after it was read as a record of
+//! submissions (one that is not is refused). The tasks' logs are named by
+//! Slurm's job ids, which the cluster does not reuse.
+//!
 //! **The cluster view** ([`status_lines`]) joins `submissions.json`, the
 //! task job lists, `DIR/jobs/` and the task logs (plus `squeue` when
 //! available): which task owns what, what finished, what failed and why.
@@ -194,7 +204,15 @@ impl SlurmDir {
 pub fn read_submissions(out: &Path) -> Result<Submissions> {
     let p = SlurmDir::new(out).submissions();
     match fs::read_to_string(&p) {
-        Ok(s) => serde_json::from_str(&s).with_context(|| format!("{} is not valid", p.display())),
+        Ok(s) => serde_json::from_str(&s).with_context(|| {
+            format!(
+                "{} is not a record of `sweep slurm` submissions (format {SUBMISSIONS_FORMAT}); \
+                 restore it, or move it away (a new submission then takes the first number \
+                 whose files are not in {})",
+                p.display(),
+                p.parent().unwrap_or(Path::new(".")).display()
+            )
+        }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Submissions {
             format: SUBMISSIONS_FORMAT.into(),
             submissions: vec![],
@@ -209,6 +227,89 @@ fn write_submissions(out: &Path, s: &Submissions) -> Result<()> {
     fs::write(&tmp, serde_json::to_string_pretty(s)?)
         .with_context(|| format!("cannot write {}", tmp.display()))?;
     fs::rename(&tmp, &p).with_context(|| format!("cannot write {}", p.display()))
+}
+
+/// Submission ids that files under `DIR/slurm/` belong to, recorded in
+/// `submissions.json` or not: `array-<sub>-<c>.sbatch`,
+/// `assemble-<sub>.sbatch`, `tasks/<sub>` and `logs/assemble-<sub>-<j>.out`.
+/// (The tasks' logs `logs/<A>_<a>.out` are named by Slurm's job ids.)
+fn submissions_on_disk(sd: &SlurmDir) -> BTreeSet<String> {
+    let names = |d: &Path| -> Vec<String> {
+        fs::read_dir(d)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect()
+    };
+    let mut ids = BTreeSet::new();
+    for n in names(&sd.root) {
+        if let Some(sub) = n.strip_prefix("array-").and_then(|r| r.split_once('-')) {
+            ids.insert(sub.0.to_string());
+        } else if let Some(sub) = n
+            .strip_prefix("assemble-")
+            .and_then(|r| r.strip_suffix(".sbatch"))
+        {
+            ids.insert(sub.to_string());
+        }
+    }
+    ids.extend(names(&sd.root.join("tasks")));
+    for n in names(&sd.logs()) {
+        if let Some((sub, _)) = n.strip_prefix("assemble-").and_then(|r| r.rsplit_once('-')) {
+            ids.insert(sub.to_string());
+        }
+    }
+    ids
+}
+
+/// The id of a new submission: the first number after those recorded in
+/// `subs` none of whose files exist under `DIR/slurm/` (see
+/// [`submissions_on_disk`]), so that a submission never writes over the
+/// scripts, task lists or logs of another, even when `submissions.json`
+/// was deleted and numbering would start again at 001 (found by an
+/// audit), or over a user's file at one of its names. Also returns the
+/// ids of files on disk that `subs` does not record.
+fn new_submission_id(subs: &Submissions, sd: &SlurmDir) -> (String, Vec<String>) {
+    let recorded: BTreeSet<&str> = subs.submissions.iter().map(|s| s.id.as_str()).collect();
+    let on_disk = submissions_on_disk(sd);
+    let mut next = subs
+        .submissions
+        .iter()
+        .filter_map(|s| s.id.parse::<usize>().ok())
+        .max()
+        .unwrap_or(0)
+        + 1;
+    while on_disk.contains(&format!("{next:03}")) {
+        next += 1;
+    }
+    let unrecorded = on_disk
+        .into_iter()
+        .filter(|id| !recorded.contains(id.as_str()))
+        .collect();
+    (format!("{next:03}"), unrecorded)
+}
+
+/// Writes a file of the new submission, which must not exist: it is
+/// created with `O_EXCL`, so that `sweep slurm` never replaces a file it
+/// did not decide to write just now ([`new_submission_id`] picks a number
+/// whose files are absent; this catches what appears meanwhile).
+fn write_new(path: &Path, contents: &str) -> Result<()> {
+    use std::io::Write as _;
+    let mut f = match fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+    {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => bail!(
+            "{} already exists, and `sweep slurm` does not replace files it did not write just now; \
+             nothing was submitted. Move it away and run `sweep slurm` again",
+            path.display()
+        ),
+        Err(e) => return Err(e).with_context(|| format!("cannot write {}", path.display())),
+    };
+    f.write_all(contents.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Reads a job list file: one job id per line; blank lines and `#` comments ignored.
@@ -673,6 +774,8 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
     let sd = SlurmDir::new(&out);
     fs::create_dir_all(sd.logs())
         .with_context(|| format!("cannot create {}", sd.logs().display()))?;
+    // Held only with flock and never written or truncated (unlike
+    // `DIR/.lock`), so a file of this name keeps what it holds.
     let lock_path = sd.root.join(".lock");
     let lock = fs::OpenOptions::new()
         .create(true)
@@ -794,20 +897,31 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
         .max_array_size
         .or_else(cluster_max_array_size)
         .unwrap_or(DEFAULT_MAX_ARRAY_SIZE);
-    let sub_id = format!(
-        "{:03}",
-        subs.submissions
-            .iter()
-            .filter_map(|s| s.id.parse::<usize>().ok())
-            .max()
-            .unwrap_or(0)
-            + 1
-    );
+    let (sub_id, unrecorded) = new_submission_id(&subs, &sd);
+    if !unrecorded.is_empty() {
+        errln!(
+            "warning: {} holds files of submission(s) {} that {} does not list (was it deleted or \
+             replaced?); they are kept, this is submission {sub_id}, and tasks of those submissions \
+             that may still be queued or running cannot be excluded",
+            sd.root.display(),
+            unrecorded.join(", "),
+            sd.submissions().display()
+        );
+    }
     let tasks_dir = sd.tasks(&sub_id);
-    fs::create_dir_all(&tasks_dir)
-        .with_context(|| format!("cannot create {}", tasks_dir.display()))?;
+    let tasks_root = sd.root.join("tasks");
+    fs::create_dir_all(&tasks_root)
+        .with_context(|| format!("cannot create {}", tasks_root.display()))?;
+    match fs::create_dir(&tasks_dir) {
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => bail!(
+            "{} already exists, and `sweep slurm` does not write into a submission's directory it did \
+             not create just now; nothing was submitted. Move it away and run `sweep slurm` again",
+            tasks_dir.display()
+        ),
+        r => r.with_context(|| format!("cannot create {}", tasks_dir.display()))?,
+    }
     let frozen = tasks_dir.join("manifest.json");
-    fs::write(&frozen, &text).with_context(|| format!("cannot write {}", frozen.display()))?;
+    write_new(&frozen, &text)?;
     for (shard, ks) in &shards {
         let mut t = format!(
             "# submission {sub_id}, shard {shard}/{n}: jobs of `sweep run --shard {shard}/{n}` unfinished at submission\n"
@@ -816,8 +930,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
             t.push_str(&plan.jobs[k].id);
             t.push('\n');
         }
-        let p = sd.task_list(&sub_id, *shard);
-        fs::write(&p, t).with_context(|| format!("cannot write {}", p.display()))?;
+        write_new(&sd.task_list(&sub_id, *shard), &t)?;
     }
     let common = Common {
         args,
@@ -841,8 +954,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
     };
     for (c, chunk) in shard_ids.chunks(max_array).enumerate() {
         let script = sd.root.join(format!("array-{sub_id}-{c}.sbatch"));
-        fs::write(&script, array_script(&common, &sub_id, c, chunk, n))
-            .with_context(|| format!("cannot write {}", script.display()))?;
+        write_new(&script, &array_script(&common, &sub_id, c, chunk, n))?;
         sub.arrays.push(ArrayJob {
             script: script.display().to_string(),
             job_id: None,
@@ -850,8 +962,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
         });
     }
     let asm = sd.root.join(format!("assemble-{sub_id}.sbatch"));
-    fs::write(&asm, assemble_script(&common, &sub_id))
-        .with_context(|| format!("cannot write {}", asm.display()))?;
+    write_new(&asm, &assemble_script(&common, &sub_id))?;
     sub.assemble = Some(AssembleJob {
         script: asm.display().to_string(),
         job_id: None,
@@ -1319,6 +1430,57 @@ mod tests {
         assert_eq!(c.a.sbatch_args, vec!["--qos=long", "--account=p42"]);
         assert_eq!(c.a.pack, 3);
         assert!(!c.a.submit);
+    }
+
+    /// A file of the new submission is never written over: one that
+    /// exists is refused, naming it and what to do, and stays as it was.
+    #[test]
+    fn new_files_do_not_replace_existing_ones() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("array-001-0.sbatch");
+        write_new(&p, "first\n").unwrap();
+        let e = format!("{:#}", write_new(&p, "second\n").unwrap_err());
+        assert!(e.contains(&p.display().to_string()), "{e}");
+        assert!(e.contains("Move it away"), "{e}");
+        assert_eq!(fs::read_to_string(&p).unwrap(), "first\n");
+    }
+
+    /// The new number skips every number with a file on disk, recorded or
+    /// not, and reports the unrecorded ones.
+    #[test]
+    fn submission_numbers_skip_files_on_disk() {
+        let d = tempfile::tempdir().unwrap();
+        let sd = SlurmDir::new(d.path());
+        fs::create_dir_all(sd.tasks("002")).unwrap();
+        fs::create_dir_all(sd.logs()).unwrap();
+        fs::write(sd.root.join("array-001-3.sbatch"), "").unwrap();
+        fs::write(sd.logs().join("assemble-003-77.out"), "").unwrap();
+        fs::write(sd.root.join("assemble-004.sbatch"), "").unwrap();
+        fs::write(sd.logs().join("12_0.out"), "").unwrap();
+        fs::write(sd.root.join("notes.txt"), "").unwrap();
+        let none = Submissions::default();
+        assert_eq!(
+            new_submission_id(&none, &sd),
+            (
+                "005".into(),
+                vec!["001".into(), "002".into(), "003".into(), "004".into()]
+            )
+        );
+        let recorded = Submissions {
+            format: SUBMISSIONS_FORMAT.into(),
+            submissions: vec![Submission {
+                id: "001".into(),
+                ..Default::default()
+            }],
+        };
+        let (id, unrecorded) = new_submission_id(&recorded, &sd);
+        assert_eq!(id, "005");
+        assert_eq!(unrecorded, ["002", "003", "004"]);
+        let empty = tempfile::tempdir().unwrap();
+        assert_eq!(
+            new_submission_id(&none, &SlurmDir::new(empty.path())),
+            ("001".into(), vec![])
+        );
     }
 
     #[test]
