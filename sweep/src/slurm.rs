@@ -54,8 +54,10 @@
 //! submission, found by an audit), and each file is created with `O_EXCL`
 //! (`write_new`), refusing with its name what appeared meanwhile. Only
 //! `submissions.json` is replaced, after it was read as a record of
-//! submissions (one that is not is refused). The tasks' logs are named by
-//! Slurm's job ids, which the cluster does not reuse.
+//! submissions (one that is not is refused). The tasks' logs
+//! (`logs/<A>_<a>.out`) are named by Slurm's job ids and written by Slurm,
+//! which truncates an existing one: they are safe as long as the cluster
+//! does not hand out a job id again (it does after its state is reset).
 //!
 //! **The cluster view** ([`status_lines`]) joins `submissions.json`, the
 //! task job lists, `DIR/jobs/` and the task logs (plus `squeue` when
