@@ -52,9 +52,10 @@
 //! (see `new_submission_id`: a deleted `submissions.json` restarted the
 //! numbering at 001 over the scripts and task lists of the first
 //! submission, found by an audit), and each file is created with `O_EXCL`
-//! (`write_new`), refusing with its name what appeared meanwhile. Only
-//! `submissions.json` is replaced, after it was read as a record of
-//! submissions (one that is not is refused). The tasks' logs
+//! (`write_new`), refusing with its name what appeared meanwhile. Of the
+//! files under `DIR/slurm/` only `submissions.json` is replaced, after it
+//! was read as a record of submissions (one that is not is refused), and
+//! `.lock` is only flocked. The tasks' logs
 //! (`logs/<A>_<a>.out`) are named by Slurm's job ids and written by Slurm,
 //! which truncates an existing one: they are safe as long as the cluster
 //! does not hand out a job id again (it does after its state is reset).
@@ -261,6 +262,8 @@ fn submissions_on_disk(sd: &SlurmDir) -> BTreeSet<String> {
             ids.insert(sub.to_string());
         }
     }
+    // Submission ids are numbers; `array-notes.txt` is not a script.
+    ids.retain(|id| !id.is_empty() && id.bytes().all(|b| b.is_ascii_digit()));
     ids
 }
 
@@ -1460,6 +1463,8 @@ mod tests {
         fs::write(sd.root.join("assemble-004.sbatch"), "").unwrap();
         fs::write(sd.logs().join("12_0.out"), "").unwrap();
         fs::write(sd.root.join("notes.txt"), "").unwrap();
+        fs::write(sd.root.join("array-my-notes.txt"), "").unwrap();
+        fs::create_dir_all(sd.root.join("tasks/old")).unwrap();
         let none = Submissions::default();
         assert_eq!(
             new_submission_id(&none, &sd),

@@ -5,6 +5,7 @@
 //! 001; a user's own file at one of the names a submission writes was
 //! replaced the same way. Now the new submission takes the first number
 //! none of whose files exist, says why, and every file is created anew.
+//! A user's own `DIR/.lock` is refused before any script is written.
 
 mod slurm_common;
 
@@ -131,4 +132,24 @@ fn an_unreadable_submissions_record_is_refused() {
     assert_eq!(fs::read_to_string(&p).unwrap(), "my notes\n");
     assert!(!out.join("slurm/tasks").exists());
     assert!(!out.join("slurm/array-001-0.sbatch").exists());
+}
+
+/// A user's own `DIR/.lock` is refused by `sweep slurm` too (its tasks
+/// would refuse it, and the assembly would overwrite it), before any
+/// script is written.
+#[test]
+fn a_users_lock_file_is_refused_before_any_script() {
+    let (_tmp, manifest, out) = setup();
+    fs::create_dir_all(&out).unwrap();
+    let lock = out.join(".lock");
+    fs::write(&lock, "my notes\n").unwrap();
+    let e = format!(
+        "{:#}",
+        slurm(&[manifest.to_str().unwrap(), "--out", out.to_str().unwrap()]).unwrap_err()
+    );
+    assert!(e.contains(lock.to_str().unwrap()), "{e}");
+    assert!(e.contains("Move it away"), "{e}");
+    assert_eq!(fs::read_to_string(&lock).unwrap(), "my notes\n");
+    assert!(!out.join("slurm/tasks").exists());
+    assert!(!out.join("slurm/submissions.json").exists());
 }
