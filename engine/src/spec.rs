@@ -466,6 +466,7 @@ pub struct ExplosionSpec {
     /// with at least 8 neighbours in the 8 surrounding squares whose velocity
     /// relative to the local centre of mass satisfies
     /// (v - v_cm) . v_cm/|v_cm| > kappa |v_cm| leaves the plane. None = off.
+    /// kappa >= 0 (finite): see [`KAPPA_RANGE`].
     pub kappa: Option<f64>,
     /// Collisions between two hopping checks, >= 1 (default 100).
     pub n_check: u64,
@@ -631,12 +632,10 @@ impl ExplosionSpec {
             ));
         }
         if let Some(k) = self.kappa {
-            if !k.is_finite() {
-                errs.push(ParamError::new(
-                    "kappa",
-                    k,
-                    "a finite number (hopping threshold)",
-                ));
+            // kappa < 0 would also remove particles that lag behind the
+            // flow of their neighbourhood, which no squeeze pushes out.
+            if !(k.is_finite() && k >= 0.0) {
+                errs.push(ParamError::new("kappa", k, KAPPA_RANGE));
             }
             if self.gas.dim != 2 {
                 errs.push(ParamError::new(
@@ -660,6 +659,17 @@ impl ExplosionSpec {
         errs
     }
 }
+
+/// The allowed hopping thresholds. The rule removes a particle that
+/// moves ahead of the mean velocity v_cm of it and its neighbours, along
+/// v_cm, by more than kappa |v_cm| (physics.md section 5): at kappa = 0
+/// every crowded particle ahead of its neighbourhood's flow leaves, larger
+/// kappa asks for more. A negative kappa would remove particles that lag
+/// behind the flow too (at kappa <= -1 also ones moving against it), which
+/// is no longer a particle squeezed out ahead of its neighbours.
+pub const KAPPA_RANGE: &str = "kappa >= 0 (finite; the excess of a particle's velocity over its \
+     neighbourhood's mean v_cm, along v_cm, in units of |v_cm|, beyond which it hops; a negative \
+     kappa would also remove particles lagging behind the flow)";
 
 /// Ballistic aggregation (physics.md section 4): colliding particles merge.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -115,3 +115,37 @@ fn neighbours_are_the_particles_in_the_eight_unit_squares_around() {
         }
     }
 }
+
+/// kappa is the excess over the neighbourhood's flow a particle needs to
+/// hop: 0 and above only (a negative threshold would remove particles that
+/// lag behind the flow), finite, refused by name with the range before any
+/// work (found by a user audit: negative values were accepted silently).
+#[test]
+fn kappa_must_be_finite_and_non_negative() {
+    let errors = |kappa: f64| {
+        let SceneSpec::Explosion(ex) = spec(Some(kappa)) else {
+            unreachable!()
+        };
+        ex.validate()
+            .iter()
+            .map(|e| e.to_string())
+            .collect::<Vec<_>>()
+    };
+    for ok in [0.0, 0.25, 1.0, 1e12] {
+        assert!(errors(ok).is_empty(), "kappa = {ok}: {:?}", errors(ok));
+    }
+    for bad in [
+        -0.1,
+        -1.0,
+        -0.0 - 1e-300,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ] {
+        let e = errors(bad);
+        assert!(
+            e.len() == 1 && e[0].starts_with("kappa = ") && e[0].contains("kappa >= 0 (finite"),
+            "kappa = {bad}: {e:?}"
+        );
+    }
+}

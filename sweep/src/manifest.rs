@@ -230,7 +230,8 @@ pub const KEYS: &[Key] = &[
         name: "kappa",
         kind: Kind::Float,
         scenes: &[EX],
-        doc: "hopping threshold (absent = no hopping)",
+        doc: "hopping threshold, >= 0 (2D): a crowded moving particle leaves once it moves ahead of its \
+              neighbourhood's mean velocity v_cm, along v_cm, by more than kappa |v_cm| (absent = no hopping)",
     },
     Key {
         name: "n_check",
