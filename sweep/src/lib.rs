@@ -22,9 +22,11 @@
 //! * [`fss`]: finite-size scaling collapse and fits.
 //! * [`plot`]: the figure module (log-log curves with error bands, SVG and PNG).
 //! * [`figures`]: `sweep plot`: an observable of every point of an ensemble file.
+//! * [`args`]: clap parsers of whole-number options (`--jobs`, `--n`, ...): the option, the value and the range in the message.
 //! * [`accuracy`]: `sweep accuracy`: viscoelastic head-on collisions, error against step and wall time.
 
 pub mod accuracy;
+pub mod args;
 pub mod bck;
 pub mod bench;
 pub mod cost;

@@ -47,8 +47,9 @@ enum Command {
         manifest: PathBuf,
         #[command(flatten)]
         out: OutArg,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
+        /// Worker threads (>= 1; default: all cores).
+        #[arg(long, value_name = "N", allow_negative_numbers = true,
+              value_parser = sweep::args::at_least::<usize>(1, "worker threads"))]
         jobs: Option<usize>,
         /// Discard existing results in the output directory first.
         #[arg(long)]
@@ -85,7 +86,7 @@ enum Command {
         #[command(flatten)]
         out: OutArg,
         /// Relative standard error to reach, e.g. 0.01 (of one observable, see --observable).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         target_error: Option<f64>,
         /// The observable of --target-error (default: T where stored, else R).
         #[arg(long, requires = "target_error", value_name = "NAME")]
@@ -106,21 +107,26 @@ enum Command {
     },
     /// Engine throughput: collisions per second, bytes per particle, set-up time.
     Bench {
-        #[arg(long, default_value_t = 3)]
+        #[arg(long, default_value_t = 3, allow_negative_numbers = true,
+              value_parser = sweep::args::count::<usize>(2, 3, "dimensions: disks or spheres"))]
         dim: usize,
-        #[arg(long, default_value_t = 10_000)]
+        /// Particles (>= 2).
+        #[arg(long, default_value_t = 10_000, allow_negative_numbers = true,
+              value_parser = sweep::args::at_least::<usize>(2, "particles"))]
         n: usize,
-        #[arg(long, default_value_t = 0.2)]
+        #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
         phi: f64,
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         r: f64,
-        #[arg(long, default_value_t = 0.0)]
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         delta: f64,
         /// Tangential restitution: rough particles (q = 1/2 in 2D, 2/5 in 3D;
         /// -1 runs as smooth, as a scene would).
         #[arg(long, allow_negative_numbers = true)]
         beta: Option<f64>,
-        #[arg(long, default_value_t = 1_000_000)]
+        /// Collisions to time (>= 1).
+        #[arg(long, default_value_t = 1_000_000, allow_negative_numbers = true,
+              value_parser = sweep::args::at_least::<u64>(1, "collisions to time"))]
         collisions: u64,
         #[arg(long)]
         json: bool,
@@ -212,9 +218,6 @@ fn real_main() -> Result<()> {
                 ..Default::default()
             };
             if let Some(j) = jobs {
-                if j == 0 {
-                    bail!("--jobs 0: give at least 1 worker");
-                }
                 opts.jobs = j;
             }
             let fit = budget.parallel(opts.jobs);

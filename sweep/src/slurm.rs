@@ -89,20 +89,24 @@ pub struct SlurmArgs {
     #[arg(long, value_name = "HH:MM:SS")]
     pub time: Option<String>,
     /// CPUs per array task; also the task's `sweep run --jobs` (>= 1).
-    #[arg(long, default_value_t = 1, value_name = "C")]
+    #[arg(long, default_value_t = 1, value_name = "C", allow_negative_numbers = true,
+          value_parser = crate::args::at_least::<usize>(1, "CPUs per array task"))]
     pub cpus_per_task: usize,
     /// Memory per task node share, e.g. 4G (`sbatch --mem`).
     #[arg(long, value_name = "M")]
     pub mem: Option<String>,
     /// Run at most K array tasks at once (the `%K` throttle).
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", allow_negative_numbers = true,
+          value_parser = crate::args::at_least::<usize>(1, "array tasks at once"))]
     pub array_limit: Option<usize>,
     /// Split arrays with more than M tasks into several array jobs
     /// (default: the cluster's MaxArraySize from `scontrol show config`, else 1001).
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true,
+          value_parser = crate::args::at_least::<usize>(1, "array tasks per array job"))]
     pub max_array_size: Option<usize>,
     /// Jobs (point, seed) per array task (>= 1).
-    #[arg(long, default_value_t = 1, value_name = "S")]
+    #[arg(long, default_value_t = 1, value_name = "S", allow_negative_numbers = true,
+          value_parser = crate::args::at_least::<usize>(1, "jobs per array task"))]
     pub pack: usize,
     /// Passed to the tasks' `sweep run`: checkpoint running jobs at most this
     /// often (e.g. 30m), so a task cut off by `--time` loses little when resubmitted.

@@ -134,10 +134,16 @@ fn bad_options_refused() {
     fs::write(&manifest, TINY).unwrap();
     let m = manifest.to_str().unwrap();
     for (args, expect) in [
-        (vec![m, "--pack", "0"], "--pack 0"),
+        (
+            vec![m, "--pack", "0"],
+            "'0' for '--pack <S>': give a whole number of at least 1",
+        ),
         (vec![m, "--time", "2h"], "--time \"2h\""),
         (vec![m, "--mem", "4GB"], "--mem \"4GB\""),
-        (vec![m, "--array-limit", "0"], "--array-limit 0"),
+        (
+            vec![m, "--array-limit", "0"],
+            "'0' for '--array-limit <K>': give a whole number of at least 1",
+        ),
         (vec![m, "--out", "/tmp/a b"], "whitespace"),
     ] {
         let e = format!("{:#}", slurm(&args).unwrap_err());

@@ -86,10 +86,12 @@ pub struct CollapseArgs {
     #[arg(long)]
     pub no_plots: bool,
     /// Bootstrap replicates over realizations (0: no error bars).
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = 200, allow_negative_numbers = true,
+          value_parser = crate::args::at_least::<usize>(0, "bootstrap replicates; 0: no error bars"))]
     pub n_bootstrap: usize,
     /// Seed of the bootstrap generator.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true,
+          value_parser = crate::args::at_least::<u64>(0, "a seed"))]
     pub seed: u64,
 }
 
