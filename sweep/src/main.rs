@@ -47,7 +47,10 @@ enum Command {
         manifest: PathBuf,
         #[command(flatten)]
         out: OutArg,
-        /// Worker threads (>= 1; default: all cores).
+        /// Worker threads (>= 1). Default: RAYON_NUM_THREADS when set (0: as if
+        /// unset), else SLURM_CPUS_PER_TASK, else all cores this process may
+        /// use; --jobs overrides both variables. Results are identical for any
+        /// number (only the speed changes).
         #[arg(long, value_name = "N", allow_negative_numbers = true,
               value_parser = sweep::args::at_least::<usize>(1, "worker threads"))]
         jobs: Option<usize>,
@@ -217,8 +220,18 @@ fn real_main() -> Result<()> {
                 started: Some(started),
                 ..Default::default()
             };
-            if let Some(j) = jobs {
-                opts.jobs = j;
+            match jobs {
+                Some(j) => opts.jobs = j,
+                None => {
+                    let (j, from) = sweep::run::default_workers().map_err(anyhow::Error::msg)?;
+                    if from != "cores" {
+                        errln!(
+                            "sweep: {j} {} from {from} (--jobs N overrides it)",
+                            if j == 1 { "worker" } else { "workers" }
+                        );
+                    }
+                    opts.jobs = j;
+                }
             }
             let fit = budget.parallel(opts.jobs);
             if fit < opts.jobs {
@@ -316,12 +329,14 @@ fn real_main() -> Result<()> {
         } => {
             let (_text, plan) = load(&manifest)?;
             let budget = sweep::memory::check(&plan).map_err(anyhow::Error::msg)?;
+            // The workers `sweep run` would start without --jobs.
+            let cores = sweep::run::default_workers().map_err(anyhow::Error::msg)?;
             let rate = if no_measure {
                 None
             } else {
                 measure_rate(&plan)
             };
-            print_check(&plan, rate, &budget, json)?;
+            print_check(&plan, rate, &budget, cores, json)?;
         }
         Command::Status {
             dir,
@@ -557,7 +572,8 @@ const ASSUMED_RATE: f64 = 1.0e6;
 /// whose particles were nearly all moving).
 const ASSUMED_PARTICLE_STEP_RATE: f64 = 2.0e7;
 
-/// How many jobs `sweep check`'s time estimate runs at once: one per core,
+/// How many jobs `sweep check`'s time estimate runs at once: `cores` (the
+/// workers `sweep run` would start without `--jobs`, [`sweep::run::default_workers`]),
 /// unless fewer fit in memory (`in_memory`, [`sweep::memory::Budget::parallel`])
 /// or the plan has fewer jobs; with the reason when it is below `cores`.
 /// The estimate divided by the cores even when memory let one job run at a
@@ -578,6 +594,7 @@ fn print_check(
     plan: &Plan,
     calibration: Option<Calibration>,
     budget: &sweep::memory::Budget,
+    (cores, cores_from): (usize, &str),
     json: bool,
 ) -> Result<()> {
     // One scene per manifest, so one unit of work.
@@ -601,8 +618,8 @@ fn print_check(
         rows.push((p, c));
     }
     let cpu = total_coll / r + overhead;
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let (workers, limited_by) = check_workers(cores, budget.parallel(cores), plan.jobs.len());
+    let wall = cpu / workers as f64;
     if json {
         let (work_key, rate_key) = if collisions {
             ("expected_collisions", "collisions_per_second")
@@ -678,8 +695,16 @@ fn print_check(
         ),
         None => String::new(),
     };
+    let on = if cores_from == "cores" {
+        format!("{cores} cores")
+    } else {
+        format!(
+            "{cores} {} ({cores_from})",
+            if cores == 1 { "worker" } else { "workers" }
+        )
+    };
     outln!(
-        "estimated cost: {:.2e} {unit} at {:.2e} {unit}/s ({}){overhead_text} = {} CPU, about {} on {} cores{}",
+        "estimated cost: {:.2e} {unit} at {:.2e} {unit}/s ({}){overhead_text} = {} CPU, about {} on {on}{}",
         total_coll,
         r,
         if rate.is_some() {
@@ -688,8 +713,7 @@ fn print_check(
             "assumed"
         },
         sweep::cost::human_seconds(cpu),
-        sweep::cost::human_seconds(cpu / workers as f64),
-        cores,
+        sweep::cost::human_seconds(wall),
         limited_by.map_or(String::new(), |why| format!(
             ", {workers} {} at a time ({why})",
             if workers == 1 { "job" } else { "jobs" }

@@ -109,9 +109,55 @@ impl std::fmt::Display for WallTime {
     }
 }
 
+/// Where the worker count of a run without `--jobs` comes from: the first
+/// of `RAYON_NUM_THREADS` (rayon's own variable; `0` means "choose
+/// automatically", as in rayon, and falls through), `SLURM_CPUS_PER_TASK`
+/// (the CPUs Slurm allocated to the task) and the cores this process may
+/// run on ([`std::thread::available_parallelism`]: affinity masks and
+/// cgroup quotas included). `--jobs` wins over all, and then neither
+/// variable is read. Results do not depend on the count (only the speed).
+pub const WORKER_VARIABLES: [&str; 2] = ["RAYON_NUM_THREADS", "SLURM_CPUS_PER_TASK"];
+
+/// The default worker count and where it came from (a name of
+/// [`WORKER_VARIABLES`], or `"cores"`); `Err` names a variable whose value
+/// is not a whole number of at least 1, with the value and the remedy.
+pub fn default_workers() -> Result<(usize, &'static str), String> {
+    default_workers_from(|name| std::env::var_os(name))
+}
+
+/// [`default_workers`] with the environment given as a lookup.
+pub fn default_workers_from(
+    var: impl Fn(&str) -> Option<std::ffi::OsString>,
+) -> Result<(usize, &'static str), String> {
+    for name in WORKER_VARIABLES {
+        let Some(raw) = var(name) else { continue };
+        let text = raw.to_string_lossy();
+        match text.trim().parse::<usize>() {
+            Ok(0) if name == "RAYON_NUM_THREADS" => continue,
+            Ok(n) if n >= 1 => return Ok((n, name)),
+            _ => {
+                return Err(format!(
+                    "{name} = {text:?}: the worker threads of a run without --jobs must be a whole number \
+                     of at least 1{}; set it so, unset it, or give --jobs N",
+                    if name == "RAYON_NUM_THREADS" {
+                        " (0: choose automatically)"
+                    } else {
+                        ""
+                    }
+                ))
+            }
+        }
+    }
+    Ok((
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        "cores",
+    ))
+}
+
 #[derive(Clone, Debug)]
 pub struct RunOptions {
-    /// Worker threads (>= 1).
+    /// Worker threads (>= 1; default: [`default_workers`], or the cores
+    /// where a variable is unusable: the binary refuses that first).
     pub jobs: usize,
     /// Discard existing results first.
     pub fresh: bool,
@@ -130,7 +176,10 @@ pub struct RunOptions {
 impl Default for RunOptions {
     fn default() -> Self {
         Self {
-            jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            jobs: default_workers().map_or_else(
+                |_| std::thread::available_parallelism().map_or(1, |n| n.get()),
+                |(n, _)| n,
+            ),
             fresh: false,
             shard: None,
             assemble: true,
@@ -1088,5 +1137,45 @@ mod tests {
         assert!((s.cpu_outside_engine() - 0.05).abs() < 1e-12);
         assert!((s.wall_outside_engine() - 0.1).abs() < 1e-12);
         assert_eq!(RunSummary::default().cpu_outside_engine(), 0.0);
+    }
+}
+
+#[cfg(test)]
+mod worker_tests {
+    use super::default_workers_from;
+    use std::ffi::OsString;
+
+    fn with(vars: &[(&str, &str)]) -> Result<(usize, &'static str), String> {
+        let vars: Vec<(String, OsString)> = vars
+            .iter()
+            .map(|(k, v)| (k.to_string(), OsString::from(v)))
+            .collect();
+        default_workers_from(|name| vars.iter().find(|(k, _)| k == name).map(|(_, v)| v.clone()))
+    }
+
+    #[test]
+    fn rayon_then_slurm_then_cores() {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        assert_eq!(with(&[]), Ok((cores, "cores")));
+        assert_eq!(
+            with(&[("RAYON_NUM_THREADS", " 3 ")]),
+            Ok((3, "RAYON_NUM_THREADS"))
+        );
+        assert_eq!(
+            with(&[("RAYON_NUM_THREADS", "2"), ("SLURM_CPUS_PER_TASK", "8")]),
+            Ok((2, "RAYON_NUM_THREADS"))
+        );
+        assert_eq!(
+            with(&[("RAYON_NUM_THREADS", "0"), ("SLURM_CPUS_PER_TASK", "8")]),
+            Ok((8, "SLURM_CPUS_PER_TASK"))
+        );
+        assert_eq!(with(&[("RAYON_NUM_THREADS", "0")]), Ok((cores, "cores")));
+        let e = with(&[("RAYON_NUM_THREADS", "-2"), ("SLURM_CPUS_PER_TASK", "8")]).unwrap_err();
+        assert!(e.starts_with("RAYON_NUM_THREADS = \"-2\": "), "{e}");
+        let e = with(&[("SLURM_CPUS_PER_TASK", "0")]).unwrap_err();
+        assert!(
+            e.starts_with("SLURM_CPUS_PER_TASK = \"0\": ") && !e.contains("(0:"),
+            "{e}"
+        );
     }
 }
