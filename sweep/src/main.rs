@@ -620,6 +620,7 @@ fn print_check(
     let cpu = total_coll / r + overhead;
     let (workers, limited_by) = check_workers(cores, budget.parallel(cores), plan.jobs.len());
     let wall = cpu / workers as f64;
+    let (note, may_underestimate) = cost_note(plan.scene);
     if json {
         let (work_key, rate_key) = if collisions {
             ("expected_collisions", "collisions_per_second")
@@ -643,6 +644,12 @@ fn print_check(
             "rate_measured": rate.is_some(),
             "setup_and_sample_cpu_seconds": overhead,
             "cpu_seconds": cpu,
+            "workers": workers,
+            "workers_from": cores_from,
+            "workers_limited_by": limited_by,
+            "wall_seconds": wall,
+            "may_underestimate": may_underestimate,
+            "estimate_note": note,
             "warnings": plan.warnings,
         });
         outln!("{}", serde_json::to_string_pretty(&v)?)?;
@@ -720,30 +727,40 @@ fn print_check(
         ))
     )?;
     outln!("{}", budget.describe())?;
-    // How far each scene's count can be trusted (measured where stated).
-    let note = match plan.scene {
-        sweep::manifest::Scene::FreeCooling => {
+    outln!("  ({note}. `sweep status DIR` extrapolates from finished jobs.)")?;
+    Ok(())
+}
+
+/// How far a scene's cost estimate can be trusted (measured where stated),
+/// the note under `sweep check`'s cost, and whether the work can be far
+/// above it (clustered or otherwise inhomogeneous gases collide more than
+/// the count of a homogeneous one): `may_underestimate` in `--json`.
+fn cost_note(scene: sweep::manifest::Scene) -> (&'static str, bool) {
+    match scene {
+        sweep::manifest::Scene::FreeCooling => (
             "kinetic theory without clustering: clustered gases collide far more; measured 50x more at \
-             L = 200, r = 0.6, t = 1e4 in 2D"
-        }
-        sweep::manifest::Scene::Aggregation => {
+             L = 200, r = 0.6, t = 1e4 in 2D",
+            true,
+        ),
+        sweep::manifest::Scene::Aggregation => (
             "one merge per collision, N - 1 at most; measured 1.012e4 for two realizations of N = 5093; \
-             the rate is that of the first half of one realization, set-up included"
-        }
-        sweep::manifest::Scene::Explosion => {
+             the rate is that of the first half of one realization, set-up included",
+            false,
+        ),
+        sweep::manifest::Scene::Explosion => (
             "a rough estimate: about 10 collisions for every particle the front can reach, plus the \
              ambient gas's elastic collisions at lambda > 0. In a gas at rest it can be off by several times \
              either way (measured 4x fewer at r = 0.1, 10x fewer at r = 0.5 in 2D at L = 100, t = 500; \
              2x more at r = 0.1 in 2D at L = 200, t = 5000; the shipped 2D and 3D explosion campaigns took \
              3x and 4x the estimated time); at lambda > 0 the region the \
              blast made inelastic clusters and collides far more than this counts (measured 100x more at \
-             lambda = 0.1, r = 0.1; 2D, L = 150, t = 1000, where lambda = 0.03 came out about right)"
-        }
-        sweep::manifest::Scene::ViscoelasticExplosion => {
+             lambda = 0.1, r = 0.1; 2D, L = 150, t = 1000, where lambda = 0.03 came out about right)",
+            true,
+        ),
+        sweep::manifest::Scene::ViscoelasticExplosion => (
             "an upper bound: every particle within the front's reach by t_max (max(v0 t, 2d + 7 sqrt(d v0 t)), \
-             above every front measured) moving at every step, plus the set-up; particles at rest cost nothing"
-        }
-    };
-    outln!("  ({note}. `sweep status DIR` extrapolates from finished jobs.)")?;
-    Ok(())
+             above every front measured) moving at every step, plus the set-up; particles at rest cost nothing",
+            false,
+        ),
+    }
 }

@@ -192,3 +192,99 @@ fn the_time_estimate_runs_as_many_jobs_as_fit_in_memory() {
         assert_ne!(cost(&all).1, cpu, "{all}");
     }
 }
+
+/// `--json` carries the wall-time estimate of the text (found by a user
+/// audit: only the text had it), the workers it assumes and why, and the
+/// scene's caveat, flagged where the count can be far too low.
+#[test]
+fn the_json_has_the_wall_time_estimate_and_its_caveat() {
+    let fc = r#"{"name": "c", "scene": "free_cooling", "dim": 2, "L": [12, 16], "phi": 0.15,
+                 "r": 0.9, "delta": 1e-4, "t_max": 10, "seeds": 3}"#;
+    let run = |env: &[(&str, &str)]| {
+        let dir = tempfile::tempdir().unwrap();
+        let m = dir.path().join("m.json");
+        std::fs::write(&m, fc).unwrap();
+        let mut c = Command::cargo_bin("sweep").unwrap();
+        c.args(["check", m.to_str().unwrap(), "--json", "--no-measure"])
+            .env_remove("RAYON_NUM_THREADS")
+            .env_remove("SLURM_CPUS_PER_TASK")
+            .env("SWEEP_MEMORY", "8G");
+        for (k, v) in env {
+            c.env(k, v);
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let v = run(&[("RAYON_NUM_THREADS", "4")]);
+    let cpu = v["cpu_seconds"].as_f64().unwrap();
+    assert_eq!(v["workers"], 4, "{v}");
+    assert_eq!(v["workers_from"], "RAYON_NUM_THREADS", "{v}");
+    assert!(v["workers_limited_by"].is_null(), "{v}");
+    let wall = v["wall_seconds"].as_f64().unwrap_or_else(|| panic!("{v}"));
+    assert!((wall - cpu / 4.0).abs() <= 1e-12 * cpu, "{v}");
+    assert_eq!(v["may_underestimate"], true, "{v}");
+    assert!(
+        v["estimate_note"]
+            .as_str()
+            .is_some_and(|n| n.contains("clustered gases collide far more")),
+        "{v}"
+    );
+    // 6 jobs: 8 workers would idle, so the estimate runs 6.
+    let v = run(&[("RAYON_NUM_THREADS", "8")]);
+    assert_eq!(v["workers"], 6, "{v}");
+    assert_eq!(v["workers_limited_by"], "the plan has no more", "{v}");
+    let v = run(&[]);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    assert_eq!(v["workers_from"], "cores", "{v}");
+    assert_eq!(v["workers"], cores.min(6), "{v}");
+}
+
+/// `estimate_note` is the text's note, and `may_underestimate` holds where
+/// the work can be far above the estimate (free cooling, explosions), not
+/// where it is counted or bounded (aggregation, viscoelastic explosions).
+#[test]
+fn every_scene_has_its_note_and_flag_in_the_json() {
+    let dir = tempfile::tempdir().unwrap();
+    for (scene, manifest, flag) in [
+        (
+            "explosion",
+            r#"{"name": "e", "scene": "explosion", "L": 40, "r": 0.5, "t_max": 10, "seeds": 1}"#,
+            true,
+        ),
+        (
+            "aggregation",
+            r#"{"name": "a", "scene": "aggregation", "dim": 2, "L": 40, "phi": 0.1, "t_max": 10, "seeds": 1}"#,
+            false,
+        ),
+        (
+            "viscoelastic_explosion",
+            r#"{"name": "v", "scene": "viscoelastic_explosion", "L": 30, "t_max": 1, "seeds": 1}"#,
+            false,
+        ),
+    ] {
+        let m = dir.path().join(format!("{scene}.json"));
+        std::fs::write(&m, manifest).unwrap();
+        let run = |json: bool| {
+            let mut c = Command::cargo_bin("sweep").unwrap();
+            c.args(["check", m.to_str().unwrap(), "--no-measure"]);
+            if json {
+                c.arg("--json");
+            }
+            let o = c.output().unwrap();
+            assert!(
+                o.status.success(),
+                "{scene}: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            String::from_utf8_lossy(&o.stdout).to_string()
+        };
+        let v: serde_json::Value = serde_json::from_str(&run(true)).unwrap();
+        assert_eq!(v["may_underestimate"], flag, "{scene}: {v}");
+        let note = v["estimate_note"]
+            .as_str()
+            .unwrap_or_else(|| panic!("{scene}: {v}"));
+        assert!(run(false).contains(&format!("({note}.")), "{scene}: {note}");
+        assert!(v["wall_seconds"].as_f64().is_some(), "{scene}: {v}");
+    }
+}

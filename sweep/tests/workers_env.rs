@@ -139,6 +139,15 @@ fn check_assumes_the_workers_run_would_use() {
     let m = tmp.path().join("m.json");
     std::fs::write(&m, TINY).unwrap();
     let o = sweep()
+        .args(["check", s(&m), "--no-measure", "--json"])
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["workers"], 1, "{v}");
+    assert_eq!(v["workers_from"], "RAYON_NUM_THREADS", "{v}");
+    let o = sweep()
         .args(["check", s(&m), "--no-measure"])
         .env("RAYON_NUM_THREADS", "1")
         .output()
