@@ -26,16 +26,26 @@ use std::time::Instant;
 #[derive(clap::Args, Debug, Clone)]
 pub struct AccuracyArgs {
     /// Elastic constant rho of F = rho xi^{3/2} + (3/2) A rho sqrt(xi) dxi/dt (> 0).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub rho: f64,
     /// Dissipative constant A (>= 0; 0 is elastic and adds the energy error column).
-    #[arg(long = "A", id = "A")]
+    #[arg(long = "A", id = "A", allow_negative_numbers = true)]
     pub a_visc: f64,
     /// Impact speeds u, comma-separated (> 0).
-    #[arg(long, value_delimiter = ',', required = true)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        required = true,
+        allow_negative_numbers = true
+    )]
     pub u: Vec<f64>,
     /// Integration steps h, comma-separated (> 0).
-    #[arg(long, value_delimiter = ',', required = true)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        required = true,
+        allow_negative_numbers = true
+    )]
     pub h: Vec<f64>,
     /// Integrators, comma-separated: rk4, verlet.
     #[arg(long, value_delimiter = ',', default_value = "rk4,verlet")]
@@ -44,8 +54,8 @@ pub struct AccuracyArgs {
     #[arg(long)]
     pub json: bool,
     /// Minimum wall time (seconds) spent timing each row; the collision is
-    /// repeated until it is reached and the mean reported.
-    #[arg(long, default_value_t = 0.02)]
+    /// repeated until it is reached and the mean reported (>= 0).
+    #[arg(long, default_value_t = 0.02, allow_negative_numbers = true)]
     pub min_time: f64,
 }
 
@@ -103,6 +113,12 @@ pub fn rows(args: &AccuracyArgs) -> anyhow::Result<Vec<Row>> {
         if !(h.is_finite() && h > 0.0) {
             bail!("--h {h} must be finite and > 0");
         }
+    }
+    if !(args.min_time.is_finite() && args.min_time >= 0.0) {
+        bail!(
+            "--min-time {} must be finite and >= 0 (seconds)",
+            args.min_time
+        );
     }
     let mut references: Vec<Reference> = Vec::new();
     for &u in &args.u {

@@ -58,7 +58,7 @@ enum Command {
         #[arg(long)]
         fresh: bool,
         /// Run only shard i of n (1-based): every n-th job of the full, ordered job list, skipping finished ones; implies --no-assemble.
-        #[arg(long, value_name = "I/N")]
+        #[arg(long, value_name = "I/N", allow_hyphen_values = true)]
         shard: Option<Shard>,
         /// Do not assemble the ensemble file at the end (see `sweep assemble`).
         #[arg(long)]
@@ -68,7 +68,7 @@ enum Command {
         plain: bool,
         /// Save a running job's state at most this often (wall time, e.g. 30s, 10m, 2h)
         /// to DIR/checkpoints/; a resumed job continues from its checkpoint.
-        #[arg(long, value_name = "TIME")]
+        #[arg(long, value_name = "TIME", allow_hyphen_values = true)]
         checkpoint_every: Option<WallTime>,
     },
     /// Validate a manifest and print the plan and its estimated cost; runs nothing.

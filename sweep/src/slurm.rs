@@ -110,7 +110,7 @@ pub struct SlurmArgs {
     pub pack: usize,
     /// Passed to the tasks' `sweep run`: checkpoint running jobs at most this
     /// often (e.g. 30m), so a task cut off by `--time` loses little when resubmitted.
-    #[arg(long, value_name = "TIME")]
+    #[arg(long, value_name = "TIME", allow_hyphen_values = true)]
     pub checkpoint_every: Option<crate::run::WallTime>,
     /// Extra sbatch option, written as an `#SBATCH` line in every script (repeatable),
     /// e.g. --sbatch-arg=--account=proj42.

@@ -136,6 +136,39 @@ fn negative_floats_reach_the_validation_of_bench() {
             "{opt}: {err}"
         );
     }
+    let acc = [
+        "accuracy", "--rho", "1e4", "--A", "0", "--u", "1", "--h", "0.01",
+    ];
+    for (opt, expect) in [
+        ("--rho", "--rho -1 must be finite and > 0"),
+        ("--A", "--A -1 must be finite and >= 0"),
+        ("--u", "--u -1 must be finite and > 0"),
+        ("--h", "--h -1 must be finite and > 0"),
+        ("--min-time", "--min-time -1 must be finite and >= 0"),
+    ] {
+        let mut args: Vec<&str> = acc.to_vec();
+        match args.iter().position(|a| *a == opt) {
+            Some(k) => args[k + 1] = "-1",
+            None => args.extend([opt, "-1"]),
+        }
+        let err = refused(sweep().args(&args));
+        assert!(err.contains(expect), "{opt}: {err}");
+    }
+    // Values that start with '-' but are no numbers reach their own parsers.
+    for (opt, value, expect) in [
+        ("--shard", "-1/2", "expected i/n with 1 <= i <= n"),
+        (
+            "--checkpoint-every",
+            "-5s",
+            "expected a wall time such as 30s",
+        ),
+    ] {
+        let err = refused(sweep().args(["run", "m.json", opt, value]));
+        assert!(
+            err.contains(&format!("'{value}' for '{opt}")) && err.contains(expect),
+            "{opt} {value}: {err}"
+        );
+    }
     let err = refused(sweep().args(["status", "x", "--target-error", "-0.5"]));
     assert!(
         err.contains("--target-error -0.5") && err.contains("between 0 and 1"),
