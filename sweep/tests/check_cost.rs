@@ -134,6 +134,9 @@ fn check_text(manifest: &str, memory: &str) -> String {
         .unwrap()
         .args(["check", m.to_str().unwrap(), "--no-measure"])
         .env("SWEEP_MEMORY", memory)
+        // The cores below, not a worker count from the environment.
+        .env_remove("RAYON_NUM_THREADS")
+        .env_remove("SLURM_CPUS_PER_TASK")
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
