@@ -47,14 +47,18 @@ enum Command {
         manifest: PathBuf,
         #[command(flatten)]
         out: OutArg,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
+        /// Worker threads (>= 1). Default: RAYON_NUM_THREADS when set (0: as if
+        /// unset), else SLURM_CPUS_PER_TASK, else all cores this process may
+        /// use; --jobs overrides both variables. Results are identical for any
+        /// number (only the speed changes).
+        #[arg(long, value_name = "N", allow_negative_numbers = true,
+              value_parser = sweep::args::at_least::<usize>(1, "worker threads"))]
         jobs: Option<usize>,
         /// Discard existing results in the output directory first.
         #[arg(long)]
         fresh: bool,
         /// Run only shard i of n (1-based): every n-th job of the full, ordered job list, skipping finished ones; implies --no-assemble.
-        #[arg(long, value_name = "I/N")]
+        #[arg(long, value_name = "I/N", allow_hyphen_values = true)]
         shard: Option<Shard>,
         /// Do not assemble the ensemble file at the end (see `sweep assemble`).
         #[arg(long)]
@@ -64,7 +68,7 @@ enum Command {
         plain: bool,
         /// Save a running job's state at most this often (wall time, e.g. 30s, 10m, 2h)
         /// to DIR/checkpoints/; a resumed job continues from its checkpoint.
-        #[arg(long, value_name = "TIME")]
+        #[arg(long, value_name = "TIME", allow_hyphen_values = true)]
         checkpoint_every: Option<WallTime>,
     },
     /// Validate a manifest and print the plan and its estimated cost; runs nothing.
@@ -85,7 +89,7 @@ enum Command {
         #[command(flatten)]
         out: OutArg,
         /// Relative standard error to reach, e.g. 0.01 (of one observable, see --observable).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         target_error: Option<f64>,
         /// The observable of --target-error (default: T where stored, else R).
         #[arg(long, requires = "target_error", value_name = "NAME")]
@@ -106,21 +110,26 @@ enum Command {
     },
     /// Engine throughput: collisions per second, bytes per particle, set-up time.
     Bench {
-        #[arg(long, default_value_t = 3)]
+        #[arg(long, default_value_t = 3, allow_negative_numbers = true,
+              value_parser = sweep::args::count::<usize>(2, 3, "dimensions: disks or spheres"))]
         dim: usize,
-        #[arg(long, default_value_t = 10_000)]
+        /// Particles (>= 2).
+        #[arg(long, default_value_t = 10_000, allow_negative_numbers = true,
+              value_parser = sweep::args::at_least::<usize>(2, "particles"))]
         n: usize,
-        #[arg(long, default_value_t = 0.2)]
+        #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
         phi: f64,
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         r: f64,
-        #[arg(long, default_value_t = 0.0)]
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         delta: f64,
         /// Tangential restitution: rough particles (q = 1/2 in 2D, 2/5 in 3D;
         /// -1 runs as smooth, as a scene would).
         #[arg(long, allow_negative_numbers = true)]
         beta: Option<f64>,
-        #[arg(long, default_value_t = 1_000_000)]
+        /// Collisions to time (>= 1).
+        #[arg(long, default_value_t = 1_000_000, allow_negative_numbers = true,
+              value_parser = sweep::args::at_least::<u64>(1, "collisions to time"))]
         collisions: u64,
         #[arg(long)]
         json: bool,
@@ -211,11 +220,18 @@ fn real_main() -> Result<()> {
                 started: Some(started),
                 ..Default::default()
             };
-            if let Some(j) = jobs {
-                if j == 0 {
-                    bail!("--jobs 0: give at least 1 worker");
+            match jobs {
+                Some(j) => opts.jobs = j,
+                None => {
+                    let (j, from) = sweep::run::default_workers().map_err(anyhow::Error::msg)?;
+                    if from != "cores" {
+                        errln!(
+                            "sweep: {j} {} from {from} (--jobs N overrides it)",
+                            if j == 1 { "worker" } else { "workers" }
+                        );
+                    }
+                    opts.jobs = j;
                 }
-                opts.jobs = j;
             }
             let fit = budget.parallel(opts.jobs);
             if fit < opts.jobs {
@@ -313,12 +329,14 @@ fn real_main() -> Result<()> {
         } => {
             let (_text, plan) = load(&manifest)?;
             let budget = sweep::memory::check(&plan).map_err(anyhow::Error::msg)?;
+            // The workers `sweep run` would start without --jobs.
+            let cores = sweep::run::default_workers().map_err(anyhow::Error::msg)?;
             let rate = if no_measure {
                 None
             } else {
                 measure_rate(&plan)
             };
-            print_check(&plan, rate, &budget, json)?;
+            print_check(&plan, rate, &budget, cores, json)?;
         }
         Command::Status {
             dir,
@@ -554,7 +572,8 @@ const ASSUMED_RATE: f64 = 1.0e6;
 /// whose particles were nearly all moving).
 const ASSUMED_PARTICLE_STEP_RATE: f64 = 2.0e7;
 
-/// How many jobs `sweep check`'s time estimate runs at once: one per core,
+/// How many jobs `sweep check`'s time estimate runs at once: `cores` (the
+/// workers `sweep run` would start without `--jobs`, [`sweep::run::default_workers`]),
 /// unless fewer fit in memory (`in_memory`, [`sweep::memory::Budget::parallel`])
 /// or the plan has fewer jobs; with the reason when it is below `cores`.
 /// The estimate divided by the cores even when memory let one job run at a
@@ -575,6 +594,7 @@ fn print_check(
     plan: &Plan,
     calibration: Option<Calibration>,
     budget: &sweep::memory::Budget,
+    (cores, cores_from): (usize, &str),
     json: bool,
 ) -> Result<()> {
     // One scene per manifest, so one unit of work.
@@ -598,8 +618,9 @@ fn print_check(
         rows.push((p, c));
     }
     let cpu = total_coll / r + overhead;
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let (workers, limited_by) = check_workers(cores, budget.parallel(cores), plan.jobs.len());
+    let wall = cpu / workers as f64;
+    let (note, may_underestimate) = cost_note(plan.scene);
     if json {
         let (work_key, rate_key) = if collisions {
             ("expected_collisions", "collisions_per_second")
@@ -623,6 +644,12 @@ fn print_check(
             "rate_measured": rate.is_some(),
             "setup_and_sample_cpu_seconds": overhead,
             "cpu_seconds": cpu,
+            "workers": workers,
+            "workers_from": cores_from,
+            "workers_limited_by": limited_by,
+            "wall_seconds": wall,
+            "may_underestimate": may_underestimate,
+            "estimate_note": note,
             "warnings": plan.warnings,
         });
         outln!("{}", serde_json::to_string_pretty(&v)?)?;
@@ -675,8 +702,16 @@ fn print_check(
         ),
         None => String::new(),
     };
+    let on = if cores_from == "cores" {
+        format!("{cores} cores")
+    } else {
+        format!(
+            "{cores} {} ({cores_from})",
+            if cores == 1 { "worker" } else { "workers" }
+        )
+    };
     outln!(
-        "estimated cost: {:.2e} {unit} at {:.2e} {unit}/s ({}){overhead_text} = {} CPU, about {} on {} cores{}",
+        "estimated cost: {:.2e} {unit} at {:.2e} {unit}/s ({}){overhead_text} = {} CPU, about {} on {on}{}",
         total_coll,
         r,
         if rate.is_some() {
@@ -685,38 +720,47 @@ fn print_check(
             "assumed"
         },
         sweep::cost::human_seconds(cpu),
-        sweep::cost::human_seconds(cpu / workers as f64),
-        cores,
+        sweep::cost::human_seconds(wall),
         limited_by.map_or(String::new(), |why| format!(
             ", {workers} {} at a time ({why})",
             if workers == 1 { "job" } else { "jobs" }
         ))
     )?;
     outln!("{}", budget.describe())?;
-    // How far each scene's count can be trusted (measured where stated).
-    let note = match plan.scene {
-        sweep::manifest::Scene::FreeCooling => {
+    outln!("  ({note}. `sweep status DIR` extrapolates from finished jobs.)")?;
+    Ok(())
+}
+
+/// How far a scene's cost estimate can be trusted (measured where stated),
+/// the note under `sweep check`'s cost, and whether the work can be far
+/// above it (clustered or otherwise inhomogeneous gases collide more than
+/// the count of a homogeneous one): `may_underestimate` in `--json`.
+fn cost_note(scene: sweep::manifest::Scene) -> (&'static str, bool) {
+    match scene {
+        sweep::manifest::Scene::FreeCooling => (
             "kinetic theory without clustering: clustered gases collide far more; measured 50x more at \
-             L = 200, r = 0.6, t = 1e4 in 2D"
-        }
-        sweep::manifest::Scene::Aggregation => {
+             L = 200, r = 0.6, t = 1e4 in 2D",
+            true,
+        ),
+        sweep::manifest::Scene::Aggregation => (
             "one merge per collision, N - 1 at most; measured 1.012e4 for two realizations of N = 5093; \
-             the rate is that of the first half of one realization, set-up included"
-        }
-        sweep::manifest::Scene::Explosion => {
+             the rate is that of the first half of one realization, set-up included",
+            false,
+        ),
+        sweep::manifest::Scene::Explosion => (
             "a rough estimate: about 10 collisions for every particle the front can reach, plus the \
              ambient gas's elastic collisions at lambda > 0. In a gas at rest it can be off by several times \
              either way (measured 4x fewer at r = 0.1, 10x fewer at r = 0.5 in 2D at L = 100, t = 500; \
              2x more at r = 0.1 in 2D at L = 200, t = 5000; the shipped 2D and 3D explosion campaigns took \
              3x and 4x the estimated time); at lambda > 0 the region the \
              blast made inelastic clusters and collides far more than this counts (measured 100x more at \
-             lambda = 0.1, r = 0.1; 2D, L = 150, t = 1000, where lambda = 0.03 came out about right)"
-        }
-        sweep::manifest::Scene::ViscoelasticExplosion => {
+             lambda = 0.1, r = 0.1; 2D, L = 150, t = 1000, where lambda = 0.03 came out about right)",
+            true,
+        ),
+        sweep::manifest::Scene::ViscoelasticExplosion => (
             "an upper bound: every particle within the front's reach by t_max (max(v0 t, 2d + 7 sqrt(d v0 t)), \
-             above every front measured) moving at every step, plus the set-up; particles at rest cost nothing"
-        }
-    };
-    outln!("  ({note}. `sweep status DIR` extrapolates from finished jobs.)")?;
-    Ok(())
+             above every front measured) moving at every step, plus the set-up; particles at rest cost nothing",
+            false,
+        ),
+    }
 }
