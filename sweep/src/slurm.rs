@@ -241,14 +241,7 @@ fn write_submissions(out: &Path, s: &Submissions) -> Result<()> {
 /// `assemble-<sub>.sbatch`, `tasks/<sub>` and `logs/assemble-<sub>-<j>.out`.
 /// (The tasks' logs `logs/<A>_<a>.out` are named by Slurm's job ids.)
 fn submissions_on_disk(sd: &SlurmDir) -> BTreeSet<String> {
-    let names = |d: &Path| -> Vec<String> {
-        fs::read_dir(d)
-            .into_iter()
-            .flatten()
-            .flatten()
-            .map(|e| e.file_name().to_string_lossy().into_owned())
-            .collect()
-    };
+    let names = crate::store::dir::listing;
     let mut ids = BTreeSet::new();
     for n in names(&sd.root) {
         if let Some(sub) = n.strip_prefix("array-").and_then(|r| r.split_once('-')) {

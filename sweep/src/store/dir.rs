@@ -890,7 +890,7 @@ impl SweepDir {
 }
 
 /// The file names in directory `d` (none if it cannot be read).
-fn listing(d: &Path) -> std::collections::HashSet<String> {
+pub(crate) fn listing(d: &Path) -> std::collections::HashSet<String> {
     fs::read_dir(d)
         .into_iter()
         .flatten()
