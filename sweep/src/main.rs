@@ -249,10 +249,10 @@ fn real_main() -> Result<()> {
                 opts.jobs = fit;
             }
             errln!(
-                "sweep `{}`: {} points, {} jobs -> {}{}",
+                "sweep `{}`: {}, {} -> {}{}",
                 plan.name,
-                plan.points.len(),
-                plan.jobs.len(),
+                counted(plan.points.len(), "point"),
+                counted(plan.jobs.len(), "job"),
                 dir.root.display(),
                 shard
                     .map(|s| format!(" (shard {}/{})", s.index, s.count))
@@ -260,14 +260,14 @@ fn real_main() -> Result<()> {
             );
             let s = sweep::run::run(&plan, &text, &dir, &opts)?;
             errln!(
-                "sweep: {} jobs run now, {} were already finished, {} unfinished; {:.3e} collisions in {:.3} s \
-                 on {} workers",
-                s.ran,
+                "sweep: {} run now, {} were already finished, {} unfinished; {:.3e} collisions in {:.3} s \
+                 on {}",
+                counted(s.ran, "job"),
                 s.already_finished,
                 s.unfinished,
                 s.collisions as f64,
                 s.wall_seconds,
-                s.workers,
+                counted(s.workers, "worker"),
             );
             if s.ran > 0 {
                 errln!(
@@ -300,9 +300,9 @@ fn real_main() -> Result<()> {
             }
             if s.checkpoints > 0 || s.resumed > 0 {
                 errln!(
-                    "sweep: {} jobs continued from a checkpoint; {} checkpoints written in {:.3} s",
-                    s.resumed,
-                    s.checkpoints,
+                    "sweep: {} continued from a checkpoint; {} written in {:.3} s",
+                    counted(s.resumed, "job"),
+                    counted(s.checkpoints, "checkpoint"),
                     s.checkpoint_seconds
                 );
             }
@@ -319,7 +319,10 @@ fn real_main() -> Result<()> {
                 );
             }
             if s.unfinished > 0 && shard.is_none() && !no_assemble {
-                bail!("{} jobs unfinished; rerun to resume", s.unfinished);
+                bail!(
+                    "{} unfinished; rerun to resume",
+                    counted(s.unfinished, "job")
+                );
             }
         }
         Command::Check {
@@ -763,4 +766,11 @@ fn cost_note(scene: sweep::manifest::Scene) -> (&'static str, bool) {
             false,
         ),
     }
+}
+
+/// "1 job", "2 jobs": a count with its noun in the right number.
+fn counted(n: impl std::fmt::Display, noun: &str) -> String {
+    let n = n.to_string();
+    let s = if n == "1" { "" } else { "s" };
+    format!("{n} {noun}{s}")
 }

@@ -89,7 +89,7 @@ fn scripts_only_and_run_by_hand() {
             let text = String::from_utf8_lossy(&o.stderr).to_string()
                 + &String::from_utf8_lossy(&o.stdout);
             assert!(o.status.success(), "{text}");
-            assert!(text.contains("1 jobs run now"), "{text}");
+            assert!(text.contains("1 job run now"), "{text}");
         }
     }
     let lines = sweep::slurm::status_lines(&out);

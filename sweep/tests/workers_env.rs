@@ -61,7 +61,7 @@ fn workers_of_run(env: &[(&str, &str)], extra: &[&str]) -> Result<usize, String>
         .lines()
         .find(|l| l.contains(" collisions in "))
         .and_then(|l| l.rsplit(" on ").next())
-        .and_then(|t| t.split(" workers").next())
+        .and_then(|t| t.split(" worker").next())
         .and_then(|t| t.trim().parse().ok())
         .unwrap_or_else(|| panic!("no worker count in:\n{err}"));
     Ok(n)
