@@ -420,3 +420,41 @@ fn a_range_of_sizes_can_be_chosen() {
         "{e}"
     );
 }
+
+/// A negative lower bound of `--theta-range` (the documented `LO,HI`) is
+/// parsed, and negative values of the positive options reach the checks
+/// that name them: clap took `-3,5` and `-5` for unknown flags.
+#[test]
+fn negative_values_are_parsed_and_named() {
+    use clap::Parser;
+    #[derive(clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: CollapseArgs,
+    }
+    let parse = |extra: &[&str]| {
+        let mut argv = vec!["collapse", "a.h5"];
+        argv.extend_from_slice(extra);
+        Cli::try_parse_from(argv).map(|c| c.args)
+    };
+    let a = parse(&["--theta-range", "-3,5"]).unwrap();
+    assert_eq!(a.theta_range, [-3.0, 5.0]);
+    for (flag, name) in [
+        ("--t-min", "--t-min = -5"),
+        ("--t-max", "--t-max = -5"),
+        ("--x-min", "--x-min = -5"),
+        ("--x-max", "--x-max = -5"),
+        ("--fix-z", "--fix-z = -5"),
+        ("--min-size", "--min-size = -5"),
+        ("--max-size", "--max-size = -5"),
+        ("--pl-x-max", "--pl-x-max = -5"),
+        ("--late-x-min", "--late-x-min = -5"),
+    ] {
+        let a = parse(&[flag, "-5"]).unwrap_or_else(|e| panic!("{flag}: {e}"));
+        let e = a.options().unwrap_err().to_string();
+        assert!(e.contains(name) && e.contains("positive"), "{flag}: {e}");
+    }
+    let a = parse(&["--z-range", "-1,2"]).unwrap();
+    let e = a.options().unwrap_err().to_string();
+    assert!(e.contains("--z-range must be positive"), "{e}");
+}

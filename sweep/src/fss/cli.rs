@@ -38,30 +38,30 @@ pub struct CollapseArgs {
     pub size: SizeParam,
     /// Leave out the sizes below this value of the size parameter (to see
     /// whether the exponents drift as the smallest sizes go).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub min_size: Option<f64>,
     /// Leave out the sizes above this value of the size parameter.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub max_size: Option<f64>,
     /// Ignore samples before this time.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub t_min: Option<f64>,
     /// Ignore samples after this time.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub t_max: Option<f64>,
     /// Lower end of the window of x = t / L^z in which the collapse is measured.
     /// The points are selected at the fitted z (self-consistently), so that a
     /// small z cannot map the window onto the early, L-independent regime.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub x_min: Option<f64>,
     /// Upper end of the x window.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub x_max: Option<f64>,
     /// Hold theta at this value and fit z only.
     #[arg(long, allow_negative_numbers = true)]
     pub fix_theta: Option<f64>,
     /// Hold z at this value and fit theta only.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub fix_z: Option<f64>,
     /// Collapse each combination of these parameters separately (comma-separated keys;
     /// a key that no point has is refused).
@@ -72,16 +72,16 @@ pub struct CollapseArgs {
     #[arg(long, value_delimiter = ',')]
     pub ignore: Vec<String>,
     /// Upper end in x of the direct power-law fit OBS ~ t^-theta of the observable (default: lowest quarter of the x range, in ln x).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub pl_x_max: Option<f64>,
     /// Lower end in x of the late-time fit f ~ x^-eta (default: highest quarter of the x range).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub late_x_min: Option<f64>,
     /// Search range of theta, `LO,HI`.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, default_values_t = [-3.0, 5.0])]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [-3.0, 5.0])]
     pub theta_range: Vec<f64>,
     /// Search range of z, `LO,HI`.
-    #[arg(long, value_delimiter = ',', default_values_t = [0.1, 6.0])]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [0.1, 6.0])]
     pub z_range: Vec<f64>,
     /// Print JSON on stdout instead of a table.
     #[arg(long)]
