@@ -32,7 +32,7 @@ pub struct BckArgs {
     #[arg(long, default_value = "R")]
     pub observable: String,
     /// Time window `t_lo:t_hi` of the fit.
-    #[arg(long, value_parser = crate::exponents::parse_window)]
+    #[arg(long, value_parser = crate::exponents::parse_window, allow_hyphen_values = true)]
     pub window: (f64, f64),
     /// Only these points (id or id prefix; repeatable). Default: all.
     #[arg(long)]

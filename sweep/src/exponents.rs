@@ -29,7 +29,7 @@ pub struct FitArgs {
     #[arg(long, default_value = "T")]
     pub observable: String,
     /// Time window `t_lo:t_hi` of the fit (inclusive, in the file's time unit).
-    #[arg(long, value_parser = parse_window)]
+    #[arg(long, value_parser = parse_window, allow_hyphen_values = true)]
     pub window: (f64, f64),
     /// Print JSON instead of a table.
     #[arg(long)]

@@ -49,7 +49,7 @@ pub struct PlotArgs {
     /// Overlay, for every point, the power law fitted to its mean over the
     /// window `t_lo:t_hi`, with its slope and jackknife error (`sweep fit`'s
     /// "slope of <y>") in the legend.
-    #[arg(long, value_parser = crate::exponents::parse_window)]
+    #[arg(long, value_parser = crate::exponents::parse_window, allow_hyphen_values = true)]
     pub fit: Option<(f64, f64)>,
     /// Scaled time axis x = t * PARAM^EXP (e.g. `lambda^1.5`), for collapses.
     #[arg(long, value_name = "PARAM^EXP")]
