@@ -308,13 +308,7 @@ impl SweepDir {
     fn write_holder(f: &mut fs::File, what: &str) {
         let _ = f.set_len(0);
         let _ = f.rewind();
-        let _ = writeln!(
-            f,
-            "`{what}`, pid {} on {}, since {}",
-            std::process::id(),
-            crate::provenance::host(),
-            crate::provenance::rfc3339(crate::provenance::unix_now())
-        );
+        let _ = write_lock_line(f, what);
         let _ = f.flush();
     }
 
@@ -935,6 +929,21 @@ fn is_lock_text(text: &[u8]) -> bool {
         && rest.contains(", since ")
 }
 
+/// Writes the lock line of [`SweepDir::write_holder`] in one `write`:
+/// `writeln!` into a `File` makes a system call per piece of the format
+/// (nine), so a process killed -9 between them left a partial line that
+/// [`is_lock_text`] refuses as a user's file ever after, and a run opening
+/// the lock file meanwhile was told to move a live lock away.
+fn write_lock_line(w: &mut impl Write, what: &str) -> std::io::Result<()> {
+    let line = format!(
+        "`{what}`, pid {} on {}, since {}\n",
+        std::process::id(),
+        crate::provenance::host(),
+        crate::provenance::rfc3339(crate::provenance::unix_now())
+    );
+    w.write_all(line.as_bytes())
+}
+
 /// The name of [`SweepDir::check_writable`]'s probe files (as temporaries).
 const PROBE: &str = "sweep-write-probe";
 
@@ -1169,6 +1178,26 @@ mod tests {
         let long = format!("`sweep run`, pid 1 on {}, since t", "h".repeat(2000));
         assert!(!is_lock_text(long.as_bytes()));
         assert!(!is_lock_text(b"`sweep run`, pid 1 on \xff, since t"));
+    }
+
+    /// The lock line goes out in one write, so no kill or reader between
+    /// system calls sees a part of it (a part is refused as a user's file).
+    #[test]
+    fn lock_line_is_one_write() {
+        struct Writes(Vec<Vec<u8>>);
+        impl Write for Writes {
+            fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+                self.0.push(b.to_vec());
+                Ok(b.len())
+            }
+            fn flush(&mut self) -> std::io::Result<()> {
+                Ok(())
+            }
+        }
+        let mut w = Writes(vec![]);
+        write_lock_line(&mut w, "sweep run").unwrap();
+        assert_eq!(w.0.len(), 1, "{:?}", w.0);
+        assert!(is_lock_text(&w.0[0]));
     }
 
     /// `--fresh` and the scan delete by name: job, failure and checkpoint
