@@ -279,7 +279,12 @@ impl SweepDir {
             .take(LOCK_TEXT_MAX as u64 + 1)
             .read_to_end(&mut head)
             .map_err(io(path))?;
-        if !is_lock_text(&head) {
+        // A lock file held exclusively is a sweep's, whatever it holds now
+        // (its holder may be writing its line): the caller's locking then
+        // reports the directory in use. Only a file no sweep holds is
+        // judged by what it holds.
+        if !is_lock_text(&head) && FileExt::try_lock_shared(&f).is_ok() {
+            let _ = FileExt::unlock(&f);
             let text = String::from_utf8_lossy(&head);
             let mut shown: String = text.chars().take(60).collect();
             if shown.len() < text.len() {
@@ -1178,6 +1183,33 @@ mod tests {
         let long = format!("`sweep run`, pid 1 on {}, since t", "h".repeat(2000));
         assert!(!is_lock_text(long.as_bytes()));
         assert!(!is_lock_text(b"`sweep run`, pid 1 on \xff, since t"));
+    }
+
+    /// A lock file that a sweep holds is a lock, whatever it holds at the
+    /// instant it is read (the holder may be writing its line): a second
+    /// run is told the directory is in use, not to move a live lock away.
+    #[test]
+    fn a_held_lock_file_is_never_foreign() {
+        let d = tempfile::tempdir().unwrap();
+        let dir = SweepDir::new(d.path());
+        fs::create_dir_all(d.path()).unwrap();
+        let p = d.path().join(".lock");
+        fs::write(&p, "`sweep run`, pid 42 on ").unwrap();
+        let held = fs::File::open(&p).unwrap();
+        FileExt::lock_exclusive(&held).unwrap();
+        match dir.lock_exclusive("sweep run") {
+            Err(DirError::Locked { .. }) => {}
+            Err(e) => panic!("{e}"),
+            Ok(_) => panic!("locked twice"),
+        }
+        assert!(matches!(dir.lock_shared(), Err(DirError::Locked { .. })));
+        drop(held);
+        // Not held: the same text is refused as foreign, and kept.
+        assert!(matches!(
+            dir.lock_exclusive("sweep run"),
+            Err(DirError::ForeignLock { .. })
+        ));
+        assert_eq!(fs::read_to_string(&p).unwrap(), "`sweep run`, pid 42 on ");
     }
 
     /// The lock line goes out in one write, so no kill or reader between
