@@ -135,3 +135,24 @@ fn a_file_at_the_old_ensemble_temporary_name_stays() {
         .collect();
     assert_eq!(names, ["own.h5.tmp"], "temporaries left: {names:?}");
 }
+
+/// The Slurm path never makes a full run: its shards and `sweep assemble`
+/// must clear the temporary a killed assembly left (as large as the
+/// ensemble, and hidden), or it stays for good.
+#[test]
+fn assemble_removes_a_killed_assemblys_temporary() {
+    let (_tmp, m, out) = setup();
+    for shard in ["1/2", "2/2"] {
+        let (ok, err) = sweep(&["run", s(&m), "--out", s(&out), "--shard", shard]);
+        assert!(ok, "{err}");
+    }
+    let stale = out.join(".own.h5.tmp-4194305");
+    fs::write(&stale, "torn").unwrap();
+    let mine = out.join(".notes.txt.tmp-1");
+    fs::write(&mine, "not an ensemble's\n").unwrap();
+    let (ok, err) = sweep(&["assemble", s(&m), "--out", s(&out)]);
+    assert!(ok, "{err}");
+    assert!(out.join("own.h5").is_file());
+    assert!(!stale.exists(), "a killed assembly's temporary stayed");
+    assert!(mine.exists());
+}

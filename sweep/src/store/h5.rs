@@ -158,16 +158,16 @@ pub fn write_ensemble(
     records: &[Vec<JobRecord>],
 ) -> Result<(), StoreError> {
     let tmp = ensemble_temporary(path);
-    // Removing a file at this name loses nothing: the name is the
-    // sweeps' own pattern for temporaries, hidden and ending in this
-    // process's id, and under the lock a file there can only be the
-    // temporary of an earlier process with the same id that was killed
-    // while writing (in containers, pids repeat). Earlier versions wrote
+    // Removing the files of this pattern loses nothing: it is the
+    // sweeps' own pattern for temporaries, hidden and ending in a
+    // process id, and under the lock a file of it can only be the
+    // temporary of an earlier assembly killed while writing (ours
+    // included: in containers, pids repeat). Earlier versions wrote
     // `<file>.tmp` and deleted whatever had that name first, which may be
     // a user's file (a copy of the ensemble kept aside; found by an
     // audit); that name is left alone now. The file is then created with
     // O_EXCL, so nothing that appears at the name meanwhile is truncated.
-    let _ = std::fs::remove_file(&tmp);
+    remove_stray_temporaries(path);
     let written = write_file(&tmp, plan, manifest_text, records)
         .map_err(|e| err(path, e))
         .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| err(path, e)));
@@ -175,6 +175,33 @@ pub fn write_ensemble(
         let _ = std::fs::remove_file(&tmp);
     }
     written
+}
+
+/// Removes every temporary of the ensemble file `path`
+/// (`.<file>.tmp-<pid>`, any pid): under the directory's exclusive lock
+/// they are all left by assemblies that were killed while writing, each
+/// as large as the ensemble. A full run's scan removes them too, but the
+/// Slurm path (shards, then `sweep assemble`) makes no full run, so
+/// without this they stayed, hidden, for good.
+fn remove_stray_temporaries(path: &Path) {
+    let (Some(dir), Some(name)) = (path.parent(), path.file_name()) else {
+        return;
+    };
+    let prefix = format!(".{}.tmp-", name.to_string_lossy());
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let n = e.file_name();
+        let n = n.to_string_lossy();
+        if n.strip_prefix(&prefix)
+            .is_some_and(|pid| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
+        {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
 }
 
 /// The temporary an ensemble file `DIR/<file>` is written to:
