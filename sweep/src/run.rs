@@ -132,6 +132,10 @@ pub fn default_workers_from(
     for name in WORKER_VARIABLES {
         let Some(raw) = var(name) else { continue };
         let text = raw.to_string_lossy();
+        if text.trim().is_empty() {
+            // `VAR=` in a job script or a shell: unset, as for rayon.
+            continue;
+        }
         match text.trim().parse::<usize>() {
             Ok(0) if name == "RAYON_NUM_THREADS" => continue,
             Ok(n) if n >= 1 => return Ok((n, name)),
@@ -1170,6 +1174,11 @@ mod worker_tests {
             Ok((8, "SLURM_CPUS_PER_TASK"))
         );
         assert_eq!(with(&[("RAYON_NUM_THREADS", "0")]), Ok((cores, "cores")));
+        // An empty value is an unset one (rayon ignores it too).
+        assert_eq!(
+            with(&[("RAYON_NUM_THREADS", ""), ("SLURM_CPUS_PER_TASK", " ")]),
+            Ok((cores, "cores"))
+        );
         let e = with(&[("RAYON_NUM_THREADS", "-2"), ("SLURM_CPUS_PER_TASK", "8")]).unwrap_err();
         assert!(e.starts_with("RAYON_NUM_THREADS = \"-2\": "), "{e}");
         let e = with(&[("SLURM_CPUS_PER_TASK", "0")]).unwrap_err();

@@ -105,7 +105,6 @@ fn an_unusable_worker_variable_is_refused_by_name_before_any_work() {
         ("RAYON_NUM_THREADS", "-1"),
         ("RAYON_NUM_THREADS", "four"),
         ("RAYON_NUM_THREADS", "2.5"),
-        ("RAYON_NUM_THREADS", ""),
         ("SLURM_CPUS_PER_TASK", "0"),
         ("SLURM_CPUS_PER_TASK", "x"),
     ] {
