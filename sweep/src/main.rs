@@ -224,7 +224,7 @@ fn real_main() -> Result<()> {
                 Some(j) => opts.jobs = j,
                 None => {
                     let (j, from) = sweep::run::default_workers().map_err(anyhow::Error::msg)?;
-                    if from != "cores" {
+                    if from != sweep::run::FROM_CORES {
                         errln!(
                             "sweep: {j} {} from {from} (--jobs N overrides it)",
                             if j == 1 { "worker" } else { "workers" }
@@ -705,7 +705,7 @@ fn print_check(
         ),
         None => String::new(),
     };
-    let on = if cores_from == "cores" {
+    let on = if cores_from == sweep::run::FROM_CORES {
         format!("{cores} cores")
     } else {
         format!(

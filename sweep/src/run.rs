@@ -119,7 +119,7 @@ impl std::fmt::Display for WallTime {
 pub const WORKER_VARIABLES: [&str; 2] = ["RAYON_NUM_THREADS", "SLURM_CPUS_PER_TASK"];
 
 /// The default worker count and where it came from (a name of
-/// [`WORKER_VARIABLES`], or `"cores"`); `Err` names a variable whose value
+/// [`WORKER_VARIABLES`], or [`FROM_CORES`]); `Err` names a variable whose value
 /// is not a whole number of at least 1, with the value and the remedy.
 pub fn default_workers() -> Result<(usize, &'static str), String> {
     default_workers_from(|name| std::env::var_os(name))
@@ -152,10 +152,17 @@ pub fn default_workers_from(
             }
         }
     }
-    Ok((
-        std::thread::available_parallelism().map_or(1, |n| n.get()),
-        "cores",
-    ))
+    Ok((cores(), FROM_CORES))
+}
+
+/// What [`default_workers`] says the count came from when no variable set
+/// it: the cores of [`cores`].
+pub const FROM_CORES: &str = "cores";
+
+/// The cores this process may run on ([`std::thread::available_parallelism`]:
+/// affinity masks and cgroup quotas included; 1 if unknown).
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 #[derive(Clone, Debug)]
@@ -180,10 +187,7 @@ pub struct RunOptions {
 impl Default for RunOptions {
     fn default() -> Self {
         Self {
-            jobs: default_workers().map_or_else(
-                |_| std::thread::available_parallelism().map_or(1, |n| n.get()),
-                |(n, _)| n,
-            ),
+            jobs: default_workers().map_or_else(|_| cores(), |(n, _)| n),
             fresh: false,
             shard: None,
             assemble: true,
@@ -1159,8 +1163,8 @@ mod worker_tests {
 
     #[test]
     fn rayon_then_slurm_then_cores() {
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        assert_eq!(with(&[]), Ok((cores, "cores")));
+        let cores = super::cores();
+        assert_eq!(with(&[]), Ok((cores, super::FROM_CORES)));
         assert_eq!(
             with(&[("RAYON_NUM_THREADS", " 3 ")]),
             Ok((3, "RAYON_NUM_THREADS"))
@@ -1173,11 +1177,14 @@ mod worker_tests {
             with(&[("RAYON_NUM_THREADS", "0"), ("SLURM_CPUS_PER_TASK", "8")]),
             Ok((8, "SLURM_CPUS_PER_TASK"))
         );
-        assert_eq!(with(&[("RAYON_NUM_THREADS", "0")]), Ok((cores, "cores")));
+        assert_eq!(
+            with(&[("RAYON_NUM_THREADS", "0")]),
+            Ok((cores, super::FROM_CORES))
+        );
         // An empty value is an unset one (rayon ignores it too).
         assert_eq!(
             with(&[("RAYON_NUM_THREADS", ""), ("SLURM_CPUS_PER_TASK", " ")]),
-            Ok((cores, "cores"))
+            Ok((cores, super::FROM_CORES))
         );
         let e = with(&[("RAYON_NUM_THREADS", "-2"), ("SLURM_CPUS_PER_TASK", "8")]).unwrap_err();
         assert!(e.starts_with("RAYON_NUM_THREADS = \"-2\": "), "{e}");
