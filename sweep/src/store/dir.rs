@@ -29,7 +29,7 @@
 //! work, instead of being overwritten.
 
 use super::checkpoint::JobCheckpoint;
-use super::job::{read_verified, write_atomic, JobRecord, NewFiles};
+use super::job::{read_verified, temporary_name, temporary_of, write_atomic, JobRecord, NewFiles};
 use crate::plan::{Job, Plan};
 use fs2::FileExt;
 use serde::{Deserialize, Serialize};
@@ -419,7 +419,7 @@ impl SweepDir {
             .chars()
             .filter(char::is_ascii_alphanumeric)
             .collect();
-        let name = format!(".{PROBE}-{host}-{nanos}.tmp-{}", std::process::id());
+        let name = temporary_name(&format!("{PROBE}-{host}-{nanos}"));
         for d in [self.root.clone(), self.jobs(), self.checkpoints()] {
             let p = d.join(&name);
             let unwritable = |cause| DirError::Unwritable {
@@ -970,12 +970,6 @@ fn plan_of(text: &[u8]) -> Option<Plan> {
 /// The ids of `plan`'s jobs (each names its point and seed).
 fn job_ids(plan: &Plan) -> std::collections::BTreeSet<&str> {
     plan.jobs.iter().map(|j| j.id.as_str()).collect()
-}
-
-/// The file a temporary of the atomic writes (`.<name>.tmp-<pid>`) stands for.
-fn temporary_of(name: &str) -> Option<&str> {
-    let (of, pid) = name.strip_prefix('.')?.rsplit_once(".tmp-")?;
-    (!pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit())).then_some(of)
 }
 
 /// Whether `stem` is a job id: a point id (hex digits) and a seed.

@@ -187,18 +187,14 @@ fn remove_stray_temporaries(path: &Path) {
     let (Some(dir), Some(name)) = (path.parent(), path.file_name()) else {
         return;
     };
-    let prefix = format!(".{}.tmp-", name.to_string_lossy());
+    let name = name.to_string_lossy();
     let dir = if dir.as_os_str().is_empty() {
         Path::new(".")
     } else {
         dir
     };
     for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
-        let n = e.file_name();
-        let n = n.to_string_lossy();
-        if n.strip_prefix(&prefix)
-            .is_some_and(|pid| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
-        {
+        if super::job::temporary_of(&e.file_name().to_string_lossy()) == Some(&*name) {
             let _ = std::fs::remove_file(e.path());
         }
     }
@@ -211,7 +207,7 @@ pub fn ensemble_temporary(path: &Path) -> std::path::PathBuf {
     let name = path
         .file_name()
         .map_or_else(|| "ensemble".into(), |n| n.to_string_lossy());
-    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+    path.with_file_name(super::job::temporary_name(&name))
 }
 
 fn write_file(

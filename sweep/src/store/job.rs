@@ -375,12 +375,24 @@ pub fn write_atomic_parts(path: &Path, parts: &[&[u8]], durable: bool) -> std::i
     write_renamed(dir, path, parts, durable)
 }
 
+/// The name of this process's temporary of the file `of`:
+/// `.<of>.tmp-<pid>`, the one pattern of every temporary a sweep writes
+/// (atomic writes, the ensemble, probes), which [`temporary_of`] reads back.
+pub(crate) fn temporary_name(of: &str) -> String {
+    format!(".{of}.tmp-{}", std::process::id())
+}
+
+/// The file a temporary (`.<name>.tmp-<pid>`, see [`temporary_name`])
+/// stands for, if `name` is one.
+pub(crate) fn temporary_of(name: &str) -> Option<&str> {
+    let (of, pid) = name.strip_prefix('.')?.rsplit_once(".tmp-")?;
+    (!pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit())).then_some(of)
+}
+
 /// A temporary file in `dir`, then renamed to `path`.
 fn write_renamed(dir: &Path, path: &Path, parts: &[&[u8]], durable: bool) -> std::io::Result<()> {
-    let tmp = dir.join(format!(
-        ".{}.tmp-{}",
+    let tmp = dir.join(temporary_name(
         path.file_name().and_then(|s| s.to_str()).unwrap_or("file"),
-        std::process::id()
     ));
     {
         let mut f = fs::File::create(&tmp)?;
