@@ -226,8 +226,8 @@ fn real_main() -> Result<()> {
                     let (j, from) = sweep::run::default_workers().map_err(anyhow::Error::msg)?;
                     if from != sweep::run::FROM_CORES {
                         errln!(
-                            "sweep: {j} {} from {from} (--jobs N overrides it)",
-                            if j == 1 { "worker" } else { "workers" }
+                            "sweep: {} from {from} (--jobs N overrides it)",
+                            counted(j, "worker")
                         );
                     }
                     opts.jobs = j;
@@ -236,8 +236,8 @@ fn real_main() -> Result<()> {
             let fit = budget.parallel(opts.jobs);
             if fit < opts.jobs {
                 errln!(
-                    "sweep: running at most {fit} {} at once instead of {}: a job needs up to {}; {}",
-                    if fit == 1 { "job" } else { "jobs" },
+                    "sweep: running at most {} at once instead of {}: a job needs up to {}; {}",
+                    counted(fit, "job"),
                     opts.jobs,
                     engine::spec::human_bytes(budget.largest),
                     budget.available.as_ref().map_or(String::new(), |a| format!(
@@ -708,10 +708,7 @@ fn print_check(
     let on = if cores_from == sweep::run::FROM_CORES {
         format!("{cores} cores")
     } else {
-        format!(
-            "{cores} {} ({cores_from})",
-            if cores == 1 { "worker" } else { "workers" }
-        )
+        format!("{} ({cores_from})", counted(cores, "worker"))
     };
     outln!(
         "estimated cost: {:.2e} {unit} at {:.2e} {unit}/s ({}){overhead_text} = {} CPU, about {} on {on}{}",
@@ -725,8 +722,8 @@ fn print_check(
         sweep::cost::human_seconds(cpu),
         sweep::cost::human_seconds(wall),
         limited_by.map_or(String::new(), |why| format!(
-            ", {workers} {} at a time ({why})",
-            if workers == 1 { "job" } else { "jobs" }
+            ", {} at a time ({why})",
+            counted(workers, "job")
         ))
     )?;
     outln!("{}", budget.describe())?;
