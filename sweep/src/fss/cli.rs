@@ -561,14 +561,14 @@ fn sizes_chosen(
     if lo.is_none() && hi.is_none() {
         return Ok(series);
     }
-    let mut sizes: Vec<f64> = series.iter().map(|s| s.l).collect();
-    sizes.sort_by(f64::total_cmp);
-    sizes.dedup();
     let (kept, left): (Vec<_>, Vec<_>) = series
         .into_iter()
         .partition(|s| lo.is_none_or(|a| s.l >= a) && hi.is_none_or(|b| s.l <= b));
     let key = args.size.symbol();
     if kept.is_empty() && !left.is_empty() {
+        let mut sizes: Vec<f64> = left.iter().map(|s| s.l).collect();
+        sizes.sort_by(f64::total_cmp);
+        sizes.dedup();
         let all: Vec<String> = sizes.iter().map(|l| l.to_string()).collect();
         let given: Vec<String> = [("--min-size", lo), ("--max-size", hi)]
             .iter()
@@ -581,10 +581,9 @@ fn sizes_chosen(
         );
     }
     for s in &left {
-        let bound = if lo.is_some_and(|a| s.l < a) {
-            format!("below --min-size {}", lo.unwrap_or_default())
-        } else {
-            format!("above --max-size {}", hi.unwrap_or_default())
+        let bound = match lo {
+            Some(a) if s.l < a => format!("below --min-size {a}"),
+            _ => format!("above --max-size {}", hi.unwrap_or_default()),
         };
         skipped.push(format!("{} ({key} = {}, {bound})", s.source, s.l));
     }
