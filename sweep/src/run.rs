@@ -132,11 +132,12 @@ pub fn default_workers_from(
     for name in WORKER_VARIABLES {
         let Some(raw) = var(name) else { continue };
         let text = raw.to_string_lossy();
-        if text.trim().is_empty() {
+        let value = text.trim();
+        if value.is_empty() {
             // `VAR=` in a job script or a shell: unset, as for rayon.
             continue;
         }
-        match text.trim().parse::<usize>() {
+        match value.parse::<usize>() {
             Ok(0) if name == "RAYON_NUM_THREADS" => continue,
             Ok(n) if n >= 1 => return Ok((n, name)),
             _ => {
