@@ -139,6 +139,11 @@ pub struct SlurmArgs {
 pub struct Submissions {
     pub format: String,
     pub submissions: Vec<Submission>,
+    /// Ids of submissions whose files are under `DIR/slurm/` but which this
+    /// file does not list (it was deleted or replaced), already warned about
+    /// by a later submission: warned once, not at every submission after.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unlisted: Vec<String>,
 }
 
 /// One `sweep slurm` invocation.
@@ -222,7 +227,7 @@ pub fn read_submissions(out: &Path) -> Result<Submissions> {
         }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Submissions {
             format: SUBMISSIONS_FORMAT.into(),
-            submissions: vec![],
+            ..Default::default()
         }),
         Err(e) => Err(e).with_context(|| format!("cannot read {}", p.display())),
     }
@@ -270,9 +275,15 @@ fn submissions_on_disk(sd: &SlurmDir) -> BTreeSet<String> {
 /// scripts, task lists or logs of another, even when `submissions.json`
 /// was deleted and numbering would start again at 001 (found by an
 /// audit), or over a user's file at one of its names. Also returns the
-/// ids of files on disk that `subs` does not record.
+/// ids of files on disk that `subs` neither records nor lists as
+/// [`Submissions::unlisted`] (the ones not yet warned about).
 fn new_submission_id(subs: &Submissions, sd: &SlurmDir) -> (String, Vec<String>) {
-    let recorded: BTreeSet<&str> = subs.submissions.iter().map(|s| s.id.as_str()).collect();
+    let recorded: BTreeSet<&str> = subs
+        .submissions
+        .iter()
+        .map(|s| s.id.as_str())
+        .chain(subs.unlisted.iter().map(String::as_str))
+        .collect();
     let on_disk = submissions_on_disk(sd);
     let mut next = subs
         .submissions
@@ -900,6 +911,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
         .or_else(cluster_max_array_size)
         .unwrap_or(DEFAULT_MAX_ARRAY_SIZE);
     let (sub_id, unrecorded) = new_submission_id(&subs, &sd);
+    subs.unlisted.extend(unrecorded.iter().cloned());
     if !unrecorded.is_empty() {
         errln!(
             "warning: {} holds files of submission(s) {} that {} does not list (was it deleted or \
@@ -1448,7 +1460,7 @@ mod tests {
     }
 
     /// The new number skips every number with a file on disk, recorded or
-    /// not, and reports the unrecorded ones.
+    /// not, and reports the unrecorded ones not already warned about.
     #[test]
     fn submission_numbers_skip_files_on_disk() {
         let d = tempfile::tempdir().unwrap();
@@ -1476,10 +1488,20 @@ mod tests {
                 id: "001".into(),
                 ..Default::default()
             }],
+            unlisted: vec![],
         };
         let (id, unrecorded) = new_submission_id(&recorded, &sd);
         assert_eq!(id, "005");
         assert_eq!(unrecorded, ["002", "003", "004"]);
+        // Ids warned about once are not reported again.
+        let warned = Submissions {
+            unlisted: vec!["002".into(), "003".into()],
+            ..recorded
+        };
+        assert_eq!(
+            new_submission_id(&warned, &sd),
+            ("005".into(), vec!["004".into()])
+        );
         let empty = tempfile::tempdir().unwrap();
         assert_eq!(
             new_submission_id(&none, &SlurmDir::new(empty.path())),

@@ -80,6 +80,14 @@ fn a_lost_submissions_record_does_not_reuse_a_number() {
     assert!(script.contains("#SBATCH --partition=other"), "{script}");
     assert!(slurm_dir.join("tasks/002/manifest.json").is_file());
     assert!(slurm_dir.join("assemble-002.sbatch").is_file());
+    // 001 was warned about once and is remembered as unlisted, so the next
+    // submission does not warn about it again.
+    assert_eq!(subs.unlisted, ["001"]);
+    slurm(&[m, "--out", o, "--pack", "1"]).unwrap();
+    let subs = sweep::slurm::read_submissions(&out).unwrap();
+    let ids: Vec<&str> = subs.submissions.iter().map(|s| s.id.as_str()).collect();
+    assert_eq!(ids, ["002", "003"]);
+    assert_eq!(subs.unlisted, ["001"]);
 }
 
 /// A user's own file at a name of the next submission (here the first
