@@ -5,12 +5,10 @@
 //! at the edge of its search range, points that do not store an observable
 //! (beta = -1: no K); and the status table of an explosion.
 
-use assert_cmd::Command;
-use std::path::Path;
+mod common;
 
-fn sweep() -> Command {
-    Command::cargo_bin("sweep").unwrap()
-}
+use common::sweep;
+use std::path::Path;
 
 /// Standard output of `sweep args`, which must succeed.
 fn succeeds(args: &[&str]) -> String {

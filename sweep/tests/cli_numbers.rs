@@ -4,30 +4,15 @@
 //! clap's generic "to pass '-1' as a value, use '-- -1'"), and a negative
 //! float reaches the range check that names it.
 
-use assert_cmd::Command;
-use std::path::Path;
+mod common;
+
+use common::{refused, s, sweep};
 
 /// 4 tiny jobs (2 points x 2 seeds).
 const TINY: &str = r#"{
   "name": "tiny", "scene": "free_cooling", "dim": 2, "L": [12, 16], "phi": 0.15,
   "r": 0.9, "delta": 1e-4, "t_max": 10, "samples": 5, "seeds": 2
 }"#;
-
-fn sweep() -> Command {
-    Command::cargo_bin("sweep").unwrap()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-/// Runs `sweep args`, which must fail; returns stderr.
-fn refused(cmd: &mut Command) -> String {
-    let o = cmd.output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr).to_string();
-    assert!(!o.status.success(), "accepted: {err}");
-    err
-}
 
 #[test]
 fn count_options_name_the_option_the_value_and_the_range() {

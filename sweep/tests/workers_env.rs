@@ -5,8 +5,10 @@
 //! any work, and `--jobs` takes precedence over both. Results are bitwise
 //! identical for any worker count (`runner.rs`), so only speed is at stake.
 
+mod common;
+
 use assert_cmd::Command;
-use std::path::Path;
+use common::{refused, s};
 
 /// 4 tiny jobs (2 points x 2 seeds).
 const TINY: &str = r#"{
@@ -17,22 +19,10 @@ const TINY: &str = r#"{
 /// `sweep` with neither worker variable set (whatever the test's own
 /// environment holds).
 fn sweep() -> Command {
-    let mut c = Command::cargo_bin("sweep").unwrap();
+    let mut c = common::sweep();
     c.env_remove("RAYON_NUM_THREADS")
         .env_remove("SLURM_CPUS_PER_TASK");
     c
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-/// Runs `sweep args`, which must fail; returns stderr.
-fn refused(cmd: &mut Command) -> String {
-    let o = cmd.output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr).to_string();
-    assert!(!o.status.success(), "accepted: {err}");
-    err
 }
 
 /// The summary line's "on N workers" of a run of TINY with `env` set.

@@ -1,0 +1,34 @@
+//! Helpers shared by the tests that drive the real `sweep` binary: the
+//! command, path arguments, manifests on disk, scratch directories and the
+//! outcome of a run.
+// Each test file is its own crate and uses only some of these helpers.
+#![allow(dead_code)]
+
+use assert_cmd::Command;
+use std::path::Path;
+
+/// The `sweep` binary of this build, as a command to add arguments to.
+pub fn sweep() -> Command {
+    Command::cargo_bin("sweep").unwrap()
+}
+
+/// A path as a command-line argument (test paths are UTF-8).
+pub fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Success and stderr of a finished command.
+pub fn outcome(cmd: &mut Command) -> (bool, String) {
+    let o = cmd.output().unwrap();
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// Runs the command, which must fail; returns stderr.
+pub fn refused(cmd: &mut Command) -> String {
+    let (ok, err) = outcome(cmd);
+    assert!(!ok, "accepted: {err}");
+    err
+}
