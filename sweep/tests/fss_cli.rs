@@ -2,20 +2,14 @@
 //! JSON with the required keys, mixed parameter groups refused with a
 //! message naming the parameters, `--group-by` splitting them.
 
+mod common;
+
 use std::path::PathBuf;
 
+use common::tmp;
 use sweep::fss::cli::{execute, render_json, render_text, CollapseArgs};
 use sweep::fss::reader::write_file;
 use sweep::fss::synthetic::{generate, SyntheticSpec};
-
-/// A scratch directory, removed when the test ends (they were left in
-/// the system's temporary directory, about 20 per test run).
-fn tmp(name: &str) -> tempfile::TempDir {
-    tempfile::Builder::new()
-        .prefix(&format!("fss_cli_{name}_"))
-        .tempdir()
-        .unwrap()
-}
 
 fn ensemble(path: &std::path::Path, theta: f64, z: f64, r0: &str, seed: u64) {
     let mut spec = SyntheticSpec::new(theta, z);

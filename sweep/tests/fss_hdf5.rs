@@ -4,20 +4,14 @@
 //! the writer, and files written by "another code" (attributes only, no
 //! realizations, fixed-length strings).
 
+mod common;
+
 use std::collections::BTreeMap;
 
+use common::tmp;
 use hdf5_metno as hdf5;
 use sweep::fss::reader::{layout, read_file, read_files, write_file};
 use sweep::fss::synthetic::{generate, SyntheticSpec};
-
-/// A scratch directory, removed when the test ends (they were left in
-/// the system's temporary directory).
-fn tmp(name: &str) -> tempfile::TempDir {
-    tempfile::Builder::new()
-        .prefix(&format!("fss_hdf5_{name}_"))
-        .tempdir()
-        .unwrap()
-}
 
 #[test]
 fn round_trip_preserves_every_number_and_parameter() {

@@ -17,6 +17,15 @@ pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// A scratch directory named after the test file and `name`, removed when
+/// the test ends.
+pub fn tmp(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("{}_{name}_", env!("CARGO_CRATE_NAME")))
+        .tempdir()
+        .unwrap()
+}
+
 /// Success and stderr of a finished command.
 pub fn outcome(cmd: &mut Command) -> (bool, String) {
     let o = cmd.output().unwrap();
