@@ -2,23 +2,17 @@
 //! realization (and the warning of the analysis commands when it does not),
 //! and the observable of the `--target-error` estimate.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{s, sweep, write_manifest};
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// 6 tiny jobs (2 points x 3 seeds).
 const TINY: &str = r#"{
   "name": "st", "scene": "free_cooling", "dim": 2, "L": 12, "phi": 0.15,
   "r": [0.9, 0.7], "delta": 1e-4, "t_max": 30, "samples": 12, "seeds": 3
 }"#;
-
-fn sweep() -> Command {
-    Command::cargo_bin("sweep").unwrap()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// (stdout, stderr) of `sweep args`, which must succeed.
 fn ok(args: &[&str]) -> (String, String) {
@@ -29,12 +23,6 @@ fn ok(args: &[&str]) -> (String, String) {
     );
     assert!(o.status.success(), "sweep {args:?} failed:\n{err}");
     (out, err)
-}
-
-fn manifest(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    fs::write(&p, text).unwrap();
-    p
 }
 
 fn status_json(out: &Path, extra: &[&str]) -> serde_json::Value {
@@ -49,7 +37,7 @@ fn status_json(out: &Path, extra: &[&str]) -> serde_json::Value {
 #[test]
 fn stale_ensemble_file_is_reported_until_assembled() {
     let tmp = tempfile::tempdir().unwrap();
-    let m3 = manifest(tmp.path(), "st.json", TINY);
+    let m3 = write_manifest(tmp.path(), "st.json", TINY);
     let out = tmp.path().join("out");
     let h5 = out.join("st.h5");
     ok(&["run", s(&m3), "--out", s(&out), "--jobs", "2"]);
@@ -62,7 +50,7 @@ fn stale_ensemble_file_is_reported_until_assembled() {
     assert!(!ok(&fit).1.contains("out of date"));
 
     // More seeds, not assembled: 10 done, the file holds 6.
-    let m5 = manifest(
+    let m5 = write_manifest(
         tmp.path(),
         "st5.json",
         &TINY.replace("\"seeds\": 3", "\"seeds\": 5"),
@@ -121,7 +109,7 @@ fn stale_ensemble_file_is_reported_until_assembled() {
 
     // A shard of a further extension: not everything is finished, so the
     // update is `sweep run` (`sweep assemble` would refuse).
-    let m7 = manifest(
+    let m7 = write_manifest(
         tmp.path(),
         "st7.json",
         &TINY.replace("\"seeds\": 3", "\"seeds\": 7"),
@@ -163,7 +151,7 @@ fn expected_seeds(point: &serde_json::Value, obs: &str, target: f64) -> u64 {
 #[test]
 fn target_error_is_for_one_observable() {
     let tmp = tempfile::tempdir().unwrap();
-    let m = manifest(tmp.path(), "st.json", TINY);
+    let m = write_manifest(tmp.path(), "st.json", TINY);
     let out = tmp.path().join("out");
     ok(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
 
@@ -229,7 +217,7 @@ fn target_error_is_for_one_observable() {
 #[test]
 fn target_error_of_an_explosion_is_for_r() {
     let tmp = tempfile::tempdir().unwrap();
-    let m = manifest(
+    let m = write_manifest(
         tmp.path(),
         "ex.json",
         r#"{"name": "ex", "scene": "explosion", "L": 40, "r": 0.5, "t_max": 50, "samples": 10, "t_first": 0.5, "seeds": 3}"#,
@@ -247,7 +235,7 @@ fn target_error_of_an_explosion_is_for_r() {
 #[test]
 fn a_point_whose_jobs_failed_is_not_called_not_started() {
     let tmp = tempfile::tempdir().unwrap();
-    let m = manifest(
+    let m = write_manifest(
         tmp.path(),
         "sf.json",
         r#"{"name": "sf", "scene": "free_cooling", "dim": 2, "L": 20, "t_max": 200, "samples": 10,
@@ -277,10 +265,10 @@ fn a_point_whose_jobs_failed_is_not_called_not_started() {
 #[test]
 fn status_of_a_given_manifest_plans_that_manifest() {
     let tmp = tempfile::tempdir().unwrap();
-    let m3 = manifest(tmp.path(), "st.json", TINY);
+    let m3 = write_manifest(tmp.path(), "st.json", TINY);
     let out = tmp.path().join("out");
     ok(&["run", s(&m3), "--out", s(&out), "--jobs", "2"]);
-    let m5 = manifest(
+    let m5 = write_manifest(
         tmp.path(),
         "st5.json",
         &TINY.replace("\"seeds\": 3", "\"seeds\": 5"),
@@ -290,7 +278,7 @@ fn status_of_a_given_manifest_plans_that_manifest() {
     assert!(!text.contains("would refuse"), "{text}");
     let (text, _) = ok(&["status", s(&out)]);
     assert!(text.contains("6/6 realizations done"), "{text}");
-    let m2 = manifest(
+    let m2 = write_manifest(
         tmp.path(),
         "st2.json",
         &TINY.replace("\"seeds\": 3", "\"seeds\": 2"),
@@ -306,7 +294,7 @@ fn status_of_a_given_manifest_plans_that_manifest() {
     assert!(text.contains("0/10 realizations done"), "{text}");
     // A point not started yet is costed by the work estimate, scaled to the
     // finished jobs' time (it said "cost unknown").
-    let m_more = manifest(
+    let m_more = write_manifest(
         tmp.path(),
         "st_more.json",
         &TINY.replace("[0.9, 0.7]", "[0.9, 0.7, 0.5]"),
@@ -361,10 +349,10 @@ fn status_says_whose_realizations_the_file_holds_and_who_uses_the_directory() {
     use fs2::FileExt;
     use std::io::Write;
     let tmp = tempfile::tempdir().unwrap();
-    let m = manifest(tmp.path(), "st.json", TINY);
+    let m = write_manifest(tmp.path(), "st.json", TINY);
     let out = tmp.path().join("out");
     ok(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
-    let edited = manifest(
+    let edited = write_manifest(
         tmp.path(),
         "st_r.json",
         &TINY.replace("[0.9, 0.7]", "[0.9, 0.6]"),

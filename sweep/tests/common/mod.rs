@@ -5,7 +5,7 @@
 #![allow(dead_code)]
 
 use assert_cmd::Command;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The `sweep` binary of this build, as a command to add arguments to.
 pub fn sweep() -> Command {
@@ -15,6 +15,13 @@ pub fn sweep() -> Command {
 /// A path as a command-line argument (test paths are UTF-8).
 pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
+}
+
+/// Writes `text` to `dir/name` and returns that path.
+pub fn write_manifest(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
 }
 
 /// A scratch directory named after the test file and `name`, removed when
