@@ -5,7 +5,9 @@
 //! `manifest.json` no sweep wrote is never replaced, and `--fresh` deletes
 //! only the files sweeps write.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{copy_jobs, run_ok, s, sweep, try_sweep};
 use std::fs;
 use std::path::{Path, PathBuf};
 use sweep::store::SweepDir;
@@ -26,42 +28,11 @@ fn manifest(dir: &Path, seeds: u64) -> PathBuf {
     p
 }
 
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-/// Success and stderr of `sweep args`.
-fn sweep(args: &[&str]) -> (bool, String) {
-    let o = Command::cargo_bin("sweep")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        o.status.success(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
-
-fn run_ok(args: &[&str]) -> String {
-    let (ok, err) = sweep(args);
-    assert!(ok, "sweep {args:?} failed:\n{err}");
-    err
-}
-
 /// `sweep args` must fail; its stderr.
 fn refused(args: &[&str]) -> String {
-    let (ok, err) = sweep(args);
+    let (ok, err) = try_sweep(args);
     assert!(!ok, "sweep {args:?} was not refused:\n{err}");
     err
-}
-
-fn copy_jobs(from: &Path, to: &Path) {
-    fs::create_dir_all(to.join("jobs")).unwrap();
-    for f in fs::read_dir(from.join("jobs")).unwrap() {
-        let f = f.unwrap().path();
-        fs::copy(&f, to.join("jobs").join(f.file_name().unwrap())).unwrap();
-    }
 }
 
 /// Found: with another process holding the directory (and writing its
@@ -206,8 +177,7 @@ fn a_manifest_json_no_sweep_wrote_is_not_replaced() {
         assert!(!out.join("sweep.json").exists(), "{args:?}");
         assert_eq!(fs::read_dir(out.join("jobs")).unwrap().count(), 0);
     }
-    let o = Command::cargo_bin("sweep")
-        .unwrap()
+    let o = sweep()
         .args(["status", s(&m), "--out", s(&out)])
         .output()
         .unwrap();

@@ -5,7 +5,9 @@
 //! their lock line) are used as before; and `DIR/<name>.h5.tmp`, the
 //! ensemble's temporary of earlier versions, is no longer deleted.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{s, try_sweep};
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -21,23 +23,6 @@ fn setup() -> (tempfile::TempDir, PathBuf, PathBuf) {
     fs::write(&m, TINY).unwrap();
     let out = tmp.path().join("out");
     (tmp, m, out)
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-/// Success and stderr of `sweep args`.
-fn sweep(args: &[&str]) -> (bool, String) {
-    let o = Command::cargo_bin("sweep")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        o.status.success(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
 }
 
 fn job_files(out: &Path) -> usize {
@@ -69,7 +54,7 @@ fn a_users_lock_file_is_refused_and_kept() {
             if name != ".lock" && !args.contains(&"--shard") {
                 continue; // only a shard run uses the shard's lock
             }
-            let (ok, err) = sweep(&args);
+            let (ok, err) = try_sweep(&args);
             assert!(!ok, "{args:?} was not refused:\n{err}");
             assert!(err.contains(s(&lock)), "{args:?}: {err}");
             assert!(err.contains("my lock combination"), "{args:?}: {err}");
@@ -93,14 +78,14 @@ fn lock_files_a_sweep_left_are_used() {
         "`sweep run --shard`, pid 4242 on node17, since 2026-01-02T03:04:05Z\n",
     )
     .unwrap();
-    let (ok, err) = sweep(&["run", s(&m), "--out", s(&out), "--shard", "1/2"]);
+    let (ok, err) = try_sweep(&["run", s(&m), "--out", s(&out), "--shard", "1/2"]);
     assert!(ok, "{err}");
     fs::write(
         out.join(".lock"),
         "`sweep assemble`, pid 17 on login1.cluster.example, since 2025-12-31T23:59:59Z\n",
     )
     .unwrap();
-    let (ok, err) = sweep(&["run", s(&m), "--out", s(&out), "--jobs", "1"]);
+    let (ok, err) = try_sweep(&["run", s(&m), "--out", s(&out), "--jobs", "1"]);
     assert!(ok, "{err}");
     assert_eq!(job_files(&out), 4);
     let line = fs::read_to_string(out.join(".lock")).unwrap();
@@ -120,7 +105,7 @@ fn a_file_at_the_old_ensemble_temporary_name_stays() {
     // A temporary a killed assembly left (a pid no process has).
     let stale = out.join(".own.h5.tmp-4194305");
     fs::write(&stale, "torn").unwrap();
-    let (ok, err) = sweep(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
+    let (ok, err) = try_sweep(&["run", s(&m), "--out", s(&out), "--jobs", "2"]);
     assert!(ok, "{err}");
     assert!(out.join("own.h5").is_file());
     assert_eq!(
@@ -143,14 +128,14 @@ fn a_file_at_the_old_ensemble_temporary_name_stays() {
 fn assemble_removes_a_killed_assemblys_temporary() {
     let (_tmp, m, out) = setup();
     for shard in ["1/2", "2/2"] {
-        let (ok, err) = sweep(&["run", s(&m), "--out", s(&out), "--shard", shard]);
+        let (ok, err) = try_sweep(&["run", s(&m), "--out", s(&out), "--shard", shard]);
         assert!(ok, "{err}");
     }
     let stale = out.join(".own.h5.tmp-4194305");
     fs::write(&stale, "torn").unwrap();
     let mine = out.join(".notes.txt.tmp-1");
     fs::write(&mine, "not an ensemble's\n").unwrap();
-    let (ok, err) = sweep(&["assemble", s(&m), "--out", s(&out)]);
+    let (ok, err) = try_sweep(&["assemble", s(&m), "--out", s(&out)]);
     assert!(ok, "{err}");
     assert!(out.join("own.h5").is_file());
     assert!(!stale.exists(), "a killed assembly's temporary stayed");

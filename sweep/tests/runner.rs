@@ -7,7 +7,9 @@
 //! `/provenance` group and `wall_seconds`); everything else must agree
 //! bitwise (compared through the `{:?}` form of f64, which round-trips).
 
-use assert_cmd::Command;
+mod common;
+
+use common::{copy_jobs, run_ok, s, sweep, write_manifest};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
@@ -26,23 +28,6 @@ const MEDIUM: &str = r#"{
   "r": 0.8, "delta": 1e-4, "t_max": 3000, "samples": 20, "seeds": 12
 }"#;
 
-fn write_manifest(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    fs::write(&p, text).unwrap();
-    p
-}
-
-fn sweep() -> Command {
-    Command::cargo_bin("sweep").unwrap()
-}
-
-fn run_ok(args: &[&str]) -> String {
-    let o = sweep().args(args).output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr).to_string();
-    assert!(o.status.success(), "sweep {args:?} failed:\n{err}");
-    err
-}
-
 /// The ensemble with volatile fields blanked, as comparable text.
 fn data(path: &Path) -> String {
     let mut e: Ensemble = read_ensemble(path).unwrap_or_else(|err| panic!("{err}"));
@@ -52,10 +37,6 @@ fn data(path: &Path) -> String {
     }
     assert!(!e.points.is_empty());
     format!("{e:?}")
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 #[test]
@@ -316,11 +297,7 @@ fn changed_manifest_is_refused_and_fresh_discards() {
     // A whole directory copied without its sweep.json: its job files cover
     // the file, so the run rebuilds all of it and goes on.
     let copied = tmp.path().join("copied");
-    fs::create_dir_all(copied.join("jobs")).unwrap();
-    for f in fs::read_dir(out.join("jobs")).unwrap() {
-        let f = f.unwrap().path();
-        fs::copy(&f, copied.join("jobs").join(f.file_name().unwrap())).unwrap();
-    }
+    copy_jobs(&out, &copied);
     fs::copy(out.join("tiny.h5"), copied.join("tiny.h5")).unwrap();
     let err = run_ok(&["run", s(&changed), "--out", s(&copied)]);
     assert!(

@@ -10,7 +10,10 @@
 //! writes fail with EFBIG as they would with ENOSPC) that the small job
 //! files fit and the large ones do not.
 
+mod common;
+
 use assert_cmd::Command;
+use common::{outcome, s, sweep};
 use std::fs;
 use std::path::Path;
 
@@ -22,19 +25,6 @@ const MIXED: &str = r#"{
   "name": "mixed", "scene": "free_cooling", "dim": 2, "L": [40, 12], "phi": 0.15,
   "r": 0.9, "delta": 1e-4, "t_max": 30, "samples": [12, 3000], "seeds": 8
 }"#;
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-/// Success and stderr of a finished command.
-fn outcome(cmd: &mut Command) -> (bool, String) {
-    let o = cmd.output().unwrap();
-    (
-        o.status.success(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
 
 /// `sweep run MANIFEST --out OUT --jobs 1 --plain` under a file size
 /// limit of `blocks` (`ulimit -f`, SIGXFSZ ignored so that writes past it
@@ -79,15 +69,8 @@ fn a_jobs_directory_that_cannot_be_written_is_refused_before_any_work() {
     let out = tmp.path().join("out");
     fs::create_dir(&out).unwrap();
     std::os::unix::fs::symlink("/proc/sys", out.join("jobs")).unwrap();
-    let (ok, err) = outcome(Command::cargo_bin("sweep").unwrap().args([
-        "run",
-        s(&m),
-        "--out",
-        s(&out),
-        "--jobs",
-        "1",
-        "--plain",
-    ]));
+    let (ok, err) =
+        outcome(sweep().args(["run", s(&m), "--out", s(&out), "--jobs", "1", "--plain"]));
     assert!(!ok, "{err}");
     assert!(
         err.contains(&format!("cannot write in {}", out.join("jobs").display()))
@@ -138,14 +121,7 @@ fn a_job_file_that_cannot_be_written_stops_the_run_and_a_rerun_resumes() {
         "cancelled jobs are no failures"
     );
 
-    let (ok, err) = outcome(Command::cargo_bin("sweep").unwrap().args([
-        "run",
-        s(&m),
-        "--out",
-        s(&out),
-        "--jobs",
-        "2",
-    ]));
+    let (ok, err) = outcome(sweep().args(["run", s(&m), "--out", s(&out), "--jobs", "2"]));
     assert!(ok, "{err}");
     assert!(
         err.contains("24 jobs run now, 8 were already finished, 0 unfinished"),

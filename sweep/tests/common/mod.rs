@@ -24,6 +24,15 @@ pub fn write_manifest(dir: &Path, name: &str, text: &str) -> PathBuf {
     p
 }
 
+/// Copies every file of `from/jobs` into `to/jobs`, creating it.
+pub fn copy_jobs(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to.join("jobs")).unwrap();
+    for f in std::fs::read_dir(from.join("jobs")).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, to.join("jobs").join(f.file_name().unwrap())).unwrap();
+    }
+}
+
 /// A scratch directory named after the test file and `name`, removed when
 /// the test ends.
 pub fn tmp(name: &str) -> tempfile::TempDir {
@@ -40,6 +49,18 @@ pub fn outcome(cmd: &mut Command) -> (bool, String) {
         o.status.success(),
         String::from_utf8_lossy(&o.stderr).into_owned(),
     )
+}
+
+/// Success and stderr of `sweep args`.
+pub fn try_sweep(args: &[&str]) -> (bool, String) {
+    outcome(sweep().args(args))
+}
+
+/// Runs `sweep args`, which must succeed; returns stderr.
+pub fn run_ok(args: &[&str]) -> String {
+    let (ok, err) = try_sweep(args);
+    assert!(ok, "sweep {args:?} failed:\n{err}");
+    err
 }
 
 /// Runs the command, which must fail; returns stderr.
