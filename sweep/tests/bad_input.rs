@@ -3,7 +3,9 @@
 //! manifest, `tests/bad/<case>.expected` one expected substring of stderr per
 //! line. A refused run must not touch an existing results directory.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{files_with_ext, sweep};
 use std::fs;
 use std::path::Path;
 
@@ -29,13 +31,7 @@ fn walk(dir: &Path) -> Vec<(String, Vec<u8>)> {
 #[test]
 fn bad_manifests_are_refused_with_their_message() {
     let bad = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad");
-    let mut cases: Vec<_> = fs::read_dir(&bad)
-        .unwrap()
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    cases.sort();
+    let cases = files_with_ext(&bad, "json");
     assert!(cases.len() >= 15, "fixtures missing");
 
     // An existing results directory that a refused run must leave alone.
@@ -51,7 +47,7 @@ fn bad_manifests_are_refused_with_their_message() {
         let expected = fs::read_to_string(case.with_extension("expected"))
             .unwrap_or_else(|_| panic!("{} has no .expected sidecar", case.display()));
         for verb in ["check", "run"] {
-            let mut cmd = Command::cargo_bin("sweep").unwrap();
+            let mut cmd = sweep();
             cmd.arg(verb).arg(case);
             if verb == "run" {
                 cmd.arg("--out").arg(&out);
@@ -89,8 +85,7 @@ fn bad_manifests_are_refused_with_their_message() {
 
 #[test]
 fn missing_manifest_file_is_a_clear_error() {
-    let o = Command::cargo_bin("sweep")
-        .unwrap()
+    let o = sweep()
         .args(["check", "/nonexistent/m.json"])
         .output()
         .unwrap();
@@ -114,8 +109,7 @@ fn assemble_from_a_missing_directory_says_so() {
     )
     .unwrap();
     let dir = tmp.path().join("never_run");
-    let o = Command::cargo_bin("sweep")
-        .unwrap()
+    let o = sweep()
         .args([
             "assemble",
             m.to_str().unwrap(),

@@ -10,7 +10,9 @@
 //! `--checkpoint-every 0s` takes a checkpoint at every safe point, so the
 //! runs can be killed with a checkpoint on disk without long jobs.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{files_with_ext, run_ok, s, sweep};
 use std::fs;
 use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
@@ -32,21 +34,6 @@ const EXPLOSION: &str = r#"{"name": "ex", "scene": "explosion", "dim": 2, "L": 2
 const VISCOELASTIC: &str = r#"{"name": "visco", "scene": "viscoelastic_explosion", "dim": 2,
   "L": 120, "phi": 0.2, "t_max": 100, "samples": 10, "seeds": 1}"#;
 
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn run_ok(args: &[&str]) -> String {
-    let o = Command::cargo_bin("sweep")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr).to_string();
-    assert!(o.status.success(), "sweep {args:?} failed:\n{err}");
-    err
-}
-
 /// The ensemble without its volatile fields, as comparable text.
 fn data(path: &Path) -> String {
     let mut e = read_ensemble(path).unwrap_or_else(|err| panic!("{err}"));
@@ -60,13 +47,7 @@ fn data(path: &Path) -> String {
 /// Every job file without its volatile fields, sorted by name, and the
 /// largest segment count.
 fn jobs(dir: &Path) -> (Vec<String>, u64) {
-    let mut files: Vec<PathBuf> = fs::read_dir(dir.join("jobs"))
-        .unwrap()
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "job"))
-        .collect();
-    files.sort();
+    let files = files_with_ext(&dir.join("jobs"), "job");
     let mut segments = 0;
     let text = files
         .iter()
@@ -148,11 +129,7 @@ fn killed_twice_and_resumed(name: &str, manifest_text: &str) {
     let first = inodes(&out);
     assert!(!first.is_empty());
     kill_after_new_checkpoint(&m, &out, &first);
-    let st = Command::cargo_bin("sweep")
-        .unwrap()
-        .args(["status", s(&out)])
-        .output()
-        .unwrap();
+    let st = sweep().args(["status", s(&out)]).output().unwrap();
     let st = String::from_utf8_lossy(&st.stdout);
     assert!(st.contains(" with a checkpoint)"), "{st}");
     let err = run_ok(&["run", s(&m), "--out", s(&out), "--jobs", "1"]);

@@ -24,6 +24,18 @@ pub fn write_manifest(dir: &Path, name: &str, text: &str) -> PathBuf {
     p
 }
 
+/// The files `dir/*.ext`, sorted by name.
+pub fn files_with_ext(dir: &Path, ext: &str) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == ext))
+        .collect();
+    v.sort();
+    v
+}
+
 /// Copies every file of `from/jobs` into `to/jobs`, creating it.
 pub fn copy_jobs(from: &Path, to: &Path) {
     std::fs::create_dir_all(to.join("jobs")).unwrap();
