@@ -590,6 +590,10 @@ fn aggregation_down_to_a_single_particle() {
         );
         let s = series(p, "S");
         assert!(s.iter().all(|r| *r.last().unwrap() == 1.0));
+        // At rest (zero total momentum): T is exactly 0, not round-off,
+        // so that `sweep fit` names it instead of fitting it.
+        let t = series(p, "T");
+        assert!(t.iter().all(|r| *r.last().unwrap() == 0.0), "{t:?}");
         assert!(
             p.notes.contains("a single particle was left"),
             "{}",

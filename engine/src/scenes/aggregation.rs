@@ -151,10 +151,19 @@ impl<const D: usize> State<D> {
         let n = spec.gas.n_particles();
         let sim = &self.sim;
         let alive: Vec<usize> = (0..sim.p.len()).filter(|&k| !sim.p.is_removed(k)).collect();
-        let t_sum: f64 = alive
-            .iter()
-            .map(|&k| sim.p.mass[k] * norm2(&sim.p.kin[k].vel))
-            .sum();
+        // The total momentum is zero, so a single particle left is at rest:
+        // its velocity is round-off (found by an audit: T = 1.3e-34 at the
+        // end of a 2D run, which `sweep fit` took for a real value and
+        // averaged into a per-seed slope of -11.9). Its spin is physical
+        // (the aggregate's angular momentum) and stays in K.
+        let t_sum: f64 = if alive.len() == 1 {
+            0.0
+        } else {
+            alive
+                .iter()
+                .map(|&k| sim.p.mass[k] * norm2(&sim.p.kin[k].vel))
+                .sum()
+        };
         self.temp.push(t_sum / (D * n) as f64);
         if spec.rotation {
             let k_sum: f64 = alive
