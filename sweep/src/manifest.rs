@@ -1305,7 +1305,13 @@ fn parse_params(
                 points: 1,
             });
         }
-        axes.push((key, vals));
+        // A key none of whose values was accepted is left out (its problem is
+        // already said), so that the second phase still checks the point with
+        // its default: an empty axis made the grid empty, and `"integrator":
+        // "euler"` hid `h` and `samples` out of range (found by an audit).
+        if !vals.is_empty() {
+            axes.push((key, vals));
+        }
     }
     (axes, seeds)
 }
@@ -2396,11 +2402,14 @@ mod tests {
             "{p:?}"
         );
         // A required key of the wrong type is not also reported missing,
-        // but where it is missing elsewhere, that is said.
+        // but where it is missing elsewhere, that is said; and a key really
+        // missing beside it is (r here: the refused L's empty list of
+        // values used to empty the grid and hide it).
         let p = problems(
             r#"{"name": "t", "scene": "free_cooling", "dim": 2, "L": "ten", "phi": 0.1, "t_max": 1, "seeds": 1}"#,
         );
-        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p.len(), 2, "{p:?}");
+        assert!(p[1].contains("missing key `r`"), "{p:?}");
         let p = problems(
             r#"{"name": "t", "scene": "free_cooling", "dim": 2, "phi": 0.1, "t_max": 1, "seeds": 1, "r": 0.5,
                 "points": [{"L": "ten"}, {"phi": 0.2}]}"#,
