@@ -150,11 +150,13 @@ impl Reporter {
         }
     }
 
-    /// ", k failed" once a job has failed.
-    fn failures(&self) -> String {
+    /// "done", or once a job has failed "ended (k failed)": the count is of
+    /// jobs that ended either way ("4/4 jobs done (2 failed)" followed by
+    /// "2 unfinished" read as a contradiction; found by an audit).
+    fn ended(&self) -> String {
         match self.failed {
-            0 => String::new(),
-            k => format!(" ({k} failed)"),
+            0 => "done".to_string(),
+            k => format!("ended ({k} failed)"),
         }
     }
 
@@ -176,10 +178,10 @@ impl Reporter {
         let el = self.start.elapsed().as_secs_f64();
         let eta = self.eta();
         format!(
-            "sweep: {}/{} jobs done{}, {:.3e} collisions/s (average), elapsed {}{eta}",
+            "sweep: {}/{} jobs {}, {:.3e} collisions/s (average), elapsed {}{eta}",
             self.done,
             self.total,
-            self.failures(),
+            self.ended(),
             self.coll as f64 / el.max(1e-9),
             crate::cost::human_seconds(el)
         )

@@ -471,8 +471,13 @@ pub fn status(
         ensemble_of_manifest: of_manifest,
         in_use_by: dir.users(),
         ensemble_missing: missing,
-        ensemble_update: (up_to_date == Some(false) && refused.is_none())
-            .then(|| update_command(dir, &path, all_finished)),
+        // Also with no file once every job is finished (shards, or
+        // `--no-assemble`): `sweep assemble` writes it (an audit found the
+        // command said only for a file out of date).
+        ensemble_update: ((up_to_date == Some(false)
+            || (!ensemble_exists && all_finished && !plan.jobs.is_empty()))
+            && refused.is_none())
+        .then(|| update_command(dir, &path, all_finished)),
         refused,
         ensemble_up_to_date: up_to_date,
         ensemble_error: ens_error,

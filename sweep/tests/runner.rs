@@ -526,8 +526,8 @@ fn failed_jobs_are_reported_kept_apart_and_block_assembly() {
         err.contains("Error: 2 job(s) failed") && err.contains("raise delta"),
         "{err}"
     );
-    // The progress line counts the failures among the jobs done.
-    assert!(err.contains("4/4 jobs done (2 failed)"), "{err}");
+    // The progress line counts the failures among the jobs that ended.
+    assert!(err.contains("4/4 jobs ended (2 failed)"), "{err}");
     assert!(!out.join("collapse.h5").exists());
     let names: Vec<String> = fs::read_dir(out.join("jobs"))
         .unwrap()

@@ -126,6 +126,31 @@ fn stale_ensemble_file_is_reported_until_assembled() {
     );
 }
 
+/// Every job finished but no ensemble file (here `--no-assemble`; shards
+/// likewise): status gives the `sweep assemble` command that writes it (an
+/// audit found it said only "not yet written").
+#[test]
+fn a_missing_ensemble_file_of_finished_jobs_gets_its_command() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = write_manifest(tmp.path(), "st.json", TINY);
+    let out = tmp.path().join("out");
+    let run = ["run", s(&m), "--out", s(&out), "--jobs", "2"];
+    ok(&[&run[..], &["--no-assemble"]].concat());
+    let v = status_json(&out, &[]);
+    assert_eq!(v["ensemble_exists"], false);
+    let cmd = v["ensemble_update"].as_str().unwrap().to_string();
+    assert!(cmd.starts_with("sweep assemble "), "{cmd}");
+    let (text, _) = ok(&["status", s(&out)]);
+    assert!(
+        text.contains("not yet written") && text.contains(&format!("`{cmd}`")),
+        "{text}"
+    );
+    let words: Vec<&str> = cmd.split_whitespace().collect();
+    ok(&words[1..]);
+    assert!(out.join("st.h5").is_file());
+    assert!(status_json(&out, &[])["ensemble_update"].is_null());
+}
+
 /// `ceil(n (e_max / target)^2)` (at least 2) over the relative errors of
 /// `obs` in a point of `status --json`.
 fn expected_seeds(point: &serde_json::Value, obs: &str, target: f64) -> u64 {
