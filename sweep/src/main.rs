@@ -74,6 +74,11 @@ enum Command {
     /// Validate a manifest and print the plan and its estimated cost; runs nothing.
     Check {
         manifest: PathBuf,
+        /// Worker threads the wall-time estimate assumes, as `run --jobs N`
+        /// (default: the workers `run` would start without --jobs).
+        #[arg(long, value_name = "N", allow_negative_numbers = true,
+              value_parser = sweep::args::at_least::<usize>(1, "worker threads"))]
+        jobs: Option<usize>,
         /// Do not measure the engine's collision rate (use an assumed rate).
         #[arg(long)]
         no_measure: bool,
@@ -327,13 +332,17 @@ fn real_main() -> Result<()> {
         }
         Command::Check {
             manifest,
+            jobs,
             no_measure,
             json,
         } => {
             let (_text, plan) = load(&manifest)?;
             let budget = sweep::memory::check(&plan).map_err(anyhow::Error::msg)?;
-            // The workers `sweep run` would start without --jobs.
-            let cores = sweep::run::default_workers().map_err(anyhow::Error::msg)?;
+            // The workers `sweep run` would start with the same --jobs.
+            let cores = match jobs {
+                Some(j) => (j, "--jobs"),
+                None => sweep::run::default_workers().map_err(anyhow::Error::msg)?,
+            };
             let rate = if no_measure {
                 None
             } else {

@@ -203,12 +203,13 @@ fn the_time_estimate_runs_as_many_jobs_as_fit_in_memory() {
 fn the_json_has_the_wall_time_estimate_and_its_caveat() {
     let fc = r#"{"name": "c", "scene": "free_cooling", "dim": 2, "L": [12, 16], "phi": 0.15,
                  "r": 0.9, "delta": 1e-4, "t_max": 10, "seeds": 3}"#;
-    let run = |env: &[(&str, &str)]| {
+    let run_with = |env: &[(&str, &str)], args: &[&str]| {
         let dir = tempfile::tempdir().unwrap();
         let m = dir.path().join("m.json");
         std::fs::write(&m, fc).unwrap();
         let mut c = Command::cargo_bin("sweep").unwrap();
         c.args(["check", m.to_str().unwrap(), "--json", "--no-measure"])
+            .args(args)
             .env_remove("RAYON_NUM_THREADS")
             .env_remove("SLURM_CPUS_PER_TASK")
             .env("SWEEP_MEMORY", "8G");
@@ -219,6 +220,7 @@ fn the_json_has_the_wall_time_estimate_and_its_caveat() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
     };
+    let run = |env: &[(&str, &str)]| run_with(env, &[]);
     let v = run(&[("RAYON_NUM_THREADS", "4")]);
     let cpu = v["cpu_seconds"].as_f64().unwrap();
     assert_eq!(v["workers"], 4, "{v}");
@@ -241,6 +243,12 @@ fn the_json_has_the_wall_time_estimate_and_its_caveat() {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     assert_eq!(v["workers_from"], "cores", "{v}");
     assert_eq!(v["workers"], cores.min(6), "{v}");
+    // --jobs, as for `run`, overrides the variables.
+    let v = run_with(&[("RAYON_NUM_THREADS", "4")], &["--jobs", "3"]);
+    assert_eq!(v["workers"], 3, "{v}");
+    assert_eq!(v["workers_from"], "--jobs", "{v}");
+    let wall = v["wall_seconds"].as_f64().unwrap();
+    assert!((wall - cpu / 3.0).abs() <= 1e-12 * cpu, "{v}");
 }
 
 /// `estimate_note` is the text's note, and `may_underestimate` holds where
