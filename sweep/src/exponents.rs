@@ -31,6 +31,9 @@ pub struct FitArgs {
     /// Time window `t_lo:t_hi` of the fit (inclusive, in the file's time unit).
     #[arg(long, value_parser = parse_window, allow_hyphen_values = true)]
     pub window: (f64, f64),
+    /// Only this point (id or unique prefix), as for `plot` and `export`.
+    #[arg(long)]
+    pub point: Option<String>,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -1082,13 +1085,23 @@ pub fn print_warnings<'a>(
 
 pub fn run(args: &FitArgs) -> Result<()> {
     crate::status::warn_if_stale(&args.file);
-    let ens = read_ensemble(&args.file)?;
+    let mut ens = read_ensemble(&args.file)?;
+    // Labelled among all the file's points, so that one chosen keeps its label.
+    let mut labels = crate::figures::point_labels(&ens.points);
+    if let Some(prefix) = &args.point {
+        let id = crate::export::by_prefix(&ens.points, prefix)
+            .map_err(anyhow::Error::msg)?
+            .id
+            .clone();
+        let k = ens.points.iter().position(|p| p.id == id).unwrap();
+        ens.points = vec![ens.points.swap_remove(k)];
+        labels = vec![labels.swap_remove(k)];
+    }
     let outcomes: Vec<Result<PointFit, Skipped>> = ens
         .points
         .iter()
         .map(|p| fit_point(p, &args.observable, args.window))
         .collect();
-    let labels = crate::figures::point_labels(&ens.points);
     let points: Vec<&PointData> = ens.points.iter().collect();
     print_warnings(
         ens.points

@@ -805,3 +805,45 @@ fn the_histogram_advice_names_the_series_the_file_stores() {
         );
     }
 }
+
+/// `fit --point` fits one point (id or unique prefix), as `plot` and
+/// `export` select it, and keeps its label among the file's points.
+#[test]
+fn fit_takes_one_point() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = explosion(tmp.path());
+    let file = file.to_str().unwrap();
+    let fit = [
+        "fit",
+        file,
+        "--observable",
+        "R",
+        "--window",
+        "10:200",
+        "--json",
+    ];
+    let all: serde_json::Value = serde_json::from_str(&succeeds(&fit)).unwrap();
+    assert_eq!(all.as_array().unwrap().len(), 2, "{all}");
+    let second = &all[1];
+    let id = second["point"].as_str().unwrap();
+    let one: serde_json::Value =
+        serde_json::from_str(&succeeds(&[&fit[..], &["--point", &id[..6]]].concat())).unwrap();
+    assert_eq!(one.as_array().unwrap().len(), 1, "{one}");
+    assert_eq!(one[0], *second);
+    let table = succeeds(&[
+        "fit",
+        file,
+        "--observable",
+        "R",
+        "--window",
+        "10:200",
+        "--point",
+        id,
+    ]);
+    assert!(table.contains(id) && table.contains("r = 0.5"), "{table}");
+    let none = fails(&[&fit[..], &["--point", "zzz"]].concat());
+    assert!(
+        none.contains("--point zzz: no point zzz in the file"),
+        "{none}"
+    );
+}
