@@ -227,8 +227,9 @@ fn collapse_marks_an_exponent_at_the_edge_of_its_range() {
 #[test]
 fn fit_and_plot_say_which_points_store_no_k() {
     let tmp = tempfile::tempdir().unwrap();
+    // (delta = 0: a second note, on its own line in the file.)
     let json = r#"{"name": "bm", "scene": "free_cooling", "dim": 2, "L": 30, "phi": 0.1, "r": 0.9,
-        "delta": 1e-4, "beta": [-1, 0], "t_max": 20, "samples": 10, "seeds": 2}"#;
+        "delta": 0, "beta": [-1, 0], "t_max": 20, "samples": 10, "seeds": 2}"#;
     let m = tmp.path().join("bm.json");
     std::fs::write(&m, json).unwrap();
     let check = sweep()
@@ -257,8 +258,12 @@ fn fit_and_plot_say_which_points_store_no_k() {
         let o = sweep().args(&args).output().unwrap();
         assert!(o.status.success(), "{args:?}");
         let err = String::from_utf8_lossy(&o.stderr);
+        // On one line (the point's notes, one per line, are joined).
         assert!(
-            err.contains("K is not stored at 1 of 2 points") && err.contains("beta = -1: rotation"),
+            err.lines()
+                .any(|l| l.contains("K is not stored at 1 of 2 points")
+                    && l.contains("beta = -1: rotation")
+                    && l.ends_with(')')),
             "{args:?}: {err}"
         );
     }

@@ -599,7 +599,9 @@ pub fn missing_at_some(points: &[&PointData], observable: &str) -> Option<String
             if p.notes.is_empty() {
                 p.id.clone()
             } else {
-                format!("{} ({})", p.id, p.notes)
+                // The notes are one per line: on one line inside the brackets.
+                let notes: Vec<&str> = p.notes.lines().filter(|l| !l.trim().is_empty()).collect();
+                format!("{} ({})", p.id, notes.join("; "))
             }
         })
         .collect();
