@@ -39,6 +39,34 @@ pub struct FitArgs {
     pub json: bool,
 }
 
+/// Below this many realizations an error bar from their scatter is itself
+/// uncertain by more than a quarter (see [`few_seeds_note`]).
+pub const FEW_SEEDS: usize = 8;
+
+/// A note when some fit's error bar comes from 2 to [`FEW_SEEDS`] - 1
+/// seeds: a standard error from n values is uncertain by about
+/// 1/sqrt(2 (n - 1)) of itself (41 % at n = 4), and +- 2 errors cover less
+/// than 95 % (Student's t with n - 1 degrees of freedom: 86 % at n = 4).
+/// An audit measured the first: four blocks of four seeds of one 2D
+/// explosion gave R exponents 0.3371 +- 0.0009 to 0.3407 +- 0.0030.
+pub fn few_seeds_note(fits: &[&PointFit]) -> Option<String> {
+    let few: Vec<usize> = fits
+        .iter()
+        .filter(|f| f.error_from_seeds && f.realizations < FEW_SEEDS)
+        .map(|f| f.realizations)
+        .collect();
+    let n = *few.iter().min()?;
+    Some(format!(
+        "{} fitted on fewer than {FEW_SEEDS} realizations (the fewest: {n}): an error from n seeds          is itself uncertain by about 1/sqrt(2 (n - 1)) of it ({:.0} % at n = {n}), and +- 2 errors          cover less than 95 % of outcomes; run at least {FEW_SEEDS} seeds for error bars to quote",
+        if few.len() == 1 {
+            "1 point was".to_string()
+        } else {
+            format!("{} points were", few.len())
+        },
+        100.0 / (2.0 * (n as f64 - 1.0)).sqrt()
+    ))
+}
+
 /// Parse `lo:hi` with 0 < lo < hi, both finite.
 pub fn parse_window(s: &str) -> Result<(f64, f64), String> {
     let bad = || format!("window {s:?}: expected t_lo:t_hi with 0 < t_lo < t_hi, e.g. 100:2000");
@@ -1140,6 +1168,9 @@ pub fn run(args: &FitArgs) -> Result<()> {
     if let Some(note) = crate::store::missing_at_some(&points, &args.observable) {
         errln!("note: {note}");
     }
+    if let Some(note) = few_seeds_note(&fits) {
+        errln!("note: {note}");
+    }
     if args.json {
         note_skipped();
         outln!("{}", serde_json::to_string_pretty(&fits)?)?;
@@ -1505,6 +1536,33 @@ mod tests {
             })
             .collect();
         point(rows, time.to_vec())
+    }
+
+    /// Error bars from fewer than 8 seeds get a note with their own
+    /// uncertainty, 1/sqrt(2 (n - 1)); one seed (no error from seeds) or 8
+    /// do not.
+    #[test]
+    fn few_seeds_are_noted() {
+        let time: Vec<f64> = (0..25).map(|k| 10f64 * 1.33f64.powi(k)).collect();
+        let mut g = normals(3);
+        let fit = |g: &mut _, n| {
+            let p = ensemble(g, &time, n, -1.2, 0.0, 1.0, (1.0, 0.05, 0.05));
+            fit_point(&p, "R", (10.0, 1e4)).unwrap()
+        };
+        let (one, four, five, eight) = (
+            fit(&mut g, 1),
+            fit(&mut g, 4),
+            fit(&mut g, 5),
+            fit(&mut g, 8),
+        );
+        assert_eq!(few_seeds_note(&[&one, &eight]), None);
+        let note = few_seeds_note(&[&five, &eight, &four]).unwrap();
+        assert!(
+            note.starts_with("2 points were fitted on fewer than 8 realizations (the fewest: 4)")
+                && note.contains("(41 % at n = 4)"),
+            "{note}"
+        );
+        assert!(few_seeds_note(&[&five]).unwrap().starts_with("1 point was"));
     }
 
     /// The slope of <y> gets a jackknife error that is the spread of that
