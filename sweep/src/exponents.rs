@@ -57,7 +57,9 @@ pub fn few_seeds_note(fits: &[&PointFit]) -> Option<String> {
         .collect();
     let n = *few.iter().min()?;
     Some(format!(
-        "{} fitted on fewer than {FEW_SEEDS} realizations (the fewest: {n}): an error from n seeds          is itself uncertain by about 1/sqrt(2 (n - 1)) of it ({:.0} % at n = {n}), and +- 2 errors          cover less than 95 % of outcomes; run at least {FEW_SEEDS} seeds for error bars to quote",
+        "{} fitted on fewer than {FEW_SEEDS} realizations (the fewest: {n}): an error from n seeds \
+         is itself uncertain by about 1/sqrt(2 (n - 1)) of it ({:.0} % at n = {n}), and +- 2 errors \
+         cover less than 95 % of outcomes; run at least {FEW_SEEDS} seeds for error bars to quote",
         if few.len() == 1 {
             "1 point was".to_string()
         } else {
@@ -1559,7 +1561,8 @@ mod tests {
         let note = few_seeds_note(&[&five, &eight, &four]).unwrap();
         assert!(
             note.starts_with("2 points were fitted on fewer than 8 realizations (the fewest: 4)")
-                && note.contains("(41 % at n = 4)"),
+                && note.contains("seeds is itself uncertain")
+                && note.contains("(41 % at n = 4), and +- 2 errors cover"),
             "{note}"
         );
         assert!(few_seeds_note(&[&five]).unwrap().starts_with("1 point was"));
