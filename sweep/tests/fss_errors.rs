@@ -236,6 +236,12 @@ fn no_overlap_is_a_clear_error() {
     };
     let e = analyse(&series, &o).unwrap_err().to_string();
     assert!(e.contains("overlap") && e.contains("--x-min"), "{e}");
+    // Where the window selects points, says so, and what to try (it said
+    // "for no theta and z" of a window selected at one z only).
+    assert!(
+        e.contains("the points it selects at z = ") && e.contains("--fix-z"),
+        "{e}"
+    );
 }
 
 #[test]

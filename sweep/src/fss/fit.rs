@@ -118,16 +118,49 @@ pub fn minimise(curves: &[LogCurve], opts: &CollapseOptions) -> Result<Optimum, 
     if !opts.window.is_bounded() || opts.window_z.is_some() {
         return minimise_at(curves, opts);
     }
-    let mut z_sel = match opts.fix_z {
-        Some(z) => z,
-        None => {
-            let all = CollapseOptions {
-                window: XWindow::default(),
-                ..*opts
-            };
-            minimise_at(curves, &all)?.z
-        }
+    if let Some(z) = opts.fix_z {
+        return iterate_window(curves, opts, z);
+    }
+    let all = CollapseOptions {
+        window: XWindow::default(),
+        ..*opts
     };
+    let z0 = minimise_at(curves, &all)?.z;
+    iterate_window(curves, opts, z0).or_else(|first| {
+        if !matches!(first, FssError::NoOverlap(_)) {
+            return Err(first);
+        }
+        // The window selects too few points at the z of all the data (found
+        // by an audit: z at the edge of its range, 6, put the larger boxes'
+        // samples outside the window, and the collapse was refused "for no
+        // theta and z", while at a held z = 4 the curves overlapped). Start
+        // again from the best z with the points selected at that z.
+        let own = minimise_at(curves, opts).map(|o| o.z);
+        let z1 = own.as_ref().ok().copied();
+        own.and_then(|z1| iterate_window(curves, opts, z1))
+            .map_err(|_| {
+                FssError::NoOverlap(format!(
+                    "with the x window, the points it selects at z = {z0:.4} (the best z over all \
+                     the data) overlap for no theta and z, nor do those of a start from {}: S falls \
+                     where the overlap shrinks and has no minimum inside; hold z with --fix-z Z (S \
+                     is then measured where the curves overlap), or widen --x-min/--x-max or \
+                     --t-min/--t-max",
+                    match z1 {
+                        Some(z) => format!("z = {z:.4} (the best z with the points selected at each z)"),
+                        None => "the best z with the points selected at each z".to_string(),
+                    }
+                ))
+            })
+    })
+}
+
+/// The self-consistent window of [`minimise`] from a first selection at
+/// `z_sel`.
+fn iterate_window(
+    curves: &[LogCurve],
+    opts: &CollapseOptions,
+    mut z_sel: f64,
+) -> Result<Optimum, FssError> {
     let mut best: Option<Optimum> = None;
     for _ in 0..MAX_WINDOW_ITERATIONS {
         let o = CollapseOptions {
@@ -201,8 +234,12 @@ fn minimise_at(curves: &[LogCurve], opts: &CollapseOptions) -> Result<Optimum, F
         }
     }
     let (_, p, step) = best.ok_or_else(|| {
+        let selected = match opts.window_z {
+            Some(w) if opts.window.is_bounded() => format!(" (as selected at z = {w:.4})"),
+            _ => String::new(),
+        };
         FssError::NoOverlap(format!(
-            "for no theta in [{t0}, {t1}] and z in [{z0}, {z1}] do the curves of different L overlap in the x window; widen --x-min/--x-max or --t-min/--t-max"
+            "for no theta in [{t0}, {t1}] and z in [{z0}, {z1}] do the curves of different L overlap in the x window{selected}; widen --x-min/--x-max or --t-min/--t-max"
         ))
     })?;
     let p = nelder_mead(|q| objective(curves, opts, q), &p, &step, 1e-10, 2000);
