@@ -254,3 +254,23 @@ fn a_single_realization_per_size_is_refused_with_a_reason() {
         "{e}"
     );
 }
+
+/// A t window past the data is named as such, with the data's time range
+/// (it was told that a collapse needs realizations and stored errors).
+#[test]
+fn a_t_window_past_the_data_says_so() {
+    let series = generate(&SyntheticSpec::new(1.0, 1.5));
+    let last = series[0].time.last().copied().unwrap();
+    let o = AnalysisOptions {
+        collapse: CollapseOptions {
+            t_min: Some(10.0 * last),
+            ..Default::default()
+        },
+        ..opts(0)
+    };
+    let e = analyse(&series, &o).unwrap_err().to_string();
+    assert!(
+        e.contains("0 samples inside the t window") && e.contains("choose --t-min/--t-max"),
+        "{e}"
+    );
+}

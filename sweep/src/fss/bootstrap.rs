@@ -317,6 +317,32 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
     let c = &opts.collapse;
     let curves = log_curves(series, c);
     for (s, cv) in series.iter().zip(&curves) {
+        let inside = s
+            .time
+            .iter()
+            .filter(|&&t| super::quality::in_time_window(t, c.t_min, c.t_max))
+            .count();
+        let (first, last) = (s.time.first(), s.time.last());
+        if cv.ln_t.len() < 3 && inside < 3 {
+            // The window, not the data, is the problem (an audit's --t-min
+            // 1e6 past t_max = 1e5 was told about realizations and errors).
+            return Err(FssError::BadSeries {
+                source_name: s.source.clone(),
+                message: format!(
+                    "L = {} has {inside} samples inside the t window ({}); its samples run from t = \
+                     {} to {}: choose --t-min/--t-max inside that range",
+                    s.l,
+                    match (c.t_min, c.t_max) {
+                        (Some(a), Some(b)) => format!("{a} <= t <= {b}"),
+                        (Some(a), None) => format!("t >= {a}"),
+                        (None, Some(b)) => format!("t <= {b}"),
+                        (None, None) => "all times".to_string(),
+                    },
+                    first.copied().unwrap_or(f64::NAN),
+                    last.copied().unwrap_or(f64::NAN),
+                ),
+            });
+        }
         if cv.ln_t.len() < 3 {
             return Err(FssError::BadSeries {
                 source_name: s.source.clone(),

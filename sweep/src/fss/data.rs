@@ -363,6 +363,20 @@ pub fn group_series(
                 ));
             }
         }
+        let sizes: BTreeSet<u64> = members.iter().map(|s| s.l.to_bits()).collect();
+        if !differing.is_empty() && sizes.len() < 2 {
+            // One size whose points differ otherwise: --group-by or --ignore
+            // cannot help (an audit was sent to --ignore beta, then told the
+            // size "appears twice").
+            return Err(FssError::TooFewSizes {
+                n: 1,
+                context: format!(
+                    "{label} (one size only: {}, at every point; they differ in {})",
+                    members[0].l,
+                    differing.join(", ")
+                ),
+            });
+        }
         if !differing.is_empty() {
             let keys: Vec<&str> = differing
                 .iter()
@@ -398,14 +412,14 @@ pub fn group_series(
                 )
             };
             return Err(FssError::MixedGroup(format!(
-                "the points{label} differ in parameters other than the system size L: {}; a collapse needs one series of sizes with everything else equal: {advice}",
+                "the points{label} differ in parameters other than the system size: {}; a collapse needs one series of sizes with everything else equal: {advice}",
                 differing.join(", "),
             )));
         }
         for w in members.windows(2) {
             if w[0].l == w[1].l {
                 return Err(FssError::DuplicateSize(format!(
-                    "L = {} appears twice{label} ({} and {}); merge them or select one",
+                    "size {} appears twice{label} ({} and {}); merge them or select one",
                     w[0].l, w[0].source, w[1].source
                 )));
             }
@@ -552,5 +566,16 @@ mod tests {
         assert!(matches!(err, FssError::DuplicateSize(_)));
         let err = group_series(vec![s(8.0, &[])], &[], &[]).unwrap_err();
         assert!(matches!(err, FssError::TooFewSizes { .. }));
+        // One size at points that differ otherwise: that is what is said,
+        // not --ignore (after which the size "appeared twice").
+        let one = vec![s(40.0, &[("beta", "0")]), s(40.0, &[("beta", "0.5")])];
+        let err = group_series(one, &[], &[]).unwrap_err();
+        let text = err.to_string();
+        assert!(matches!(err, FssError::TooFewSizes { .. }), "{text}");
+        assert!(
+            text.contains("one size only: 40") && text.contains("beta (0, 0.5)"),
+            "{text}"
+        );
+        assert!(!text.contains("--ignore"), "{text}");
     }
 }
