@@ -294,25 +294,32 @@ impl ViscoelasticSpec {
             let safe = self.max_step();
             if self.h > safe {
                 let gamma = self.damping_rate();
-                let damping = if gamma > 0.0 {
-                    format!(
-                        " and h times the largest damping rate {gamma:.4e} is {:.3} (at most \
+                let steps = tc / self.h;
+                // Only the conditions h breaks are said as broken (an audit read
+                // a damping clause that held, 0.751 <= 2, as a second violation).
+                let too_few = steps < MIN_STEPS_PER_CONTACT;
+                let too_damped = gamma > 0.0 && self.h * gamma > MAX_STEP_TIMES_DAMPING_RATE;
+                let mut why = format!(
+                    "h resolves the fastest expected contact (impact speed v0 = {}, rho = {:e}, \
+                     contact time t_c = {tc:.4e}) with {steps:.3} steps",
+                    self.v0, self.rho
+                );
+                if too_few || !too_damped {
+                    why += &format!(" (at least {MIN_STEPS_PER_CONTACT} needed)");
+                }
+                if too_damped || !too_few {
+                    why += &format!(
+                        "{} h times the largest damping rate {gamma:.4e} is {:.3} (at most \
                          {MAX_STEP_TIMES_DAMPING_RATE} for an explicit scheme)",
+                        if too_few { " and" } else { ", but" },
                         self.h * gamma
-                    )
-                } else {
-                    String::new()
-                };
+                    );
+                }
                 errs.push(ParamError::new(
                     "h",
                     self.h,
                     format!(
-                        "h <= {safe:.3e} (a safe step): h resolves the fastest expected contact (impact speed \
-                         v0 = {}, rho = {:e}, contact time t_c = {tc:.4e}) with {:.3} steps (at least \
-                         {MIN_STEPS_PER_CONTACT} needed){damping}; use h = {:.1e} or smaller",
-                        self.v0,
-                        self.rho,
-                        tc / self.h,
+                        "h <= {safe:.3e} (a safe step): {why}; use h = {:.1e} or smaller",
                         round_down(safe)
                     ),
                 ));
@@ -405,6 +412,32 @@ mod tests {
         assert!(
             msg.contains("contact time t_c = 1.5388e-3") && msg.contains("use h = 1.0e-5"),
             "{msg}"
+        );
+        // Only the broken condition is said: the steps at h = 0.0062 (9.88
+        // per contact; its damping, 0.751, is within 2), the damping at
+        // h = 5e-5 and rho = 1e8 (31 steps).
+        let steps = ViscoelasticSpec {
+            h: 0.0062,
+            ..spec()
+        }
+        .validate()[0]
+            .to_string();
+        assert!(
+            steps.contains("with 9.881 steps (at least 10 needed); use h")
+                && !steps.contains("damping"),
+            "{steps}"
+        );
+        let damped = ViscoelasticSpec {
+            rho: 1e8,
+            h: 5e-5,
+            ..spec()
+        }
+        .validate()[0]
+            .to_string();
+        assert!(
+            damped.contains("steps, but h times the largest damping rate")
+                && !damped.contains("needed"),
+            "{damped}"
         );
     }
 
