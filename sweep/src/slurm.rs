@@ -909,7 +909,18 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
     let max_array = args
         .max_array_size
         .or_else(cluster_max_array_size)
-        .unwrap_or(DEFAULT_MAX_ARRAY_SIZE);
+        .unwrap_or_else(|| {
+            // Said when it matters: arrays that sbatch would refuse (an audit
+            // found the fallback silent).
+            if args.submit && shards.len() > DEFAULT_MAX_ARRAY_SIZE {
+                errln!(
+                    "sweep slurm: `scontrol show config` gave no MaxArraySize; arrays are split at \
+                     Slurm's default {DEFAULT_MAX_ARRAY_SIZE} tasks (set --max-array-size N if your \
+                     cluster differs)"
+                );
+            }
+            DEFAULT_MAX_ARRAY_SIZE
+        });
     let (sub_id, unrecorded) = new_submission_id(&subs, &sd);
     subs.unlisted.extend(unrecorded.iter().cloned());
     if !unrecorded.is_empty() {
@@ -983,7 +994,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
         superseded_by: None,
     });
     errln!(
-        "sweep slurm: submission {sub_id}: {} unfinished jobs{} in {} array tasks (at most {} jobs each, shards of {n}) \
+        "sweep slurm: submission {sub_id}: {} unfinished jobs{} in {} array tasks (at most {} each, shards of {n}) \
          in {} array job(s), then one assembly job",
         todo.len(),
         if n_owned > 0 {
@@ -992,7 +1003,11 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
             String::new()
         },
         shard_ids.len(),
-        args.pack,
+        if args.pack == 1 {
+            "1 job".to_string()
+        } else {
+            format!("{} jobs", args.pack)
+        },
         sub.arrays.len()
     );
 
