@@ -818,15 +818,8 @@ fn fit_takes_one_point() {
     let tmp = tempfile::tempdir().unwrap();
     let file = explosion(tmp.path());
     let file = file.to_str().unwrap();
-    let fit = [
-        "fit",
-        file,
-        "--observable",
-        "R",
-        "--window",
-        "10:200",
-        "--json",
-    ];
+    let table_args = ["fit", file, "--observable", "R", "--window", "10:200"];
+    let fit = [&table_args[..], &["--json"]].concat();
     let all: serde_json::Value = serde_json::from_str(&succeeds(&fit)).unwrap();
     assert_eq!(all.as_array().unwrap().len(), 2, "{all}");
     let second = &all[1];
@@ -835,16 +828,7 @@ fn fit_takes_one_point() {
         serde_json::from_str(&succeeds(&[&fit[..], &["--point", &id[..6]]].concat())).unwrap();
     assert_eq!(one.as_array().unwrap().len(), 1, "{one}");
     assert_eq!(one[0], *second);
-    let table = succeeds(&[
-        "fit",
-        file,
-        "--observable",
-        "R",
-        "--window",
-        "10:200",
-        "--point",
-        id,
-    ]);
+    let table = succeeds(&[&table_args[..], &["--point", id]].concat());
     assert!(table.contains(id) && table.contains("r = 0.5"), "{table}");
     let none = fails(&[&fit[..], &["--point", "zzz"]].concat());
     assert!(
