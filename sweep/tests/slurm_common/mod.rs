@@ -22,12 +22,29 @@ pub fn sweep_bin() -> PathBuf {
 }
 
 /// `sweep slurm ARGS...` (through the library, tasks calling the real binary).
+///
+/// Retried while the submission lock of `DIR/slurm` reads as held: it is an
+/// flock of this process, and a child that another test's thread is
+/// spawning at that moment holds a copy of the descriptor until it execs,
+/// so the next call can find it held for an instant (seen once in session
+/// 17's full test runs; one `sweep slurm` per process never sees it).
 pub fn slurm(args: &[&str]) -> anyhow::Result<()> {
     let bin = sweep_bin();
     let mut argv = vec!["sweep-slurm"];
     argv.extend_from_slice(args);
     argv.extend_from_slice(&["--sweep-bin", bin.to_str().unwrap()]);
     let cli = Cli::try_parse_from(argv)?;
+    for _ in 0..100 {
+        match sweep::slurm::run(&cli.args) {
+            Err(e)
+                if e.to_string()
+                    .contains("another `sweep slurm` is writing a submission") =>
+            {
+                std::thread::sleep(std::time::Duration::from_millis(20))
+            }
+            r => return r,
+        }
+    }
     sweep::slurm::run(&cli.args)
 }
 
