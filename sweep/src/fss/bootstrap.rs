@@ -332,12 +332,7 @@ pub fn analyse(series: &[SizeSeries], opts: &AnalysisOptions) -> Result<Collapse
                     "L = {} has {inside} samples inside the t window ({}); its samples run from t = \
                      {} to {}: choose --t-min/--t-max inside that range",
                     s.l,
-                    match (c.t_min, c.t_max) {
-                        (Some(a), Some(b)) => format!("{a} <= t <= {b}"),
-                        (Some(a), None) => format!("t >= {a}"),
-                        (None, Some(b)) => format!("t <= {b}"),
-                        (None, None) => "all times".to_string(),
-                    },
+                    super::quality::time_window_text(c.t_min, c.t_max),
                     first.copied().unwrap_or(f64::NAN),
                     last.copied().unwrap_or(f64::NAN),
                 ),

@@ -459,12 +459,7 @@ pub fn render_text(reports: &[GroupReport]) -> String {
             (
                 "times used".into(),
                 // Said (it was not: only x ranges were printed).
-                match c.t_window {
-                    (None, None) => "all".to_string(),
-                    (Some(a), None) => format!("t >= {a}"),
-                    (None, Some(b)) => format!("t <= {b}"),
-                    (Some(a), Some(b)) => format!("{a} <= t <= {b}"),
-                },
+                super::quality::time_window_text(c.t_window.0, c.t_window.1),
                 // The size parameter named (it said L for `--size lambda^-1` too).
                 format!("--t-min / --t-max; x = t / {}^z", size_power(&r.size)),
             ),

@@ -62,6 +62,17 @@ pub fn in_time_window(t: f64, t_min: Option<f64>, t_max: Option<f64>) -> bool {
     t_min.is_none_or(|a| t >= a) && t_max.is_none_or(|b| t <= b)
 }
 
+/// The window of [`in_time_window`] as text: "all", "t >= a", "t <= b" or
+/// "a <= t <= b".
+pub fn time_window_text(t_min: Option<f64>, t_max: Option<f64>) -> String {
+    match (t_min, t_max) {
+        (None, None) => "all".to_string(),
+        (Some(a), None) => format!("t >= {a}"),
+        (None, Some(b)) => format!("t <= {b}"),
+        (Some(a), Some(b)) => format!("{a} <= t <= {b}"),
+    }
+}
+
 impl LogCurve {
     /// Keep the usable points of `s` with t_min <= t <= t_max.
     pub fn new(s: &SizeSeries, t_min: Option<f64>, t_max: Option<f64>) -> LogCurve {
