@@ -495,11 +495,13 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         }
     }
     let (dir, stem) = figure_place(&args.file, args.plot_dir.as_deref())?;
-    // With fitted laws drawn, a name of its own: the plain figure of the
-    // same observable is kept (found by a user audit: it was overwritten).
+    // With fitted laws drawn, or a linear y axis, a name of its own: the
+    // plain figure of the same observable is kept (found by user audits:
+    // it was overwritten, by `--fit` and later by `--lin-y`).
     let suffix = format!(
-        "{}{}",
+        "{}{}{}",
         if args.scaled() { "_scaled" } else { "" },
+        if args.lin_y { "_lin" } else { "" },
         if args.fit.is_some() { "_fit" } else { "" }
     );
     let [svg, png] = fig.save(dir.join(format!("{stem}_{obs}{suffix}")))?;

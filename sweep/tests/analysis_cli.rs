@@ -630,10 +630,13 @@ fn plot_names_curves_a_log_axis_cannot_show() {
         svg.contains("r = 0.5 (no value &gt; 0)") || svg.contains("r = 0.5 (no value > 0)"),
         "legend"
     );
-    // --lin-y: nothing to say.
-    let (_, err) =
+    // --lin-y: nothing to say, and a figure of its own (it overwrote the
+    // log-scale one; found by an audit).
+    let (out, err) =
         succeeds_with_stderr(&["plot", f, "--observable", "R", "--plot-dir", dir, "--lin-y"]);
     assert!(!err.contains("<= 0"), "{err}");
+    assert!(out.contains("ex_R_lin.svg"), "{out}");
+    assert_eq!(std::fs::read_to_string(plots.join("ex_R.svg")).unwrap(), svg);
     // Nothing positive at all: a linear axis, with a note (it was an error).
     let (_, err) = succeeds_with_stderr(&[
         "plot",
