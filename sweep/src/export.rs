@@ -108,6 +108,7 @@ pub fn to_json(e: &Ensemble, points: &[&PointData]) -> String {
         "git_commit": e.git_commit,
         "git_dirty": e.git_dirty,
         "rng_algorithm": e.rng_algorithm,
+        "manifest": e.manifest,
         "manifest_sha256": e.manifest_sha256,
         "provenance": provenance_json(e),
         "points": points.iter().map(|p| point_json(p)).collect::<Vec<_>>(),

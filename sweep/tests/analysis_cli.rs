@@ -636,7 +636,10 @@ fn plot_names_curves_a_log_axis_cannot_show() {
         succeeds_with_stderr(&["plot", f, "--observable", "R", "--plot-dir", dir, "--lin-y"]);
     assert!(!err.contains("<= 0"), "{err}");
     assert!(out.contains("ex_R_lin.svg"), "{out}");
-    assert_eq!(std::fs::read_to_string(plots.join("ex_R.svg")).unwrap(), svg);
+    assert_eq!(
+        std::fs::read_to_string(plots.join("ex_R.svg")).unwrap(),
+        svg
+    );
     // Nothing positive at all: a linear axis, with a note (it was an error).
     let (_, err) = succeeds_with_stderr(&[
         "plot",

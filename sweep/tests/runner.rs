@@ -98,6 +98,10 @@ fn jobs_1_jobs_2_and_shards_give_identical_data() {
         .unwrap();
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["points"].as_array().unwrap().len(), 4);
+    // The manifest as run, with its hash (an audit found the text missing).
+    let text = v["manifest"].as_str().unwrap();
+    assert!(text.contains("\"name\""), "{text}");
+    assert_eq!(v["manifest_sha256"].as_str().unwrap().len(), 64);
     assert_eq!(
         v["points"][0]["observables"]["T"]["realizations"]
             .as_array()
