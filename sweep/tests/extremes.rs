@@ -407,6 +407,32 @@ fn very_dilute_gas() {
     assert!(e.points[1].collisions.iter().all(|&c| c > 1000));
 }
 
+/// Realizations of one point may judge their start differently (here 3D
+/// phi = 0.45, just below freezing: some melted, some not yet); the point's
+/// notes then say how many gave each (an audit read both verdicts in one
+/// point's notes without knowing whose they were).
+#[test]
+fn notes_given_by_some_realizations_are_counted() {
+    let o = run(
+        "phi = 0.45 (3D, L = 12), 8 seeds from a lattice",
+        r#"{"name": "d45", "scene": "free_cooling", "r": 1, "t_max": 1.6, "t_first": 0.1,
+            "samples": 5, "seeds": 8, "dim": 3, "L": 12, "phi": 0.45}"#,
+    );
+    o.completed();
+    let notes = o.ensemble("d45").points[0].notes.clone();
+    let counts: Vec<usize> = notes
+        .lines()
+        .filter_map(|l| l.strip_suffix(" of 8 realizations]"))
+        .map(|l| l.rsplit('[').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(counts.len(), 2, "{notes}");
+    assert_eq!(counts.iter().sum::<usize>(), 8, "{notes}");
+    assert!(
+        notes.contains("melted by 20") && notes.contains("not yet"),
+        "{notes}"
+    );
+}
+
 #[test]
 fn dense_starts_from_a_lattice() {
     let o = run(

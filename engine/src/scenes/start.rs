@@ -100,7 +100,7 @@ pub fn positions<const D: usize>(
     // first mean free time, just below the freezing point), while the
     // recorded initial collision time is the fluid's. Said without the
     // ratio, which differs from seed to seed (a point's notes are its
-    // realizations', once each).
+    // realizations', once each, counted where only some gave them).
     let off = (ratio - 1.0).abs() > 0.05;
     let caveat = if off {
         "; over the second half of those collisions its rate was more than 5 % off the fluid's \

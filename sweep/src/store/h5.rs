@@ -311,13 +311,29 @@ fn write_file(
                 dropped.join(", ")
             )
         });
-        let mut notes: Vec<&str> = recs
-            .iter()
-            .flat_map(|r| r.notes.iter().map(String::as_str))
-            .chain(dropped_note.as_deref())
+        // Each note once, with how many realizations gave it when not all
+        // did (an audit read "melted" and "not yet an equilibrium fluid" in
+        // one point's notes without knowing that 2 of 8 seeds said the first).
+        let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+        for r in recs {
+            let mut own: Vec<&str> = r.notes.iter().map(String::as_str).collect();
+            own.sort_unstable();
+            own.dedup();
+            for n in own {
+                *counts.entry(n).or_default() += 1;
+            }
+        }
+        let notes: Vec<String> = counts
+            .into_iter()
+            .map(|(n, k)| {
+                if k == recs.len() {
+                    n.to_string()
+                } else {
+                    format!("{n} [{k} of {} realizations]", recs.len())
+                }
+            })
+            .chain(dropped_note)
             .collect();
-        notes.sort_unstable();
-        notes.dedup();
         kit.attr_str(&g, names::NOTES, &notes.join("\n"))?;
         let mut stops: BTreeMap<&str, usize> = BTreeMap::new();
         for r in recs {
