@@ -24,6 +24,32 @@ pub fn expected_work(spec: &SceneSpec) -> f64 {
     }
 }
 
+/// For a smooth free-cooling gas with a cut-off `delta`: the time by which
+/// Haff's law brings the thermal speed sqrt(T) down to delta, when that is
+/// before `t_max`. From then on most collisions are (nearly) elastic and
+/// the gas goes on colliding where Haff's law says it has cooled, so the
+/// estimate can be far too low (an audit, 3D, phi = 0.02, r = 0.7,
+/// t_max = 2e4: 2.4-7.6x more collisions at delta = 0.5, 61x at delta = 5).
+pub fn cut_off_reached(spec: &SceneSpec) -> Option<f64> {
+    let SceneSpec::FreeCooling(fc) = spec else {
+        return None;
+    };
+    let engine::spec::LawSpec::Smooth(r) = fc.law else {
+        return None;
+    };
+    if r.delta <= 0.0 || r.r0 >= 1.0 {
+        return None;
+    }
+    if r.delta >= 1.0 {
+        return Some(0.0);
+    }
+    let g = &fc.gas;
+    let c = engine::theory::haff_rate(g.dim, g.number_density(), g.realised_phi(), r.r0);
+    // sqrt(T) = 1 / (1 + c t / 2) = delta.
+    let t = 2.0 * (1.0 / r.delta - 1.0) / c;
+    (t < fc.grid.t_max).then_some(t)
+}
+
 /// Scheduling weight of a job: for free cooling the collision count of the
 /// same gas without dissipation (N omega_E t_max / 2), an upper bound that
 /// ranks big and long jobs first whatever their restitution; otherwise the

@@ -646,6 +646,7 @@ fn print_check(
                 "id": p.id, "params": serde_json::from_str::<serde_json::Value>(&p.params_json).unwrap_or_default(),
                 "N": p.n_particles, "seeds": p.seeds, work_key: c,
                 "memory_bytes": p.spec.estimated_bytes(),
+                "cut_off_reached_at": sweep::cost::cut_off_reached(&p.spec),
             })).collect::<Vec<_>>(),
             "memory_bytes_largest_job": budget.largest,
             "memory_bytes_available": budget.available.as_ref().map(|a| a.bytes),
@@ -737,6 +738,24 @@ fn print_check(
     )?;
     outln!("{}", budget.describe())?;
     outln!("  ({note}. `sweep status DIR` extrapolates from finished jobs.)")?;
+    let slowed: Vec<String> = rows
+        .iter()
+        .filter_map(|(p, _)| {
+            sweep::cost::cut_off_reached(&p.spec).map(|t| format!("{} (from t = {t:.3e})", p.id))
+        })
+        .collect();
+    if !slowed.is_empty() {
+        outln!(
+            "  (the cut-off delta: by Haff's law the thermal speed falls below delta before t_max at {} \
+             of {} points: {}{}; collisions slower than delta are elastic, so these gases keep \
+             colliding and can cost many times the estimate: measured 2.4-7.6x at delta = 0.5 and \
+             61x at delta = 5, 3D, phi = 0.02, r = 0.7, t_max = 2e4)",
+            slowed.len(),
+            rows.len(),
+            slowed[..slowed.len().min(3)].join(", "),
+            if slowed.len() > 3 { ", ..." } else { "" }
+        )?;
+    }
     Ok(())
 }
 

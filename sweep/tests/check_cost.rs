@@ -299,3 +299,44 @@ fn every_scene_has_its_note_and_flag_in_the_json() {
         assert!(v["wall_seconds"].as_f64().is_some(), "{scene}: {v}");
     }
 }
+
+/// A cut-off delta that Haff's law reaches before t_max is said (the
+/// collisions go on, elastic, and the estimate can be many times too low;
+/// an audit measured 61x at delta = 5); one that is not reached is not.
+#[test]
+fn a_cut_off_reached_before_t_max_is_said() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.json");
+    std::fs::write(
+        &m,
+        r#"{"name": "cut", "scene": "free_cooling", "dim": 3, "L": 29.7, "phi": 0.02, "r": 0.7,
+            "delta": [0.5, 5, 1e-4], "t_max": 20000, "samples": 20, "seeds": 1}"#,
+    )
+    .unwrap();
+    let o = Command::cargo_bin("sweep")
+        .unwrap()
+        .args(["check", m.to_str().unwrap(), "--no-measure"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("the thermal speed falls below delta before t_max at 2 of 3 points")
+            && text.contains("(from t = 0.000e0)"),
+        "{text}"
+    );
+    let o = Command::cargo_bin("sweep")
+        .unwrap()
+        .args(["check", m.to_str().unwrap(), "--no-measure", "--json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let at: Vec<Option<f64>> = v["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["cut_off_reached_at"].as_f64())
+        .collect();
+    // delta = 1e-4 is not reached by t_max: null there only.
+    assert_eq!(at.iter().filter(|t| t.is_none()).count(), 1, "{at:?}");
+    assert!(at.contains(&Some(0.0)), "{at:?}");
+}
