@@ -4,14 +4,15 @@
 //! timing set-up and 2e5 collisions together made the rate 4-9x too low, so
 //! a run to t = 5 was estimated at 36 s of CPU; it took 9.8 s.
 
-use assert_cmd::Command;
+mod common;
+
+use common::sweep;
 
 fn check_json(manifest: &str, extra: &[&str]) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();
     let m = dir.path().join("m.json");
     std::fs::write(&m, manifest).unwrap();
-    let o = Command::cargo_bin("sweep")
-        .unwrap()
+    let o = sweep()
         .args(["check", m.to_str().unwrap(), "--json"])
         .args(extra)
         .output()
@@ -40,8 +41,7 @@ fn short_runs_are_priced_by_their_set_up() {
     // The rate is that of `sweep bench` for the same gas, set-up excluded
     // (timed with its set-up it came out 4-9x lower; a factor 3 leaves room
     // for the host's drift between the two measurements).
-    let o = Command::cargo_bin("sweep")
-        .unwrap()
+    let o = sweep()
         .args([
             "bench", "--dim", "3", "--n", "39657", "--phi", "0.2", "--r", "0.9",
         ])
@@ -92,8 +92,7 @@ fn the_note_under_the_cost_is_the_scenes_own() {
     ] {
         let m = dir.path().join(format!("{scene}.json"));
         std::fs::write(&m, manifest).unwrap();
-        let o = Command::cargo_bin("sweep")
-            .unwrap()
+        let o = sweep()
             .args(["check", m.to_str().unwrap(), "--no-measure"])
             .output()
             .unwrap();
@@ -130,8 +129,7 @@ fn check_text(manifest: &str, memory: &str) -> String {
     let dir = tempfile::tempdir().unwrap();
     let m = dir.path().join("m.json");
     std::fs::write(&m, manifest).unwrap();
-    let o = Command::cargo_bin("sweep")
-        .unwrap()
+    let o = sweep()
         .args(["check", m.to_str().unwrap(), "--no-measure"])
         .env("SWEEP_MEMORY", memory)
         // The cores below, not a worker count from the environment.
@@ -207,7 +205,7 @@ fn the_json_has_the_wall_time_estimate_and_its_caveat() {
         let dir = tempfile::tempdir().unwrap();
         let m = dir.path().join("m.json");
         std::fs::write(&m, fc).unwrap();
-        let mut c = Command::cargo_bin("sweep").unwrap();
+        let mut c = sweep();
         c.args(["check", m.to_str().unwrap(), "--json", "--no-measure"])
             .args(args)
             .env_remove("RAYON_NUM_THREADS")
@@ -277,7 +275,7 @@ fn every_scene_has_its_note_and_flag_in_the_json() {
         let m = dir.path().join(format!("{scene}.json"));
         std::fs::write(&m, manifest).unwrap();
         let run = |json: bool| {
-            let mut c = Command::cargo_bin("sweep").unwrap();
+            let mut c = sweep();
             c.args(["check", m.to_str().unwrap(), "--no-measure"]);
             if json {
                 c.arg("--json");
@@ -313,8 +311,7 @@ fn a_cut_off_reached_before_t_max_is_said() {
             "delta": [0.5, 5, 1e-4], "t_max": 20000, "samples": 20, "seeds": 1}"#,
     )
     .unwrap();
-    let o = Command::cargo_bin("sweep")
-        .unwrap()
+    let o = sweep()
         .args(["check", m.to_str().unwrap(), "--no-measure"])
         .output()
         .unwrap();
@@ -324,8 +321,7 @@ fn a_cut_off_reached_before_t_max_is_said() {
             && text.contains("(from t = 0.000e0)"),
         "{text}"
     );
-    let o = Command::cargo_bin("sweep")
-        .unwrap()
+    let o = sweep()
         .args(["check", m.to_str().unwrap(), "--no-measure", "--json"])
         .output()
         .unwrap();
