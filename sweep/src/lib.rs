@@ -23,6 +23,7 @@
 //! * [`plot`]: the figure module (log-log curves with error bands, SVG and PNG).
 //! * [`figures`]: `sweep plot`: an observable of every point of an ensemble file.
 //! * [`args`]: clap parsers of whole-number options (`--jobs`, `--n`, ...): the option, the value and the range in the message.
+//! * [`text`]: the wording of counts in messages ("1 job", "2 jobs").
 //! * [`accuracy`]: `sweep accuracy`: viscoelastic head-on collisions, error against step and wall time.
 
 pub mod accuracy;
@@ -47,3 +48,4 @@ pub mod status;
 pub mod stderr;
 pub mod stdout;
 pub mod store;
+pub mod text;

@@ -11,6 +11,7 @@ use sweep::manifest::Manifest;
 use sweep::plan::Plan;
 use sweep::run::{RunOptions, Shard, WallTime};
 use sweep::store::SweepDir;
+use sweep::text::counted;
 use sweep::{errln, out, outln};
 
 /// Huge pages for the large arrays of a realization (see the module).
@@ -791,11 +792,4 @@ fn cost_note(scene: sweep::manifest::Scene) -> (&'static str, bool) {
             false,
         ),
     }
-}
-
-/// "1 job", "2 jobs": a count with its noun in the right number.
-fn counted(n: impl std::fmt::Display, noun: &str) -> String {
-    let n = n.to_string();
-    let s = if n == "1" { "" } else { "s" };
-    format!("{n} {noun}{s}")
 }

@@ -1003,11 +1003,7 @@ pub fn run(args: &SlurmArgs) -> Result<()> {
             String::new()
         },
         shard_ids.len(),
-        if args.pack == 1 {
-            "1 job".to_string()
-        } else {
-            format!("{} jobs", args.pack)
-        },
+        crate::text::counted(args.pack, "job"),
         sub.arrays.len()
     );
 
