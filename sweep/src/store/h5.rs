@@ -193,9 +193,9 @@ fn remove_stray_temporaries(path: &Path) {
     } else {
         dir
     };
-    for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
-        if super::job::temporary_of(&e.file_name().to_string_lossy()) == Some(&*name) {
-            let _ = std::fs::remove_file(e.path());
+    for f in super::dir::listing(dir) {
+        if super::job::temporary_of(&f) == Some(&*name) {
+            let _ = std::fs::remove_file(dir.join(f));
         }
     }
 }
