@@ -72,7 +72,6 @@ fn short_runs_are_priced_by_their_set_up() {
 /// free-cooling gases, whatever the scene.
 #[test]
 fn the_note_under_the_cost_is_the_scenes_own() {
-    let dir = tempfile::tempdir().unwrap();
     for (scene, manifest, expected) in [
         (
             "explosion",
@@ -90,17 +89,8 @@ fn the_note_under_the_cost_is_the_scenes_own() {
             "clustered gases collide far more",
         ),
     ] {
-        let m = dir.path().join(format!("{scene}.json"));
-        std::fs::write(&m, manifest).unwrap();
-        let o = sweep()
-            .args(["check", m.to_str().unwrap(), "--no-measure"])
-            .output()
-            .unwrap();
-        let out = String::from_utf8_lossy(&o.stdout);
-        assert!(
-            o.status.success() && out.contains(expected),
-            "{scene}: {out}"
-        );
+        let out = check_text(manifest, "8G");
+        assert!(out.contains(expected), "{scene}: {out}");
         if scene != "free_cooling" {
             assert!(!out.contains("clustered"), "{scene}: {out}");
         }
@@ -303,29 +293,15 @@ fn every_scene_has_its_note_and_flag_in_the_json() {
 /// an audit measured 61x at delta = 5); one that is not reached is not.
 #[test]
 fn a_cut_off_reached_before_t_max_is_said() {
-    let dir = tempfile::tempdir().unwrap();
-    let m = dir.path().join("m.json");
-    std::fs::write(
-        &m,
-        r#"{"name": "cut", "scene": "free_cooling", "dim": 3, "L": 29.7, "phi": 0.02, "r": 0.7,
-            "delta": [0.5, 5, 1e-4], "t_max": 20000, "samples": 20, "seeds": 1}"#,
-    )
-    .unwrap();
-    let o = sweep()
-        .args(["check", m.to_str().unwrap(), "--no-measure"])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&o.stdout);
+    let m = r#"{"name": "cut", "scene": "free_cooling", "dim": 3, "L": 29.7, "phi": 0.02, "r": 0.7,
+                "delta": [0.5, 5, 1e-4], "t_max": 20000, "samples": 20, "seeds": 1}"#;
+    let text = check_text(m, "8G");
     assert!(
         text.contains("the thermal speed falls below delta before t_max at 2 of 3 points")
             && text.contains("(from t = 0.000e0)"),
         "{text}"
     );
-    let o = sweep()
-        .args(["check", m.to_str().unwrap(), "--no-measure", "--json"])
-        .output()
-        .unwrap();
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v = check_json(m, &["--no-measure"]);
     let at: Vec<Option<f64>> = v["points"]
         .as_array()
         .unwrap()
